@@ -1,0 +1,327 @@
+//! Uniform spatial grid over the droplet, the one acceleration structure of the
+//! simulation: overlap tests look at the 3 x 3 cells around a trial position,
+//! the capillary search and the observers walk rings of cells outwards.
+//!
+//! Cells are squares of side `2 r_p` (the contact distance), so every disc that
+//! can overlap a trial position lies in the 3 x 3 block around it. Hard discs at
+//! least `2 r_p (1 - 1e-9)` apart fit at most four to such a square (five need a
+//! side of `sqrt(2)` times their distance), so each cell is a fixed array of
+//! [`CELL_CAPACITY`] slots: no allocation after construction, one contiguous
+//! `Vec` for the whole grid.
+//!
+//! The grid also mirrors each particle's position and state by
+//! [`ParticleIndex`](crate::components::ParticleIndex), so that a neighbour test
+//! reads two dense arrays instead of querying the ECS. Systems that move a
+//! particle or change its state update the component and the mirror together.
+
+use bevy_ecs::prelude::Resource;
+use glam::DVec2;
+
+use crate::components::ColourState;
+
+/// Slots per cell (see the module docs for why four always suffice).
+pub const CELL_CAPACITY: usize = 4;
+const EMPTY: u32 = u32::MAX;
+
+/// Relative tolerance of the overlap test: discs overlap when their centres are
+/// closer than `2 r_p (1 - OVERLAP_TOLERANCE)`, so touching discs are allowed.
+pub const OVERLAP_TOLERANCE: f64 = 1e-9;
+
+/// What stops a trial position.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Blocker {
+    /// Only green or yellow discs overlap it.
+    Free,
+    /// At least one black or red disc overlaps it.
+    Pinned,
+}
+
+/// Grid of particle indices plus mirrored positions and states (see module docs).
+#[derive(Resource, Debug, Clone)]
+pub struct CellList {
+    origin_um: DVec2,
+    cell_side_um: f64,
+    cells_per_side: usize,
+    contact_distance_squared: f64,
+    cells: Vec<[u32; CELL_CAPACITY]>,
+    cell_of: Vec<u32>,
+    positions: Vec<DVec2>,
+    states: Vec<ColourState>,
+}
+
+impl CellList {
+    /// An empty grid of cells of side `2 r_p` covering the square
+    /// `[-half_width_um, half_width_um]^2` plus one cell of margin on each side.
+    pub fn new(half_width_um: f64, particle_radius_um: f64, capacity_particles: usize) -> Self {
+        let cell_side_um = 2.0 * particle_radius_um;
+        let cells_per_side = (2.0 * half_width_um / cell_side_um).ceil() as usize + 2;
+        let contact = 2.0 * particle_radius_um * (1.0 - OVERLAP_TOLERANCE);
+        Self {
+            origin_um: DVec2::splat(-half_width_um - cell_side_um),
+            cell_side_um,
+            cells_per_side,
+            contact_distance_squared: contact * contact,
+            cells: vec![[EMPTY; CELL_CAPACITY]; cells_per_side * cells_per_side],
+            cell_of: Vec::with_capacity(capacity_particles),
+            positions: Vec::with_capacity(capacity_particles),
+            states: Vec::with_capacity(capacity_particles),
+        }
+    }
+
+    /// Number of particles stored.
+    pub fn len(&self) -> usize {
+        self.positions.len()
+    }
+
+    /// True when no particle is stored.
+    pub fn is_empty(&self) -> bool {
+        self.positions.is_empty()
+    }
+
+    /// Side of one cell, um.
+    pub fn cell_side_um(&self) -> f64 {
+        self.cell_side_um
+    }
+
+    /// Mirrored position of particle `index`, um.
+    #[inline]
+    pub fn position(&self, index: u32) -> DVec2 {
+        self.positions[index as usize]
+    }
+
+    /// Mirrored state of particle `index`.
+    #[inline]
+    pub fn state(&self, index: u32) -> ColourState {
+        self.states[index as usize]
+    }
+
+    /// All mirrored positions, by particle index.
+    pub fn positions(&self) -> &[DVec2] {
+        &self.positions
+    }
+
+    /// All mirrored states, by particle index.
+    pub fn states(&self) -> &[ColourState] {
+        &self.states
+    }
+
+    /// Cell coordinates of a point, clamped to the grid.
+    #[inline]
+    fn cell_coords(&self, p: DVec2) -> (usize, usize) {
+        let max = (self.cells_per_side - 1) as f64;
+        let c = (p - self.origin_um) / self.cell_side_um;
+        (c.x.clamp(0.0, max) as usize, c.y.clamp(0.0, max) as usize)
+    }
+
+    #[inline]
+    fn cell_id(&self, p: DVec2) -> usize {
+        let (cx, cy) = self.cell_coords(p);
+        cy * self.cells_per_side + cx
+    }
+
+    /// Adds the next particle (its index is the current length). Returns `false`
+    /// and stores nothing if its cell is full, which only an overlapping
+    /// configuration can cause.
+    pub fn push(&mut self, position: DVec2, state: ColourState) -> bool {
+        let index = self.positions.len() as u32;
+        let cell = self.cell_id(position);
+        let Some(slot) = self.cells[cell].iter_mut().find(|s| **s == EMPTY) else {
+            return false;
+        };
+        *slot = index;
+        self.cell_of.push(cell as u32);
+        self.positions.push(position);
+        self.states.push(state);
+        true
+    }
+
+    /// Moves particle `index` to `to`, updating its cell if it changed.
+    #[inline]
+    pub fn move_particle(&mut self, index: u32, to: DVec2) {
+        let i = index as usize;
+        let new_cell = self.cell_id(to);
+        let old_cell = self.cell_of[i] as usize;
+        if new_cell != old_cell {
+            for slot in self.cells[old_cell].iter_mut() {
+                if *slot == index {
+                    *slot = EMPTY;
+                    break;
+                }
+            }
+            let slot = self.cells[new_cell]
+                .iter_mut()
+                .find(|s| **s == EMPTY)
+                .expect("cell overflow: only possible if discs overlap, which every move rules out");
+            *slot = index;
+            self.cell_of[i] = new_cell as u32;
+        }
+        self.positions[i] = to;
+    }
+
+    /// Records a new state for particle `index`.
+    #[inline]
+    pub fn set_state(&mut self, index: u32, state: ColourState) {
+        self.states[index as usize] = state;
+    }
+
+    /// Whether a disc of particle `index` at `trial` would overlap another disc
+    /// (other than `index` and `ignore`), and if so whether any overlapping disc
+    /// is black or red.
+    #[inline]
+    pub fn blocker(&self, index: u32, ignore: u32, trial: DVec2) -> Option<Blocker> {
+        let (cx, cy) = self.cell_coords(trial);
+        let n = self.cells_per_side;
+        let mut found = None;
+        for y in cy.saturating_sub(1)..=(cy + 1).min(n - 1) {
+            let row = y * n;
+            for x in cx.saturating_sub(1)..=(cx + 1).min(n - 1) {
+                for &other in &self.cells[row + x] {
+                    if other == EMPTY || other == index || other == ignore {
+                        continue;
+                    }
+                    let d = self.positions[other as usize] - trial;
+                    if d.length_squared() < self.contact_distance_squared {
+                        if self.states[other as usize].is_pinned() {
+                            return Some(Blocker::Pinned);
+                        }
+                        found = Some(Blocker::Free);
+                    }
+                }
+            }
+        }
+        found
+    }
+
+    /// The particle nearest to `centre` (excluding `index`) among those for which
+    /// `accept(state)` holds, with centre distance at most `reach_um`; returns its
+    /// index and distance. Walks square rings of cells outwards and stops as soon
+    /// as no unvisited cell can hold anything closer. Ties go to the lower index.
+    pub fn nearest_within(
+        &self,
+        index: u32,
+        centre: DVec2,
+        reach_um: f64,
+        accept: impl Fn(ColourState) -> bool,
+    ) -> Option<(u32, f64)> {
+        let (cx, cy) = self.cell_coords(centre);
+        let n = self.cells_per_side as isize;
+        let (cx, cy) = (cx as isize, cy as isize);
+        let max_ring = (reach_um / self.cell_side_um).ceil() as isize + 1;
+        let reach_squared = reach_um * reach_um;
+        let mut best: Option<(u32, f64)> = None;
+        for ring in 0..=max_ring {
+            // Any point of a cell in ring k is more than (k - 1) cell sides away.
+            if let Some((_, d2)) = best {
+                let bound = (ring - 1).max(0) as f64 * self.cell_side_um;
+                if d2 <= bound * bound {
+                    break;
+                }
+            }
+            let visit = |x: isize, y: isize, best: &mut Option<(u32, f64)>| {
+                if x < 0 || y < 0 || x >= n || y >= n {
+                    return;
+                }
+                for &other in &self.cells[(y * n + x) as usize] {
+                    if other == EMPTY || other == index || !accept(self.states[other as usize]) {
+                        continue;
+                    }
+                    let d2 = (self.positions[other as usize] - centre).length_squared();
+                    if d2 > reach_squared {
+                        continue;
+                    }
+                    let better = match *best {
+                        None => true,
+                        Some((b, bd2)) => d2 < bd2 || (d2 == bd2 && other < b),
+                    };
+                    if better {
+                        *best = Some((other, d2));
+                    }
+                }
+            };
+            if ring == 0 {
+                visit(cx, cy, &mut best);
+                continue;
+            }
+            for dx in -ring..=ring {
+                visit(cx + dx, cy - ring, &mut best);
+                visit(cx + dx, cy + ring, &mut best);
+            }
+            for dy in (-ring + 1)..ring {
+                visit(cx - ring, cy + dy, &mut best);
+                visit(cx + ring, cy + dy, &mut best);
+            }
+        }
+        best.map(|(i, d2)| (i, d2.sqrt()))
+    }
+
+    /// Calls `f(other_index, offset)` for every particle other than `index`
+    /// whose centre lies within `radius_um` of `centre` (`offset = other - centre`).
+    pub fn for_each_within(&self, index: u32, centre: DVec2, radius_um: f64, mut f: impl FnMut(u32, DVec2)) {
+        let (cx, cy) = self.cell_coords(centre);
+        let n = self.cells_per_side;
+        let reach = (radius_um / self.cell_side_um).ceil() as usize;
+        let r2 = radius_um * radius_um;
+        for y in cy.saturating_sub(reach)..=(cy + reach).min(n - 1) {
+            for x in cx.saturating_sub(reach)..=(cx + reach).min(n - 1) {
+                for &other in &self.cells[y * n + x] {
+                    if other == EMPTY || other == index {
+                        continue;
+                    }
+                    let d = self.positions[other as usize] - centre;
+                    if d.length_squared() <= r2 {
+                        f(other, d);
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn grid_with(points: &[(f64, f64, ColourState)]) -> CellList {
+        let mut cells = CellList::new(10.0, 0.5, points.len());
+        for &(x, y, s) in points {
+            assert!(cells.push(DVec2::new(x, y), s));
+        }
+        cells
+    }
+
+    #[test]
+    fn touching_is_allowed_overlap_is_not() {
+        let cells = grid_with(&[(0.0, 0.0, ColourState::Green)]);
+        assert_eq!(cells.blocker(99, 99, DVec2::new(1.0, 0.0)), None);
+        assert_eq!(cells.blocker(99, 99, DVec2::new(0.999, 0.0)), Some(Blocker::Free));
+        assert_eq!(cells.blocker(0, 0, DVec2::new(0.5, 0.0)), None, "a particle never blocks itself");
+    }
+
+    #[test]
+    fn pinned_blocker_wins_over_free_one() {
+        let cells = grid_with(&[(0.0, 0.0, ColourState::Green), (1.6, 0.0, ColourState::Red)]);
+        assert_eq!(cells.blocker(99, 99, DVec2::new(0.8, 0.0)), Some(Blocker::Pinned));
+    }
+
+    #[test]
+    fn moving_across_cells_keeps_the_grid_consistent() {
+        let mut cells = grid_with(&[(0.0, 0.0, ColourState::Green)]);
+        cells.move_particle(0, DVec2::new(5.0, -3.0));
+        assert_eq!(cells.blocker(99, 99, DVec2::new(0.0, 0.0)), None);
+        assert_eq!(cells.blocker(99, 99, DVec2::new(5.2, -3.0)), Some(Blocker::Free));
+    }
+
+    #[test]
+    fn nearest_within_respects_reach_filter_and_ties() {
+        let cells = grid_with(&[
+            (0.0, 0.0, ColourState::Black),
+            (3.0, 0.0, ColourState::Green),
+            (0.0, 4.0, ColourState::Red),
+            (0.0, -4.0, ColourState::Red),
+        ]);
+        let pinned = |s: ColourState| s.is_pinned();
+        assert_eq!(cells.nearest_within(0, DVec2::ZERO, 5.0, pinned), Some((2, 4.0)));
+        assert_eq!(cells.nearest_within(0, DVec2::ZERO, 3.9, pinned), None);
+        assert_eq!(cells.nearest_within(0, DVec2::ZERO, 5.0, |_| true), Some((1, 3.0)));
+    }
+}

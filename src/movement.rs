@@ -1,0 +1,164 @@
+//! The collision-checked move shared by diffusion and advection (MODEL.md
+//! "Where the numerics bite").
+//!
+//! A move of displacement `d` is cut into `k = ceil(|d| / max_substep)` equal
+//! sub-steps (one, for the paper's parameters: there every step is about 1% of
+//! `r_p`). Each sub-step's end is tested for overlap; the particle advances to
+//! the last free sub-step end. When it has more than one sub-step, the move also
+//! ends at the first sub-step end inside the fixing band `|r - R_f| <= r_p`, so
+//! the particle turns black at the next transitions instead of jumping over the
+//! band. With one sub-step this is exactly the paper's accept-or-reject move.
+//!
+//! Why sub-steps of at most `r_p / 2` (the default `max_substep_rp = 0.5`): a
+//! straight path whose chord through another disc's exclusion circle (radius
+//! `2 r_p`) is longer than a sub-step is always caught, so a missed graze passes
+//! at more than `sqrt(4 - 1/16) r_p = 1.98 r_p` from the other centre, an
+//! overlap depth below 1% of `r_p` that lasts only inside the move. And a
+//! sub-step changes `r` by at most `r_p / 2`, a quarter of the band's width
+//! `2 r_p`, so no sub-step can cross the band.
+
+use glam::DVec2;
+
+use crate::cell_list::{Blocker, CellList};
+use crate::resources::NumericsCounters;
+
+/// The annulus `|r - R_f| <= r_p` of the current tick, as squared radii.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FixingBand {
+    inner_squared: f64,
+    outer_squared: f64,
+}
+
+impl FixingBand {
+    /// The band around `fixing_radius_um` of half-width `particle_radius_um`.
+    pub fn new(fixing_radius_um: f64, particle_radius_um: f64) -> Self {
+        let inner = (fixing_radius_um - particle_radius_um).max(0.0);
+        let outer = fixing_radius_um + particle_radius_um;
+        Self {
+            inner_squared: inner * inner,
+            outer_squared: outer * outer,
+        }
+    }
+
+    /// Whether `p` lies in the band.
+    #[inline]
+    pub fn contains(&self, p: DVec2) -> bool {
+        let r2 = p.length_squared();
+        r2 >= self.inner_squared && r2 <= self.outer_squared
+    }
+}
+
+/// Where a move ended and what, if anything, stopped it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MoveResult {
+    /// Final centre, um (equal to the start if the first sub-step was blocked).
+    pub end: DVec2,
+    /// The blocker of the first rejected sub-step, if one was rejected.
+    pub blocked_by: Option<Blocker>,
+}
+
+/// Moves particle `index` from `from` by `displacement` (um) in collision-checked
+/// sub-steps no longer than `max_substep_um`, updating the cell list and the
+/// counters; the caller writes the returned end into the ECS component.
+#[inline]
+pub fn displace(
+    cells: &mut CellList,
+    counters: &mut NumericsCounters,
+    band: FixingBand,
+    max_substep_um: f64,
+    index: u32,
+    from: DVec2,
+    displacement: DVec2,
+) -> MoveResult {
+    let length = displacement.length();
+    if length > counters.largest_displacement_um {
+        counters.largest_displacement_um = length;
+    }
+    if length <= max_substep_um {
+        let trial = from + displacement;
+        return match cells.blocker(index, index, trial) {
+            Some(blocker) => MoveResult {
+                end: from,
+                blocked_by: Some(blocker),
+            },
+            None => {
+                cells.move_particle(index, trial);
+                MoveResult {
+                    end: trial,
+                    blocked_by: None,
+                }
+            }
+        };
+    }
+    counters.substepped_moves += 1;
+    let substeps = (length / max_substep_um).ceil();
+    let mut end = from;
+    let mut blocked_by = None;
+    for k in 1..=(substeps as u64) {
+        // From the start each time, so that rounding does not accumulate.
+        let trial = from + displacement * (k as f64 / substeps);
+        if let Some(blocker) = cells.blocker(index, index, trial) {
+            blocked_by = Some(blocker);
+            break;
+        }
+        end = trial;
+        if band.contains(trial) {
+            if (k as f64) < substeps {
+                counters.band_stops += 1;
+            }
+            break;
+        }
+    }
+    if end != from {
+        cells.move_particle(index, end);
+    }
+    MoveResult { end, blocked_by }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::components::ColourState;
+
+    fn single(at: DVec2) -> CellList {
+        let mut cells = CellList::new(20.0, 0.5, 2);
+        assert!(cells.push(at, ColourState::Green));
+        cells
+    }
+
+    #[test]
+    fn long_move_is_stopped_before_a_disc_it_would_jump_over() {
+        let mut cells = single(DVec2::ZERO);
+        assert!(cells.push(DVec2::new(3.0, 0.0), ColourState::Red));
+        let mut counters = NumericsCounters::default();
+        let band = FixingBand::new(15.0, 0.5);
+        // A 6 um jump would land beyond the red disc at x = 3 without overlapping it.
+        let result = displace(&mut cells, &mut counters, band, 0.25, 0, DVec2::ZERO, DVec2::new(6.0, 0.0));
+        assert_eq!(result.blocked_by, Some(Blocker::Pinned));
+        assert!(result.end.x <= 2.0 + 1e-12 && result.end.x > 1.7, "end {:?}", result.end);
+        assert_eq!(counters.substepped_moves, 1);
+        assert_eq!(counters.largest_displacement_um, 6.0);
+    }
+
+    #[test]
+    fn long_move_ends_in_the_fixing_band() {
+        let mut cells = single(DVec2::new(10.0, 0.0));
+        let mut counters = NumericsCounters::default();
+        let band = FixingBand::new(14.0, 0.5);
+        let result = displace(&mut cells, &mut counters, band, 0.25, 0, DVec2::new(10.0, 0.0), DVec2::new(8.0, 0.0));
+        assert!(band.contains(result.end));
+        assert_eq!(result.end, DVec2::new(13.5, 0.0));
+        assert_eq!(counters.band_stops, 1);
+    }
+
+    #[test]
+    fn short_move_is_all_or_nothing() {
+        let mut cells = single(DVec2::ZERO);
+        assert!(cells.push(DVec2::new(1.05, 0.0), ColourState::Green));
+        let mut counters = NumericsCounters::default();
+        let band = FixingBand::new(15.0, 0.5);
+        let result = displace(&mut cells, &mut counters, band, 0.25, 0, DVec2::ZERO, DVec2::new(0.1, 0.0));
+        assert_eq!(result, MoveResult { end: DVec2::ZERO, blocked_by: Some(Blocker::Free) });
+        assert_eq!(counters.substepped_moves, 0);
+    }
+}

@@ -1,0 +1,77 @@
+//! The tick schedule, built from the scene's effects: the systems in the
+//! paper's order (MODEL.md "One tick"), a disabled effect's system absent.
+
+use bevy_ecs::prelude::*;
+use bevy_ecs::schedule::{LogLevel, ScheduleBuildSettings, SingleThreadedExecutor};
+
+use crate::scene::Effects;
+use crate::systems;
+
+/// The steps of one tick, in order.
+#[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum TickSystems {
+    /// 1. `theta(t)` and `R_f(t)`.
+    FixingRadius,
+    /// 2. Colour-state transitions.
+    Transitions,
+    /// 3. Diffusion of green and yellow particles.
+    Diffusion,
+    /// 4. Advection of green particles.
+    Advection,
+    /// 5. Capillary attraction of black particles.
+    CapillaryAttraction,
+}
+
+/// Label of the tick schedule.
+#[derive(bevy_ecs::schedule::ScheduleLabel, Debug, Clone, PartialEq, Eq, Hash)]
+pub struct Tick;
+
+/// One tick's schedule for the given effects: single-threaded (each system is a
+/// sequential sweep and they all share the cell list), with ambiguity detection
+/// as an error so that two systems touching the same data without an order
+/// cannot slip in.
+pub fn build_schedule(effects: &Effects) -> Schedule {
+    let mut schedule = Schedule::new(Tick);
+    schedule.set_executor(SingleThreadedExecutor::new());
+    schedule.set_build_settings(ScheduleBuildSettings {
+        ambiguity_detection: LogLevel::Error,
+        ..Default::default()
+    });
+    schedule.configure_sets(
+        (
+            TickSystems::FixingRadius,
+            TickSystems::Transitions,
+            TickSystems::Diffusion,
+            TickSystems::Advection,
+            TickSystems::CapillaryAttraction,
+        )
+            .chain(),
+    );
+    schedule.add_systems(systems::update_fixing_radius.in_set(TickSystems::FixingRadius));
+    schedule.add_systems(systems::apply_transitions.in_set(TickSystems::Transitions));
+    if effects.diffusion {
+        schedule.add_systems(systems::diffuse.in_set(TickSystems::Diffusion));
+    }
+    if effects.advection {
+        schedule.add_systems(systems::advect.in_set(TickSystems::Advection));
+    }
+    if effects.capillary_attraction {
+        schedule.add_systems(systems::attract_capillary.in_set(TickSystems::CapillaryAttraction));
+    }
+    schedule
+}
+
+/// Short names of the systems of an initialised schedule, in execution order.
+pub fn system_names(schedule: &Schedule) -> Vec<String> {
+    schedule
+        .systems()
+        .map(|systems| {
+            systems
+                .map(|(_, system)| {
+                    let full = system.name().to_string();
+                    full.rsplit("::").next().unwrap_or(&full).to_string()
+                })
+                .collect()
+        })
+        .unwrap_or_default()
+}

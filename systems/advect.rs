@@ -1,0 +1,116 @@
+//! Advection (MODEL.md tick step 4): green particles are carried radially
+//! outward by the height-averaged capillary flow, rejected on overlap.
+
+use bevy_ecs::prelude::*;
+
+use crate::cell_list::Blocker;
+use crate::cell_list::CellList;
+use crate::components::ColourState;
+use crate::movement::{FixingBand, displace};
+use crate::physics::radial_velocity_over_radius;
+use crate::resources::{Clock, Droplet, FixingRadius, MoveLimits, NumericsCounters, TickActivity};
+use crate::systems::ParticleQuery;
+
+/// Moves each green particle radially outward by `v_r(r, t) dt` (um), with
+/// `v_r = R / (4 rt (t_max - t)) [1/sqrt(1 - rt^2) - (1 - rt^2)]` evaluated at
+/// the tick's time `t = (j - 1) dt`, unless the new disc would overlap another;
+/// blocked by a black or red disc, it turns yellow. Exactly zero on the axis.
+#[allow(clippy::too_many_arguments)]
+pub fn advect(
+    droplet: Res<Droplet>,
+    clock: Res<Clock>,
+    fixing: Res<FixingRadius>,
+    limits: Res<MoveLimits>,
+    mut cells: ResMut<CellList>,
+    mut counters: ResMut<NumericsCounters>,
+    mut activity: ResMut<TickActivity>,
+    mut particles: ParticleQuery,
+) {
+    let band = FixingBand::new(fixing.radius_um, droplet.particle_radius_um);
+    let time_s = clock.tick_time_s();
+    let inverse_radius_squared = 1.0 / (droplet.contact_radius_um * droplet.contact_radius_um);
+    let cells = &mut *cells;
+    let counters = &mut *counters;
+    let mut changes = 0;
+    for (index, mut position, mut state) in particles.iter_mut() {
+        if *state != ColourState::Green {
+            continue;
+        }
+        let p = position.0;
+        let rate = radial_velocity_over_radius(p.length_squared() * inverse_radius_squared, time_s, droplet.drying_time_s);
+        let displacement = p * (rate * clock.time_step_s);
+        if displacement == glam::DVec2::ZERO {
+            continue;
+        }
+        let result = displace(cells, counters, band, limits.max_substep_um, index.0, p, displacement);
+        if result.end != p {
+            position.bypass_change_detection().0 = result.end;
+            changes += 1;
+        }
+        if result.blocked_by == Some(Blocker::Pinned) {
+            *state.bypass_change_detection() = ColourState::Yellow;
+            cells.set_state(index.0, ColourState::Yellow);
+            changes += 1;
+        }
+    }
+    activity.changes += changes;
+}
+
+#[cfg(test)]
+mod tests {
+    use bevy_ecs::system::RunSystemOnce;
+    use glam::DVec2;
+
+    use super::*;
+    use crate::components::ColourState::*;
+    use crate::physics::radial_velocity;
+    use crate::systems::test_support::*;
+
+    fn advect_once(start: &[(f64, f64, ColourState)], tick: u64) -> Vec<(DVec2, ColourState)> {
+        let mut world = world_with(18.0, start);
+        world.resource_mut::<Clock>().tick = tick;
+        world.run_system_once(advect).unwrap();
+        particles(&mut world)
+    }
+
+    #[test]
+    fn moves_exactly_v_r_dt_outward_at_the_tick_time() {
+        let start = [(6.0, 8.0, Green), (-3.0, 0.0, Green)];
+        // Tick 501 is evaluated at t = 0.5 s; dt = 1e-3 s; R = 20 um; t_max = 1 s.
+        let after = advect_once(&start, 501);
+        for (k, &(x, y, _)) in start.iter().enumerate() {
+            let p0 = DVec2::new(x, y);
+            let v = radial_velocity(p0.length(), 20.0, 0.5, 1.0);
+            let moved = after[k].0 - p0;
+            assert!((moved.length() - v * 1e-3).abs() < 1e-15, "particle {k}");
+            assert!((moved.normalize() - p0.normalize()).length() < 1e-12, "radial");
+            assert_eq!(after[k].1, Green);
+        }
+    }
+
+    #[test]
+    fn the_axis_does_not_move_and_gives_no_nan() {
+        let after = advect_once(&[(0.0, 0.0, Green)], 999);
+        assert_eq!(after[0].0, DVec2::ZERO);
+    }
+
+    #[test]
+    fn only_green_particles_are_advected() {
+        let start = [(5.0, 0.0, Yellow), (-5.0, 0.0, Black), (0.0, 5.0, Red)];
+        let after = advect_once(&start, 1);
+        for (k, &(x, y, s)) in start.iter().enumerate() {
+            assert_eq!(after[k], (DVec2::new(x, y), s));
+        }
+    }
+
+    #[test]
+    fn blocked_by_pinned_turns_yellow_blocked_by_green_stays_green() {
+        for (front, expect) in [(Red, Yellow), (Black, Yellow), (Green, Green), (Yellow, Green)] {
+            // Touching discs on the x axis; the outer one is in front of the flow.
+            let start = [(10.0, 0.0, Green), (11.0, 0.0, front)];
+            let after = advect_once(&start, 1);
+            assert_eq!(after[0].0, DVec2::new(10.0, 0.0), "front {front:?}");
+            assert_eq!(after[0].1, expect, "front {front:?}");
+        }
+    }
+}

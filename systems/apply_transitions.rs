@@ -1,0 +1,131 @@
+//! State transitions (MODEL.md tick step 2, "Particle states"): the fixing band
+//! captures particles, the receding band pins them, and blocked particles that
+//! diffused back into the bulk rejoin the flow.
+
+use bevy_ecs::prelude::*;
+
+use crate::cell_list::CellList;
+use crate::components::ColourState;
+use crate::resources::{Droplet, FixingRadius, NumericsCounters, TickActivity};
+use crate::systems::ParticleQuery;
+
+/// The rules, in order, for a particle that is not red, at centre distance
+/// `radius_um` from the axis:
+/// 1. `r > R_f + r_p` -> red (for good);
+/// 2. else `|r - R_f| <= r_p` -> black;
+/// 3. else yellow with `r < R_f - 5 d_p` -> green;
+/// 4. otherwise unchanged (a black particle stays black until rule 1).
+#[inline]
+pub fn next_state(state: ColourState, radius_um: f64, fixing_radius_um: f64, particle_radius_um: f64) -> ColourState {
+    match state {
+        ColourState::Red => ColourState::Red,
+        _ if radius_um > fixing_radius_um + particle_radius_um => ColourState::Red,
+        ColourState::Black => ColourState::Black,
+        _ if (radius_um - fixing_radius_um).abs() <= particle_radius_um => ColourState::Black,
+        ColourState::Yellow if radius_um < fixing_radius_um - 10.0 * particle_radius_um => ColourState::Green,
+        other => other,
+    }
+}
+
+/// Applies [`next_state`] to every non-red particle, counts the particles per
+/// state into [`TickActivity`], and counts band pass-overs (green or yellow
+/// straight to red) into [`NumericsCounters`].
+pub fn apply_transitions(
+    droplet: Res<Droplet>,
+    fixing: Res<FixingRadius>,
+    mut cells: ResMut<CellList>,
+    mut activity: ResMut<TickActivity>,
+    mut counters: ResMut<NumericsCounters>,
+    mut particles: ParticleQuery,
+) {
+    let rp = droplet.particle_radius_um;
+    let rf = fixing.radius_um;
+    let mut counts = [0u64; 4];
+    let mut changes = 0;
+    let mut passovers = 0;
+    for (index, position, mut state) in particles.iter_mut() {
+        let old = *state;
+        if old != ColourState::Red {
+            let new = next_state(old, position.0.length(), rf, rp);
+            if new != old {
+                if new == ColourState::Red && old != ColourState::Black {
+                    passovers += 1;
+                }
+                *state.bypass_change_detection() = new;
+                cells.set_state(index.0, new);
+                changes += 1;
+            }
+        }
+        counts[*state as usize] += 1;
+    }
+    activity.counts = counts;
+    activity.changes += changes;
+    counters.band_passovers += passovers;
+}
+
+#[cfg(test)]
+mod tests {
+    use bevy_ecs::system::RunSystemOnce;
+
+    use super::*;
+    use crate::components::ColourState::*;
+    use crate::systems::test_support::*;
+
+    const RF: f64 = 10.0;
+    const EPS: f64 = 1e-9;
+
+    /// Runs the system once on particles at (x, 0) and returns their new states.
+    fn after_transitions(particles: &[(f64, ColourState)]) -> Vec<ColourState> {
+        // Spread the particles over y so that they never overlap.
+        let placed: Vec<_> = particles
+            .iter()
+            .enumerate()
+            .map(|(k, &(r, s))| {
+                let angle_step = 0.4 * k as f64;
+                (r * angle_step.cos(), r * angle_step.sin(), s)
+            })
+            .collect();
+        let mut world = world_with(RF, &placed);
+        world.run_system_once(apply_transitions).unwrap();
+        particles_of(&mut world)
+    }
+
+    fn particles_of(world: &mut World) -> Vec<ColourState> {
+        particles(world).into_iter().map(|(_, s)| s).collect()
+    }
+
+    #[test]
+    fn outside_the_band_is_red_just_inside_its_outer_edge_is_black() {
+        let states = after_transitions(&[(RF + RP + EPS, Green), (RF + RP - EPS, Green), (RF + RP + EPS, Black), (RF + RP - EPS, Yellow)]);
+        assert_eq!(states, vec![Red, Black, Red, Black]);
+    }
+
+    #[test]
+    fn inner_edge_of_the_band() {
+        let states = after_transitions(&[(RF - RP + EPS, Green), (RF - RP - EPS, Green), (RF - RP - EPS, Yellow)]);
+        assert_eq!(states, vec![Black, Green, Yellow]);
+    }
+
+    #[test]
+    fn yellow_turns_green_only_five_diameters_inside() {
+        let states = after_transitions(&[(RF - 10.0 * RP - EPS, Yellow), (RF - 10.0 * RP + EPS, Yellow)]);
+        assert_eq!(states, vec![Green, Yellow]);
+    }
+
+    #[test]
+    fn black_stays_black_until_outside_and_red_is_final() {
+        let states = after_transitions(&[(2.0, Black), (2.0 + RP, Red)]);
+        assert_eq!(states, vec![Black, Red]);
+    }
+
+    #[test]
+    fn counts_states_and_pass_overs() {
+        let mut world = world_with(RF, &[(RF + 2.0, 0.0, Green), (0.0, RF + 2.0, Black), (0.0, 0.0, Yellow), (-RF, 0.0, Green)]);
+        world.run_system_once(apply_transitions).unwrap();
+        let activity = *world.resource::<TickActivity>();
+        // yellow on the axis -> green, green on R_f -> black, the two outside -> red
+        assert_eq!(activity.counts, [1, 0, 1, 2]);
+        assert_eq!(activity.changes, 4);
+        assert_eq!(world.resource::<NumericsCounters>().band_passovers, 1);
+    }
+}

@@ -1,0 +1,106 @@
+//! Capillary attraction (MODEL.md tick step 5): a black particle, held in the
+//! thin film, jumps into contact with its nearest black or red neighbour; this
+//! is what grows the chains ("snakes") and dendrites of the deposit.
+
+use bevy_ecs::prelude::*;
+
+use crate::cell_list::{CellList, OVERLAP_TOLERANCE};
+use crate::components::ColourState;
+use crate::resources::{CapillaryReach, Droplet, NumericsCounters, TickActivity};
+use crate::systems::ParticleQuery;
+
+/// For each black particle `i`, finds the nearest other black or red particle
+/// `j` with centre distance `<= R_n`. If there is one and they do not already
+/// touch, the trial position is `p_j + 2 r_p unit(p_i - p_j)` (touching `j` on
+/// the line between them); it is accepted if it overlaps no disc but `j`.
+pub fn attract_capillary(
+    reach: Res<CapillaryReach>,
+    droplet: Res<Droplet>,
+    mut cells: ResMut<CellList>,
+    mut counters: ResMut<NumericsCounters>,
+    mut activity: ResMut<TickActivity>,
+    mut particles: ParticleQuery,
+) {
+    let contact_um = 2.0 * droplet.particle_radius_um;
+    let touching_um = contact_um * (1.0 + OVERLAP_TOLERANCE);
+    let mut jumps = 0;
+    for (index, mut position, state) in particles.iter_mut() {
+        if *state != ColourState::Black {
+            continue;
+        }
+        let p = position.0;
+        let Some((partner, distance)) = cells.nearest_within(index.0, p, reach.reach_um, ColourState::is_pinned) else {
+            continue;
+        };
+        if distance <= touching_um {
+            continue;
+        }
+        let anchor = cells.position(partner);
+        let target = anchor + (p - anchor) * (contact_um / distance);
+        if cells.blocker(index.0, partner, target).is_none() {
+            cells.move_particle(index.0, target);
+            position.bypass_change_detection().0 = target;
+            jumps += 1;
+        }
+    }
+    counters.capillary_jumps += jumps;
+    activity.changes += jumps;
+}
+
+#[cfg(test)]
+mod tests {
+    use bevy_ecs::system::RunSystemOnce;
+    use glam::DVec2;
+
+    use super::*;
+    use crate::components::ColourState::*;
+    use crate::systems::test_support::*;
+
+    fn attract_once(start: &[(f64, f64, ColourState)], reach_um: f64) -> Vec<(DVec2, ColourState)> {
+        let mut world = world_with(10.0, start);
+        world.insert_resource(CapillaryReach { reach_um });
+        world.run_system_once(attract_capillary).unwrap();
+        particles(&mut world)
+    }
+
+    #[test]
+    fn snaps_into_contact_with_the_nearest_pinned_particle() {
+        let after = attract_once(&[(0.0, 0.0, Black), (4.0, 0.0, Red), (0.0, -6.0, Black)], 7.0);
+        assert_eq!(after[0], (DVec2::new(3.0, 0.0), Black));
+        assert_eq!(after[1], (DVec2::new(4.0, 0.0), Red));
+        // The third particle then sees particle 0 at its new place, 6.7 um away,
+        // nearer than the red one at 7.2 um.
+        let anchor = DVec2::new(3.0, 0.0);
+        let expected = anchor + (DVec2::new(0.0, -6.0) - anchor).normalize();
+        assert!((after[2].0 - expected).length() < 1e-12, "{:?}", after[2].0);
+    }
+
+    #[test]
+    fn ignores_green_and_yellow_and_anything_beyond_the_reach() {
+        let after = attract_once(&[(0.0, 0.0, Black), (2.0, 0.0, Green), (0.0, 2.0, Yellow), (-7.01, 0.0, Red)], 7.0);
+        assert_eq!(after[0].0, DVec2::ZERO);
+    }
+
+    #[test]
+    fn reach_is_inclusive() {
+        let after = attract_once(&[(0.0, 0.0, Black), (-7.0, 0.0, Red)], 7.0);
+        assert_eq!(after[0].0, DVec2::new(-6.0, 0.0));
+    }
+
+    #[test]
+    fn does_not_move_into_a_third_particle() {
+        // The contact point (3, 0) next to the red disc at (4, 0) is taken by a green disc.
+        let start = [(0.0, 0.0, Black), (4.0, 0.0, Red), (2.5, 0.0, Green)];
+        let after = attract_once(&start, 7.0);
+        assert_eq!(after[0].0, DVec2::ZERO);
+    }
+
+    #[test]
+    fn touching_particles_stay_and_green_and_red_never_jump() {
+        let start = [(0.0, 0.0, Black), (1.0, 0.0, Red), (5.0, 5.0, Green), (5.0, 3.0, Red)];
+        let after = attract_once(&start, 7.0);
+        for (k, &(x, y, s)) in start.iter().enumerate() {
+            assert_eq!(after[k], (DVec2::new(x, y), s), "particle {k}");
+        }
+    }
+}

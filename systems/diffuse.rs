@@ -1,0 +1,158 @@
+//! Diffusion (MODEL.md tick step 3): a fixed-length random step for green and
+//! yellow particles, rejected on overlap.
+
+use bevy_ecs::prelude::*;
+use glam::DVec2;
+use rand::RngExt;
+
+use crate::cell_list::{Blocker, CellList};
+use crate::components::ColourState;
+use crate::movement::{FixingBand, displace};
+use crate::resources::{DiffusionStep, Droplet, FixingRadius, MoveLimits, NumericsCounters, SimRng, TickActivity};
+use crate::systems::ParticleQuery;
+
+/// A direction uniform on the circle, drawn by rejection from the square
+/// `[-1, 1)^2`: the same distribution as `alpha` uniform in `[-pi, pi)`, without
+/// `sin`/`cos`, whose last bit differs between maths libraries (so runs stay
+/// bit-identical on every machine), and cheaper.
+#[inline]
+pub fn random_direction(rng: &mut SimRng) -> DVec2 {
+    loop {
+        let x: f64 = rng.0.random_range(-1.0..1.0);
+        let y: f64 = rng.0.random_range(-1.0..1.0);
+        let q = x * x + y * y;
+        if q <= 1.0 && q > 1e-12 {
+            return DVec2::new(x, y) / q.sqrt();
+        }
+    }
+}
+
+/// Moves each green or yellow particle `sqrt(2 D dt)` um (or `sqrt(4 D dt)`
+/// with the planar convention) in a uniform random direction, unless the new
+/// disc would overlap another. A green particle blocked by a black or red disc
+/// turns yellow.
+#[allow(clippy::too_many_arguments)]
+pub fn diffuse(
+    step: Res<DiffusionStep>,
+    droplet: Res<Droplet>,
+    fixing: Res<FixingRadius>,
+    limits: Res<MoveLimits>,
+    mut rng: ResMut<SimRng>,
+    mut cells: ResMut<CellList>,
+    mut counters: ResMut<NumericsCounters>,
+    mut activity: ResMut<TickActivity>,
+    mut particles: ParticleQuery,
+) {
+    let band = FixingBand::new(fixing.radius_um, droplet.particle_radius_um);
+    let rng = &mut *rng;
+    let cells = &mut *cells;
+    let counters = &mut *counters;
+    let mut changes = 0;
+    for (index, mut position, mut state) in particles.iter_mut() {
+        if !matches!(*state, ColourState::Green | ColourState::Yellow) {
+            continue;
+        }
+        let displacement = random_direction(rng) * step.length_um;
+        let result = displace(cells, counters, band, limits.max_substep_um, index.0, position.0, displacement);
+        if result.end != position.0 {
+            position.bypass_change_detection().0 = result.end;
+            changes += 1;
+        }
+        if result.blocked_by == Some(Blocker::Pinned) && *state == ColourState::Green {
+            *state.bypass_change_detection() = ColourState::Yellow;
+            cells.set_state(index.0, ColourState::Yellow);
+            changes += 1;
+        }
+    }
+    activity.changes += changes;
+}
+
+#[cfg(test)]
+mod tests {
+    use bevy_ecs::system::RunSystemOnce;
+
+    use super::*;
+    use crate::components::ColourState::*;
+    use crate::systems::test_support::*;
+
+    const STEP: f64 = 0.2;
+
+    fn diffuse_once(particles_in: &[(f64, f64, ColourState)], seed: u64) -> Vec<(DVec2, ColourState)> {
+        let mut world = world_with(15.0, particles_in);
+        world.insert_resource(DiffusionStep { length_um: STEP });
+        world.insert_resource(SimRng::seeded(seed));
+        world.run_system_once(diffuse).unwrap();
+        particles(&mut world)
+    }
+
+    #[test]
+    fn free_particles_move_exactly_one_step_length() {
+        let start = [(0.0, 0.0, Green), (5.0, 0.0, Yellow), (-5.0, 0.0, Green)];
+        for seed in 0..20 {
+            for (k, (p, s)) in diffuse_once(&start, seed).into_iter().enumerate() {
+                let d = (p - DVec2::new(start[k].0, start[k].1)).length();
+                assert!((d - STEP).abs() < 1e-12, "seed {seed}, particle {k}: moved {d}");
+                assert_eq!(s, start[k].2);
+            }
+        }
+    }
+
+    #[test]
+    fn black_and_red_particles_do_not_diffuse() {
+        let start = [(0.0, 0.0, Black), (5.0, 0.0, Red)];
+        let after = diffuse_once(&start, 1);
+        assert_eq!(after, vec![(DVec2::ZERO, Black), (DVec2::new(5.0, 0.0), Red)]);
+    }
+
+    #[test]
+    fn green_blocked_by_pinned_turns_yellow_blocked_by_green_does_not() {
+        // Discs at distance 1.0 + 1e-6 (touching, r_p = 0.5): any step of 0.2 in a
+        // direction within about 84 degrees of the neighbour overlaps it. Over many
+        // seeds some steps are rejected; the state after a rejection tells the rule.
+        let mut saw_pinned_rejection = false;
+        let mut saw_free_rejection = false;
+        for seed in 0..40 {
+            for (neighbour, expect) in [(Red, Yellow), (Black, Yellow), (Green, Green), (Yellow, Green)] {
+                let start = [(0.0, 0.0, Green), (1.0 + 1e-6, 0.0, neighbour)];
+                let after = diffuse_once(&start, seed);
+                let (p, s) = after[0];
+                if p == DVec2::ZERO {
+                    assert_eq!(s, expect, "seed {seed}, neighbour {neighbour:?}");
+                    if neighbour.is_pinned() {
+                        saw_pinned_rejection = true;
+                    } else {
+                        saw_free_rejection = true;
+                    }
+                } else {
+                    assert_eq!(s, Green);
+                    let gap = (p - after[1].0).length();
+                    assert!(gap >= 1.0 - 1e-9, "moved into its neighbour: gap {gap}");
+                }
+            }
+        }
+        assert!(saw_pinned_rejection && saw_free_rejection);
+    }
+
+    #[test]
+    fn same_seed_same_moves() {
+        let start = [(0.0, 0.0, Green), (3.0, 0.0, Yellow)];
+        assert_eq!(diffuse_once(&start, 7), diffuse_once(&start, 7));
+        assert_ne!(diffuse_once(&start, 7), diffuse_once(&start, 8));
+    }
+
+    #[test]
+    fn directions_are_uniform_on_the_circle() {
+        // Mean of cos and sin over many draws vanishes within 5 standard errors.
+        let mut rng = SimRng::seeded(3);
+        let n = 200_000;
+        let (mut sx, mut sy) = (0.0, 0.0);
+        for _ in 0..n {
+            let d = random_direction(&mut rng);
+            assert!((d.length() - 1.0).abs() < 1e-12);
+            sx += d.x;
+            sy += d.y;
+        }
+        let se = (0.5 / n as f64).sqrt();
+        assert!((sx / n as f64).abs() < 5.0 * se && (sy / n as f64).abs() < 5.0 * se);
+    }
+}
