@@ -151,7 +151,9 @@ impl CellList {
             let slot = self.cells[new_cell]
                 .iter_mut()
                 .find(|s| **s == EMPTY)
-                .expect("cell overflow: only possible if discs overlap, which every move rules out");
+                .expect(
+                    "cell overflow: only possible if discs overlap, which every move rules out",
+                );
             *slot = index;
             self.cell_of[i] = new_cell as u32;
         }
@@ -256,7 +258,13 @@ impl CellList {
 
     /// Calls `f(other_index, offset)` for every particle other than `index`
     /// whose centre lies within `radius_um` of `centre` (`offset = other - centre`).
-    pub fn for_each_within(&self, index: u32, centre: DVec2, radius_um: f64, mut f: impl FnMut(u32, DVec2)) {
+    pub fn for_each_within(
+        &self,
+        index: u32,
+        centre: DVec2,
+        radius_um: f64,
+        mut f: impl FnMut(u32, DVec2),
+    ) {
         let (cx, cy) = self.cell_coords(centre);
         let n = self.cells_per_side;
         let reach = (radius_um / self.cell_side_um).ceil() as usize;
@@ -293,14 +301,24 @@ mod tests {
     fn touching_is_allowed_overlap_is_not() {
         let cells = grid_with(&[(0.0, 0.0, ColourState::Green)]);
         assert_eq!(cells.blocker(99, 99, DVec2::new(1.0, 0.0)), None);
-        assert_eq!(cells.blocker(99, 99, DVec2::new(0.999, 0.0)), Some(Blocker::Free));
-        assert_eq!(cells.blocker(0, 0, DVec2::new(0.5, 0.0)), None, "a particle never blocks itself");
+        assert_eq!(
+            cells.blocker(99, 99, DVec2::new(0.999, 0.0)),
+            Some(Blocker::Free)
+        );
+        assert_eq!(
+            cells.blocker(0, 0, DVec2::new(0.5, 0.0)),
+            None,
+            "a particle never blocks itself"
+        );
     }
 
     #[test]
     fn pinned_blocker_wins_over_free_one() {
         let cells = grid_with(&[(0.0, 0.0, ColourState::Green), (1.6, 0.0, ColourState::Red)]);
-        assert_eq!(cells.blocker(99, 99, DVec2::new(0.8, 0.0)), Some(Blocker::Pinned));
+        assert_eq!(
+            cells.blocker(99, 99, DVec2::new(0.8, 0.0)),
+            Some(Blocker::Pinned)
+        );
     }
 
     #[test]
@@ -308,7 +326,10 @@ mod tests {
         let mut cells = grid_with(&[(0.0, 0.0, ColourState::Green)]);
         cells.move_particle(0, DVec2::new(5.0, -3.0));
         assert_eq!(cells.blocker(99, 99, DVec2::new(0.0, 0.0)), None);
-        assert_eq!(cells.blocker(99, 99, DVec2::new(5.2, -3.0)), Some(Blocker::Free));
+        assert_eq!(
+            cells.blocker(99, 99, DVec2::new(5.2, -3.0)),
+            Some(Blocker::Free)
+        );
     }
 
     #[test]
@@ -320,8 +341,14 @@ mod tests {
             (0.0, -4.0, ColourState::Red),
         ]);
         let pinned = |s: ColourState| s.is_pinned();
-        assert_eq!(cells.nearest_within(0, DVec2::ZERO, 5.0, pinned), Some((2, 4.0)));
+        assert_eq!(
+            cells.nearest_within(0, DVec2::ZERO, 5.0, pinned),
+            Some((2, 4.0))
+        );
         assert_eq!(cells.nearest_within(0, DVec2::ZERO, 3.9, pinned), None);
-        assert_eq!(cells.nearest_within(0, DVec2::ZERO, 5.0, |_| true), Some((1, 3.0)));
+        assert_eq!(
+            cells.nearest_within(0, DVec2::ZERO, 5.0, |_| true),
+            Some((1, 3.0))
+        );
     }
 }

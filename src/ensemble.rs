@@ -1,0 +1,259 @@
+//! Statistics over the repeats of a scene: mean and standard deviation of the
+//! profiles, the front and every summary number.
+
+use serde::Serialize;
+
+use crate::components::ColourState;
+use crate::physics;
+use crate::run::RepeatOutput;
+use crate::scene::Scene;
+use crate::setup::derive;
+
+/// Mean and sample standard deviation of the repeats where a quantity exists.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Stat {
+    /// Mean over the `n` repeats where the quantity exists.
+    pub mean: f64,
+    /// Sample standard deviation (`n - 1` in the denominator); absent for `n = 1`.
+    pub sd: Option<f64>,
+    /// Number of repeats that contributed.
+    pub n: usize,
+}
+
+impl Stat {
+    /// Statistics of the present values; `None` if none is present.
+    pub fn of(values: impl IntoIterator<Item = Option<f64>>) -> Option<Stat> {
+        let values: Vec<f64> = values.into_iter().flatten().collect();
+        let n = values.len();
+        if n == 0 {
+            return None;
+        }
+        let mean = values.iter().sum::<f64>() / n as f64;
+        let sd = (n > 1).then(|| {
+            (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt()
+        });
+        Some(Stat { mean, sd, n })
+    }
+
+    /// Statistics of values present in every repeat.
+    pub fn all(values: impl IntoIterator<Item = f64>) -> Stat {
+        Self::of(values.into_iter().map(Some)).expect("at least one repeat")
+    }
+
+    /// The standard deviation, 0 where there is a single repeat.
+    pub fn sd_or_zero(&self) -> f64 {
+        self.sd.unwrap_or(0.0)
+    }
+}
+
+/// The summary numbers over repeats (`summary.json`'s `observables`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ObservableStats {
+    /// Peak bin of the final profile (units of `N_p / R^2`).
+    pub peak_density: Stat,
+    /// Mean final density at `rt < 0.5`.
+    pub centre_density: Stat,
+    /// Final density in the ring (absent without a ring).
+    pub ring_density: Option<Stat>,
+    /// Area fraction of the densest bin.
+    pub plateau_packing_fraction: Stat,
+    /// Area fraction of the ring (absent without a ring).
+    pub ring_packing_fraction: Option<Stat>,
+    /// Mean `|psi6|` of ring particles (absent without a ring).
+    pub ring_hexatic_order: Option<Stat>,
+    /// Final inner front `r_in / R`.
+    pub inner_front_over_r: Stat,
+    /// `t_cri / t_max` (absent without a ring or a crossing).
+    pub critical_time_fraction: Option<Stat>,
+    /// `r_cri / R = R_f(t_cri) / R`.
+    pub critical_radius_over_r: Option<Stat>,
+}
+
+/// Numerical counters of one repeat (`summary.json`'s `numerics`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RepeatNumerics {
+    /// Repeat number (0-based).
+    pub repeat: u32,
+    /// Its seed.
+    pub seed: u64,
+    /// Nominal ticks `round(t_max / dt)`.
+    pub total_ticks: u64,
+    /// Ticks stepped before the fixed-point stop (equal to `total_ticks` if none).
+    pub ticks_stepped: u64,
+    /// Largest displacement one diffusion or advection move asked for, in `r_p`.
+    pub largest_displacement_rp: f64,
+    /// Moves split into collision-checked sub-steps.
+    pub substepped_moves: u64,
+    /// Sub-stepped moves that ended early on entering the fixing band.
+    pub band_stops: u64,
+    /// Particles the fixing band passed over within one tick (green or yellow straight to red).
+    pub band_passovers: u64,
+    /// Accepted capillary jumps.
+    pub capillary_jumps: u64,
+}
+
+/// Wall time and throughput (the only part of the outputs that differs between
+/// otherwise identical runs).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Performance {
+    /// Wall seconds of the whole run, all repeats.
+    pub wall_time_s: f64,
+    /// Threads used.
+    pub threads: usize,
+    /// `N_p` x nominal ticks x repeats.
+    pub particle_steps: f64,
+    /// Particle-steps per wall second.
+    pub particle_steps_per_second: f64,
+}
+
+/// `summary.json`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    /// Scene name.
+    pub scene: String,
+    /// `deposit` version.
+    pub program_version: String,
+    /// Number of repeats.
+    pub repeats: usize,
+    /// Repeats in which a ring formed (final peak >= 1.3 x centre density).
+    pub repeats_with_ring: usize,
+    /// The measured numbers.
+    pub observables: ObservableStats,
+    /// Final particles per state.
+    pub final_counts: std::collections::BTreeMap<String, Stat>,
+    /// Per-repeat numerical counters.
+    pub numerics: Vec<RepeatNumerics>,
+    /// Timing.
+    pub performance: Performance,
+}
+
+/// One row of the averaged front.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FrontRow {
+    /// Time, s.
+    pub time_s: f64,
+    /// `R_f(t)`, um.
+    pub fixing_radius_um: f64,
+    /// `r_in(t)` over repeats, um.
+    pub inner_front_um: Stat,
+    /// Deegan's inner front `R_f(0) - w(t)`, um, with `p` the measured ring packing
+    /// fraction (absent without a ring).
+    pub deegan_inner_front_um: Option<f64>,
+}
+
+/// Everything averaged over repeats.
+#[derive(Debug, Clone)]
+pub struct Ensemble {
+    /// Per profile time, per bin.
+    pub profiles: Vec<Vec<Stat>>,
+    /// The averaged front.
+    pub front: Vec<FrontRow>,
+    /// `summary.json`.
+    pub summary: Summary,
+}
+
+/// Averages the repeats (given in repeat order) of `scene`.
+pub fn aggregate(scene: &Scene, repeats: &[RepeatOutput], performance: Performance) -> Ensemble {
+    let bins = scene.outputs.profile_bins as usize;
+    let profiles = (0..scene.outputs.profile_times.len())
+        .map(|k| {
+            (0..bins)
+                .map(|b| Stat::all(repeats.iter().map(|r| r.profiles[k][b])))
+                .collect()
+        })
+        .collect();
+    let obs = |f: &dyn Fn(&RepeatOutput) -> Option<f64>| Stat::of(repeats.iter().map(f));
+    let always = |f: &dyn Fn(&RepeatOutput) -> f64| Stat::all(repeats.iter().map(f));
+    let observables = ObservableStats {
+        peak_density: always(&|r| r.observables.peak_density),
+        centre_density: always(&|r| r.observables.centre_density),
+        ring_density: obs(&|r| r.observables.ring_density),
+        plateau_packing_fraction: always(&|r| r.observables.plateau_packing_fraction),
+        ring_packing_fraction: obs(&|r| r.observables.ring_packing_fraction),
+        ring_hexatic_order: obs(&|r| r.observables.ring_hexatic_order),
+        inner_front_over_r: always(&|r| r.observables.inner_front_over_r),
+        critical_time_fraction: obs(&|r| r.observables.critical_time_fraction),
+        critical_radius_over_r: obs(&|r| r.observables.critical_radius_over_r),
+    };
+    let derived = derive(scene);
+    let droplet = derived.droplet;
+    let phi = physics::volume_fraction(
+        scene.particles.count as usize,
+        droplet.particle_radius_um,
+        droplet.contact_radius_um,
+        droplet.initial_contact_angle_rad,
+    );
+    let packing = observables.ring_packing_fraction.map(|s| s.mean);
+    let front = (0..repeats[0].front.len())
+        .map(|i| {
+            let sample = repeats[0].front[i];
+            FrontRow {
+                time_s: sample.time_s,
+                fixing_radius_um: sample.fixing_radius_um,
+                inner_front_um: Stat::all(repeats.iter().map(|r| r.front[i].inner_front_um)),
+                deegan_inner_front_um: packing.map(|p| {
+                    droplet.initial_fixing_radius_um
+                        - physics::deegan_ring_width(
+                            droplet.contact_radius_um,
+                            phi,
+                            p,
+                            sample.time_s / droplet.drying_time_s,
+                        )
+                }),
+            }
+        })
+        .collect();
+    let final_counts = ColourState::ALL
+        .iter()
+        .map(|s| {
+            (
+                s.name().to_string(),
+                always(&|r| r.observables.final_counts[*s as usize] as f64),
+            )
+        })
+        .collect();
+    let numerics = repeats
+        .iter()
+        .map(|r| RepeatNumerics {
+            repeat: r.repeat,
+            seed: r.seed,
+            total_ticks: r.total_ticks,
+            ticks_stepped: r.ticks_stepped,
+            largest_displacement_rp: r.counters.largest_displacement_um
+                / droplet.particle_radius_um,
+            substepped_moves: r.counters.substepped_moves,
+            band_stops: r.counters.band_stops,
+            band_passovers: r.counters.band_passovers,
+            capillary_jumps: r.counters.capillary_jumps,
+        })
+        .collect();
+    Ensemble {
+        profiles,
+        front,
+        summary: Summary {
+            scene: scene.name.clone(),
+            program_version: env!("CARGO_PKG_VERSION").to_string(),
+            repeats: repeats.len(),
+            repeats_with_ring: repeats.iter().filter(|r| r.observables.has_ring).count(),
+            observables,
+            final_counts,
+            numerics,
+            performance,
+        },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stat_uses_sample_sd_and_skips_absent_values() {
+        let s = Stat::of([Some(1.0), None, Some(3.0)]).unwrap();
+        assert_eq!(s.mean, 2.0);
+        assert_eq!(s.sd, Some(2f64.sqrt()));
+        assert_eq!(s.n, 2);
+        assert_eq!(Stat::of([None, None]), None);
+        assert_eq!(Stat::all([5.0]).sd, None);
+    }
+}

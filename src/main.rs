@@ -1,1 +1,320 @@
-fn main() {}
+//! `deposit` command line: `run` a scene (the built-in default when none is
+//! given) or `check` one without running it.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use anyhow::{Context, Result};
+use bevy_ecs::prelude::World;
+use clap::{Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+use deposit::output::{default_out_dir, run_to_folder};
+use deposit::physics;
+use deposit::scene::{Effect, LoadedScene, disable, load_scene};
+use deposit::schedule::{build_schedule, system_names};
+use deposit::setup::derive;
+
+#[derive(Parser)]
+#[command(
+    name = "deposit",
+    version,
+    about = "Colloidal deposits from drying droplets (Kolegov & Barash 2019), as an ECS simulation"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a scene (default: the built-in default scene) and write its outputs.
+    Run(RunArgs),
+    /// Validate a scene and print the schedule and derived quantities, without running it.
+    Check {
+        /// Scene file (RON); the built-in default scene when omitted.
+        scene: Option<PathBuf>,
+    },
+}
+
+#[derive(clap::Args)]
+struct RunArgs {
+    /// Scene file (RON); the built-in default scene when omitted.
+    scene: Option<PathBuf>,
+    /// Output folder (default: runs/<scene name>, or runs/<name>-2, ... if taken).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Replace the output folder if it already holds files.
+    #[arg(long)]
+    force: bool,
+    /// Number of repeats (overrides the scene).
+    #[arg(long)]
+    repeats: Option<u32>,
+    /// Base seed (overrides the scene).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Worker threads for the repeats (default: all cores). Results do not depend on it.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Switch an effect off (repeatable).
+    #[arg(long, value_enum)]
+    without: Vec<Effect>,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Run(args) => run(args),
+        Command::Check { scene } => check(scene),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn load(path: Option<&PathBuf>) -> Result<LoadedScene> {
+    Ok(load_scene(path.map(|p| p.as_path()))?)
+}
+
+fn run(args: RunArgs) -> Result<()> {
+    let mut loaded = load(args.scene.as_ref())?;
+    if let Some(repeats) = args.repeats {
+        loaded.scene.repeats = repeats;
+    }
+    if let Some(seed) = args.seed {
+        loaded.scene.seed = seed;
+    }
+    for effect in &args.without {
+        disable(&mut loaded.scene, *effect);
+    }
+    loaded
+        .revalidate()
+        .context("after command-line overrides")?;
+    let scene = &loaded.scene;
+    let target = args
+        .out
+        .clone()
+        .unwrap_or_else(|| default_out_dir(&scene.name));
+    let threads = args
+        .threads
+        .unwrap_or_else(|| {
+            std::thread::available_parallelism()
+                .map(|n| n.get())
+                .unwrap_or(1)
+        })
+        .max(1);
+    let derived = derive(scene);
+    let total = derived.total_ticks * scene.repeats as u64;
+    let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{msg} [{bar:40}] {percent}% ticks, {elapsed} elapsed, eta {eta}",
+        )
+        .expect("valid template")
+        .progress_chars("=> "),
+    );
+    bar.set_message(format!(
+        "{}: {} repeats on {} threads",
+        scene.name, scene.repeats, threads
+    ));
+    let done = AtomicU64::new(0);
+    let progress = |ticks: u64| {
+        let now = done.fetch_add(ticks, Ordering::Relaxed) + ticks;
+        bar.set_position(now);
+    };
+    let (dir, ensemble) = run_to_folder(scene, threads, &target, args.force, &progress)
+        .with_context(|| format!("scene {}", loaded.origin))?;
+    bar.finish_and_clear();
+    print_summary(&loaded, &ensemble.summary, &dir);
+    Ok(())
+}
+
+fn show(stat: Option<&deposit::ensemble::Stat>) -> String {
+    match stat {
+        None => "absent".into(),
+        Some(s) => match s.sd {
+            Some(sd) => format!("{:.4} +- {:.4}", s.mean, sd),
+            None => format!("{:.4}", s.mean),
+        },
+    }
+}
+
+/// Writes to standard output, ignoring a closed pipe (`deposit check x | head`).
+fn emit(text: &str) {
+    use std::io::Write;
+    let _ = std::io::stdout().lock().write_all(text.as_bytes());
+}
+
+macro_rules! line {
+    ($out:expr, $($arg:tt)*) => {{
+        use std::fmt::Write as _;
+        let _ = writeln!($out, $($arg)*);
+    }};
+}
+
+fn print_summary(
+    loaded: &LoadedScene,
+    summary: &deposit::ensemble::Summary,
+    dir: &std::path::Path,
+) {
+    let o = &summary.observables;
+    let mut out = String::new();
+    line!(
+        out,
+        "deposit: scene `{}` ({}), {} repeats",
+        summary.scene,
+        loaded.origin,
+        summary.repeats
+    );
+    line!(out, "  outputs in {}", dir.display());
+    line!(
+        out,
+        "  ring formed in {} of {} repeats",
+        summary.repeats_with_ring,
+        summary.repeats
+    );
+    line!(
+        out,
+        "  peak density          {}",
+        show(Some(&o.peak_density))
+    );
+    line!(
+        out,
+        "  centre density        {}",
+        show(Some(&o.centre_density))
+    );
+    line!(
+        out,
+        "  ring density          {}",
+        show(o.ring_density.as_ref())
+    );
+    line!(
+        out,
+        "  plateau packing       {}",
+        show(Some(&o.plateau_packing_fraction))
+    );
+    line!(
+        out,
+        "  ring packing          {}",
+        show(o.ring_packing_fraction.as_ref())
+    );
+    line!(
+        out,
+        "  ring |psi6|           {}",
+        show(o.ring_hexatic_order.as_ref())
+    );
+    line!(
+        out,
+        "  t_cri / t_max         {}",
+        show(o.critical_time_fraction.as_ref())
+    );
+    line!(
+        out,
+        "  r_cri / R             {}",
+        show(o.critical_radius_over_r.as_ref())
+    );
+    line!(
+        out,
+        "  wall time {:.2} s, {:.3e} particle-steps/s on {} threads",
+        summary.performance.wall_time_s,
+        summary.performance.particle_steps_per_second,
+        summary.performance.threads
+    );
+    emit(&out);
+}
+
+fn check(path: Option<PathBuf>) -> Result<()> {
+    let loaded = load(path.as_ref())?;
+    let scene = &loaded.scene;
+    let d = derive(scene);
+    let mut schedule = build_schedule(&scene.effects);
+    let mut world = World::new();
+    schedule
+        .initialize(&mut world)
+        .map_err(|e| anyhow::anyhow!("schedule does not build: {e:?}"))?;
+    let rp = d.droplet.particle_radius_um;
+    let rf0 = d.droplet.initial_fixing_radius_um;
+    let r = d.droplet.contact_radius_um;
+    let mut out = String::new();
+    line!(out, "scene `{}` ({}) is valid", scene.name, loaded.origin);
+    line!(
+        out,
+        "schedule, in order: {}",
+        system_names(&schedule).join(" -> ")
+    );
+    line!(out, "derived quantities:");
+    line!(
+        out,
+        "  R_f(0)                      {rf0:.4} um  (R = {r} um, R_f(0)/R = {:.4})",
+        rf0 / r
+    );
+    line!(
+        out,
+        "  particles                   {} of at most ~{} by random sequential addition (area fraction {:.3})",
+        scene.particles.count,
+        d.rsa_capacity,
+        scene.particles.count as f64 * rp * rp / (d.placement_radius_um * d.placement_radius_um)
+    );
+    if scene.effects.diffusion {
+        line!(
+            out,
+            "  diffusion step              {:.4e} um = {:.4} r_p",
+            d.diffusion_step_um,
+            d.diffusion_step_um / rp
+        );
+    }
+    if scene.effects.advection {
+        let dt = scene.time_step_s;
+        let mid = physics::radial_velocity(0.5 * r, r, 0.0, d.droplet.drying_time_s) * dt;
+        let edge = physics::radial_velocity(rf0 - rp, r, 0.0, d.droplet.drying_time_s) * dt;
+        line!(
+            out,
+            "  advection step at t = 0     {mid:.4e} um at r = R/2, {edge:.4e} um = {:.4} r_p at the band",
+            edge / rp
+        );
+    }
+    if let Some(diffusion) = scene.diffusion.filter(|_| scene.effects.diffusion) {
+        let ordering = (2.0 * rp).powi(2) / diffusion.diffusivity_um2_per_s;
+        line!(
+            out,
+            "  ordering time d_p^2 / D     {ordering:.4} s  (t_max = {} s: {})",
+            d.droplet.drying_time_s,
+            if d.droplet.drying_time_s > ordering {
+                "particles have time to order"
+            } else {
+                "faster than ordering"
+            }
+        );
+    }
+    if let Some(cap) = scene
+        .capillary
+        .filter(|_| scene.effects.capillary_attraction)
+    {
+        line!(
+            out,
+            "  capillary reach R_n         {} um = {:.2} r_p",
+            cap.reach_um,
+            cap.reach_um / rp
+        );
+    }
+    line!(
+        out,
+        "  ticks                       {} (dt = {} s)",
+        d.total_ticks,
+        scene.time_step_s
+    );
+    line!(
+        out,
+        "  particle-steps              {:.4e} per repeat, {:.4e} for {} repeats",
+        d.total_ticks as f64 * scene.particles.count as f64,
+        d.total_ticks as f64 * scene.particles.count as f64 * scene.repeats as f64,
+        scene.repeats
+    );
+    emit(&out);
+    Ok(())
+}

@@ -133,9 +133,21 @@ mod tests {
         let mut counters = NumericsCounters::default();
         let band = FixingBand::new(15.0, 0.5);
         // A 6 um jump would land beyond the red disc at x = 3 without overlapping it.
-        let result = displace(&mut cells, &mut counters, band, 0.25, 0, DVec2::ZERO, DVec2::new(6.0, 0.0));
+        let result = displace(
+            &mut cells,
+            &mut counters,
+            band,
+            0.25,
+            0,
+            DVec2::ZERO,
+            DVec2::new(6.0, 0.0),
+        );
         assert_eq!(result.blocked_by, Some(Blocker::Pinned));
-        assert!(result.end.x <= 2.0 + 1e-12 && result.end.x > 1.7, "end {:?}", result.end);
+        assert!(
+            result.end.x <= 2.0 + 1e-12 && result.end.x > 1.7,
+            "end {:?}",
+            result.end
+        );
         assert_eq!(counters.substepped_moves, 1);
         assert_eq!(counters.largest_displacement_um, 6.0);
     }
@@ -145,7 +157,15 @@ mod tests {
         let mut cells = single(DVec2::new(10.0, 0.0));
         let mut counters = NumericsCounters::default();
         let band = FixingBand::new(14.0, 0.5);
-        let result = displace(&mut cells, &mut counters, band, 0.25, 0, DVec2::new(10.0, 0.0), DVec2::new(8.0, 0.0));
+        let result = displace(
+            &mut cells,
+            &mut counters,
+            band,
+            0.25,
+            0,
+            DVec2::new(10.0, 0.0),
+            DVec2::new(8.0, 0.0),
+        );
         assert!(band.contains(result.end));
         assert_eq!(result.end, DVec2::new(13.5, 0.0));
         assert_eq!(counters.band_stops, 1);
@@ -157,8 +177,22 @@ mod tests {
         assert!(cells.push(DVec2::new(1.05, 0.0), ColourState::Green));
         let mut counters = NumericsCounters::default();
         let band = FixingBand::new(15.0, 0.5);
-        let result = displace(&mut cells, &mut counters, band, 0.25, 0, DVec2::ZERO, DVec2::new(0.1, 0.0));
-        assert_eq!(result, MoveResult { end: DVec2::ZERO, blocked_by: Some(Blocker::Free) });
+        let result = displace(
+            &mut cells,
+            &mut counters,
+            band,
+            0.25,
+            0,
+            DVec2::ZERO,
+            DVec2::new(0.1, 0.0),
+        );
+        assert_eq!(
+            result,
+            MoveResult {
+                end: DVec2::ZERO,
+                blocked_by: Some(Blocker::Free)
+            }
+        );
         assert_eq!(counters.substepped_moves, 0);
     }
 }

@@ -9,7 +9,12 @@ use crate::components::ColourState;
 /// Radial density profile: particles per unit area in `bins` equal-width
 /// annuli of `rt = r / R` on [0, 1], normalised by `N_p / R^2`. A uniform
 /// deposit over the whole disc gives `1 / pi` in every bin.
-pub fn radial_profile(positions: &[DVec2], contact_radius_um: f64, bins: usize, out: &mut Vec<f64>) {
+pub fn radial_profile(
+    positions: &[DVec2],
+    contact_radius_um: f64,
+    bins: usize,
+    out: &mut Vec<f64>,
+) {
     out.clear();
     out.resize(bins, 0.0);
     for p in positions {
@@ -30,11 +35,13 @@ pub fn radial_profile(positions: &[DVec2], contact_radius_um: f64, bins: usize, 
 pub const FRONT_AREA_FRACTION: f64 = 0.3;
 
 /// Inner front `r_in` of the annular deposit, um. Rings of width `d_p = 2 r_p`
-/// are cut inward from the initial fixing band: ring `k` spans
-/// `[R_f(0) + r_p - (k + 1) d_p, R_f(0) + r_p - k d_p)`, so ring 0 is the band
-/// `|r - R_f(0)| <= r_p` itself. `r_in` is the inner edge of the last ring of the
-/// unbroken run, from the outside, whose area fraction of non-green particles is
-/// at least 0.3; `R_f(0)` if ring 0 is below that. `scratch` is reused.
+/// are cut inward from `R_f(0)`: ring `k` spans `[R_f(0) - (k + 1) d_p, R_f(0) - k d_p)`,
+/// so ring 0 is the ring that holds the deposit's outer edge (centres stop on
+/// entering the band at `R_f(0) - r_p`, the middle of ring 0; the few centres
+/// beyond `R_f(0)` count in ring 0 too). `r_in` is the inner edge of the last
+/// ring of the unbroken run, from the outside, whose area fraction of non-green
+/// particles (count x `pi r_p^2` / ring area) is at least 0.3; `R_f(0)` if ring 0
+/// is below that. `scratch` is reused.
 pub fn inner_front(
     positions: &[DVec2],
     states: &[ColourState],
@@ -43,7 +50,7 @@ pub fn inner_front(
     scratch: &mut Vec<u32>,
 ) -> f64 {
     let dp = 2.0 * particle_radius_um;
-    let outer = initial_fixing_radius_um + particle_radius_um;
+    let outer = initial_fixing_radius_um;
     let rings = (outer / dp).ceil() as usize;
     scratch.clear();
     scratch.resize(rings, 0);
@@ -51,12 +58,9 @@ pub fn inner_front(
         if *s == ColourState::Green {
             continue;
         }
-        let depth = (outer - p.length()) / dp;
-        if depth >= 0.0 {
-            let k = depth as usize;
-            if k < rings {
-                scratch[k] += 1;
-            }
+        let k = ((outer - p.length()) / dp).max(0.0) as usize;
+        if k < rings {
+            scratch[k] += 1;
         }
     }
     let disc_area = std::f64::consts::PI * particle_radius_um * particle_radius_um;
@@ -75,7 +79,11 @@ pub fn inner_front(
 
 /// Area fraction of the particles with `r >= r_in` over the annulus from `r_in`
 /// to the outermost disc edge; `None` if no particle lies there.
-pub fn ring_packing_fraction(positions: &[DVec2], particle_radius_um: f64, inner_front_um: f64) -> Option<f64> {
+pub fn ring_packing_fraction(
+    positions: &[DVec2],
+    particle_radius_um: f64,
+    inner_front_um: f64,
+) -> Option<f64> {
     let mut count = 0usize;
     let mut outermost: f64 = 0.0;
     for p in positions {
@@ -95,7 +103,11 @@ pub fn ring_packing_fraction(positions: &[DVec2], particle_radius_um: f64, inner
 /// Mean hexatic order `|psi6|` of the particles with `r >= r_in`: for each,
 /// `|(1/n) sum_j exp(6 i theta_j)|` over its `n >= 1` neighbours within
 /// `1.4 d_p`; particles without neighbours are left out. `None` if none counts.
-pub fn mean_ring_hexatic_order(cells: &CellList, particle_radius_um: f64, inner_front_um: f64) -> Option<f64> {
+pub fn mean_ring_hexatic_order(
+    cells: &CellList,
+    particle_radius_um: f64,
+    inner_front_um: f64,
+) -> Option<f64> {
     let reach = 1.4 * 2.0 * particle_radius_um;
     let mut total = 0.0;
     let mut counted = 0usize;
@@ -142,7 +154,10 @@ mod tests {
         let n = 400;
         for i in 0..n {
             for j in 0..n {
-                let p = DVec2::new((i as f64 + 0.5) / n as f64 * 2.0 - 1.0, (j as f64 + 0.5) / n as f64 * 2.0 - 1.0);
+                let p = DVec2::new(
+                    (i as f64 + 0.5) / n as f64 * 2.0 - 1.0,
+                    (j as f64 + 0.5) / n as f64 * 2.0 - 1.0,
+                );
                 if p.length() < 1.0 {
                     pts.push(p);
                 }
@@ -151,7 +166,10 @@ mod tests {
         let mut profile = Vec::new();
         radial_profile(&pts, 1.0, 10, &mut profile);
         for (k, v) in profile.iter().enumerate() {
-            assert!((v - 1.0 / std::f64::consts::PI).abs() < 0.01, "bin {k}: {v}");
+            assert!(
+                (v - 1.0 / std::f64::consts::PI).abs() < 0.01,
+                "bin {k}: {v}"
+            );
         }
     }
 
@@ -162,7 +180,10 @@ mod tests {
         let mut positions = Vec::new();
         for i in -30i32..=30 {
             for j in -30i32..=30 {
-                let p = DVec2::new(i as f64 + 0.5 * (j & 1) as f64, j as f64 * 3f64.sqrt() / 2.0);
+                let p = DVec2::new(
+                    i as f64 + 0.5 * (j & 1) as f64,
+                    j as f64 * 3f64.sqrt() / 2.0,
+                );
                 if p.length() < 20.0 {
                     assert!(cells.push(p, ColourState::Red));
                     positions.push(p);
@@ -173,11 +194,14 @@ mod tests {
         assert!(interior > 0.9, "{interior}");
         let states = vec![ColourState::Red; positions.len()];
         let mut scratch = Vec::new();
-        // Deposit fills everything out to r = 20 = R_f(0) + r_p, dense: front reaches the axis.
-        let front = inner_front(&positions, &states, 19.5, rp, &mut scratch);
+        // A dense deposit out to r = 20 = R_f(0): the front reaches the axis.
+        let front = inner_front(&positions, &states, 20.0, rp, &mut scratch);
         assert!(front < 1.0, "{front}");
         let green = vec![ColourState::Green; positions.len()];
-        assert_eq!(inner_front(&positions, &green, 19.5, rp, &mut scratch), 19.5);
+        assert_eq!(
+            inner_front(&positions, &green, 20.0, rp, &mut scratch),
+            20.0
+        );
         let packing = ring_packing_fraction(&positions, rp, 10.0).unwrap();
         assert!((packing - 0.9069).abs() < 0.06, "{packing}");
     }

@@ -35,8 +35,8 @@ pub fn fixing_radius(
     if contact_angle_rad <= 0.0 {
         return clamp;
     }
-    let radicand =
-        contact_radius_um * contact_radius_um - 4.0 * particle_radius_um * contact_radius_um / contact_angle_rad;
+    let radicand = contact_radius_um * contact_radius_um
+        - 4.0 * particle_radius_um * contact_radius_um / contact_angle_rad;
     if radicand < particle_radius_um * particle_radius_um {
         return clamp;
     }
@@ -80,7 +80,12 @@ pub fn radial_velocity_over_radius(
 }
 
 /// Radial velocity `v_r(r, t)` in um/s (see [`radial_velocity_over_radius`]).
-pub fn radial_velocity(radius_um: f64, contact_radius_um: f64, time_s: f64, drying_time_s: f64) -> f64 {
+pub fn radial_velocity(
+    radius_um: f64,
+    contact_radius_um: f64,
+    time_s: f64,
+    drying_time_s: f64,
+) -> f64 {
     let rt = radius_um / contact_radius_um;
     radius_um * radial_velocity_over_radius(rt * rt, time_s, drying_time_s)
 }
@@ -102,7 +107,12 @@ pub fn deegan_ring_width(
 
 /// Particle volume fraction of the drop: `N_p (4/3) pi r_p^3` over the cap
 /// volume `pi R^3 theta0 / 4` (thin-cap limit).
-pub fn volume_fraction(count: usize, particle_radius_um: f64, contact_radius_um: f64, initial_angle_rad: f64) -> f64 {
+pub fn volume_fraction(
+    count: usize,
+    particle_radius_um: f64,
+    contact_radius_um: f64,
+    initial_angle_rad: f64,
+) -> f64 {
     let particles = count as f64 * 4.0 / 3.0 * std::f64::consts::PI * particle_radius_um.powi(3);
     let cap = std::f64::consts::PI * contact_radius_um.powi(3) * initial_angle_rad / 4.0;
     particles / cap
@@ -140,7 +150,10 @@ mod tests {
             let rt: f64 = r / 60.0;
             let direct = 60.0 / (4.0 * rt * 1.0) * (1.0 / (1.0 - rt * rt).sqrt() - (1.0 - rt * rt));
             let stable = radial_velocity(r, 60.0, 0.0, 1.0);
-            assert!((stable - direct).abs() <= 1e-9 * direct.abs().max(1e-12), "r={r}: {stable} vs {direct}");
+            assert!(
+                (stable - direct).abs() <= 1e-9 * direct.abs().max(1e-12),
+                "r={r}: {stable} vs {direct}"
+            );
         }
         // small-rt limit 3 r / (8 (t_max - t))
         let v = radial_velocity(1e-9, 60.0, 0.5, 1.0);

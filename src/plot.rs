@@ -1,0 +1,217 @@
+//! Pictures of a run: the final structure (every disc to scale, coloured by
+//! state) and the density profiles. Drawn with `plotters`; text uses the
+//! embedded DejaVu Sans font, so no system fonts are needed.
+
+use std::path::Path;
+use std::sync::Once;
+
+use glam::DVec2;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use crate::components::ColourState;
+use crate::ensemble::Stat;
+
+/// Colour of each state in every picture.
+pub fn state_colour(state: ColourState) -> RGBColor {
+    match state {
+        ColourState::Green => RGBColor(46, 160, 67),
+        ColourState::Yellow => RGBColor(230, 180, 0),
+        ColourState::Black => RGBColor(0, 0, 0),
+        ColourState::Red => RGBColor(200, 30, 30),
+    }
+}
+
+fn register_font() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        // DejaVu Sans is a valid font: registration cannot fail.
+        let _ = plotters::style::register_font(
+            "sans-serif",
+            FontStyle::Normal,
+            dejavu::sans::regular(),
+        );
+    });
+}
+
+fn plot_error(e: impl std::fmt::Display) -> anyhow::Error {
+    anyhow::anyhow!("drawing failed: {e}")
+}
+
+/// What the structure picture shows.
+pub struct Structure<'a> {
+    /// Disc centres, um.
+    pub positions: &'a [DVec2],
+    /// States, same order.
+    pub states: &'a [ColourState],
+    /// Contact radius `R`, um.
+    pub contact_radius_um: f64,
+    /// Particle radius `r_p`, um.
+    pub particle_radius_um: f64,
+    /// Caption.
+    pub title: String,
+}
+
+impl Structure<'_> {
+    /// Pixels per um: a disc radius of a whole number of pixels (at least 2)
+    /// so that discs keep their size relations, about 1200 px per `R`.
+    fn scale(&self) -> f64 {
+        let pixels = (1200.0 * self.particle_radius_um / self.contact_radius_um)
+            .round()
+            .clamp(2.0, 12.0);
+        pixels / self.particle_radius_um
+    }
+
+    fn size(&self) -> (u32, u32) {
+        let side = (2.0 * self.contact_radius_um * self.scale()).ceil() as u32 + 80;
+        (side, side + 40)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> anyhow::Result<()> {
+        root.fill(&WHITE).map_err(plot_error)?;
+        let scale = self.scale();
+        let (side, _) = self.size();
+        let centre = (side as f64 / 2.0, side as f64 / 2.0 + 40.0);
+        let to_px = |p: DVec2| {
+            (
+                (centre.0 + p.x * scale).round() as i32,
+                (centre.1 - p.y * scale).round() as i32,
+            )
+        };
+        root.draw(&Text::new(
+            self.title.clone(),
+            (20, 12),
+            ("sans-serif", 24).into_font(),
+        ))
+        .map_err(plot_error)?;
+        let contact = (self.contact_radius_um * scale).round() as i32;
+        root.draw(&Circle::new(
+            to_px(DVec2::ZERO),
+            contact,
+            ShapeStyle::from(&RGBColor(150, 150, 150)).stroke_width(2),
+        ))
+        .map_err(plot_error)?;
+        let radius = (self.particle_radius_um * scale).round() as i32;
+        for (p, s) in self.positions.iter().zip(self.states) {
+            root.draw(&Circle::new(to_px(*p), radius, state_colour(*s).filled()))
+                .map_err(plot_error)?;
+        }
+        // Legend and scale bar.
+        let mut x = 20;
+        let y = side as i32 + 20;
+        for s in ColourState::ALL {
+            root.draw(&Circle::new((x, y), 8, state_colour(s).filled()))
+                .map_err(plot_error)?;
+            root.draw(&Text::new(
+                s.name(),
+                (x + 14, y - 9),
+                ("sans-serif", 18).into_font(),
+            ))
+            .map_err(plot_error)?;
+            x += 110;
+        }
+        let bar_um = (self.contact_radius_um / 6.0).round().max(1.0);
+        let bar_px = (bar_um * scale).round() as i32;
+        let bar_x = side as i32 - 40 - bar_px;
+        root.draw(&PathElement::new(
+            vec![(bar_x, y), (bar_x + bar_px, y)],
+            BLACK.stroke_width(4),
+        ))
+        .map_err(plot_error)?;
+        root.draw(&Text::new(
+            format!("{bar_um} um"),
+            (bar_x, y - 30),
+            ("sans-serif", 18).into_font(),
+        ))
+        .map_err(plot_error)?;
+        root.present().map_err(plot_error)?;
+        Ok(())
+    }
+
+    /// Writes the picture as PNG.
+    pub fn write_png(&self, path: &Path) -> anyhow::Result<()> {
+        register_font();
+        let root = BitMapBackend::new(path, self.size()).into_drawing_area();
+        self.draw(&root)
+    }
+
+    /// Writes the picture as SVG.
+    pub fn write_svg(&self, path: &Path) -> anyhow::Result<()> {
+        register_font();
+        let root = SVGBackend::new(path, self.size()).into_drawing_area();
+        self.draw(&root)
+    }
+}
+
+/// Draws the density profiles (mean with standard-deviation bars) at the
+/// requested times into a PNG.
+pub fn write_profile_png(
+    path: &Path,
+    title: &str,
+    time_fractions: &[f64],
+    profiles: &[Vec<Stat>],
+) -> anyhow::Result<()> {
+    register_font();
+    let root = BitMapBackend::new(path, (1000, 700)).into_drawing_area();
+    root.fill(&WHITE).map_err(plot_error)?;
+    let bins = profiles.first().map(|p| p.len()).unwrap_or(1);
+    let top = profiles
+        .iter()
+        .flatten()
+        .map(|s| s.mean + s.sd_or_zero())
+        .fold(0.0f64, f64::max)
+        .max(1e-3)
+        * 1.08;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 26))
+        .margin(20)
+        .x_label_area_size(50)
+        .y_label_area_size(70)
+        .build_cartesian_2d(0f64..1f64, 0f64..top)
+        .map_err(plot_error)?;
+    chart
+        .configure_mesh()
+        .x_desc("r / R")
+        .y_desc("density / (N_p / R^2)")
+        .label_style(("sans-serif", 16))
+        .axis_desc_style(("sans-serif", 20))
+        .draw()
+        .map_err(plot_error)?;
+    for (k, (fraction, profile)) in time_fractions.iter().zip(profiles).enumerate() {
+        let colour = Palette99::pick(k).to_rgba();
+        let points: Vec<(f64, f64)> = profile
+            .iter()
+            .enumerate()
+            .map(|(b, s)| ((b as f64 + 0.5) / bins as f64, s.mean))
+            .collect();
+        chart
+            .draw_series(LineSeries::new(points.clone(), colour.stroke_width(2)))
+            .map_err(plot_error)?
+            .label(format!("t = {fraction} t_max"))
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
+            });
+        chart
+            .draw_series(profile.iter().zip(&points).map(|(s, &(x, y))| {
+                ErrorBar::new_vertical(
+                    x,
+                    y - s.sd_or_zero(),
+                    y,
+                    y + s.sd_or_zero(),
+                    colour.filled(),
+                    6,
+                )
+            }))
+            .map_err(plot_error)?;
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .label_font(("sans-serif", 18))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(plot_error)?;
+    root.present().map_err(plot_error)?;
+    Ok(())
+}

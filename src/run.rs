@@ -136,10 +136,20 @@ impl Observer<'_> {
                 );
             }
         }
-        while self.next_front < self.plan.front_ticks.len() && self.plan.front_ticks[self.next_front] == tick {
+        while self.next_front < self.plan.front_ticks.len()
+            && self.plan.front_ticks[self.next_front] == tick
+        {
             let time_s = tick as f64 * time_step_s;
-            let angle = physics::contact_angle_rad(self.droplet.initial_contact_angle_rad, time_s, self.droplet.drying_time_s);
-            let rf = physics::fixing_radius(self.droplet.contact_radius_um, self.droplet.particle_radius_um, angle);
+            let angle = physics::contact_angle_rad(
+                self.droplet.initial_contact_angle_rad,
+                time_s,
+                self.droplet.drying_time_s,
+            );
+            let rf = physics::fixing_radius(
+                self.droplet.contact_radius_um,
+                self.droplet.particle_radius_um,
+                angle,
+            );
             let front = observe::inner_front(
                 cells.positions(),
                 cells.states(),
@@ -168,7 +178,11 @@ fn frozen(activity: &TickActivity, fixing: &FixingRadius) -> bool {
 
 /// Runs repeat `repeat` of `scene`. `progress(ticks)` is called now and then
 /// with the number of ticks done since the last call.
-pub fn run_repeat(scene: &Scene, repeat: u32, progress: &(dyn Fn(u64) + Sync)) -> Result<RepeatOutput, SetupError> {
+pub fn run_repeat(
+    scene: &Scene,
+    repeat: u32,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<RepeatOutput, SetupError> {
     let started = Instant::now();
     let seed = repeat_seed(scene.seed, repeat);
     let derived = derive(scene);
@@ -199,7 +213,10 @@ pub fn run_repeat(scene: &Scene, repeat: u32, progress: &(dyn Fn(u64) + Sync)) -
         }
         if scene.numerics.stop_when_frozen
             && tick < total_ticks
-            && frozen(world.resource::<TickActivity>(), world.resource::<FixingRadius>())
+            && frozen(
+                world.resource::<TickActivity>(),
+                world.resource::<FixingRadius>(),
+            )
         {
             // Every later tick would leave the configuration as it is: take the
             // remaining samples from it.
@@ -221,7 +238,13 @@ pub fn run_repeat(scene: &Scene, repeat: u32, progress: &(dyn Fn(u64) + Sync)) -
         scene.outputs.profile_bins as usize,
         &mut final_profile,
     );
-    let observables = measure(scene, &derived.droplet, &cells, &final_profile, &observer.front);
+    let observables = measure(
+        scene,
+        &derived.droplet,
+        &cells,
+        &final_profile,
+        &observer.front,
+    );
     Ok(RepeatOutput {
         repeat,
         seed,
@@ -239,11 +262,20 @@ pub fn run_repeat(scene: &Scene, repeat: u32, progress: &(dyn Fn(u64) + Sync)) -
 }
 
 /// The summary numbers of one repeat from its final state and front samples.
-fn measure(scene: &Scene, droplet: &Droplet, cells: &CellList, profile: &[f64], front: &[FrontSample]) -> Observables {
+fn measure(
+    scene: &Scene,
+    droplet: &Droplet,
+    cells: &CellList,
+    profile: &[f64],
+    front: &[FrontSample],
+) -> Observables {
     let bins = profile.len();
     let centre_of = |k: usize| (k as f64 + 0.5) / bins as f64;
     let peak_density = profile.iter().copied().fold(0.0, f64::max);
-    let centre: Vec<f64> = (0..bins).filter(|&k| centre_of(k) < 0.5).map(|k| profile[k]).collect();
+    let centre: Vec<f64> = (0..bins)
+        .filter(|&k| centre_of(k) < 0.5)
+        .map(|k| profile[k])
+        .collect();
     let centre_density = centre.iter().sum::<f64>() / centre.len().max(1) as f64;
     let has_ring = peak_density >= RING_CONTRAST * centre_density;
     let r = droplet.contact_radius_um;
@@ -296,4 +328,39 @@ fn measure(scene: &Scene, droplet: &Droplet, cells: &CellList, profile: &[f64], 
         critical_radius_over_r: critical.map(|f| f.fixing_radius_um / r),
         final_counts: observe::state_counts(cells.states()),
     }
+}
+
+/// Runs every repeat of `scene` on a pool of `threads` threads (repeats in
+/// parallel; each repeat is sequential and owns its world and random stream, so
+/// the results do not depend on the thread count). Returns the repeats in order
+/// and the timing.
+pub fn run_scene(
+    scene: &Scene,
+    threads: usize,
+    progress: &(dyn Fn(u64) + Sync),
+) -> anyhow::Result<(Vec<RepeatOutput>, crate::ensemble::Performance)> {
+    use rayon::prelude::*;
+    let started = Instant::now();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()?;
+    let repeats: Result<Vec<RepeatOutput>, SetupError> = pool.install(|| {
+        (0..scene.repeats)
+            .into_par_iter()
+            .map(|k| run_repeat(scene, k, progress))
+            .collect()
+    });
+    let repeats = repeats?;
+    let wall_time_s = started.elapsed().as_secs_f64();
+    let particle_steps =
+        scene.particles.count as f64 * derive(scene).total_ticks as f64 * scene.repeats as f64;
+    Ok((
+        repeats,
+        crate::ensemble::Performance {
+            wall_time_s,
+            threads,
+            particle_steps,
+            particle_steps_per_second: particle_steps / wall_time_s,
+        },
+    ))
 }

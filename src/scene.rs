@@ -322,14 +322,24 @@ pub fn to_ron(scene: &Scene) -> String {
 
 fn describe_ron_error(code: &ron::Error) -> String {
     match code {
-        ron::Error::NoSuchStructField { expected, found, outer } => format!(
+        ron::Error::NoSuchStructField {
+            expected,
+            found,
+            outer,
+        } => format!(
             "unknown field `{found}`{}; valid fields are: {}",
-            outer.as_ref().map(|o| format!(" in `{o}`")).unwrap_or_default(),
+            outer
+                .as_ref()
+                .map(|o| format!(" in `{o}`"))
+                .unwrap_or_default(),
             expected.join(", ")
         ),
         ron::Error::MissingStructField { field, outer } => format!(
             "missing required field `{field}`{}",
-            outer.as_ref().map(|o| format!(" in `{o}`")).unwrap_or_default()
+            outer
+                .as_ref()
+                .map(|o| format!(" in `{o}`"))
+                .unwrap_or_default()
         ),
         other => format!("{other} (see scenes/default.ron for a complete, commented scene)"),
     }
@@ -360,7 +370,10 @@ fn find_key(text: &str, key: &str) -> Option<usize> {
             let end = start + key.len();
             let before_ok = start == 0 || !is_ident(code.as_bytes()[start - 1]);
             let after = code[end..].trim_start();
-            if before_ok && after.starts_with(':') && (end == code.len() || !is_ident(code.as_bytes()[end])) {
+            if before_ok
+                && after.starts_with(':')
+                && (end == code.len() || !is_ident(code.as_bytes()[end]))
+            {
                 return Some(offset + start);
             }
             search = end;
@@ -390,7 +403,10 @@ fn validate(scene: &Scene, origin: &str, source: &str) -> Result<(), SceneError>
         if value.is_finite() && value > 0.0 {
             Ok(())
         } else {
-            err(field, format!("is {value}; must be a positive, finite number of {unit}"))
+            err(
+                field,
+                format!("is {value}; must be a positive, finite number of {unit}"),
+            )
         }
     };
     let d = &scene.droplet;
@@ -398,13 +414,19 @@ fn validate(scene: &Scene, origin: &str, source: &str) -> Result<(), SceneError>
     if !(d.contact_angle_deg > 0.0 && d.contact_angle_deg < 90.0) {
         return err(
             "droplet.contact_angle_deg",
-            format!("is {}; must lie strictly between 0 and 90 degrees (thin-cap model)", d.contact_angle_deg),
+            format!(
+                "is {}; must lie strictly between 0 and 90 degrees (thin-cap model)",
+                d.contact_angle_deg
+            ),
         );
     }
     positive("droplet.drying_time_s", d.drying_time_s, "seconds")?;
     let p = &scene.particles;
     if p.count == 0 {
-        return err("particles.count", "is 0; a scene needs at least 1 particle".into());
+        return err(
+            "particles.count",
+            "is 0; a scene needs at least 1 particle".into(),
+        );
     }
     positive("particles.radius_um", p.radius_um, "um")?;
     positive("time_step_s", scene.time_step_s, "seconds")?;
@@ -419,17 +441,25 @@ fn validate(scene: &Scene, origin: &str, source: &str) -> Result<(), SceneError>
     }
     let ticks = (d.drying_time_s / scene.time_step_s).round();
     if ticks > 1e12 {
-        return err("time_step_s", format!("gives {ticks:e} ticks; at most 1e12 are supported"));
+        return err(
+            "time_step_s",
+            format!("gives {ticks:e} ticks; at most 1e12 are supported"),
+        );
     }
     if scene.effects.diffusion {
         match &scene.diffusion {
             None => {
                 return err(
                     "effects.diffusion",
-                    "is true but the scene has no `diffusion: (diffusivity_um2_per_s: ..)` section".into(),
+                    "is true but the scene has no `diffusion: (diffusivity_um2_per_s: ..)` section"
+                        .into(),
                 );
             }
-            Some(spec) => positive("diffusion.diffusivity_um2_per_s", spec.diffusivity_um2_per_s, "um^2/s")?,
+            Some(spec) => positive(
+                "diffusion.diffusivity_um2_per_s",
+                spec.diffusivity_um2_per_s,
+                "um^2/s",
+            )?,
         }
     }
     if scene.effects.capillary_attraction {
@@ -459,26 +489,40 @@ fn validate(scene: &Scene, origin: &str, source: &str) -> Result<(), SceneError>
     }
     let o = &scene.outputs;
     if let Some(bad) = o.profile_times.iter().find(|t| !(**t >= 0.0 && **t <= 1.0)) {
-        return err("outputs.profile_times", format!("contains {bad}; every time is a fraction of t_max in [0, 1]"));
+        return err(
+            "outputs.profile_times",
+            format!("contains {bad}; every time is a fraction of t_max in [0, 1]"),
+        );
     }
     if o.profile_bins == 0 {
-        return err("outputs.profile_bins", "is 0; must be at least 1 (paper: 20)".into());
+        return err(
+            "outputs.profile_bins",
+            "is 0; must be at least 1 (paper: 20)".into(),
+        );
     }
     if o.front_samples < 100 {
         return err(
             "outputs.front_samples",
-            format!("is {}; must be at least 100 (one sample per 1% of t_max)", o.front_samples),
+            format!(
+                "is {}; must be at least 100 (one sample per 1% of t_max)",
+                o.front_samples
+            ),
         );
     }
     let n = &scene.numerics;
     if !(n.max_substep_rp > 0.0 && n.max_substep_rp <= 1.0) {
-        return err("numerics.max_substep_rp", format!("is {}; must lie in (0, 1] (default 0.5)", n.max_substep_rp));
+        return err(
+            "numerics.max_substep_rp",
+            format!("is {}; must lie in (0, 1] (default 0.5)", n.max_substep_rp),
+        );
     }
     let theta0 = d.contact_angle_deg.to_radians();
     match physics::initial_fixing_radius(d.contact_radius_um, p.radius_um, theta0) {
         Some(rf0) if rf0 >= 2.0 * p.radius_um => {}
         value => {
-            let shown = value.map(|v| format!("{v:.4} um")).unwrap_or_else(|| "not real".into());
+            let shown = value
+                .map(|v| format!("{v:.4} um"))
+                .unwrap_or_else(|| "not real".into());
             return err(
                 "particles.radius_um",
                 format!(

@@ -79,7 +79,9 @@ pub fn derive(scene: &Scene) -> Derived {
     // Discs may reach r_p beyond the centres' disc; count that area too.
     let capacity = (RSA_JAMMING_FRACTION * (placement + rp).powi(2) / (rp * rp)).floor() as u64;
     let diffusion_step_um = match (&scene.diffusion, scene.effects.diffusion) {
-        (Some(d), true) => (d.step.msd_factor() * d.diffusivity_um2_per_s * scene.time_step_s).sqrt(),
+        (Some(d), true) => {
+            (d.step.msd_factor() * d.diffusivity_um2_per_s * scene.time_step_s).sqrt()
+        }
         _ => 0.0,
     };
     Derived {
@@ -90,7 +92,9 @@ pub fn derive(scene: &Scene) -> Derived {
             particle_radius_um: rp,
             initial_fixing_radius_um: rf0,
         },
-        total_ticks: (scene.droplet.drying_time_s / scene.time_step_s).round().max(1.0) as u64,
+        total_ticks: (scene.droplet.drying_time_s / scene.time_step_s)
+            .round()
+            .max(1.0) as u64,
         diffusion_step_um,
         placement_radius_um: placement,
         rsa_capacity: capacity,
@@ -167,18 +171,31 @@ pub fn build_world(scene: &Scene, seed: u64) -> Result<World, SetupError> {
     }
     let droplet = derived.droplet;
     let mut rng = SimRng::seeded(seed);
-    let mut placement_cells = CellList::new(droplet.contact_radius_um, droplet.particle_radius_um, count as usize);
-    let positions = place_particles(&mut rng, &mut placement_cells, count, derived.placement_radius_um).map_err(|fit| {
-        SetupError::TooManyParticles {
-            requested: count,
-            fit,
-            placement_radius_um: derived.placement_radius_um,
-        }
+    let mut placement_cells = CellList::new(
+        droplet.contact_radius_um,
+        droplet.particle_radius_um,
+        count as usize,
+    );
+    let positions = place_particles(
+        &mut rng,
+        &mut placement_cells,
+        count,
+        derived.placement_radius_um,
+    )
+    .map_err(|fit| SetupError::TooManyParticles {
+        requested: count,
+        fit,
+        placement_radius_um: derived.placement_radius_um,
     })?;
     let mut world = World::new();
-    let mut cells = CellList::new(droplet.contact_radius_um, droplet.particle_radius_um, count as usize);
+    let mut cells = CellList::new(
+        droplet.contact_radius_um,
+        droplet.particle_radius_um,
+        count as usize,
+    );
     let states = vec![ColourState::Green; positions.len()];
-    spawn_particles(&mut world, &mut cells, &positions, &states).expect("placement produced no overlaps");
+    spawn_particles(&mut world, &mut cells, &positions, &states)
+        .expect("placement produced no overlaps");
     world.insert_resource(cells);
     world.insert_resource(droplet);
     world.insert_resource(Clock {
@@ -186,7 +203,11 @@ pub fn build_world(scene: &Scene, seed: u64) -> Result<World, SetupError> {
         tick: 0,
         total_ticks: derived.total_ticks,
     });
-    let rf0 = physics::fixing_radius(droplet.contact_radius_um, droplet.particle_radius_um, droplet.initial_contact_angle_rad);
+    let rf0 = physics::fixing_radius(
+        droplet.contact_radius_um,
+        droplet.particle_radius_um,
+        droplet.initial_contact_angle_rad,
+    );
     world.insert_resource(FixingRadius {
         radius_um: rf0.radius_um,
         contact_angle_rad: droplet.initial_contact_angle_rad,
@@ -208,7 +229,10 @@ pub fn build_world(scene: &Scene, seed: u64) -> Result<World, SetupError> {
         world.insert_resource(rng);
     }
     if scene.effects.capillary_attraction {
-        let reach = scene.capillary.expect("validated: capillary section present").reach_um;
+        let reach = scene
+            .capillary
+            .expect("validated: capillary section present")
+            .reach_um;
         world.insert_resource(CapillaryReach { reach_um: reach });
     }
     Ok(world)

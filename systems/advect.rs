@@ -37,12 +37,24 @@ pub fn advect(
             continue;
         }
         let p = position.0;
-        let rate = radial_velocity_over_radius(p.length_squared() * inverse_radius_squared, time_s, droplet.drying_time_s);
+        let rate = radial_velocity_over_radius(
+            p.length_squared() * inverse_radius_squared,
+            time_s,
+            droplet.drying_time_s,
+        );
         let displacement = p * (rate * clock.time_step_s);
         if displacement == glam::DVec2::ZERO {
             continue;
         }
-        let result = displace(cells, counters, band, limits.max_substep_um, index.0, p, displacement);
+        let result = displace(
+            cells,
+            counters,
+            band,
+            limits.max_substep_um,
+            index.0,
+            p,
+            displacement,
+        );
         if result.end != p {
             position.bypass_change_detection().0 = result.end;
             changes += 1;
@@ -83,7 +95,10 @@ mod tests {
             let v = radial_velocity(p0.length(), 20.0, 0.5, 1.0);
             let moved = after[k].0 - p0;
             assert!((moved.length() - v * 1e-3).abs() < 1e-15, "particle {k}");
-            assert!((moved.normalize() - p0.normalize()).length() < 1e-12, "radial");
+            assert!(
+                (moved.normalize() - p0.normalize()).length() < 1e-12,
+                "radial"
+            );
             assert_eq!(after[k].1, Green);
         }
     }
@@ -105,7 +120,12 @@ mod tests {
 
     #[test]
     fn blocked_by_pinned_turns_yellow_blocked_by_green_stays_green() {
-        for (front, expect) in [(Red, Yellow), (Black, Yellow), (Green, Green), (Yellow, Green)] {
+        for (front, expect) in [
+            (Red, Yellow),
+            (Black, Yellow),
+            (Green, Green),
+            (Yellow, Green),
+        ] {
             // Touching discs on the x axis; the outer one is in front of the flow.
             let start = [(10.0, 0.0, Green), (11.0, 0.0, front)];
             let after = advect_once(&start, 1);

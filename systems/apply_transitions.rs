@@ -16,13 +16,20 @@ use crate::systems::ParticleQuery;
 /// 3. else yellow with `r < R_f - 5 d_p` -> green;
 /// 4. otherwise unchanged (a black particle stays black until rule 1).
 #[inline]
-pub fn next_state(state: ColourState, radius_um: f64, fixing_radius_um: f64, particle_radius_um: f64) -> ColourState {
+pub fn next_state(
+    state: ColourState,
+    radius_um: f64,
+    fixing_radius_um: f64,
+    particle_radius_um: f64,
+) -> ColourState {
     match state {
         ColourState::Red => ColourState::Red,
         _ if radius_um > fixing_radius_um + particle_radius_um => ColourState::Red,
         ColourState::Black => ColourState::Black,
         _ if (radius_um - fixing_radius_um).abs() <= particle_radius_um => ColourState::Black,
-        ColourState::Yellow if radius_um < fixing_radius_um - 10.0 * particle_radius_um => ColourState::Green,
+        ColourState::Yellow if radius_um < fixing_radius_um - 10.0 * particle_radius_um => {
+            ColourState::Green
+        }
         other => other,
     }
 }
@@ -96,19 +103,31 @@ mod tests {
 
     #[test]
     fn outside_the_band_is_red_just_inside_its_outer_edge_is_black() {
-        let states = after_transitions(&[(RF + RP + EPS, Green), (RF + RP - EPS, Green), (RF + RP + EPS, Black), (RF + RP - EPS, Yellow)]);
+        let states = after_transitions(&[
+            (RF + RP + EPS, Green),
+            (RF + RP - EPS, Green),
+            (RF + RP + EPS, Black),
+            (RF + RP - EPS, Yellow),
+        ]);
         assert_eq!(states, vec![Red, Black, Red, Black]);
     }
 
     #[test]
     fn inner_edge_of_the_band() {
-        let states = after_transitions(&[(RF - RP + EPS, Green), (RF - RP - EPS, Green), (RF - RP - EPS, Yellow)]);
+        let states = after_transitions(&[
+            (RF - RP + EPS, Green),
+            (RF - RP - EPS, Green),
+            (RF - RP - EPS, Yellow),
+        ]);
         assert_eq!(states, vec![Black, Green, Yellow]);
     }
 
     #[test]
     fn yellow_turns_green_only_five_diameters_inside() {
-        let states = after_transitions(&[(RF - 10.0 * RP - EPS, Yellow), (RF - 10.0 * RP + EPS, Yellow)]);
+        let states = after_transitions(&[
+            (RF - 10.0 * RP - EPS, Yellow),
+            (RF - 10.0 * RP + EPS, Yellow),
+        ]);
         assert_eq!(states, vec![Green, Yellow]);
     }
 
@@ -120,7 +139,15 @@ mod tests {
 
     #[test]
     fn counts_states_and_pass_overs() {
-        let mut world = world_with(RF, &[(RF + 2.0, 0.0, Green), (0.0, RF + 2.0, Black), (0.0, 0.0, Yellow), (-RF, 0.0, Green)]);
+        let mut world = world_with(
+            RF,
+            &[
+                (RF + 2.0, 0.0, Green),
+                (0.0, RF + 2.0, Black),
+                (0.0, 0.0, Yellow),
+                (-RF, 0.0, Green),
+            ],
+        );
         world.run_system_once(apply_transitions).unwrap();
         let activity = *world.resource::<TickActivity>();
         // yellow on the axis -> green, green on R_f -> black, the two outside -> red

@@ -29,7 +29,9 @@ pub fn attract_capillary(
             continue;
         }
         let p = position.0;
-        let Some((partner, distance)) = cells.nearest_within(index.0, p, reach.reach_um, ColourState::is_pinned) else {
+        let Some((partner, distance)) =
+            cells.nearest_within(index.0, p, reach.reach_um, ColourState::is_pinned)
+        else {
             continue;
         };
         if distance <= touching_um {
@@ -65,7 +67,10 @@ mod tests {
 
     #[test]
     fn snaps_into_contact_with_the_nearest_pinned_particle() {
-        let after = attract_once(&[(0.0, 0.0, Black), (4.0, 0.0, Red), (0.0, -6.0, Black)], 7.0);
+        let after = attract_once(
+            &[(0.0, 0.0, Black), (4.0, 0.0, Red), (0.0, -6.0, Black)],
+            7.0,
+        );
         assert_eq!(after[0], (DVec2::new(3.0, 0.0), Black));
         assert_eq!(after[1], (DVec2::new(4.0, 0.0), Red));
         // The third particle then sees particle 0 at its new place, 6.7 um away,
@@ -77,7 +82,15 @@ mod tests {
 
     #[test]
     fn ignores_green_and_yellow_and_anything_beyond_the_reach() {
-        let after = attract_once(&[(0.0, 0.0, Black), (2.0, 0.0, Green), (0.0, 2.0, Yellow), (-7.01, 0.0, Red)], 7.0);
+        let after = attract_once(
+            &[
+                (0.0, 0.0, Black),
+                (2.0, 0.0, Green),
+                (0.0, 2.0, Yellow),
+                (-7.01, 0.0, Red),
+            ],
+            7.0,
+        );
         assert_eq!(after[0].0, DVec2::ZERO);
     }
 
@@ -97,7 +110,12 @@ mod tests {
 
     #[test]
     fn touching_particles_stay_and_green_and_red_never_jump() {
-        let start = [(0.0, 0.0, Black), (1.0, 0.0, Red), (5.0, 5.0, Green), (5.0, 3.0, Red)];
+        let start = [
+            (0.0, 0.0, Black),
+            (1.0, 0.0, Red),
+            (5.0, 5.0, Green),
+            (5.0, 3.0, Red),
+        ];
         let after = attract_once(&start, 7.0);
         for (k, &(x, y, s)) in start.iter().enumerate() {
             assert_eq!(after[k], (DVec2::new(x, y), s), "particle {k}");

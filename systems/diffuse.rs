@@ -8,7 +8,9 @@ use rand::RngExt;
 use crate::cell_list::{Blocker, CellList};
 use crate::components::ColourState;
 use crate::movement::{FixingBand, displace};
-use crate::resources::{DiffusionStep, Droplet, FixingRadius, MoveLimits, NumericsCounters, SimRng, TickActivity};
+use crate::resources::{
+    DiffusionStep, Droplet, FixingRadius, MoveLimits, NumericsCounters, SimRng, TickActivity,
+};
 use crate::systems::ParticleQuery;
 
 /// A direction uniform on the circle, drawn by rejection from the square
@@ -53,7 +55,15 @@ pub fn diffuse(
             continue;
         }
         let displacement = random_direction(rng) * step.length_um;
-        let result = displace(cells, counters, band, limits.max_substep_um, index.0, position.0, displacement);
+        let result = displace(
+            cells,
+            counters,
+            band,
+            limits.max_substep_um,
+            index.0,
+            position.0,
+            displacement,
+        );
         if result.end != position.0 {
             position.bypass_change_detection().0 = result.end;
             changes += 1;
@@ -77,7 +87,10 @@ mod tests {
 
     const STEP: f64 = 0.2;
 
-    fn diffuse_once(particles_in: &[(f64, f64, ColourState)], seed: u64) -> Vec<(DVec2, ColourState)> {
+    fn diffuse_once(
+        particles_in: &[(f64, f64, ColourState)],
+        seed: u64,
+    ) -> Vec<(DVec2, ColourState)> {
         let mut world = world_with(15.0, particles_in);
         world.insert_resource(DiffusionStep { length_um: STEP });
         world.insert_resource(SimRng::seeded(seed));
@@ -91,7 +104,10 @@ mod tests {
         for seed in 0..20 {
             for (k, (p, s)) in diffuse_once(&start, seed).into_iter().enumerate() {
                 let d = (p - DVec2::new(start[k].0, start[k].1)).length();
-                assert!((d - STEP).abs() < 1e-12, "seed {seed}, particle {k}: moved {d}");
+                assert!(
+                    (d - STEP).abs() < 1e-12,
+                    "seed {seed}, particle {k}: moved {d}"
+                );
                 assert_eq!(s, start[k].2);
             }
         }
@@ -101,7 +117,10 @@ mod tests {
     fn black_and_red_particles_do_not_diffuse() {
         let start = [(0.0, 0.0, Black), (5.0, 0.0, Red)];
         let after = diffuse_once(&start, 1);
-        assert_eq!(after, vec![(DVec2::ZERO, Black), (DVec2::new(5.0, 0.0), Red)]);
+        assert_eq!(
+            after,
+            vec![(DVec2::ZERO, Black), (DVec2::new(5.0, 0.0), Red)]
+        );
     }
 
     #[test]
@@ -112,7 +131,12 @@ mod tests {
         let mut saw_pinned_rejection = false;
         let mut saw_free_rejection = false;
         for seed in 0..40 {
-            for (neighbour, expect) in [(Red, Yellow), (Black, Yellow), (Green, Green), (Yellow, Green)] {
+            for (neighbour, expect) in [
+                (Red, Yellow),
+                (Black, Yellow),
+                (Green, Green),
+                (Yellow, Green),
+            ] {
                 let start = [(0.0, 0.0, Green), (1.0 + 1e-6, 0.0, neighbour)];
                 let after = diffuse_once(&start, seed);
                 let (p, s) = after[0];

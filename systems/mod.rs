@@ -74,13 +74,19 @@ pub(crate) mod test_support {
             contact_angle_rad: 0.5,
             clamped: false,
         });
-        world.insert_resource(MoveLimits { max_substep_um: 0.25 });
+        world.insert_resource(MoveLimits {
+            max_substep_um: 0.25,
+        });
         world.insert_resource(NumericsCounters::default());
         world.insert_resource(TickActivity::default());
-        let positions: Vec<DVec2> = particles.iter().map(|&(x, y, _)| DVec2::new(x, y)).collect();
+        let positions: Vec<DVec2> = particles
+            .iter()
+            .map(|&(x, y, _)| DVec2::new(x, y))
+            .collect();
         let states: Vec<ColourState> = particles.iter().map(|&(_, _, s)| s).collect();
         let mut cells = CellList::new(20.0, RP, particles.len());
-        spawn_particles(&mut world, &mut cells, &positions, &states).expect("test particles overlap");
+        spawn_particles(&mut world, &mut cells, &positions, &states)
+            .expect("test particles overlap");
         world.insert_resource(cells);
         world
     }
@@ -92,8 +98,16 @@ pub(crate) mod test_support {
         all.sort_by_key(|(i, _, _)| *i);
         let cells = world.resource::<CellList>();
         for &(i, p, s) in &all {
-            assert_eq!(cells.position(i), p, "cell-list mirror out of date for particle {i}");
-            assert_eq!(cells.state(i), s, "cell-list state mirror out of date for particle {i}");
+            assert_eq!(
+                cells.position(i),
+                p,
+                "cell-list mirror out of date for particle {i}"
+            );
+            assert_eq!(
+                cells.state(i),
+                s,
+                "cell-list state mirror out of date for particle {i}"
+            );
         }
         all.into_iter().map(|(_, p, s)| (p, s)).collect()
     }

@@ -9,9 +9,18 @@ use crate::resources::{Clock, Droplet, FixingRadius};
 /// Sets [`FixingRadius`] to `theta(t) = theta0 (1 - t / t_max)` and
 /// `R_f(t) = sqrt(R^2 - 4 r_p R / theta)`, clamped to `r_p`, at the tick's
 /// time `t = (j - 1) dt`.
-pub fn update_fixing_radius(droplet: Res<Droplet>, clock: Res<Clock>, mut fixing: ResMut<FixingRadius>) {
-    let angle = physics::contact_angle_rad(droplet.initial_contact_angle_rad, clock.tick_time_s(), droplet.drying_time_s);
-    let value = physics::fixing_radius(droplet.contact_radius_um, droplet.particle_radius_um, angle);
+pub fn update_fixing_radius(
+    droplet: Res<Droplet>,
+    clock: Res<Clock>,
+    mut fixing: ResMut<FixingRadius>,
+) {
+    let angle = physics::contact_angle_rad(
+        droplet.initial_contact_angle_rad,
+        clock.tick_time_s(),
+        droplet.drying_time_s,
+    );
+    let value =
+        physics::fixing_radius(droplet.contact_radius_um, droplet.particle_radius_um, angle);
     *fixing = FixingRadius {
         radius_um: value.radius_um,
         contact_angle_rad: angle,

@@ -1,0 +1,91 @@
+//! Shared helpers of the integration tests: small scenes and invariant checks.
+#![allow(dead_code)]
+
+use bevy_ecs::prelude::*;
+use deposit::cell_list::OVERLAP_TOLERANCE;
+use deposit::components::{ColourState, ParticleIndex, Position};
+use deposit::scene::{LoadedScene, parse_scene};
+use glam::DVec2;
+
+/// A scene with the paper's particles, angle and area fraction in a smaller
+/// droplet; `extra` is spliced into the scene (effects, sections, overrides).
+pub fn small_scene(
+    radius_um: f64,
+    count: u32,
+    drying_time_s: f64,
+    time_step_s: f64,
+    effects: &str,
+) -> LoadedScene {
+    let d = effects.contains('d');
+    let a = effects.contains('a');
+    let c = effects.contains('c');
+    let text = format!(
+        "Scene(name: \"small-{effects}\", \
+         droplet: (contact_radius_um: {radius_um}, contact_angle_deg: 10.0, drying_time_s: {drying_time_s}), \
+         particles: (count: {count}, radius_um: 0.35), \
+         effects: (diffusion: {d}, advection: {a}, capillary_attraction: {c}), \
+         diffusion: (diffusivity_um2_per_s: 0.2), capillary: (reach_um: 7.0), \
+         time_step_s: {time_step_s}, seed: 11, repeats: 2, \
+         outputs: (profile_times: [0.0, 0.5, 1.0], profile_bins: 10, front_samples: 100))"
+    );
+    parse_scene(&text, "test scene").unwrap()
+}
+
+/// Positions and states by particle index, read from the ECS components.
+pub fn snapshot(world: &mut World) -> (Vec<DVec2>, Vec<ColourState>) {
+    let mut q = world.query::<(&ParticleIndex, &Position, &ColourState)>();
+    let mut all: Vec<_> = q.iter(world).map(|(i, p, s)| (i.0, p.0, *s)).collect();
+    all.sort_by_key(|x| x.0);
+    for (k, x) in all.iter().enumerate() {
+        assert_eq!(x.0 as usize, k, "particle indices are 0..N");
+    }
+    (
+        all.iter().map(|x| x.1).collect(),
+        all.iter().map(|x| x.2).collect(),
+    )
+}
+
+/// Asserts no NaN, no overlap (brute force), nobody beyond `max_radius_um`.
+pub fn assert_valid_configuration(
+    positions: &[DVec2],
+    particle_radius_um: f64,
+    max_radius_um: f64,
+    when: &str,
+) {
+    let contact = 2.0 * particle_radius_um * (1.0 - OVERLAP_TOLERANCE);
+    for (i, p) in positions.iter().enumerate() {
+        assert!(p.is_finite(), "{when}: particle {i} at {p:?}");
+        assert!(
+            p.length() <= max_radius_um,
+            "{when}: particle {i} at r = {} > {max_radius_um}",
+            p.length()
+        );
+    }
+    // Sort by x for an O(N log N + N k) overlap sweep.
+    let mut order: Vec<usize> = (0..positions.len()).collect();
+    order.sort_by(|&a, &b| positions[a].x.total_cmp(&positions[b].x));
+    for (k, &i) in order.iter().enumerate() {
+        for &j in &order[k + 1..] {
+            if positions[j].x - positions[i].x >= contact {
+                break;
+            }
+            let d = (positions[i] - positions[j]).length();
+            assert!(
+                d >= contact,
+                "{when}: particles {i} and {j} overlap at distance {d}"
+            );
+        }
+    }
+}
+
+/// Whether the model allows a particle to go from `old` to `new` within one tick.
+pub fn allowed_transition(old: ColourState, new: ColourState) -> bool {
+    use ColourState::*;
+    match (old, new) {
+        (a, b) if a == b => true,
+        (Red, _) => false,
+        (Black, Red) => true,
+        (Black, _) => false,
+        _ => true,
+    }
+}

@@ -1,0 +1,109 @@
+//! A scene and a seed give byte-identical outputs, run twice and with 1 or 2
+//! threads; and the fixed-point stop changes no output.
+
+mod common;
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use deposit::output::run_to_folder;
+use deposit::scene::Scene;
+
+/// Every file of a run folder; `summary.json` without its `performance` (wall
+/// time) member, and per-repeat `ticks_stepped` removed where asked.
+fn outputs(dir: &Path, drop_ticks_stepped: bool) -> BTreeMap<String, Vec<u8>> {
+    let mut files = BTreeMap::new();
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        let mut bytes = std::fs::read(&path).unwrap();
+        if name == "summary.json" {
+            let mut v: serde_json::Value = serde_json::from_slice(&bytes).unwrap();
+            let obj = v.as_object_mut().unwrap();
+            assert!(obj.remove("performance").is_some());
+            if drop_ticks_stepped {
+                for r in obj["numerics"].as_array_mut().unwrap() {
+                    r.as_object_mut().unwrap().remove("ticks_stepped");
+                }
+            }
+            bytes = serde_json::to_vec_pretty(&v).unwrap();
+        }
+        files.insert(name, bytes);
+    }
+    files
+}
+
+fn run(scene: &Scene, threads: usize, dir: &Path) -> BTreeMap<String, Vec<u8>> {
+    run_to_folder(scene, threads, dir, false, &|_| {}).unwrap();
+    outputs(dir, false)
+}
+
+#[test]
+fn same_seed_same_bytes_whatever_the_thread_count() {
+    let tmp = std::env::temp_dir().join(format!("deposit-determinism-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&tmp);
+    let mut scene = common::small_scene(12.0, 150, 0.5, 2e-4, "adc").scene;
+    scene.repeats = 3;
+    let one = run(&scene, 1, &tmp.join("one"));
+    let again = run(&scene, 1, &tmp.join("again"));
+    let two = run(&scene, 2, &tmp.join("two"));
+    assert!(one.contains_key("final.png") && one.contains_key("particles-2.csv"));
+    assert_eq!(
+        one.keys().collect::<Vec<_>>(),
+        two.keys().collect::<Vec<_>>()
+    );
+    for (name, bytes) in &one {
+        assert!(bytes == &again[name], "{name} differs between two runs");
+        assert!(
+            bytes == &two[name],
+            "{name} differs between 1 and 2 threads"
+        );
+    }
+    // Another seed gives other particles.
+    scene.seed += 1;
+    let other = run(&scene, 2, &tmp.join("other"));
+    assert_ne!(one["particles-0.csv"], other["particles-0.csv"]);
+    std::fs::remove_dir_all(&tmp).unwrap();
+}
+
+#[test]
+fn stopping_at_the_fixed_point_changes_no_output() {
+    let tmp = std::env::temp_dir().join(format!("deposit-frozen-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&tmp);
+    for effects in ["a", "adc", "dc"] {
+        let mut scene = common::small_scene(12.0, 150, 0.5, 2e-4, effects).scene;
+        scene.outputs.front_samples = 1000;
+        let (_, stopped) = run_to_folder(
+            &scene,
+            2,
+            &tmp.join(format!("stop-{effects}")),
+            false,
+            &|_| {},
+        )
+        .unwrap();
+        scene.numerics.stop_when_frozen = false;
+        let (_, stepped) = run_to_folder(
+            &scene,
+            2,
+            &tmp.join(format!("step-{effects}")),
+            false,
+            &|_| {},
+        )
+        .unwrap();
+        let early = &stopped.summary.numerics[0];
+        assert!(
+            early.ticks_stepped < early.total_ticks,
+            "{effects}: the run never froze"
+        );
+        assert_eq!(stepped.summary.numerics[0].ticks_stepped, early.total_ticks);
+        let a = outputs(&tmp.join(format!("stop-{effects}")), true);
+        let b = outputs(&tmp.join(format!("step-{effects}")), true);
+        for (name, bytes) in a.iter().filter(|(name, _)| *name != "scene.ron") {
+            assert!(
+                bytes == &b[name],
+                "{effects}: {name} differs after stopping early"
+            );
+        }
+    }
+    std::fs::remove_dir_all(&tmp).unwrap();
+}

@@ -1,0 +1,71 @@
+//! Free diffusion: the mean squared displacement of a dilute population after
+//! `n` steps equals `2 D t` (paper convention) or `4 D t` (planar), within the
+//! ensemble's own standard error (MODEL.md "Diffusion check").
+
+mod common;
+
+use bevy_ecs::prelude::*;
+use deposit::resources::Clock;
+use deposit::scene::parse_scene;
+use deposit::schedule::build_schedule;
+use deposit::setup::build_world;
+
+/// MSD after `ticks` steps and its standard error, for 3000 particles in a
+/// droplet so large (R = 3000 um, area fraction 4e-5) and slow (t_max = 1e5 s)
+/// that collisions and the fixing band play no part.
+fn msd(step: &str, ticks: u64) -> (f64, f64, f64) {
+    let text = format!(
+        "Scene(name: \"msd\", droplet: (contact_radius_um: 3000.0, contact_angle_deg: 10.0, drying_time_s: 100000.0), \
+         particles: (count: 3000, radius_um: 0.35), \
+         effects: (diffusion: true, advection: false, capillary_attraction: false), \
+         diffusion: (diffusivity_um2_per_s: 0.2, step: {step}), time_step_s: 0.01, seed: 3)"
+    );
+    let scene = parse_scene(&text, "msd").unwrap().scene;
+    let mut world = build_world(&scene, 99).unwrap();
+    let mut schedule = build_schedule(&scene.effects);
+    let (start, _) = common::snapshot(&mut world);
+    for tick in 1..=ticks {
+        world.resource_mut::<Clock>().tick = tick;
+        schedule.run(&mut world);
+    }
+    let (end, states) = common::snapshot(&mut world);
+    // Particles placed in the fixing band at the edge are captured at once; the
+    // bulk (r < 2900 um, more than 100 um from the band) stays free throughout.
+    let sq: Vec<f64> = start
+        .iter()
+        .zip(&end)
+        .zip(&states)
+        .filter(|((a, _), _)| a.length() < 2900.0)
+        .map(|((a, b), s)| {
+            assert_eq!(*s, deposit::components::ColourState::Green);
+            (*b - *a).length_squared()
+        })
+        .collect();
+    assert!(sq.len() > 2500);
+    let n = sq.len() as f64;
+    let mean = sq.iter().sum::<f64>() / n;
+    let var = sq.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0);
+    (mean, (var / n).sqrt(), ticks as f64 * 0.01)
+}
+
+#[test]
+fn paper_step_gives_msd_2_d_t() {
+    let (mean, se, t) = msd("Paper", 400);
+    let expected = 2.0 * 0.2 * t;
+    assert!(
+        (mean - expected).abs() < 4.0 * se,
+        "MSD {mean} vs 2Dt = {expected} (se {se})"
+    );
+    // And it is clearly not the planar value.
+    assert!((mean - 2.0 * expected).abs() > 10.0 * se);
+}
+
+#[test]
+fn planar_step_gives_msd_4_d_t() {
+    let (mean, se, t) = msd("Planar", 400);
+    let expected = 4.0 * 0.2 * t;
+    assert!(
+        (mean - expected).abs() < 4.0 * se,
+        "MSD {mean} vs 4Dt = {expected} (se {se})"
+    );
+}
