@@ -1,0 +1,256 @@
+//! Bad scenes give a clear error naming the file, the field, the line and what
+//! would be valid; the binary exits non-zero without a panic and writes nothing.
+
+use std::process::Command;
+
+use deposit::scene::parse_scene;
+
+const GOOD: &str = r#"Scene(
+    name: "t",
+    droplet: (
+        contact_radius_um: 60.0,
+        contact_angle_deg: 10.0,
+        drying_time_s: 1.0,
+    ),
+    particles: (count: 100, radius_um: 0.35),
+    effects: (diffusion: true, advection: true, capillary_attraction: true),
+    diffusion: (diffusivity_um2_per_s: 0.2),
+    capillary: (reach_um: 7.0),
+    time_step_s: 1e-4,
+    seed: 1,
+    outputs: (profile_times: [0.5, 1.0], profile_bins: 20),
+)"#;
+
+/// Replaces `from` by `to` in the good scene and returns the error text.
+fn error_for(from: &str, to: &str) -> String {
+    assert!(GOOD.contains(from), "test typo: {from}");
+    let text = GOOD.replacen(from, to, 1);
+    match parse_scene(&text, "bad.ron") {
+        Ok(_) => panic!("scene with `{to}` was accepted"),
+        Err(e) => e.to_string(),
+    }
+}
+
+fn assert_mentions(error: &str, parts: &[&str]) {
+    for part in parts {
+        assert!(
+            error.contains(part),
+            "error {error:?} does not mention {part:?}"
+        );
+    }
+}
+
+#[test]
+fn the_good_scene_is_accepted() {
+    parse_scene(GOOD, "good.ron").unwrap();
+}
+
+#[test]
+fn malformed_ron_names_line_and_column() {
+    let e = error_for("seed: 1,", "seed: 1,,");
+    assert_mentions(&e, &["bad.ron:13:"]);
+}
+
+#[test]
+fn unknown_field_lists_the_valid_ones() {
+    let e = error_for("seed: 1,", "seed: 1, colour: 3,");
+    assert_mentions(
+        &e,
+        &["bad.ron:13:", "unknown field `colour`", "time_step_s"],
+    );
+}
+
+#[test]
+fn missing_field_is_named() {
+    let e = error_for("        drying_time_s: 1.0,\n", "");
+    assert_mentions(&e, &["bad.ron:", "drying_time_s"]);
+}
+
+#[test]
+fn impossible_values_name_field_line_and_valid_range() {
+    let cases: &[(&str, &str, &[&str])] = &[
+        (
+            "contact_radius_um: 60.0",
+            "contact_radius_um: -1.0",
+            &["droplet.contact_radius_um", ":4:", "positive"],
+        ),
+        (
+            "contact_angle_deg: 10.0",
+            "contact_angle_deg: 95.0",
+            &["droplet.contact_angle_deg", ":5:", "between 0 and 90"],
+        ),
+        (
+            "contact_angle_deg: 10.0",
+            "contact_angle_deg: 0.0",
+            &["droplet.contact_angle_deg", "between 0 and 90"],
+        ),
+        (
+            "drying_time_s: 1.0",
+            "drying_time_s: 0.0",
+            &["droplet.drying_time_s", ":6:", "positive"],
+        ),
+        (
+            "count: 100",
+            "count: 0",
+            &["particles.count", ":8:", "at least 1"],
+        ),
+        (
+            "radius_um: 0.35",
+            "radius_um: -0.35",
+            &["particles.radius_um", "positive"],
+        ),
+        (
+            "radius_um: 0.35",
+            "radius_um: 3.0",
+            &["particles.radius_um", "too thin", "R_f(0)"],
+        ),
+        (
+            "time_step_s: 1e-4",
+            "time_step_s: 1.0",
+            &["time_step_s", ":12:", "shorter than"],
+        ),
+        (
+            "time_step_s: 1e-4",
+            "time_step_s: 0.0",
+            &["time_step_s", "positive"],
+        ),
+        (
+            "profile_times: [0.5, 1.0]",
+            "profile_times: [0.5, 1.5]",
+            &["outputs.profile_times", ":14:", "[0, 1]"],
+        ),
+        (
+            "profile_bins: 20",
+            "profile_bins: 0",
+            &["outputs.profile_bins", ":14:", "at least 1"],
+        ),
+        (
+            "reach_um: 7.0",
+            "reach_um: 0.5",
+            &["capillary.reach_um", ":11:", "2 r_p"],
+        ),
+        (
+            "diffusivity_um2_per_s: 0.2",
+            "diffusivity_um2_per_s: -0.2",
+            &["diffusion.diffusivity_um2_per_s", ":10:"],
+        ),
+        (
+            "    capillary: (reach_um: 7.0),\n",
+            "",
+            &[
+                "effects.capillary_attraction",
+                ":9:",
+                "capillary: (reach_um",
+            ],
+        ),
+    ];
+    for (from, to, parts) in cases {
+        let e = error_for(from, to);
+        assert!(e.starts_with("bad.ron"), "{e}");
+        assert_mentions(&e, parts);
+    }
+}
+
+#[test]
+fn too_many_particles_says_how_many_fit() {
+    let text = GOOD.replacen("count: 100", "count: 40000", 1);
+    let scene = parse_scene(&text, "crowded.ron").unwrap().scene;
+    let e = deposit::setup::build_world(&scene, 1)
+        .err()
+        .expect("40000 discs cannot fit")
+        .to_string();
+    assert_mentions(
+        &e,
+        &[
+            "40000 particles do not fit",
+            "at most about",
+            "lower particles.count",
+        ],
+    );
+}
+
+#[test]
+fn binary_exits_nonzero_with_one_paragraph_and_writes_nothing() {
+    let dir = std::env::temp_dir().join(format!("deposit-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let scene = dir.join("bad.ron");
+    std::fs::write(
+        &scene,
+        GOOD.replacen("contact_angle_deg: 10.0", "contact_angle_deg: 95.0", 1),
+    )
+    .unwrap();
+    let out_dir = dir.join("out");
+    for args in [
+        vec!["check", scene.to_str().unwrap()],
+        vec![
+            "run",
+            scene.to_str().unwrap(),
+            "--out",
+            out_dir.to_str().unwrap(),
+        ],
+    ] {
+        let output = Command::new(env!("CARGO_BIN_EXE_deposit"))
+            .args(&args)
+            .output()
+            .unwrap();
+        assert!(!output.status.success());
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert!(stderr.starts_with("error: "), "{stderr}");
+        assert!(
+            stderr.contains("bad.ron:5:") && stderr.contains("contact_angle_deg"),
+            "{stderr}"
+        );
+        assert!(!stderr.contains("panicked"), "{stderr}");
+    }
+    assert!(!out_dir.exists(), "a failed run left an output folder");
+    // A missing file is an error too, not a panic.
+    let output = Command::new(env!("CARGO_BIN_EXE_deposit"))
+        .args(["check", "/nonexistent/x.ron"])
+        .output()
+        .unwrap();
+    assert!(!output.status.success());
+    assert!(String::from_utf8_lossy(&output.stderr).contains("cannot read the scene file"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn an_occupied_output_folder_is_not_overwritten_without_force() {
+    let dir = std::env::temp_dir().join(format!("deposit-occupied-{}", std::process::id()));
+    let out = dir.join("out");
+    std::fs::create_dir_all(&out).unwrap();
+    std::fs::write(out.join("notes.txt"), "mine").unwrap();
+    let scene = dir.join("tiny.ron");
+    let tiny = GOOD
+        .replacen("contact_radius_um: 60.0", "contact_radius_um: 12.0", 1)
+        .replacen("drying_time_s: 1.0", "drying_time_s: 0.05", 1)
+        .replacen("count: 100", "count: 20", 1);
+    std::fs::write(&scene, tiny).unwrap();
+    let run = |force: bool| {
+        let mut cmd = Command::new(env!("CARGO_BIN_EXE_deposit"));
+        cmd.args([
+            "run",
+            scene.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        if force {
+            cmd.arg("--force");
+        }
+        cmd.output().unwrap()
+    };
+    let refused = run(false);
+    assert!(!refused.status.success());
+    assert!(String::from_utf8_lossy(&refused.stderr).contains("--force"));
+    assert_eq!(
+        std::fs::read_to_string(out.join("notes.txt")).unwrap(),
+        "mine"
+    );
+    let forced = run(true);
+    assert!(
+        forced.status.success(),
+        "{}",
+        String::from_utf8_lossy(&forced.stderr)
+    );
+    assert!(out.join("summary.json").exists() && !out.join("notes.txt").exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
