@@ -1,0 +1,187 @@
+//! Stiff and extreme scenes (MODEL.md "Where the numerics bite"): each either
+//! runs with every invariant intact or is refused with a clear message.
+
+mod common;
+
+use common::*;
+use deposit::components::ColourState;
+use deposit::scene::parse_scene;
+use deposit::setup::{build_world, derive};
+use proptest::prelude::*;
+
+fn scene_text(
+    radius_um: f64,
+    angle_deg: f64,
+    count: u32,
+    particle_radius_um: f64,
+    t_max: f64,
+    dt: f64,
+    effects: &str,
+) -> String {
+    let d = effects.contains('d');
+    let a = effects.contains('a');
+    let c = effects.contains('c');
+    format!(
+        "Scene(name: \"x\", droplet: (contact_radius_um: {radius_um}, contact_angle_deg: {angle_deg}, drying_time_s: {t_max}), \
+         particles: (count: {count}, radius_um: {particle_radius_um}), \
+         effects: (diffusion: {d}, advection: {a}, capillary_attraction: {c}), \
+         diffusion: (diffusivity_um2_per_s: 0.2), capillary: (reach_um: {}), \
+         time_step_s: {dt}, seed: 4, outputs: (front_samples: 100))",
+        20.0 * particle_radius_um
+    )
+}
+
+fn pinned_at_end(states: &[ColourState]) -> bool {
+    states
+        .iter()
+        .all(|s| matches!(s, ColourState::Red | ColourState::Black))
+}
+
+#[test]
+fn stiff_scene_steps_longer_than_a_particle_stay_correct() {
+    // t_max = 0.05 s with dt = 1e-3 s: advection steps of several r_p near the edge.
+    let loaded = parse_scene(
+        &scene_text(30.0, 10.0, 1500, 0.35, 0.05, 1e-3, "adc"),
+        "stiff",
+    )
+    .unwrap();
+    let states = run_checked(&loaded, 1);
+    assert!(pinned_at_end(&states));
+    let (repeats, _) = deposit::run::run_scene(&loaded.scene, 1, &|_| {}).unwrap();
+    let counters = repeats[0].counters;
+    assert!(
+        counters.largest_displacement_um > 0.35,
+        "the scene is not stiff: {counters:?}"
+    );
+    assert!(
+        counters.substepped_moves > 0 && counters.band_passovers > 0,
+        "{counters:?}"
+    );
+}
+
+#[test]
+fn a_single_particle_runs() {
+    for effects in ["adc", "a", "d"] {
+        let loaded =
+            parse_scene(&scene_text(20.0, 10.0, 1, 0.35, 0.2, 1e-4, effects), "one").unwrap();
+        let states = run_checked(&loaded, 1);
+        assert_eq!(states.len(), 1);
+        assert!(pinned_at_end(&states));
+    }
+}
+
+#[test]
+fn an_empty_droplet_is_refused() {
+    let e = parse_scene(
+        &scene_text(20.0, 10.0, 0, 0.35, 1.0, 1e-4, "adc"),
+        "empty.ron",
+    )
+    .unwrap_err();
+    assert!(
+        e.to_string().contains("particles.count") && e.to_string().contains("at least 1"),
+        "{e}"
+    );
+}
+
+#[test]
+fn near_close_packed_start_runs_and_beyond_is_refused_with_how_many_fit() {
+    // R = 20 um: R_f(0) = 15.48 um; 950 discs is an area fraction of 0.51 of the
+    // centres' disc, close to random sequential addition's jamming limit 0.547.
+    let text = scene_text(20.0, 10.0, 950, 0.35, 0.3, 2e-4, "adc");
+    let loaded = parse_scene(&text, "dense").unwrap();
+    let states = run_checked(&loaded, 50);
+    assert!(pinned_at_end(&states));
+    let crowded = parse_scene(
+        &scene_text(20.0, 10.0, 1200, 0.35, 0.3, 2e-4, "adc"),
+        "crowded",
+    )
+    .unwrap();
+    let e = build_world(&crowded.scene, 1).unwrap_err().to_string();
+    let fit = derive(&crowded.scene).rsa_capacity;
+    assert!(
+        e.contains("1200 particles do not fit") && e.contains(&format!("at most about {fit}")),
+        "{e}"
+    );
+}
+
+#[test]
+fn contact_angles_near_the_limits() {
+    // 1 degree: R_f(0) exists only for R > 4 r_p / theta0 = 80.2 um; at R = 85 um it is 20 um.
+    let thin = parse_scene(&scene_text(85.0, 1.0, 400, 0.35, 0.2, 2e-4, "adc"), "thin").unwrap();
+    assert!((derive(&thin.scene).droplet.initial_fixing_radius_um - 20.12).abs() < 0.05);
+    assert!(pinned_at_end(&run_checked(&thin, 100)));
+    let steep = parse_scene(
+        &scene_text(15.0, 80.0, 400, 0.35, 0.2, 2e-4, "adc"),
+        "steep",
+    )
+    .unwrap();
+    assert!(pinned_at_end(&run_checked(&steep, 100)));
+    // 1 degree at R = 60 um: too thin for the particles.
+    let e = parse_scene(
+        &scene_text(60.0, 1.0, 400, 0.35, 0.2, 2e-4, "adc"),
+        "too-thin.ron",
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("too thin"), "{e}");
+    for angle in [90.0, 0.0, -5.0] {
+        assert!(
+            parse_scene(
+                &scene_text(15.0, angle, 10, 0.35, 0.2, 2e-4, "adc"),
+                "angle"
+            )
+            .is_err()
+        );
+    }
+}
+
+#[test]
+fn a_particle_too_large_for_the_film_is_refused() {
+    let e = parse_scene(&scene_text(20.0, 10.0, 5, 2.0, 1.0, 1e-4, "adc"), "big.ron").unwrap_err();
+    let text = e.to_string();
+    assert!(
+        text.contains("particles.radius_um") && text.contains("R_f(0)"),
+        "{text}"
+    );
+}
+
+#[test]
+fn dt_not_dividing_t_max_rounds_to_the_nearest_tick_count() {
+    let loaded = parse_scene(
+        &scene_text(12.0, 10.0, 100, 0.35, 0.1, 3e-4, "adc"),
+        "round",
+    )
+    .unwrap();
+    // 0.1 / 3e-4 = 333.33 ticks -> 333.
+    assert_eq!(derive(&loaded.scene).total_ticks, 333);
+    assert!(pinned_at_end(&run_checked(&loaded, 10)));
+    let e = parse_scene(
+        &scene_text(12.0, 10.0, 100, 0.35, 0.1, 0.1, "adc"),
+        "long-dt.ron",
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("time_step_s"), "{e}");
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+    #[test]
+    fn random_small_scenes_keep_every_invariant(
+        radius_um in 8.0f64..20.0,
+        angle_deg in 8.0f64..40.0,
+        fill in 0.02f64..0.4,
+        particle_radius_um in 0.2f64..0.5,
+        t_max in 0.02f64..0.5,
+        ticks in 20u32..300,
+        effects in prop::sample::select(vec!["a", "d", "c", "ad", "ac", "dc", "adc"]),
+    ) {
+        let theta = angle_deg.to_radians();
+        let radicand = radius_um * radius_um - 4.0 * particle_radius_um * radius_um / theta;
+        prop_assume!(radicand > (4.0 * particle_radius_um).powi(2));
+        let placement = radicand.sqrt() - particle_radius_um;
+        let count = ((fill * placement * placement / (particle_radius_um * particle_radius_um)) as u32).max(1);
+        let dt = t_max / ticks as f64;
+        let loaded = parse_scene(&scene_text(radius_um, angle_deg, count, particle_radius_um, t_max, dt, effects), "prop").unwrap();
+        let states = run_checked(&loaded, 1);
+        prop_assert!(pinned_at_end(&states));
+    }
+}
