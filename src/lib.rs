@@ -14,6 +14,7 @@
 
 pub mod cell_list;
 pub mod components;
+pub mod domain;
 pub mod ensemble;
 pub mod movement;
 pub mod observe;

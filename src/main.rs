@@ -315,6 +315,18 @@ fn check(path: Option<PathBuf>) -> Result<()> {
         d.total_ticks as f64 * scene.particles.count as f64 * scene.repeats as f64,
         scene.repeats
     );
+    let findings = deposit::domain::assess(scene);
+    line!(out, "numerics and the model's domain of validity:");
+    for f in &findings {
+        line!(
+            out,
+            "  {} {}",
+            if f.warning { "WARNING:" } else { "-" },
+            f.text
+        );
+    }
+    let warnings = findings.iter().filter(|f| f.warning).count();
+    line!(out, "{warnings} warning(s)");
     emit(&out);
     Ok(())
 }

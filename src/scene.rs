@@ -48,6 +48,45 @@ pub struct Scene {
     /// Numerical safeguards.
     #[serde(default)]
     pub numerics: NumericsSpec,
+    /// Material constants, used only by `deposit check` to test the model's
+    /// domain of validity (default: silica in water at room temperature).
+    #[serde(default)]
+    pub materials: Materials,
+}
+
+/// Material constants for the validity estimates of `deposit check` (SI units,
+/// named in the fields). Not used by the simulation itself.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Materials {
+    /// Particle density, kg/m^3 (default 2200, silica).
+    pub particle_density_kg_m3: f64,
+    /// Liquid density, kg/m^3 (default 998, water).
+    pub liquid_density_kg_m3: f64,
+    /// Liquid dynamic viscosity, Pa s (default 1.0e-3, water at 20 C).
+    pub viscosity_pa_s: f64,
+    /// Temperature, K (default 293.15).
+    pub temperature_k: f64,
+    /// Diffusivity of the vapour in air, m^2/s (default 2.4e-5, water).
+    pub vapour_diffusivity_m2_s: f64,
+    /// Saturated vapour density, kg/m^3 (default 17.3e-3, water at 20 C).
+    pub saturated_vapour_density_kg_m3: f64,
+    /// Relative humidity of the air, in [0, 1) (default 0.4).
+    pub relative_humidity: f64,
+}
+
+impl Default for Materials {
+    fn default() -> Self {
+        Self {
+            particle_density_kg_m3: 2200.0,
+            liquid_density_kg_m3: 998.0,
+            viscosity_pa_s: 1.0e-3,
+            temperature_k: 293.15,
+            vapour_diffusivity_m2_s: 2.4e-5,
+            saturated_vapour_density_kg_m3: 17.3e-3,
+            relative_humidity: 0.4,
+        }
+    }
 }
 
 /// Droplet geometry (MODEL.md "Geometry and units").
@@ -514,6 +553,35 @@ fn validate(scene: &Scene, origin: &str, source: &str) -> Result<(), SceneError>
         return err(
             "numerics.max_substep_rp",
             format!("is {}; must lie in (0, 1] (default 0.5)", n.max_substep_rp),
+        );
+    }
+    let m = &scene.materials;
+    positive(
+        "materials.particle_density_kg_m3",
+        m.particle_density_kg_m3,
+        "kg/m^3",
+    )?;
+    positive(
+        "materials.liquid_density_kg_m3",
+        m.liquid_density_kg_m3,
+        "kg/m^3",
+    )?;
+    positive("materials.viscosity_pa_s", m.viscosity_pa_s, "Pa s")?;
+    positive("materials.temperature_k", m.temperature_k, "K")?;
+    positive(
+        "materials.vapour_diffusivity_m2_s",
+        m.vapour_diffusivity_m2_s,
+        "m^2/s",
+    )?;
+    positive(
+        "materials.saturated_vapour_density_kg_m3",
+        m.saturated_vapour_density_kg_m3,
+        "kg/m^3",
+    )?;
+    if !(m.relative_humidity >= 0.0 && m.relative_humidity < 1.0) {
+        return err(
+            "materials.relative_humidity",
+            format!("is {}; must lie in [0, 1)", m.relative_humidity),
         );
     }
     let theta0 = d.contact_angle_deg.to_radians();

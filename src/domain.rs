@@ -1,0 +1,245 @@
+//! What `deposit check` says about a scene beyond validity: numerical warnings
+//! (steps longer than a particle, diffusion too coarse to resolve ordering) and
+//! the model's own domain of validity (the estimates the paper uses to justify
+//! its simplifications), each with numbers and what to change.
+
+use crate::physics;
+use crate::scene::Scene;
+use crate::setup::derive;
+
+/// Boltzmann constant, J/K.
+const BOLTZMANN_J_PER_K: f64 = 1.380_649e-23;
+/// Standard gravity, m/s^2.
+const GRAVITY_M_PER_S2: f64 = 9.806_65;
+/// A diffusion step longer than this fraction of `d_p` resolves ordering poorly.
+const COARSE_DIFFUSION_STEP_DP: f64 = 0.1;
+
+/// One line of the assessment.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Finding {
+    /// A warning (the scene leaves a safe regime) or an informative estimate.
+    pub warning: bool,
+    /// The text, with numbers.
+    pub text: String,
+}
+
+fn note(text: String) -> Finding {
+    Finding {
+        warning: false,
+        text,
+    }
+}
+
+fn warn(text: String) -> Finding {
+    Finding {
+        warning: true,
+        text,
+    }
+}
+
+/// Largest advection step `v_r dt` at the band's inner edge over the run, um
+/// (where green particles move fastest), sampling at most 100 000 ticks.
+pub fn largest_advection_step_um(scene: &Scene) -> f64 {
+    let d = derive(scene);
+    let dr = d.droplet;
+    let dt = scene.time_step_s;
+    let stride = (d.total_ticks / 100_000).max(1);
+    let mut largest: f64 = 0.0;
+    let mut tick = 1;
+    while tick <= d.total_ticks {
+        let t = (tick - 1) as f64 * dt;
+        let angle = physics::contact_angle_rad(dr.initial_contact_angle_rad, t, dr.drying_time_s);
+        let rf = physics::fixing_radius(dr.contact_radius_um, dr.particle_radius_um, angle);
+        if rf.clamped {
+            break;
+        }
+        let r = (rf.radius_um - dr.particle_radius_um).max(0.0);
+        largest = largest
+            .max(physics::radial_velocity(r, dr.contact_radius_um, t, dr.drying_time_s) * dt);
+        tick += stride;
+    }
+    largest
+}
+
+/// Numerical warnings and validity estimates for a validated scene.
+pub fn assess(scene: &Scene) -> Vec<Finding> {
+    let mut findings = Vec::new();
+    let d = derive(scene);
+    let rp = scene.particles.radius_um;
+    let dp = 2.0 * rp;
+    let t_max = scene.droplet.drying_time_s;
+    let substep = scene.numerics.max_substep_rp;
+    if scene.effects.advection {
+        let step = largest_advection_step_um(scene);
+        let text = format!(
+            "largest advection step (at the band, before R_f clamps) is {step:.3e} um = {:.3} r_p",
+            step / rp
+        );
+        if step > rp {
+            findings.push(warn(format!(
+                "{text}: longer than a particle radius; moves are split into sub-steps of at most {substep} r_p \
+                 (counted in summary.json), but the flow is poorly resolved: use a shorter time_step_s \
+                 (below {:.2e} s for steps under r_p)",
+                scene.time_step_s * rp / step
+            )));
+        } else {
+            findings.push(note(text));
+        }
+    }
+    if let Some(diffusion) = scene.diffusion.filter(|_| scene.effects.diffusion) {
+        let step = d.diffusion_step_um;
+        if step > rp {
+            findings.push(warn(format!(
+                "diffusion step {step:.3e} um = {:.3} r_p is longer than a particle radius; moves are split \
+                 into sub-steps of at most {substep} r_p",
+                step / rp
+            )));
+        }
+        let ordering_s = dp * dp / diffusion.diffusivity_um2_per_s;
+        if step > COARSE_DIFFUSION_STEP_DP * dp {
+            // Steps to diffuse one diameter: (d_p / L)^2.
+            let steps = (dp / step).powi(2);
+            let dt_fine = scene.time_step_s * (COARSE_DIFFUSION_STEP_DP * dp / step).powi(2);
+            findings.push(warn(format!(
+                "time_step_s = {} s is too long to resolve ordering: the diffusion step is {:.3} d_p, so a particle \
+                 crosses its own diameter (the ordering time d_p^2/D = {ordering_s:.3} s) in only {steps:.0} steps; \
+                 use time_step_s <= {dt_fine:.2e} s for steps under {COARSE_DIFFUSION_STEP_DP} d_p",
+                scene.time_step_s,
+                step / dp
+            )));
+        }
+    }
+    let m = &scene.materials;
+    let r_m = rp * 1e-6;
+    let contact_m = scene.droplet.contact_radius_um * 1e-6;
+    let theta0 = d.droplet.initial_contact_angle_rad;
+    let h0_um = scene.droplet.contact_radius_um * theta0 / 2.0;
+    // Sedimentation: Stokes settling speed against the centre height.
+    let stokes_m_s =
+        2.0 * r_m * r_m * (m.particle_density_kg_m3 - m.liquid_density_kg_m3) * GRAVITY_M_PER_S2
+            / (9.0 * m.viscosity_pa_s);
+    if stokes_m_s > 0.0 {
+        let settle_s = h0_um * 1e-6 / stokes_m_s;
+        let text = format!(
+            "sedimentation time h0 / U_Stokes = {settle_s:.3} s (h0 = R theta0 / 2 = {h0_um:.3} um, U = {:.3e} um/s) vs t_max = {t_max} s",
+            stokes_m_s * 1e6
+        );
+        findings.push(if settle_s < t_max {
+            warn(format!(
+                "{text}: particles settle before the drop dries, but the model has no sedimentation; \
+                 use smaller or lighter particles or a shorter drying_time_s"
+            ))
+        } else {
+            note(text)
+        });
+    }
+    // Stokes-Einstein diffusivity.
+    let se_um2_s = BOLTZMANN_J_PER_K * m.temperature_k
+        / (6.0 * std::f64::consts::PI * m.viscosity_pa_s * r_m)
+        * 1e12;
+    if let Some(diffusion) = scene.diffusion.filter(|_| scene.effects.diffusion) {
+        let ratio = diffusion.diffusivity_um2_per_s / se_um2_s;
+        let text = format!(
+            "Stokes-Einstein diffusivity k T / (6 pi eta r_p) = {se_um2_s:.3} um^2/s vs the scene's D = {} um^2/s (ratio {ratio:.2})",
+            diffusion.diffusivity_um2_per_s
+        );
+        findings.push(if !(0.1..=10.0).contains(&ratio) {
+            warn(format!("{text}: more than a factor 10 apart; check diffusion.diffusivity_um2_per_s or materials"))
+        } else {
+            note(text)
+        });
+    }
+    // Pure-liquid drying time (Popov's diffusion-limited evaporation).
+    let drying_s = m.liquid_density_kg_m3 * h0_um * 1e-6 * contact_m
+        / (std::f64::consts::PI
+            * m.vapour_diffusivity_m2_s
+            * m.saturated_vapour_density_kg_m3
+            * (1.0 - m.relative_humidity)
+            * (0.27 * theta0 + 1.3));
+    findings.push(note(format!(
+        "pure-liquid drying time rho_l h0 R / (pi D_v c_s (1 - H)(0.27 theta0 + 1.3)) = {drying_s:.3} s vs t_max = {t_max} s"
+    )));
+    // Monolayer: the film must be a few particle diameters thick at the centre.
+    let layers = h0_um / dp;
+    let text = format!("centre height h0 = {h0_um:.3} um = {layers:.2} d_p");
+    findings.push(if layers < 2.0 {
+        warn(format!("{text}: thinner than two diameters; particles are pinned almost everywhere at once"))
+    } else if layers > 20.0 {
+        warn(format!(
+            "{text}: many diameters thick; the model's monolayer (2D) picture of the deposit is doubtful; \
+             lower droplet.contact_angle_deg or droplet.contact_radius_um"
+        ))
+    } else {
+        note(format!("{text}: a few diameters, as the monolayer model assumes"))
+    });
+    // Quasi-stationary vapour field.
+    let vapour_s = contact_m * contact_m / m.vapour_diffusivity_m2_s;
+    let text = format!("vapour diffusion time R^2 / D_v = {vapour_s:.3e} s vs t_max = {t_max} s");
+    findings.push(if vapour_s > 0.1 * t_max {
+        warn(format!(
+            "{text}: not much shorter than the drying time, so the quasi-stationary evaporation flux behind v_r does not hold"
+        ))
+    } else {
+        note(format!("{text}: quasi-stationary evaporation holds"))
+    });
+    findings
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::parse_scene;
+
+    fn paper(t_max: &str, dt: &str, radius: &str) -> Scene {
+        let text = format!(
+            "Scene(name: \"p\", droplet: (contact_radius_um: 60.0, contact_angle_deg: 10.0, drying_time_s: {t_max}), \
+             particles: (count: 9000, radius_um: {radius}), effects: (diffusion: true, advection: true, capillary_attraction: true), \
+             diffusion: (diffusivity_um2_per_s: 0.2), capillary: (reach_um: 7.0), time_step_s: {dt}, seed: 1)"
+        );
+        parse_scene(&text, "p").unwrap().scene
+    }
+
+    #[test]
+    fn paper_scene_gives_no_warning_and_the_paper_drying_estimate() {
+        let findings = assess(&paper("1.0", "1e-4", "0.35"));
+        assert!(findings.iter().all(|f| !f.warning), "{findings:#?}");
+        let drying = findings
+            .iter()
+            .find(|f| f.text.starts_with("pure-liquid"))
+            .unwrap();
+        assert!(
+            drying.text.contains("= 0.29") || drying.text.contains("= 0.30"),
+            "{}",
+            drying.text
+        );
+    }
+
+    #[test]
+    fn stiff_scene_warns_about_long_steps() {
+        let findings = assess(&paper("0.05", "1e-3", "0.35"));
+        assert!(
+            findings
+                .iter()
+                .any(|f| f.warning && f.text.contains("largest advection step")),
+            "{findings:#?}"
+        );
+        let coarse = assess(&paper("10.0", "0.5", "0.35"));
+        assert!(
+            coarse
+                .iter()
+                .any(|f| f.warning && f.text.contains("too long to resolve ordering")),
+            "{coarse:#?}"
+        );
+    }
+
+    #[test]
+    fn heavy_particles_warn_about_sedimentation() {
+        let findings = assess(&paper("10.0", "1e-4", "1.0"));
+        assert!(
+            findings
+                .iter()
+                .any(|f| f.warning && f.text.contains("sedimentation")),
+            "{findings:#?}"
+        );
+    }
+}
