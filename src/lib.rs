@@ -14,6 +14,7 @@
 
 pub mod cell_list;
 pub mod components;
+pub mod convergence;
 pub mod domain;
 pub mod ensemble;
 pub mod movement;
@@ -21,6 +22,7 @@ pub mod observe;
 pub mod output;
 pub mod physics;
 pub mod plot;
+pub mod reference;
 pub mod resources;
 pub mod run;
 pub mod scene;

@@ -16,6 +16,14 @@ use deposit::scene::{Effect, LoadedScene, disable, load_scene};
 use deposit::schedule::{build_schedule, system_names};
 use deposit::setup::derive;
 
+/// Appends one formatted line to a `String` (writing to a `String` cannot fail).
+macro_rules! say {
+    ($out:expr, $($arg:tt)*) => {{
+        use std::fmt::Write as _;
+        let _ = writeln!($out, $($arg)*);
+    }};
+}
+
 #[derive(Parser)]
 #[command(
     name = "deposit",
@@ -36,6 +44,29 @@ enum Command {
         /// Scene file (RON); the built-in default scene when omitted.
         scene: Option<PathBuf>,
     },
+    /// Rerun a scene at a ladder of time steps: error against run time.
+    Convergence(ConvergenceArgs),
+}
+
+#[derive(clap::Args)]
+struct ConvergenceArgs {
+    /// Scene file (RON); the built-in default scene when omitted.
+    scene: Option<PathBuf>,
+    /// Time steps, s, comma-separated (default: 8, 4, 2, 1, 1/2, 1/4 times the scene's).
+    #[arg(long, value_delimiter = ',')]
+    dt: Vec<f64>,
+    /// Repeats per time step for the whole-model measures (default: the scene's, at least 2).
+    #[arg(long)]
+    repeats: Option<u32>,
+    /// Output folder (default: runs/<scene name>-convergence).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Replace the output folder if it already holds files.
+    #[arg(long)]
+    force: bool,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
 }
 
 #[derive(clap::Args)]
@@ -67,6 +98,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Run(args) => run(args),
         Command::Check { scene } => check(scene),
+        Command::Convergence(args) => convergence(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -79,6 +111,91 @@ fn main() -> ExitCode {
 
 fn load(path: Option<&PathBuf>) -> Result<LoadedScene> {
     Ok(load_scene(path.map(|p| p.as_path()))?)
+}
+
+fn default_threads(requested: Option<usize>) -> usize {
+    requested
+        .unwrap_or_else(|| {
+            std::thread::available_parallelism()
+                .map(|n| n.get())
+                .unwrap_or(1)
+        })
+        .max(1)
+}
+
+fn convergence(args: ConvergenceArgs) -> Result<()> {
+    use deposit::convergence::{DEFAULT_FACTORS, study, write_csv};
+    let loaded = load(args.scene.as_ref())?;
+    let scene = &loaded.scene;
+    let factors: Vec<f64> = if args.dt.is_empty() {
+        DEFAULT_FACTORS.to_vec()
+    } else {
+        for dt in &args.dt {
+            if !(*dt > 0.0 && *dt < scene.droplet.drying_time_s) {
+                anyhow::bail!(
+                    "--dt {dt}: every time step must lie in (0, drying_time_s = {} s)",
+                    scene.droplet.drying_time_s
+                );
+            }
+        }
+        args.dt.iter().map(|dt| dt / scene.time_step_s).collect()
+    };
+    let repeats = args.repeats.unwrap_or(scene.repeats).max(2);
+    let target = args
+        .out
+        .clone()
+        .unwrap_or_else(|| default_out_dir(&format!("{}-convergence", scene.name)));
+    deposit::output::RunFolder::create(&target, args.force)?.abandon();
+    let rows = study(scene, &factors, repeats, default_threads(args.threads))?;
+    let folder = deposit::output::RunFolder::create(&target, args.force)?;
+    let written = write_csv(&folder.file("convergence.csv"), &rows).and_then(|_| {
+        deposit::plot::write_convergence_png(
+            &folder.file("convergence.png"),
+            &format!(
+                "{}: error against run time ({} repeats per dt)",
+                scene.name, repeats
+            ),
+            &rows,
+        )
+    });
+    if let Err(e) = written {
+        folder.abandon();
+        return Err(e);
+    }
+    let dir = folder.commit()?;
+    let mut out = String::new();
+    say!(
+        out,
+        "convergence of `{}` written to {}",
+        scene.name,
+        dir.display()
+    );
+    say!(
+        out,
+        "{:<28} {:>10} {:>9} {:>12} {:>12} {:>7}",
+        "measure",
+        "dt_s",
+        "wall_s",
+        "error",
+        "+-",
+        "order"
+    );
+    for r in &rows {
+        say!(
+            out,
+            "{:<28} {:>10.3e} {:>9.2} {:>12.4e} {:>12} {:>7}",
+            r.measure,
+            r.time_step_s,
+            r.wall_s,
+            r.error,
+            r.uncertainty
+                .map(|u| format!("{u:.4e}"))
+                .unwrap_or_default(),
+            r.order.map(|o| format!("{o:.2}")).unwrap_or_default()
+        );
+    }
+    emit(&out);
+    Ok(())
 }
 
 fn run(args: RunArgs) -> Result<()> {
@@ -150,13 +267,6 @@ fn emit(text: &str) {
     let _ = std::io::stdout().lock().write_all(text.as_bytes());
 }
 
-macro_rules! line {
-    ($out:expr, $($arg:tt)*) => {{
-        use std::fmt::Write as _;
-        let _ = writeln!($out, $($arg)*);
-    }};
-}
-
 fn print_summary(
     loaded: &LoadedScene,
     summary: &deposit::ensemble::Summary,
@@ -164,61 +274,61 @@ fn print_summary(
 ) {
     let o = &summary.observables;
     let mut out = String::new();
-    line!(
+    say!(
         out,
         "deposit: scene `{}` ({}), {} repeats",
         summary.scene,
         loaded.origin,
         summary.repeats
     );
-    line!(out, "  outputs in {}", dir.display());
-    line!(
+    say!(out, "  outputs in {}", dir.display());
+    say!(
         out,
         "  ring formed in {} of {} repeats",
         summary.repeats_with_ring,
         summary.repeats
     );
-    line!(
+    say!(
         out,
         "  peak density          {}",
         show(Some(&o.peak_density))
     );
-    line!(
+    say!(
         out,
         "  centre density        {}",
         show(Some(&o.centre_density))
     );
-    line!(
+    say!(
         out,
         "  ring density          {}",
         show(o.ring_density.as_ref())
     );
-    line!(
+    say!(
         out,
         "  plateau packing       {}",
         show(Some(&o.plateau_packing_fraction))
     );
-    line!(
+    say!(
         out,
         "  ring packing          {}",
         show(o.ring_packing_fraction.as_ref())
     );
-    line!(
+    say!(
         out,
         "  ring |psi6|           {}",
         show(o.ring_hexatic_order.as_ref())
     );
-    line!(
+    say!(
         out,
         "  t_cri / t_max         {}",
         show(o.critical_time_fraction.as_ref())
     );
-    line!(
+    say!(
         out,
         "  r_cri / R             {}",
         show(o.critical_radius_over_r.as_ref())
     );
-    line!(
+    say!(
         out,
         "  wall time {:.2} s, {:.3e} particle-steps/s on {} threads",
         summary.performance.wall_time_s,
@@ -241,19 +351,19 @@ fn check(path: Option<PathBuf>) -> Result<()> {
     let rf0 = d.droplet.initial_fixing_radius_um;
     let r = d.droplet.contact_radius_um;
     let mut out = String::new();
-    line!(out, "scene `{}` ({}) is valid", scene.name, loaded.origin);
-    line!(
+    say!(out, "scene `{}` ({}) is valid", scene.name, loaded.origin);
+    say!(
         out,
         "schedule, in order: {}",
         system_names(&schedule).join(" -> ")
     );
-    line!(out, "derived quantities:");
-    line!(
+    say!(out, "derived quantities:");
+    say!(
         out,
         "  R_f(0)                      {rf0:.4} um  (R = {r} um, R_f(0)/R = {:.4})",
         rf0 / r
     );
-    line!(
+    say!(
         out,
         "  particles                   {} of at most ~{} by random sequential addition (area fraction {:.3})",
         scene.particles.count,
@@ -261,7 +371,7 @@ fn check(path: Option<PathBuf>) -> Result<()> {
         scene.particles.count as f64 * rp * rp / (d.placement_radius_um * d.placement_radius_um)
     );
     if scene.effects.diffusion {
-        line!(
+        say!(
             out,
             "  diffusion step              {:.4e} um = {:.4} r_p",
             d.diffusion_step_um,
@@ -272,7 +382,7 @@ fn check(path: Option<PathBuf>) -> Result<()> {
         let dt = scene.time_step_s;
         let mid = physics::radial_velocity(0.5 * r, r, 0.0, d.droplet.drying_time_s) * dt;
         let edge = physics::radial_velocity(rf0 - rp, r, 0.0, d.droplet.drying_time_s) * dt;
-        line!(
+        say!(
             out,
             "  advection step at t = 0     {mid:.4e} um at r = R/2, {edge:.4e} um = {:.4} r_p at the band",
             edge / rp
@@ -280,7 +390,7 @@ fn check(path: Option<PathBuf>) -> Result<()> {
     }
     if let Some(diffusion) = scene.diffusion.filter(|_| scene.effects.diffusion) {
         let ordering = (2.0 * rp).powi(2) / diffusion.diffusivity_um2_per_s;
-        line!(
+        say!(
             out,
             "  ordering time d_p^2 / D     {ordering:.4} s  (t_max = {} s: {})",
             d.droplet.drying_time_s,
@@ -295,20 +405,20 @@ fn check(path: Option<PathBuf>) -> Result<()> {
         .capillary
         .filter(|_| scene.effects.capillary_attraction)
     {
-        line!(
+        say!(
             out,
             "  capillary reach R_n         {} um = {:.2} r_p",
             cap.reach_um,
             cap.reach_um / rp
         );
     }
-    line!(
+    say!(
         out,
         "  ticks                       {} (dt = {} s)",
         d.total_ticks,
         scene.time_step_s
     );
-    line!(
+    say!(
         out,
         "  particle-steps              {:.4e} per repeat, {:.4e} for {} repeats",
         d.total_ticks as f64 * scene.particles.count as f64,
@@ -316,9 +426,9 @@ fn check(path: Option<PathBuf>) -> Result<()> {
         scene.repeats
     );
     let findings = deposit::domain::assess(scene);
-    line!(out, "numerics and the model's domain of validity:");
+    say!(out, "numerics and the model's domain of validity:");
     for f in &findings {
-        line!(
+        say!(
             out,
             "  {} {}",
             if f.warning { "WARNING:" } else { "-" },
@@ -326,7 +436,7 @@ fn check(path: Option<PathBuf>) -> Result<()> {
         );
     }
     let warnings = findings.iter().filter(|f| f.warning).count();
-    line!(out, "{warnings} warning(s)");
+    say!(out, "{warnings} warning(s)");
     emit(&out);
     Ok(())
 }

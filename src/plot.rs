@@ -215,3 +215,97 @@ pub fn write_profile_png(
     root.present().map_err(plot_error)?;
     Ok(())
 }
+
+/// Log-log plot of each error measure against wall seconds (one line per
+/// measure, error bars where the measure is statistical) into a PNG.
+pub fn write_convergence_png(
+    path: &Path,
+    title: &str,
+    rows: &[crate::convergence::Row],
+) -> anyhow::Result<()> {
+    register_font();
+    let positive: Vec<_> = rows
+        .iter()
+        .filter(|r| r.error > 0.0 && r.wall_s > 0.0)
+        .collect();
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for r in &positive {
+        x0 = x0.min(r.wall_s);
+        x1 = x1.max(r.wall_s);
+        let lo = (r.error - r.uncertainty.unwrap_or(0.0)).max(r.error * 0.1);
+        y0 = y0.min(lo);
+        y1 = y1.max(r.error + r.uncertainty.unwrap_or(0.0));
+    }
+    if positive.is_empty() {
+        (x0, x1, y0, y1) = (1e-3, 1.0, 1e-3, 1.0);
+    }
+    let root = BitMapBackend::new(path, (1100, 750)).into_drawing_area();
+    root.fill(&WHITE).map_err(plot_error)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 24))
+        .margin(20)
+        .x_label_area_size(50)
+        .y_label_area_size(80)
+        .build_cartesian_2d(
+            (x0 / 1.5..x1 * 1.5).log_scale(),
+            (y0 / 2.0..y1 * 2.0).log_scale(),
+        )
+        .map_err(plot_error)?;
+    chart
+        .configure_mesh()
+        .x_desc("wall time, s")
+        .y_desc("error")
+        .label_style(("sans-serif", 16))
+        .axis_desc_style(("sans-serif", 20))
+        .draw()
+        .map_err(plot_error)?;
+    let mut measures: Vec<&str> = positive.iter().map(|r| r.measure).collect();
+    measures.dedup();
+    for (k, measure) in measures.iter().enumerate() {
+        let colour = Palette99::pick(k).to_rgba();
+        let mut points: Vec<&&crate::convergence::Row> =
+            positive.iter().filter(|r| r.measure == *measure).collect();
+        points.sort_by(|a, b| a.wall_s.total_cmp(&b.wall_s));
+        chart
+            .draw_series(LineSeries::new(
+                points.iter().map(|r| (r.wall_s, r.error)),
+                colour.stroke_width(2),
+            ))
+            .map_err(plot_error)?
+            .label(*measure)
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
+            });
+        chart
+            .draw_series(
+                points
+                    .iter()
+                    .map(|r| Circle::new((r.wall_s, r.error), 4, colour.filled())),
+            )
+            .map_err(plot_error)?;
+        chart
+            .draw_series(points.iter().filter_map(|r| {
+                r.uncertainty.map(|u| {
+                    ErrorBar::new_vertical(
+                        r.wall_s,
+                        (r.error - u).max(r.error * 0.1),
+                        r.error,
+                        r.error + u,
+                        colour.filled(),
+                        6,
+                    )
+                })
+            }))
+            .map_err(plot_error)?;
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::LowerLeft)
+        .label_font(("sans-serif", 15))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(plot_error)?;
+    root.present().map_err(plot_error)?;
+    Ok(())
+}

@@ -115,6 +115,13 @@ pub fn spawn_particles(
             return Err(k);
         }
     }
+    spawn_entities(world, positions, states);
+    Ok(())
+}
+
+/// Spawns the particle entities, in index order, in one batch (one table, rows
+/// in index order: the sweep order of every system).
+fn spawn_entities(world: &mut World, positions: &[DVec2], states: &[ColourState]) {
     world.spawn_batch(
         positions
             .iter()
@@ -122,7 +129,6 @@ pub fn spawn_particles(
             .enumerate()
             .map(|(k, (&p, &s))| (ParticleIndex(k as u32), Position(p), s)),
     );
-    Ok(())
 }
 
 /// Places `count` discs of radius `rp` by random sequential addition with
@@ -171,31 +177,22 @@ pub fn build_world(scene: &Scene, seed: u64) -> Result<World, SetupError> {
     }
     let droplet = derived.droplet;
     let mut rng = SimRng::seeded(seed);
-    let mut placement_cells = CellList::new(
-        droplet.contact_radius_um,
-        droplet.particle_radius_um,
-        count as usize,
-    );
-    let positions = place_particles(
-        &mut rng,
-        &mut placement_cells,
-        count,
-        derived.placement_radius_um,
-    )
-    .map_err(|fit| SetupError::TooManyParticles {
-        requested: count,
-        fit,
-        placement_radius_um: derived.placement_radius_um,
-    })?;
-    let mut world = World::new();
+    // Every centre stays within R_f(0) + r_p (MODEL.md); the grid covers that
+    // disc with a margin, not the whole contact disc.
     let mut cells = CellList::new(
-        droplet.contact_radius_um,
+        droplet.initial_fixing_radius_um + 2.0 * droplet.particle_radius_um,
         droplet.particle_radius_um,
         count as usize,
     );
+    let positions = place_particles(&mut rng, &mut cells, count, derived.placement_radius_um)
+        .map_err(|fit| SetupError::TooManyParticles {
+            requested: count,
+            fit,
+            placement_radius_um: derived.placement_radius_um,
+        })?;
+    let mut world = World::new();
     let states = vec![ColourState::Green; positions.len()];
-    spawn_particles(&mut world, &mut cells, &positions, &states)
-        .expect("placement produced no overlaps");
+    spawn_entities(&mut world, &positions, &states);
     world.insert_resource(cells);
     world.insert_resource(droplet);
     world.insert_resource(Clock {

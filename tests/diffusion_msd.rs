@@ -11,11 +11,11 @@ use deposit::schedule::build_schedule;
 use deposit::setup::build_world;
 
 /// MSD after `ticks` steps and its standard error, for 3000 particles in a
-/// droplet so large (R = 3000 um, area fraction 4e-5) and slow (t_max = 1e5 s)
+/// droplet so large (R = 300 um, area fraction 3e-3: a particle meets another about once per 100 um of path, against 0.4 um travelled) and slow (t_max = 1e5 s)
 /// that collisions and the fixing band play no part.
 fn msd(step: &str, ticks: u64) -> (f64, f64, f64) {
     let text = format!(
-        "Scene(name: \"msd\", droplet: (contact_radius_um: 3000.0, contact_angle_deg: 10.0, drying_time_s: 100000.0), \
+        "Scene(name: \"msd\", droplet: (contact_radius_um: 300.0, contact_angle_deg: 10.0, drying_time_s: 100000.0), \
          particles: (count: 3000, radius_um: 0.35), \
          effects: (diffusion: true, advection: false, capillary_attraction: false), \
          diffusion: (diffusivity_um2_per_s: 0.2, step: {step}), time_step_s: 0.01, seed: 3)"
@@ -30,18 +30,18 @@ fn msd(step: &str, ticks: u64) -> (f64, f64, f64) {
     }
     let (end, states) = common::snapshot(&mut world);
     // Particles placed in the fixing band at the edge are captured at once; the
-    // bulk (r < 2900 um, more than 100 um from the band) stays free throughout.
+    // bulk (r < 280 um, more than 10 um from the band) stays free throughout.
     let sq: Vec<f64> = start
         .iter()
         .zip(&end)
         .zip(&states)
-        .filter(|((a, _), _)| a.length() < 2900.0)
+        .filter(|((a, _), _)| a.length() < 280.0)
         .map(|((a, b), s)| {
             assert_eq!(*s, deposit::components::ColourState::Green);
             (*b - *a).length_squared()
         })
         .collect();
-    assert!(sq.len() > 2500);
+    assert!(sq.len() > 2500, "{}", sq.len());
     let n = sq.len() as f64;
     let mean = sq.iter().sum::<f64>() / n;
     let var = sq.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0);
