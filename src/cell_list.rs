@@ -13,6 +13,10 @@
 //! [`ParticleIndex`](crate::components::ParticleIndex), so that a neighbour test
 //! reads two dense arrays instead of querying the ECS. Systems that move a
 //! particle or change its state update the component and the mirror together.
+//!
+//! Slots hold `index + 1`, 0 marks an empty slot, and a cell's occupied slots
+//! always come first, so a scan stops at the first empty one. Entry 0 of the
+//! mirror arrays is a sentinel disc at infinity (never close to anything).
 
 use bevy_ecs::prelude::Resource;
 use glam::DVec2;
@@ -21,7 +25,8 @@ use crate::components::ColourState;
 
 /// Slots per cell (see the module docs for why four always suffice).
 pub const CELL_CAPACITY: usize = 4;
-const EMPTY: u32 = u32::MAX;
+/// An empty slot: it refers to the sentinel at infinity.
+const EMPTY: u32 = 0;
 
 /// Relative tolerance of the overlap test: discs overlap when their centres are
 /// closer than `2 r_p (1 - OVERLAP_TOLERANCE)`, so touching discs are allowed.
@@ -45,8 +50,10 @@ pub struct CellList {
     contact_distance_squared: f64,
     cells: Vec<[u32; CELL_CAPACITY]>,
     cell_of: Vec<u32>,
-    positions: Vec<DVec2>,
-    states: Vec<ColourState>,
+    /// Slot-numbered (index + 1) positions, entry 0 the sentinel at infinity.
+    slot_positions: Vec<DVec2>,
+    /// Slot-numbered states, entry 0 the sentinel's (green: never pinned).
+    slot_states: Vec<ColourState>,
 }
 
 impl CellList {
@@ -63,19 +70,27 @@ impl CellList {
             contact_distance_squared: contact * contact,
             cells: vec![[EMPTY; CELL_CAPACITY]; cells_per_side * cells_per_side],
             cell_of: Vec::with_capacity(capacity_particles),
-            positions: Vec::with_capacity(capacity_particles),
-            states: Vec::with_capacity(capacity_particles),
+            slot_positions: {
+                let mut v = Vec::with_capacity(capacity_particles + 1);
+                v.push(DVec2::splat(f64::INFINITY));
+                v
+            },
+            slot_states: {
+                let mut v = Vec::with_capacity(capacity_particles + 1);
+                v.push(ColourState::Green);
+                v
+            },
         }
     }
 
     /// Number of particles stored.
     pub fn len(&self) -> usize {
-        self.positions.len()
+        self.cell_of.len()
     }
 
     /// True when no particle is stored.
     pub fn is_empty(&self) -> bool {
-        self.positions.is_empty()
+        self.cell_of.is_empty()
     }
 
     /// Side of one cell, um.
@@ -86,23 +101,23 @@ impl CellList {
     /// Mirrored position of particle `index`, um.
     #[inline]
     pub fn position(&self, index: u32) -> DVec2 {
-        self.positions[index as usize]
+        self.slot_positions[index as usize + 1]
     }
 
     /// Mirrored state of particle `index`.
     #[inline]
     pub fn state(&self, index: u32) -> ColourState {
-        self.states[index as usize]
+        self.slot_states[index as usize + 1]
     }
 
     /// All mirrored positions, by particle index.
     pub fn positions(&self) -> &[DVec2] {
-        &self.positions
+        &self.slot_positions[1..]
     }
 
     /// All mirrored states, by particle index.
     pub fn states(&self) -> &[ColourState] {
-        &self.states
+        &self.slot_states[1..]
     }
 
     /// Cell coordinates of a point, clamped to the grid.
@@ -111,6 +126,16 @@ impl CellList {
         let max = (self.cells_per_side - 1) as f64;
         let c = (p - self.origin_um) / self.cell_side_um;
         (c.x.clamp(0.0, max) as usize, c.y.clamp(0.0, max) as usize)
+    }
+
+    /// Cell coordinates clamped one cell inside the border, so that the 3 x 3
+    /// block around them always exists. The border cells are the empty margin,
+    /// so the block still covers every disc that can overlap the point.
+    #[inline]
+    fn inner_cell_coords(&self, p: DVec2) -> (usize, usize) {
+        let max = (self.cells_per_side - 2) as f64;
+        let c = (p - self.origin_um) / self.cell_side_um;
+        (c.x.clamp(1.0, max) as usize, c.y.clamp(1.0, max) as usize)
     }
 
     #[inline]
@@ -123,15 +148,15 @@ impl CellList {
     /// and stores nothing if its cell is full, which only an overlapping
     /// configuration can cause.
     pub fn push(&mut self, position: DVec2, state: ColourState) -> bool {
-        let index = self.positions.len() as u32;
+        let slot_id = self.slot_positions.len() as u32;
         let cell = self.cell_id(position);
         let Some(slot) = self.cells[cell].iter_mut().find(|s| **s == EMPTY) else {
             return false;
         };
-        *slot = index;
+        *slot = slot_id;
         self.cell_of.push(cell as u32);
-        self.positions.push(position);
-        self.states.push(state);
+        self.slot_positions.push(position);
+        self.slot_states.push(state);
         true
     }
 
@@ -139,51 +164,62 @@ impl CellList {
     #[inline]
     pub fn move_particle(&mut self, index: u32, to: DVec2) {
         let i = index as usize;
+        let slot_id = index + 1;
         let new_cell = self.cell_id(to);
         let old_cell = self.cell_of[i] as usize;
         if new_cell != old_cell {
-            for slot in self.cells[old_cell].iter_mut() {
-                if *slot == index {
-                    *slot = EMPTY;
-                    break;
-                }
-            }
+            // Keep the occupied slots first: swap the last one into the gap.
+            let cell = &mut self.cells[old_cell];
+            let last = cell
+                .iter()
+                .rposition(|s| *s != EMPTY)
+                .expect("the particle is in its cell");
+            let at = cell
+                .iter()
+                .position(|s| *s == slot_id)
+                .expect("the particle is in its cell");
+            cell[at] = cell[last];
+            cell[last] = EMPTY;
             let slot = self.cells[new_cell]
                 .iter_mut()
                 .find(|s| **s == EMPTY)
                 .expect(
                     "cell overflow: only possible if discs overlap, which every move rules out",
                 );
-            *slot = index;
+            *slot = slot_id;
             self.cell_of[i] = new_cell as u32;
         }
-        self.positions[i] = to;
+        self.slot_positions[i + 1] = to;
     }
 
     /// Records a new state for particle `index`.
     #[inline]
     pub fn set_state(&mut self, index: u32, state: ColourState) {
-        self.states[index as usize] = state;
+        self.slot_states[index as usize + 1] = state;
     }
 
     /// Whether a disc of particle `index` at `trial` would overlap another disc
-    /// (other than `index` and `ignore`), and if so whether any overlapping disc
-    /// is black or red.
+    /// (other than `index` and `ignore`; pass `u32::MAX` to ignore none), and
+    /// if so whether any overlapping disc is black or red.
     #[inline]
     pub fn blocker(&self, index: u32, ignore: u32, trial: DVec2) -> Option<Blocker> {
-        let (cx, cy) = self.cell_coords(trial);
+        let (cx, cy) = self.inner_cell_coords(trial);
         let n = self.cells_per_side;
+        let (own, ignored) = (index.wrapping_add(1), ignore.wrapping_add(1));
         let mut found = None;
-        for y in cy.saturating_sub(1)..=(cy + 1).min(n - 1) {
-            let row = y * n;
-            for x in cx.saturating_sub(1)..=(cx + 1).min(n - 1) {
-                for &other in &self.cells[row + x] {
-                    if other == EMPTY || other == index || other == ignore {
-                        continue;
+        for y in cy - 1..=cy + 1 {
+            for cell in &self.cells[y * n + cx - 1..y * n + cx + 2] {
+                // Occupied slots come first; most cells are empty.
+                for &slot in cell {
+                    if slot == EMPTY {
+                        break;
                     }
-                    let d = self.positions[other as usize] - trial;
-                    if d.length_squared() < self.contact_distance_squared {
-                        if self.states[other as usize].is_pinned() {
+                    let d = self.slot_positions[slot as usize] - trial;
+                    if d.length_squared() < self.contact_distance_squared
+                        && slot != own
+                        && slot != ignored
+                    {
+                        if self.slot_states[slot as usize].is_pinned() {
                             return Some(Blocker::Pinned);
                         }
                         found = Some(Blocker::Free);
@@ -223,11 +259,12 @@ impl CellList {
                 if x < 0 || y < 0 || x >= n || y >= n {
                     return;
                 }
-                for &other in &self.cells[(y * n + x) as usize] {
-                    if other == EMPTY || other == index || !accept(self.states[other as usize]) {
+                for &slot in &self.cells[(y * n + x) as usize] {
+                    let other = slot.wrapping_sub(1);
+                    if slot == EMPTY || other == index || !accept(self.slot_states[slot as usize]) {
                         continue;
                     }
-                    let d2 = (self.positions[other as usize] - centre).length_squared();
+                    let d2 = (self.slot_positions[slot as usize] - centre).length_squared();
                     if d2 > reach_squared {
                         continue;
                     }
@@ -271,11 +308,12 @@ impl CellList {
         let r2 = radius_um * radius_um;
         for y in cy.saturating_sub(reach)..=(cy + reach).min(n - 1) {
             for x in cx.saturating_sub(reach)..=(cx + reach).min(n - 1) {
-                for &other in &self.cells[y * n + x] {
-                    if other == EMPTY || other == index {
+                for &slot in &self.cells[y * n + x] {
+                    let other = slot.wrapping_sub(1);
+                    if slot == EMPTY || other == index {
                         continue;
                     }
-                    let d = self.positions[other as usize] - centre;
+                    let d = self.slot_positions[slot as usize] - centre;
                     if d.length_squared() <= r2 {
                         f(other, d);
                     }
