@@ -12,6 +12,8 @@
 //! Units: micrometres (um) and seconds (s) throughout.
 #![warn(missing_docs)]
 
+pub mod alloc_counter;
+pub mod bench;
 pub mod cell_list;
 pub mod components;
 pub mod convergence;

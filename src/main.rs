@@ -46,6 +46,18 @@ enum Command {
     },
     /// Rerun a scene at a ladder of time steps: error against run time.
     Convergence(ConvergenceArgs),
+    /// Measure throughput, scaling, memory and parallel speed-up (prints Markdown).
+    Bench {
+        /// Shorten every part (a smoke test, not a measurement).
+        #[arg(long)]
+        quick: bool,
+        /// Largest system of the scaling series (9000, 90000 or 900000).
+        #[arg(long, default_value_t = 900_000)]
+        max_particles: u32,
+        /// Also write the report to this file (e.g. BENCHMARKS.md's results section).
+        #[arg(long)]
+        write: Option<PathBuf>,
+    },
 }
 
 #[derive(clap::Args)]
@@ -99,6 +111,11 @@ fn main() -> ExitCode {
         Command::Run(args) => run(args),
         Command::Check { scene } => check(scene),
         Command::Convergence(args) => convergence(args),
+        Command::Bench {
+            quick,
+            max_particles,
+            write,
+        } => bench(quick, max_particles, write),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -111,6 +128,20 @@ fn main() -> ExitCode {
 
 fn load(path: Option<&PathBuf>) -> Result<LoadedScene> {
     Ok(load_scene(path.map(|p| p.as_path()))?)
+}
+
+#[global_allocator]
+static ALLOCATOR: deposit::alloc_counter::CountingAllocator =
+    deposit::alloc_counter::CountingAllocator;
+
+fn bench(quick: bool, max_particles: u32, write: Option<PathBuf>) -> Result<()> {
+    let report = deposit::bench::run(quick, max_particles)?;
+    emit(&report);
+    if let Some(path) = write {
+        std::fs::write(&path, &report)
+            .with_context(|| format!("cannot write {}", path.display()))?;
+    }
+    Ok(())
 }
 
 fn default_threads(requested: Option<usize>) -> usize {

@@ -131,18 +131,18 @@ fn spawn_entities(world: &mut World, positions: &[DVec2], states: &[ColourState]
     );
 }
 
-/// Places `count` discs of radius `rp` by random sequential addition with
-/// centres uniform in the disc `r <= placement_radius`, using `rng`.
+/// Places `count` green discs by random sequential addition with centres
+/// uniform in the disc `r <= placement_radius`, into `cells`, using `rng`.
+/// Fails with the number placed when placement jams.
 pub fn place_particles(
     rng: &mut SimRng,
     cells: &mut CellList,
     count: u32,
     placement_radius_um: f64,
-) -> Result<Vec<DVec2>, u64> {
-    let mut placed = Vec::with_capacity(count as usize);
+) -> Result<(), u64> {
     let mut rejections = 0u64;
     let rc = placement_radius_um;
-    while placed.len() < count as usize {
+    while cells.len() < count as usize {
         let x: f64 = rng.0.random_range(-rc..rc);
         let y: f64 = rng.0.random_range(-rc..rc);
         let p = DVec2::new(x, y);
@@ -152,15 +152,14 @@ pub fn place_particles(
         if cells.blocker(u32::MAX, u32::MAX, p).is_some() {
             rejections += 1;
             if rejections >= MAX_CONSECUTIVE_REJECTIONS {
-                return Err(placed.len() as u64);
+                return Err(cells.len() as u64);
             }
             continue;
         }
         rejections = 0;
         cells.push(p, ColourState::Green);
-        placed.push(p);
     }
-    Ok(placed)
+    Ok(())
 }
 
 /// The world of one repeat, seeded with `seed`: resources for the enabled
@@ -184,15 +183,15 @@ pub fn build_world(scene: &Scene, seed: u64) -> Result<World, SetupError> {
         droplet.particle_radius_um,
         count as usize,
     );
-    let positions = place_particles(&mut rng, &mut cells, count, derived.placement_radius_um)
-        .map_err(|fit| SetupError::TooManyParticles {
+    place_particles(&mut rng, &mut cells, count, derived.placement_radius_um).map_err(|fit| {
+        SetupError::TooManyParticles {
             requested: count,
             fit,
             placement_radius_um: derived.placement_radius_um,
-        })?;
+        }
+    })?;
     let mut world = World::new();
-    let states = vec![ColourState::Green; positions.len()];
-    spawn_entities(&mut world, &positions, &states);
+    spawn_entities(&mut world, cells.positions(), cells.states());
     world.insert_resource(cells);
     world.insert_resource(droplet);
     world.insert_resource(Clock {

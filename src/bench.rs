@@ -1,0 +1,162 @@
+//! `deposit bench`: single-threaded throughput of the paper's scenes, cost
+//! against system size, memory per particle and the parallel speed-up of
+//! repeats. It measures and prints; nothing here fails on a time.
+
+use std::fmt::Write as _;
+use std::time::Instant;
+
+use anyhow::Result;
+
+use crate::alloc_counter;
+use crate::resources::Clock;
+use crate::run::run_repeat;
+use crate::scene::{Scene, parse_scene};
+use crate::schedule::build_schedule;
+use crate::setup::{build_world, derive};
+
+/// One paper scene at `t_max = 1 s` with the paper's parameters.
+fn paper_scene(effects: &str, count: u32, contact_radius_um: f64) -> Scene {
+    let d = effects.contains('d');
+    let a = effects.contains('a');
+    let c = effects.contains('c');
+    let text = format!(
+        "Scene(name: \"bench-{effects}\", droplet: (contact_radius_um: {contact_radius_um}, contact_angle_deg: 10.0, drying_time_s: 1.0), \
+         particles: (count: {count}, radius_um: 0.35), effects: (diffusion: {d}, advection: {a}, capillary_attraction: {c}), \
+         diffusion: (diffusivity_um2_per_s: 0.2), capillary: (reach_um: 7.0), time_step_s: 1e-4, seed: 2019, \
+         outputs: (picture: false, final_positions: false))"
+    );
+    parse_scene(&text, "bench")
+        .expect("benchmark scenes are valid")
+        .scene
+}
+
+/// Contact radius that keeps the paper's particle area fraction inside
+/// for `count` particles: `R_f(0)` grows as `sqrt(N_p)` from the paper's 55.85 um.
+fn scaled_radius(count: u32) -> f64 {
+    let theta0 = 10f64.to_radians();
+    let rp = 0.35;
+    let target =
+        (60.0f64 * 60.0 - 4.0 * rp * 60.0 / theta0).sqrt() * (count as f64 / 9000.0).sqrt();
+    // R^2 - (4 r_p / theta0) R - target^2 = 0
+    let b = 4.0 * rp / theta0;
+    (b + (b * b + 4.0 * target * target).sqrt()) / 2.0
+}
+
+/// Wall seconds of `ticks` ticks of repeat `repeat`'s world, after building it.
+fn time_ticks(scene: &Scene, ticks: u64, repeat_seed: u64) -> f64 {
+    let mut world = build_world(scene, repeat_seed).expect("benchmark scenes fit");
+    let mut schedule = build_schedule(&scene.effects);
+    let started = Instant::now();
+    for tick in 1..=ticks {
+        world.resource_mut::<Clock>().tick = tick;
+        schedule.run(&mut world);
+    }
+    started.elapsed().as_secs_f64()
+}
+
+/// Runs the benchmark; returns the Markdown report. `quick` shortens every
+/// part (for a smoke test), `max_particles` caps the scaling series.
+pub fn run(quick: bool, max_particles: u32) -> Result<String> {
+    let mut md = String::new();
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("model name"))
+                .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown".into());
+    let cores = std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1);
+    writeln!(
+        md,
+        "Machine: {cores} cores (`nproc`), CPU: {cpu}; release build, default target CPU.\n"
+    )?;
+    writeln!(md, "## Paper scenes, t_max = 1 s, one thread\n")?;
+    writeln!(
+        md,
+        "Full runs (one repeat, seed 2019, outputs off): particle-steps = N_p x round(t_max/dt) = 9000 x 10^4, over wall seconds.\n"
+    )?;
+    writeln!(md, "| scene | wall s | ticks stepped | particle-steps/s |")?;
+    writeln!(md, "| --- | ---: | ---: | ---: |")?;
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
+    for effects in ["a", "dc", "ad", "adc"] {
+        let mut scene = paper_scene(effects, 9000, 60.0);
+        if quick {
+            scene.droplet.drying_time_s = 0.02;
+        }
+        let out = pool.install(|| run_repeat(&scene, 0, &|_| {}))?;
+        let steps = scene.particles.count as f64 * out.total_ticks as f64;
+        writeln!(
+            md,
+            "| {} | {:.2} | {} | {:.3e} |",
+            effects.to_uppercase(),
+            out.wall_s,
+            out.ticks_stepped,
+            steps / out.wall_s
+        )?;
+    }
+    let ticks = if quick { 20 } else { 300 };
+    writeln!(
+        md,
+        "\n## Cost against size (ADC, first {ticks} ticks, one thread)\n"
+    )?;
+    writeln!(
+        md,
+        "Contact radius scaled so that the particle area fraction stays the paper's. Memory: peak live heap bytes while building and stepping the world, over N_p.\n"
+    )?;
+    writeln!(
+        md,
+        "| N_p | R um | particle-steps/s | ns per particle-step | heap bytes per particle |"
+    )?;
+    writeln!(md, "| ---: | ---: | ---: | ---: | ---: |")?;
+    let mut base_ns = None;
+    for count in [9_000u32, 90_000, 900_000]
+        .into_iter()
+        .filter(|c| *c <= max_particles)
+    {
+        let scene = paper_scene("adc", count, scaled_radius(count));
+        alloc_counter::reset_peak();
+        let before = alloc_counter::live_bytes();
+        let wall = time_ticks(&scene, ticks, 1);
+        let peak = alloc_counter::peak_bytes().saturating_sub(before);
+        let rate = count as f64 * ticks as f64 / wall;
+        let ns = 1e9 / rate;
+        let base = *base_ns.get_or_insert(ns);
+        writeln!(
+            md,
+            "| {count} | {:.1} | {rate:.3e} | {ns:.1} ({:.2}x of 9k) | {:.0} |",
+            scene.droplet.contact_radius_um,
+            ns / base,
+            peak as f64 / count as f64
+        )?;
+    }
+    let repeats = 10u32;
+    writeln!(
+        md,
+        "\n## Parallel repeats (ADC 9k, {repeats} repeats x {ticks} ticks)\n"
+    )?;
+    let scene = paper_scene("adc", 9000, 60.0);
+    let timed = |threads: usize| -> Result<f64> {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()?;
+        let started = Instant::now();
+        pool.install(|| {
+            use rayon::prelude::*;
+            (0..repeats).into_par_iter().for_each(|k| {
+                time_ticks(&scene, ticks, k as u64);
+            })
+        });
+        Ok(started.elapsed().as_secs_f64())
+    };
+    let one = timed(1)?;
+    let all = timed(cores)?;
+    writeln!(md, "| threads | wall s | speed-up |")?;
+    writeln!(md, "| ---: | ---: | ---: |")?;
+    writeln!(md, "| 1 | {one:.2} | 1.00 |")?;
+    writeln!(md, "| {cores} | {all:.2} | {:.2} |", one / all)?;
+    let _ = derive(&scene);
+    Ok(md)
+}
