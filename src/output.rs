@@ -217,6 +217,7 @@ pub fn write_outputs(
                 "{}: final deposit, repeat 0 (seed {})",
                 scene.name, first.seed
             ),
+            pixels_per_contact_radius: 1200.0,
         };
         structure.write_png(&folder.file("final.png"))?;
         structure.write_svg(&folder.file("final.svg"))?;
@@ -231,7 +232,35 @@ pub fn write_outputs(
                 &scene.outputs.profile_times,
                 &ensemble.profiles,
             )?;
+            let panels: Vec<Structure> = first
+                .snapshots
+                .iter()
+                .map(|snap| Structure {
+                    positions: &snap.positions,
+                    states: &snap.states,
+                    contact_radius_um: scene.droplet.contact_radius_um,
+                    particle_radius_um: scene.particles.radius_um,
+                    title: format!("t = {} t_max", snap.time_fraction),
+                    pixels_per_contact_radius: 400.0,
+                })
+                .collect();
+            Structure::write_panels_png(&panels, &folder.file("evolution.png"))?;
         }
+        plot::write_front_png(
+            &folder.file("front.png"),
+            &format!(
+                "{}: fixing radius and ring front, {} repeats",
+                scene.name,
+                repeats.len()
+            ),
+            scene.droplet.drying_time_s,
+            &ensemble.front,
+            ensemble
+                .summary
+                .observables
+                .critical_time_fraction
+                .map(|s| s.mean),
+        )?;
     }
     Ok(())
 }

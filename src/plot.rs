@@ -50,15 +50,19 @@ pub struct Structure<'a> {
     pub particle_radius_um: f64,
     /// Caption.
     pub title: String,
+    /// Drawing size: pixels per contact radius `R` (about; the disc radius is
+    /// rounded to whole pixels). 1200 for `final.png`.
+    pub pixels_per_contact_radius: f64,
 }
 
 impl Structure<'_> {
-    /// Pixels per um: a disc radius of a whole number of pixels (at least 2)
-    /// so that discs keep their size relations, about 1200 px per `R`.
+    /// Pixels per um: a disc radius of a whole number of pixels (at least 1)
+    /// so that discs keep their size relations.
     fn scale(&self) -> f64 {
-        let pixels = (1200.0 * self.particle_radius_um / self.contact_radius_um)
+        let pixels = (self.pixels_per_contact_radius * self.particle_radius_um
+            / self.contact_radius_um)
             .round()
-            .clamp(2.0, 12.0);
+            .clamp(1.0, 12.0);
         pixels / self.particle_radius_um
     }
 
@@ -124,6 +128,25 @@ impl Structure<'_> {
             ("sans-serif", 18).into_font(),
         ))
         .map_err(plot_error)?;
+        Ok(())
+    }
+
+    /// Writes several pictures as panels of one PNG, three to a row.
+    pub fn write_panels_png(panels: &[Structure], path: &Path) -> anyhow::Result<()> {
+        register_font();
+        let Some(first) = panels.first() else {
+            return Ok(());
+        };
+        let (w, h) = first.size();
+        let columns = panels.len().min(3);
+        let rows = panels.len().div_ceil(3);
+        let root =
+            BitMapBackend::new(path, (w * columns as u32, h * rows as u32)).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_error)?;
+        let areas = root.split_evenly((rows, columns));
+        for (panel, area) in panels.iter().zip(&areas) {
+            panel.draw(area)?;
+        }
         root.present().map_err(plot_error)?;
         Ok(())
     }
@@ -132,14 +155,18 @@ impl Structure<'_> {
     pub fn write_png(&self, path: &Path) -> anyhow::Result<()> {
         register_font();
         let root = BitMapBackend::new(path, self.size()).into_drawing_area();
-        self.draw(&root)
+        self.draw(&root)?;
+        root.present().map_err(plot_error)?;
+        Ok(())
     }
 
     /// Writes the picture as SVG.
     pub fn write_svg(&self, path: &Path) -> anyhow::Result<()> {
         register_font();
         let root = SVGBackend::new(path, self.size()).into_drawing_area();
-        self.draw(&root)
+        self.draw(&root)?;
+        root.present().map_err(plot_error)?;
+        Ok(())
     }
 }
 
@@ -302,6 +329,109 @@ pub fn write_convergence_png(
         .configure_series_labels()
         .position(SeriesLabelPosition::LowerLeft)
         .label_font(("sans-serif", 15))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(plot_error)?;
+    root.present().map_err(plot_error)?;
+    Ok(())
+}
+
+/// `R_f(t)`, the measured inner front `r_in(t)` (mean, with a +- sd band) and
+/// Deegan's prediction against `t / t_max`, with `t_cri` marked, into a PNG.
+pub fn write_front_png(
+    path: &Path,
+    title: &str,
+    drying_time_s: f64,
+    front: &[crate::ensemble::FrontRow],
+    critical_time_fraction: Option<f64>,
+) -> anyhow::Result<()> {
+    register_font();
+    let root = BitMapBackend::new(path, (1000, 700)).into_drawing_area();
+    root.fill(&WHITE).map_err(plot_error)?;
+    let top = front
+        .iter()
+        .map(|f| f.fixing_radius_um.max(f.inner_front_um.mean))
+        .fold(1.0f64, f64::max)
+        * 1.05;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 24))
+        .margin(20)
+        .x_label_area_size(50)
+        .y_label_area_size(70)
+        .build_cartesian_2d(0f64..1f64, 0f64..top)
+        .map_err(plot_error)?;
+    chart
+        .configure_mesh()
+        .x_desc("t / t_max")
+        .y_desc("radius, um")
+        .label_style(("sans-serif", 16))
+        .axis_desc_style(("sans-serif", 20))
+        .draw()
+        .map_err(plot_error)?;
+    let t = |f: &crate::ensemble::FrontRow| f.time_s / drying_time_s;
+    let band: Vec<(f64, f64)> = front
+        .iter()
+        .map(|f| (t(f), f.inner_front_um.mean + f.inner_front_um.sd_or_zero()))
+        .chain(
+            front
+                .iter()
+                .rev()
+                .map(|f| (t(f), f.inner_front_um.mean - f.inner_front_um.sd_or_zero())),
+        )
+        .collect();
+    chart
+        .draw_series(std::iter::once(Polygon::new(
+            band,
+            RGBColor(200, 30, 30).mix(0.2),
+        )))
+        .map_err(plot_error)?;
+    let blue = RGBColor(30, 80, 200);
+    chart
+        .draw_series(LineSeries::new(
+            front.iter().map(|f| (t(f), f.fixing_radius_um)),
+            blue.stroke_width(2),
+        ))
+        .map_err(plot_error)?
+        .label("fixing radius R_f(t)")
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], blue.stroke_width(2)));
+    let red = RGBColor(200, 30, 30);
+    chart
+        .draw_series(LineSeries::new(
+            front.iter().map(|f| (t(f), f.inner_front_um.mean)),
+            red.stroke_width(2),
+        ))
+        .map_err(plot_error)?
+        .label("ring front r_in(t), mean +- sd")
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], red.stroke_width(2)));
+    let deegan: Vec<(f64, f64)> = front
+        .iter()
+        .filter_map(|f| f.deegan_inner_front_um.map(|d| (t(f), d.max(0.0))))
+        .collect();
+    if !deegan.is_empty() {
+        let grey = RGBColor(90, 90, 90);
+        chart
+            .draw_series(DashedLineSeries::new(deegan, 8, 5, grey.stroke_width(2)))
+            .map_err(plot_error)?
+            .label("Deegan: R_f(0) - w(t)")
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], grey.stroke_width(2))
+            });
+    }
+    if let Some(tc) = critical_time_fraction {
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                vec![(tc, 0.0), (tc, top)],
+                BLACK.stroke_width(1),
+            )))
+            .map_err(plot_error)?
+            .label(format!("t_cri = {tc:.3} t_max"))
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(1)));
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::LowerLeft)
+        .label_font(("sans-serif", 17))
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
         .draw()

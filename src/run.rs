@@ -57,6 +57,17 @@ pub struct Observables {
     pub final_counts: [u64; 4],
 }
 
+/// The configuration at one of the profile times (kept for the evolution picture).
+#[derive(Debug, Clone)]
+pub struct Snapshot {
+    /// Time as a fraction of `t_max`.
+    pub time_fraction: f64,
+    /// Positions, um, by particle index.
+    pub positions: Vec<DVec2>,
+    /// States, by particle index.
+    pub states: Vec<ColourState>,
+}
+
 /// Everything one repeat produced.
 #[derive(Debug, Clone)]
 pub struct RepeatOutput {
@@ -68,6 +79,8 @@ pub struct RepeatOutput {
     pub profiles: Vec<Vec<f64>>,
     /// Final density profile.
     pub final_profile: Vec<f64>,
+    /// Configurations at the profile times (repeat 0 of a scene with pictures only).
+    pub snapshots: Vec<Snapshot>,
     /// `R_f` and `r_in` samples.
     pub front: Vec<FrontSample>,
     /// Final positions, um, by particle index.
@@ -121,6 +134,8 @@ struct Observer<'a> {
     front: Vec<FrontSample>,
     next_front: usize,
     scratch: Vec<u32>,
+    keep_snapshots: bool,
+    snapshots: Vec<Snapshot>,
 }
 
 impl Observer<'_> {
@@ -134,6 +149,13 @@ impl Observer<'_> {
                     self.scene.outputs.profile_bins as usize,
                     &mut self.profiles[k],
                 );
+                if self.keep_snapshots {
+                    self.snapshots.push(Snapshot {
+                        time_fraction: self.scene.outputs.profile_times[k],
+                        positions: cells.positions().to_vec(),
+                        states: cells.states().to_vec(),
+                    });
+                }
             }
         }
         while self.next_front < self.plan.front_ticks.len()
@@ -197,6 +219,8 @@ pub fn run_repeat(
         front: Vec::with_capacity(scene.outputs.front_samples as usize + 1),
         next_front: 0,
         scratch: Vec::new(),
+        keep_snapshots: repeat == 0 && scene.outputs.picture,
+        snapshots: Vec::new(),
     };
     observer.observe(0, scene.time_step_s, world.resource::<CellList>());
     let report_every = (total_ticks / 200).max(1);
@@ -250,6 +274,7 @@ pub fn run_repeat(
         seed,
         profiles: observer.profiles,
         final_profile,
+        snapshots: observer.snapshots,
         front: observer.front,
         final_positions: cells.positions().to_vec(),
         final_states: cells.states().to_vec(),
