@@ -12,7 +12,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use deposit::output::{default_out_dir, run_to_folder};
 use deposit::physics;
-use deposit::scene::{Effect, LoadedScene, disable, load_scene};
+use deposit::scene::{Effect, LoadedScene, apply_overrides, describe, disable, load_scene};
 use deposit::schedule::{build_schedule, system_names};
 use deposit::setup::derive;
 
@@ -43,7 +43,12 @@ enum Command {
     Check {
         /// Scene file (RON); the built-in default scene when omitted.
         scene: Option<PathBuf>,
+        /// Override a field: `--set droplet.drying_time_s=2.5` (value in RON; repeatable).
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        set: Vec<String>,
     },
+    /// List the built-in scene and the scenes under ./scenes, one line each.
+    Scenes,
     /// Rerun a scene at a ladder of time steps: error against run time.
     Convergence(ConvergenceArgs),
     /// Measure throughput, scaling, memory and parallel speed-up (prints Markdown).
@@ -103,13 +108,17 @@ struct RunArgs {
     /// Switch an effect off (repeatable).
     #[arg(long, value_enum)]
     without: Vec<Effect>,
+    /// Override a field: `--set droplet.drying_time_s=2.5` (value in RON; repeatable).
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    set: Vec<String>,
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Run(args) => run(args),
-        Command::Check { scene } => check(scene),
+        Command::Check { scene, set } => check(scene, &set),
+        Command::Scenes => scenes(),
         Command::Convergence(args) => convergence(args),
         Command::Bench {
             quick,
@@ -237,6 +246,7 @@ fn run(args: RunArgs) -> Result<()> {
     if let Some(seed) = args.seed {
         loaded.scene.seed = seed;
     }
+    apply_overrides(&mut loaded, &args.set)?;
     for effect in &args.without {
         disable(&mut loaded.scene, *effect);
     }
@@ -369,8 +379,44 @@ fn print_summary(
     emit(&out);
 }
 
-fn check(path: Option<PathBuf>) -> Result<()> {
-    let loaded = load(path.as_ref())?;
+fn scenes() -> Result<()> {
+    let mut out = String::new();
+    let builtin = load_scene(None)?;
+    say!(
+        out,
+        "{:<32} {}",
+        "(built-in, `deposit run`)",
+        describe(&builtin.scene)
+    );
+    let mut files = Vec::new();
+    let mut dirs = vec![PathBuf::from("scenes")];
+    while let Some(dir) = dirs.pop() {
+        let Ok(entries) = std::fs::read_dir(&dir) else {
+            continue;
+        };
+        for entry in entries.flatten() {
+            let path = entry.path();
+            if path.is_dir() {
+                dirs.push(path);
+            } else if path.extension().is_some_and(|e| e == "ron") {
+                files.push(path);
+            }
+        }
+    }
+    files.sort();
+    for path in files {
+        match load_scene(Some(&path)) {
+            Ok(loaded) => say!(out, "{:<32} {}", path.display(), describe(&loaded.scene)),
+            Err(e) => say!(out, "{:<32} invalid: {e}", path.display()),
+        }
+    }
+    emit(&out);
+    Ok(())
+}
+
+fn check(path: Option<PathBuf>, set: &[String]) -> Result<()> {
+    let mut loaded = load(path.as_ref())?;
+    apply_overrides(&mut loaded, set)?;
     let scene = &loaded.scene;
     let d = derive(scene);
     let mut schedule = build_schedule(&scene.effects);

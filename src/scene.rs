@@ -640,3 +640,105 @@ mod tests {
         assert_eq!(seeds.len(), 100);
     }
 }
+
+/// Applies `--set path.to.field=value` overrides (the value in RON syntax; a
+/// bare word that is not RON is taken as a string, so `diffusion.step=Planar`
+/// works) and validates the result exactly like a file.
+pub fn apply_overrides(loaded: &mut LoadedScene, overrides: &[String]) -> Result<(), SceneError> {
+    if overrides.is_empty() {
+        return Ok(());
+    }
+    let origin = format!("{} (with --set)", loaded.origin);
+    let fail = |field: Option<&str>, message: String| SceneError {
+        file: origin.clone(),
+        field: field.map(str::to_string),
+        location: None,
+        message,
+    };
+    let mut tree = serde_json::to_value(&loaded.scene).map_err(|e| fail(None, e.to_string()))?;
+    for item in overrides {
+        let Some((path, text)) = item.split_once('=') else {
+            return Err(fail(
+                None,
+                format!("--set {item}: expected path.to.field=value"),
+            ));
+        };
+        let path = path.trim();
+        let text = text.trim();
+        let bare_word = text.chars().next().is_some_and(|c| c.is_ascii_alphabetic())
+            && text.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
+            && !matches!(text, "true" | "false");
+        let value: serde_json::Value = if bare_word {
+            // An enum variant (`Planar`) or a name: a string to serde.
+            serde_json::Value::String(text.to_string())
+        } else {
+            ron_options()
+                .from_str(text)
+                .unwrap_or_else(|_| serde_json::Value::String(text.to_string()))
+        };
+        let mut node = &mut tree;
+        let parts: Vec<&str> = path.split('.').collect();
+        for (k, part) in parts.iter().enumerate() {
+            if node.is_null() {
+                *node = serde_json::Value::Object(Default::default());
+            }
+            let Some(object) = node.as_object_mut() else {
+                return Err(fail(
+                    Some(path),
+                    format!("`{}` is not a section", parts[..k].join(".")),
+                ));
+            };
+            if k + 1 == parts.len() {
+                object.insert(part.to_string(), value.clone());
+                break;
+            }
+            if !object.contains_key(*part) {
+                let valid: Vec<&String> = object.keys().collect();
+                return Err(fail(
+                    Some(path),
+                    format!(
+                        "no section `{part}`; valid here: {}",
+                        valid
+                            .iter()
+                            .map(|s| s.as_str())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
+                ));
+            }
+            node = object.get_mut(*part).expect("checked above");
+        }
+        // Check the key at once, so that a typo names itself.
+        serde_json::from_value::<Scene>(tree.clone())
+            .map_err(|e| fail(Some(path), format!("--set {item}: {e}")))?;
+    }
+    let scene: Scene = serde_json::from_value(tree).map_err(|e| fail(None, e.to_string()))?;
+    validate(&scene, &origin, &loaded.source)?;
+    loaded.scene = scene;
+    Ok(())
+}
+
+/// One line describing a scene, for `deposit scenes`.
+pub fn describe(scene: &Scene) -> String {
+    let e = &scene.effects;
+    let effects: String = [
+        (e.advection, 'A'),
+        (e.diffusion, 'D'),
+        (e.capillary_attraction, 'C'),
+    ]
+    .iter()
+    .filter(|(on, _)| *on)
+    .map(|(_, c)| *c)
+    .collect();
+    format!(
+        "{:<10} effects {:<3} N_p {:>7}  R {:>6} um  theta0 {:>4} deg  t_max {:>5} s  dt {:>7} s  {} repeats",
+        scene.name,
+        if effects.is_empty() { "-" } else { &effects },
+        scene.particles.count,
+        scene.droplet.contact_radius_um,
+        scene.droplet.contact_angle_deg,
+        scene.droplet.drying_time_s,
+        scene.time_step_s,
+        scene.repeats
+    )
+}
