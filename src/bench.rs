@@ -86,7 +86,7 @@ pub fn run(quick: bool, max_particles: u32) -> Result<String> {
         if quick {
             scene.droplet.drying_time_s = 0.02;
         }
-        let out = pool.install(|| run_repeat(&scene, 0, &|_| {}))?;
+        let out = pool.install(|| run_repeat(&scene, 0, None, &|_| {}))?;
         let steps = scene.particles.count as f64 * out.total_ticks as f64;
         writeln!(
             md,

@@ -232,7 +232,7 @@ pub fn study(scene: &Scene, factors: &[f64], repeats: u32, threads: usize) -> Re
         let mut s = scene.clone();
         s.time_step_s = dt;
         s.repeats = repeats;
-        let (outputs, performance) = run_scene(&s, threads, &|_| {})?;
+        let (outputs, performance) = run_scene(&s, threads, None, &|_| {})?;
         runs.push(ModelRun {
             time_step_s: dt,
             wall_s: performance.wall_time_s,

@@ -30,6 +30,7 @@ pub mod run;
 pub mod scene;
 pub mod schedule;
 pub mod setup;
+pub mod trajectory;
 
 // The systems live in a top-level `systems/` folder beside `src/`, one file per
 // system, but are compiled into this one crate: `cargo test`, `cargo fmt` and

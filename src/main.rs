@@ -111,6 +111,9 @@ struct RunArgs {
     /// Override a field: `--set droplet.drying_time_s=2.5` (value in RON; repeatable).
     #[arg(long = "set", value_name = "PATH=VALUE")]
     set: Vec<String>,
+    /// Stream trajectories (extended XYZ and GSD) with a frame every K ticks.
+    #[arg(long, value_name = "K")]
+    trajectory_every: Option<u64>,
 }
 
 fn main() -> ExitCode {
@@ -247,6 +250,19 @@ fn run(args: RunArgs) -> Result<()> {
         loaded.scene.seed = seed;
     }
     apply_overrides(&mut loaded, &args.set)?;
+    if let Some(every_ticks) = args.trajectory_every {
+        let formats = loaded
+            .scene
+            .outputs
+            .trajectory
+            .take()
+            .map(|t| t.formats)
+            .unwrap_or_else(deposit::trajectory::both_formats);
+        loaded.scene.outputs.trajectory = Some(deposit::trajectory::TrajectorySpec {
+            every_ticks,
+            formats,
+        });
+    }
     for effect in &args.without {
         disable(&mut loaded.scene, *effect);
     }

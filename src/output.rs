@@ -274,13 +274,20 @@ pub fn run_to_folder(
     force: bool,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<(PathBuf, Ensemble)> {
-    RunFolder::create(target, force)?.abandon();
-    let (repeats, performance) = crate::run::run_scene(scene, threads, progress)?;
-    let ensemble = crate::ensemble::aggregate(scene, &repeats, performance);
+    // The folder is created first so that trajectories can stream into it; it
+    // only gets its final name once everything is written.
     let folder = RunFolder::create(target, force)?;
-    if let Err(e) = write_outputs(&folder, scene, &repeats, &ensemble) {
-        folder.abandon();
-        return Err(e);
+    let result = crate::run::run_scene(scene, threads, Some(&folder.partial), progress).and_then(
+        |(repeats, performance)| {
+            let ensemble = crate::ensemble::aggregate(scene, &repeats, performance);
+            write_outputs(&folder, scene, &repeats, &ensemble).map(|_| ensemble)
+        },
+    );
+    match result {
+        Ok(ensemble) => Ok((folder.commit()?, ensemble)),
+        Err(e) => {
+            folder.abandon();
+            Err(e)
+        }
     }
-    Ok((folder.commit()?, ensemble))
 }

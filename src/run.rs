@@ -1,6 +1,7 @@
 //! Running one repeat: the tick loop around the schedule, the sampling of the
 //! observables, and the fixed-point stop (MODEL.md "Where the numerics bite").
 
+use std::path::Path;
 use std::time::Instant;
 
 use bevy_ecs::prelude::*;
@@ -13,7 +14,8 @@ use crate::physics;
 use crate::resources::{Clock, Droplet, FixingRadius, NumericsCounters, TickActivity};
 use crate::scene::{Scene, repeat_seed};
 use crate::schedule::build_schedule;
-use crate::setup::{SetupError, build_world, derive};
+use crate::setup::{build_world, derive};
+use crate::trajectory::{CaptureTicks, TrajectoryWriter};
 
 /// Final peak density below this multiple of the centre density means "no ring".
 pub const RING_CONTRAST: f64 = 1.3;
@@ -198,19 +200,57 @@ fn frozen(activity: &TickActivity, fixing: &FixingRadius) -> bool {
     mobile == 0 && (black == 0 || (fixing.clamped && activity.changes == 0))
 }
 
-/// Runs repeat `repeat` of `scene`. `progress(ticks)` is called now and then
-/// with the number of ticks done since the last call.
+/// Writes a trajectory frame after `tick` if one is due.
+fn trajectory_frame(
+    writer: &mut Option<TrajectoryWriter>,
+    world: &World,
+    tick: u64,
+    time_step_s: f64,
+) -> anyhow::Result<()> {
+    if let Some(w) = writer.as_mut().filter(|w| w.due(tick)) {
+        let cells = world.resource::<CellList>();
+        let capture = &world.resource::<CaptureTicks>().0;
+        w.write_frame(
+            tick,
+            tick as f64 * time_step_s,
+            cells.positions(),
+            cells.states(),
+            capture,
+        )?;
+    }
+    Ok(())
+}
+
+/// Runs repeat `repeat` of `scene`, streaming its trajectory into
+/// `trajectory_dir` if the scene asks for one. `progress(ticks)` is called now
+/// and then with the number of ticks done since the last call.
 pub fn run_repeat(
     scene: &Scene,
     repeat: u32,
+    trajectory_dir: Option<&Path>,
     progress: &(dyn Fn(u64) + Sync),
-) -> Result<RepeatOutput, SetupError> {
+) -> anyhow::Result<RepeatOutput> {
     let started = Instant::now();
     let seed = repeat_seed(scene.seed, repeat);
     let derived = derive(scene);
     let mut world = build_world(scene, seed)?;
     let mut schedule = build_schedule(&scene.effects);
     let total_ticks = derived.total_ticks;
+    let mut trajectory = match (&scene.outputs.trajectory, trajectory_dir) {
+        (Some(spec), Some(dir)) => {
+            world.insert_resource(CaptureTicks(vec![u32::MAX; scene.particles.count as usize]));
+            Some(TrajectoryWriter::create(
+                dir,
+                repeat,
+                spec,
+                derived.droplet.contact_radius_um,
+                derived.droplet.particle_radius_um,
+                total_ticks,
+            )?)
+        }
+        _ => None,
+    };
+    trajectory_frame(&mut trajectory, &world, 0, scene.time_step_s)?;
     let mut observer = Observer {
         scene,
         droplet: derived.droplet,
@@ -231,6 +271,7 @@ pub fn run_repeat(
         world.resource_mut::<TickActivity>().changes = 0;
         schedule.run(&mut world);
         observer.observe(tick, scene.time_step_s, world.resource::<CellList>());
+        trajectory_frame(&mut trajectory, &world, tick, scene.time_step_s)?;
         if tick % report_every == 0 {
             progress(tick - reported);
             reported = tick;
@@ -248,11 +289,15 @@ pub fn run_repeat(
             let cells = world.resource::<CellList>();
             for later in tick + 1..=total_ticks {
                 observer.observe(later, scene.time_step_s, cells);
+                trajectory_frame(&mut trajectory, &world, later, scene.time_step_s)?;
             }
             break;
         }
     }
     progress(total_ticks - reported);
+    if let Some(writer) = trajectory {
+        writer.finish()?;
+    }
     let cells = world.resource::<CellList>().clone();
     let counters = *world.resource::<NumericsCounters>();
     let mut final_profile = Vec::new();
@@ -362,6 +407,7 @@ fn measure(
 pub fn run_scene(
     scene: &Scene,
     threads: usize,
+    trajectory_dir: Option<&Path>,
     progress: &(dyn Fn(u64) + Sync),
 ) -> anyhow::Result<(Vec<RepeatOutput>, crate::ensemble::Performance)> {
     use rayon::prelude::*;
@@ -369,10 +415,10 @@ pub fn run_scene(
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()?;
-    let repeats: Result<Vec<RepeatOutput>, SetupError> = pool.install(|| {
+    let repeats: anyhow::Result<Vec<RepeatOutput>> = pool.install(|| {
         (0..scene.repeats)
             .into_par_iter()
-            .map(|k| run_repeat(scene, k, progress))
+            .map(|k| run_repeat(scene, k, trajectory_dir, progress))
             .collect()
     });
     let repeats = repeats?;

@@ -195,6 +195,9 @@ pub struct OutputSpec {
     /// Write `particles-<repeat>.csv` with every final position and state (default true).
     #[serde(default = "yes")]
     pub final_positions: bool,
+    /// Stream trajectories (`trajectory-<repeat>.xyz`, `.gsd`); none by default.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub trajectory: Option<crate::trajectory::TrajectorySpec>,
 }
 
 impl Default for OutputSpec {
@@ -205,6 +208,7 @@ impl Default for OutputSpec {
             front_samples: default_front_samples(),
             picture: true,
             final_positions: true,
+            trajectory: None,
         }
     }
 }
@@ -547,6 +551,20 @@ fn validate(scene: &Scene, origin: &str, source: &str) -> Result<(), SceneError>
                 o.front_samples
             ),
         );
+    }
+    if let Some(t) = &o.trajectory {
+        if t.every_ticks == 0 {
+            return err(
+                "outputs.trajectory.every_ticks",
+                "is 0; must be at least 1 (a frame every that many ticks)".into(),
+            );
+        }
+        if t.formats.is_empty() {
+            return err(
+                "outputs.trajectory.formats",
+                "is empty; list Xyz, Gsd or both".into(),
+            );
+        }
     }
     let n = &scene.numerics;
     if !(n.max_substep_rp > 0.0 && n.max_substep_rp <= 1.0) {

@@ -6,8 +6,9 @@ use bevy_ecs::prelude::*;
 
 use crate::cell_list::CellList;
 use crate::components::ColourState;
-use crate::resources::{Droplet, FixingRadius, NumericsCounters, TickActivity};
+use crate::resources::{Clock, Droplet, FixingRadius, NumericsCounters, TickActivity};
 use crate::systems::ParticleQuery;
+use crate::trajectory::CaptureTicks;
 
 /// The rules, in order, for a particle that is not red, at centre distance
 /// `radius_um` from the axis:
@@ -36,10 +37,14 @@ pub fn next_state(
 
 /// Applies [`next_state`] to every non-red particle, counts the particles per
 /// state into [`TickActivity`], and counts band pass-overs (green or yellow
-/// straight to red) into [`NumericsCounters`].
+/// straight to red) into [`NumericsCounters`]. When a trajectory is written,
+/// records the tick each particle turns red in [`CaptureTicks`].
+#[allow(clippy::too_many_arguments)]
 pub fn apply_transitions(
     droplet: Res<Droplet>,
     fixing: Res<FixingRadius>,
+    clock: Res<Clock>,
+    mut capture: Option<ResMut<CaptureTicks>>,
     mut cells: ResMut<CellList>,
     mut activity: ResMut<TickActivity>,
     mut counters: ResMut<NumericsCounters>,
@@ -55,8 +60,13 @@ pub fn apply_transitions(
         if old != ColourState::Red {
             let new = next_state(old, position.0.length(), rf, rp);
             if new != old {
-                if new == ColourState::Red && old != ColourState::Black {
-                    passovers += 1;
+                if new == ColourState::Red {
+                    if old != ColourState::Black {
+                        passovers += 1;
+                    }
+                    if let Some(capture) = capture.as_mut() {
+                        capture.0[index.0 as usize] = clock.tick as u32;
+                    }
                 }
                 *state.bypass_change_detection() = new;
                 cells.set_state(index.0, new);
