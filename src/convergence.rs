@@ -43,7 +43,7 @@ const TRACER_TIMES: [f64; 4] = [0.2, 0.4, 0.6, 0.8];
 #[derive(Debug, Clone, PartialEq)]
 pub struct Row {
     /// Which error measure.
-    pub measure: &'static str,
+    pub measure: String,
     /// Time step, s.
     pub time_step_s: f64,
     /// Repeats behind the number.
@@ -198,7 +198,7 @@ pub fn study(scene: &Scene, factors: &[f64], repeats: u32, threads: usize) -> Re
             .filter(|p| *p > 0.0 && error > 0.0)
             .map(|p| (p / error).log2());
         rows.push(Row {
-            measure: "advection_tracer_rel_error",
+            measure: "advection_tracer_rel_error".into(),
             time_step_s: dt,
             repeats: 1,
             wall_s: started.elapsed().as_secs_f64(),
@@ -213,7 +213,7 @@ pub fn study(scene: &Scene, factors: &[f64], repeats: u32, threads: usize) -> Re
         let started = Instant::now();
         if let Some((error, se)) = diffusion_error(scene, dt) {
             rows.push(Row {
-                measure: "diffusion_msd_rel_error",
+                measure: "diffusion_msd_rel_error".into(),
                 time_step_s: dt,
                 repeats: 1,
                 wall_s: started.elapsed().as_secs_f64(),
@@ -265,7 +265,7 @@ pub fn study(scene: &Scene, factors: &[f64], repeats: u32, threads: usize) -> Re
             })
             .sum();
         rows.push(Row {
-            measure: "profile_l1_vs_finest",
+            measure: "profile_l1_vs_finest".into(),
             time_step_s: run.time_step_s,
             repeats,
             wall_s: run.wall_s,
@@ -276,7 +276,7 @@ pub fn study(scene: &Scene, factors: &[f64], repeats: u32, threads: usize) -> Re
         for (name, pick) in observables {
             if let (Some(a), Some(b)) = (run.stat(pick), finest.stat(pick)) {
                 rows.push(Row {
-                    measure: name,
+                    measure: name.into(),
                     time_step_s: run.time_step_s,
                     repeats,
                     wall_s: run.wall_s,
@@ -307,7 +307,7 @@ pub fn study(scene: &Scene, factors: &[f64], repeats: u32, threads: usize) -> Re
             if let Some(s) = own.stat(pick).filter(|s| s.n > 1) {
                 for n in [1u32, 2, 4, 8, 16, 32, 64] {
                     rows.push(Row {
-                        measure: name,
+                        measure: name.into(),
                         time_step_s: own.time_step_s,
                         repeats: n,
                         wall_s: per_repeat_s * n as f64,
@@ -345,4 +345,32 @@ pub fn write_csv(path: &Path, rows: &[Row]) -> Result<()> {
     }
     out.flush()?;
     Ok(())
+}
+
+/// Reads a `convergence.csv` back (to re-plot it without rerunning).
+pub fn read_csv(path: &Path) -> Result<Vec<Row>> {
+    let text = std::fs::read_to_string(path)?;
+    let optional =
+        |s: &str| -> Result<Option<f64>> { Ok(if s.is_empty() { None } else { Some(s.parse()?) }) };
+    text.lines()
+        .skip(1)
+        .filter(|l| !l.trim().is_empty())
+        .map(|line| {
+            let f: Vec<&str> = line.split(',').collect();
+            anyhow::ensure!(
+                f.len() == 7,
+                "{}: expected 7 columns in {line:?}",
+                path.display()
+            );
+            Ok(Row {
+                measure: f[0].to_string(),
+                time_step_s: f[1].parse()?,
+                repeats: f[2].parse()?,
+                wall_s: f[3].parse()?,
+                error: f[4].parse()?,
+                uncertainty: optional(f[5])?,
+                order: optional(f[6])?,
+            })
+        })
+        .collect()
 }

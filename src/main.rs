@@ -84,6 +84,9 @@ struct ConvergenceArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
+    /// Only re-plot an existing convergence.csv into convergence.png beside it.
+    #[arg(long, value_name = "CSV")]
+    replot: Option<PathBuf>,
 }
 
 #[derive(clap::Args)]
@@ -167,7 +170,18 @@ fn default_threads(requested: Option<usize>) -> usize {
 }
 
 fn convergence(args: ConvergenceArgs) -> Result<()> {
-    use deposit::convergence::{DEFAULT_FACTORS, study, write_csv};
+    use deposit::convergence::{DEFAULT_FACTORS, read_csv, study, write_csv};
+    if let Some(csv) = &args.replot {
+        let rows = read_csv(csv)?;
+        let png = csv.with_file_name("convergence.png");
+        deposit::plot::write_convergence_png(&png, "error against run time", &rows)?;
+        emit(&format!(
+            "re-plotted {} rows into {}\n",
+            rows.len(),
+            png.display()
+        ));
+        return Ok(());
+    }
     let loaded = load(args.scene.as_ref())?;
     let scene = &loaded.scene;
     let factors: Vec<f64> = if args.dt.is_empty() {

@@ -286,13 +286,34 @@ pub fn write_convergence_png(
         .axis_desc_style(("sans-serif", 20))
         .draw()
         .map_err(plot_error)?;
-    let mut measures: Vec<&str> = positive.iter().map(|r| r.measure).collect();
-    measures.dedup();
+    let mut measures: Vec<&str> = Vec::new();
+    for r in &positive {
+        if !measures.contains(&r.measure.as_str()) {
+            measures.push(&r.measure);
+        }
+    }
+    const COLOURS: [RGBColor; 10] = [
+        RGBColor(31, 119, 180),
+        RGBColor(255, 127, 14),
+        RGBColor(44, 160, 44),
+        RGBColor(214, 39, 40),
+        RGBColor(148, 103, 189),
+        RGBColor(140, 86, 75),
+        RGBColor(227, 119, 194),
+        RGBColor(127, 127, 127),
+        RGBColor(188, 189, 34),
+        RGBColor(23, 190, 207),
+    ];
     for (k, measure) in measures.iter().enumerate() {
-        let colour = Palette99::pick(k).to_rgba();
+        let colour = COLOURS[k % COLOURS.len()].to_rgba();
         let mut points: Vec<&&crate::convergence::Row> =
             positive.iter().filter(|r| r.measure == *measure).collect();
-        points.sort_by(|a, b| a.wall_s.total_cmp(&b.wall_s));
+        // Along the ladder: coarse to fine time step, then more repeats.
+        points.sort_by(|a, b| {
+            b.time_step_s
+                .total_cmp(&a.time_step_s)
+                .then(a.repeats.cmp(&b.repeats))
+        });
         chart
             .draw_series(LineSeries::new(
                 points.iter().map(|r| (r.wall_s, r.error)),
@@ -327,7 +348,7 @@ pub fn write_convergence_png(
     }
     chart
         .configure_series_labels()
-        .position(SeriesLabelPosition::LowerLeft)
+        .position(SeriesLabelPosition::UpperLeft)
         .label_font(("sans-serif", 15))
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
