@@ -30,6 +30,7 @@ pub mod run;
 pub mod scene;
 pub mod schedule;
 pub mod setup;
+pub mod sweep;
 pub mod trajectory;
 
 // The systems live in a top-level `systems/` folder beside `src/`, one file per

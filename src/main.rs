@@ -49,6 +49,33 @@ enum Command {
     },
     /// List the built-in scene and the scenes under ./scenes, one line each.
     Scenes,
+    /// Run a parameter sweep locally, or write it as a row project (--workspace).
+    Sweep {
+        /// Sweep file (RON).
+        sweep: PathBuf,
+        /// Output folder of a local sweep (default: runs/<sweep name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Replace existing output folders.
+        #[arg(long)]
+        force: bool,
+        /// Worker threads for the repeats of each point (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Write a row project into this folder instead of running.
+        #[arg(long)]
+        workspace: Option<PathBuf>,
+        /// Override a field of every point's scene (repeatable).
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        set: Vec<String>,
+    },
+    /// Merge the finished points of a row project into sweep.csv and sweep.png.
+    Collect {
+        /// The project folder (holding workflow.toml and sweep.ron).
+        dir: PathBuf,
+        /// Only these points (row passes the directories of the action's group).
+        points: Vec<String>,
+    },
     /// Rerun a scene at a ladder of time steps: error against run time.
     Convergence(ConvergenceArgs),
     /// Measure throughput, scaling, memory and parallel speed-up (prints Markdown).
@@ -125,6 +152,23 @@ fn main() -> ExitCode {
         Command::Run(args) => run(args),
         Command::Check { scene, set } => check(scene, &set),
         Command::Scenes => scenes(),
+        Command::Sweep {
+            sweep,
+            out,
+            force,
+            threads,
+            workspace,
+            set,
+        } => run_sweep(sweep, out, force, threads, workspace, &set),
+        Command::Collect { dir, points } => {
+            deposit::sweep::collect_workspace(&dir, &points).map(|_| {
+                emit(&format!(
+                    "collected {} into {}\n",
+                    dir.display(),
+                    dir.join("sweep.csv").display()
+                ));
+            })
+        }
         Command::Convergence(args) => convergence(args),
         Command::Bench {
             quick,
@@ -407,6 +451,44 @@ fn print_summary(
         summary.performance.threads
     );
     emit(&out);
+}
+
+fn run_sweep(
+    path: PathBuf,
+    out: Option<PathBuf>,
+    force: bool,
+    threads: Option<usize>,
+    workspace: Option<PathBuf>,
+    set: &[String],
+) -> Result<()> {
+    let (sweep, mut points) = deposit::sweep::load(&path)?;
+    for point in &mut points {
+        apply_overrides(&mut point.scene, set)?;
+    }
+    match workspace {
+        Some(dir) => {
+            let exe = std::env::current_exe()?;
+            deposit::sweep::write_workspace(&path, &sweep, &points, &dir, &exe)?;
+            emit(&format!(
+                "wrote a row project with {} points to {}: `cd {} && row submit` runs them on the cluster, `deposit collect {}` merges them\n",
+                points.len(),
+                dir.display(),
+                dir.display(),
+                dir.display()
+            ));
+        }
+        None => {
+            let out = out.unwrap_or_else(|| default_out_dir(&sweep.name));
+            let dir =
+                deposit::sweep::run_local(&sweep, &points, &out, default_threads(threads), force)?;
+            emit(&format!(
+                "sweep of {} points written to {} (sweep.csv, sweep.png)\n",
+                points.len(),
+                dir.display()
+            ));
+        }
+    }
+    Ok(())
 }
 
 fn scenes() -> Result<()> {

@@ -1,0 +1,365 @@
+//! Parameter sweeps: a base scene plus lists of values for named fields. Run
+//! locally (`deposit sweep`), every point into its own folder, or written as a
+//! project for the HPC workflow tool row (`deposit sweep --workspace`), whose
+//! finished points `deposit collect` merges. Either way the result is
+//! `sweep.csv` (every point's summary numbers) and `sweep.png`.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use serde::{Deserialize, Serialize};
+
+use crate::scene::{LoadedScene, apply_overrides, load_scene, to_ron};
+
+/// A sweep file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sweep {
+    /// Name of the sweep (default output folder `runs/<name>`).
+    pub name: String,
+    /// Base scene: a path relative to the sweep file, or `"default"` for the built-in scene.
+    pub base: String,
+    /// Fields to sweep (dotted paths as in `--set`) and their values (RON);
+    /// every combination is a point.
+    pub fields: Vec<SweptField>,
+    /// Repeats per point (default: the base scene's).
+    #[serde(default)]
+    pub repeats: Option<u32>,
+    /// Summary numbers to plot against the first field (names of
+    /// `summary.json`'s `observables`; default plateau packing fraction and ring `|psi6|`).
+    #[serde(default = "default_plot")]
+    pub plot: Vec<String>,
+}
+
+/// One swept field.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweptField {
+    /// Dotted path, e.g. `droplet.drying_time_s`.
+    pub field: String,
+    /// Values, in RON (numbers, booleans, names).
+    pub values: Vec<ron::Value>,
+}
+
+fn default_plot() -> Vec<String> {
+    vec![
+        "plateau_packing_fraction".into(),
+        "ring_hexatic_order".into(),
+    ]
+}
+
+/// One point of a sweep.
+#[derive(Debug, Clone)]
+pub struct Point {
+    /// Folder name, e.g. `p01-drying_time_s=2.5`.
+    pub name: String,
+    /// `(field, value as RON text)` of this point.
+    pub values: Vec<(String, String)>,
+    /// The scene of this point.
+    pub scene: LoadedScene,
+}
+
+/// The sweep's base scene (`base` is relative to the sweep file).
+fn base_scene(path: &Path, sweep: &Sweep) -> Result<LoadedScene> {
+    if sweep.base == "default" {
+        return Ok(load_scene(None)?);
+    }
+    let base_path = path.parent().unwrap_or(Path::new(".")).join(&sweep.base);
+    load_scene(Some(&base_path)).with_context(|| format!("{}: field `base`", path.display()))
+}
+
+fn ron_text(value: &ron::Value) -> String {
+    ron::to_string(value).unwrap_or_else(|_| format!("{value:?}"))
+}
+
+/// Loads a sweep file and expands it into its points (validated scenes).
+pub fn load(path: &Path) -> Result<(Sweep, Vec<Point>)> {
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("cannot read the sweep file {}", path.display()))?;
+    let sweep: Sweep = crate::scene::ron_options().from_str(&text).map_err(|e| {
+        anyhow::anyhow!(
+            "{}:{}:{}: {}",
+            path.display(),
+            e.span.start.line,
+            e.span.start.col,
+            e.code
+        )
+    })?;
+    if sweep.fields.is_empty() || sweep.fields.iter().any(|f| f.values.is_empty()) {
+        bail!(
+            "{}: field `fields`: list at least one field with at least one value",
+            path.display()
+        );
+    }
+    let base = base_scene(path, &sweep)?;
+    let mut combos: Vec<Vec<(String, String)>> = vec![Vec::new()];
+    for field in &sweep.fields {
+        combos = combos
+            .into_iter()
+            .flat_map(|prefix| {
+                field.values.iter().map(move |v| {
+                    let mut c = prefix.clone();
+                    c.push((field.field.clone(), ron_text(v)));
+                    c
+                })
+            })
+            .collect();
+    }
+    let width = combos.len().to_string().len();
+    let mut points = Vec::new();
+    for (k, values) in combos.into_iter().enumerate() {
+        let label: Vec<String> = values
+            .iter()
+            .map(|(f, v)| format!("{}={v}", f.rsplit('.').next().unwrap_or(f)))
+            .collect();
+        let name = format!("p{k:0width$}-{}", label.join(",")).replace(['/', ' ', '"'], "_");
+        let mut scene = base.clone();
+        let sets: Vec<String> = values.iter().map(|(f, v)| format!("{f}={v}")).collect();
+        apply_overrides(&mut scene, &sets)
+            .with_context(|| format!("{}: point {name}", path.display()))?;
+        scene.scene.name = format!("{}-{name}", sweep.name);
+        if let Some(r) = sweep.repeats {
+            scene.scene.repeats = r;
+        }
+        scene.revalidate()?;
+        points.push(Point {
+            name,
+            values,
+            scene,
+        });
+    }
+    Ok((sweep, points))
+}
+
+/// Runs every point locally into `out/<point>/` (repeats in parallel), then
+/// collects them.
+pub fn run_local(
+    sweep: &Sweep,
+    points: &[Point],
+    out: &Path,
+    threads: usize,
+    force: bool,
+) -> Result<PathBuf> {
+    if out.exists()
+        && std::fs::read_dir(out)
+            .map(|mut d| d.next().is_some())
+            .unwrap_or(false)
+        && !force
+    {
+        bail!(
+            "output folder {} already holds files; pass --force to replace it, or choose another --out",
+            out.display()
+        );
+    }
+    std::fs::create_dir_all(out)?;
+    for point in points {
+        eprintln!(
+            "sweep {}: point {} of {}: {}",
+            sweep.name,
+            points
+                .iter()
+                .position(|p| p.name == point.name)
+                .unwrap_or(0)
+                + 1,
+            points.len(),
+            point.name
+        );
+        crate::output::run_to_folder(
+            &point.scene.scene,
+            threads,
+            &out.join(&point.name),
+            force,
+            &|_| {},
+        )?;
+    }
+    let rows: Vec<(Vec<(String, String)>, PathBuf)> = points
+        .iter()
+        .map(|p| (p.values.clone(), out.join(&p.name).join("summary.json")))
+        .collect();
+    collect_into(sweep, &rows, out)?;
+    Ok(out.to_path_buf())
+}
+
+/// Writes a row project into `dir`: `workflow.toml` with a `run` and a
+/// `collect` action, and `workspace/<point>/` holding `scene.ron` and
+/// `value.json` for each point.
+pub fn write_workspace(
+    sweep_path: &Path,
+    sweep: &Sweep,
+    points: &[Point],
+    dir: &Path,
+    deposit_exe: &Path,
+) -> Result<()> {
+    if dir.exists()
+        && std::fs::read_dir(dir)
+            .map(|mut d| d.next().is_some())
+            .unwrap_or(false)
+    {
+        bail!(
+            "workspace folder {} already holds files; choose another --workspace",
+            dir.display()
+        );
+    }
+    let workspace = dir.join("workspace");
+    std::fs::create_dir_all(&workspace)?;
+    for point in points {
+        let pdir = workspace.join(&point.name);
+        std::fs::create_dir_all(&pdir)?;
+        std::fs::write(pdir.join("scene.ron"), to_ron(&point.scene.scene) + "\n")?;
+        let mut value = serde_json::Map::new();
+        for (field, text) in &point.values {
+            let v: serde_json::Value = ron::Options::default()
+                .from_str(text)
+                .unwrap_or(serde_json::Value::String(text.clone()));
+            value.insert(field.clone(), v);
+        }
+        std::fs::write(
+            pdir.join("value.json"),
+            serde_json::to_string_pretty(&value)? + "\n",
+        )?;
+    }
+    // The project carries its own copy of the sweep and of its base scene.
+    let base = base_scene(sweep_path, sweep)?;
+    std::fs::write(dir.join("base.ron"), to_ron(&base.scene) + "\n")?;
+    let mut copy = sweep.clone();
+    copy.base = "base.ron".into();
+    let pretty = ron::ser::PrettyConfig::new()
+        .struct_names(true)
+        .extensions(ron::extensions::Extensions::IMPLICIT_SOME);
+    std::fs::write(
+        dir.join("sweep.ron"),
+        crate::scene::ron_options().to_string_pretty(&copy, pretty)? + "\n",
+    )?;
+    let exe = deposit_exe.display();
+    let mut toml = String::new();
+    writeln!(
+        toml,
+        "# row project written by `deposit sweep --workspace` for sweep `{}`.",
+        sweep.name
+    )?;
+    writeln!(
+        toml,
+        "# `row submit` runs every point on the cluster; `row submit --cluster=none` runs them here."
+    )?;
+    writeln!(
+        toml,
+        "[workspace]\npath = \"workspace\"\nvalue_file = \"value.json\"\n"
+    )?;
+    writeln!(toml, "[[action]]\nname = \"run\"")?;
+    writeln!(
+        toml,
+        "command = \"{exe} run workspace/{{directory}}/scene.ron --out workspace/{{directory}}/run --force\""
+    )?;
+    writeln!(toml, "products = [\"run/summary.json\"]")?;
+    writeln!(
+        toml,
+        "[action.resources]\nthreads_per_process = {}\nwalltime.per_directory = \"04:00:00\"\n",
+        points[0].scene.scene.repeats.min(32)
+    )?;
+    writeln!(toml, "[[action]]\nname = \"collect\"")?;
+    writeln!(toml, "command = \"{exe} collect . {{directories}}\"")?;
+    writeln!(toml, "previous_actions = [\"run\"]")?;
+    writeln!(toml, "[action.group]\nsubmit_whole = true")?;
+    std::fs::write(dir.join("workflow.toml"), toml)?;
+    Ok(())
+}
+
+/// `deposit collect DIR [POINTS...]`: merges the finished points of a row
+/// project into `DIR/sweep.csv` and `DIR/sweep.png`.
+pub fn collect_workspace(dir: &Path, only: &[String]) -> Result<()> {
+    let (sweep, points) = load(&dir.join("sweep.ron"))?;
+    let mut rows = Vec::new();
+    for point in points
+        .iter()
+        .filter(|p| only.is_empty() || only.contains(&p.name))
+    {
+        let summary = dir
+            .join("workspace")
+            .join(&point.name)
+            .join("run")
+            .join("summary.json");
+        if summary.exists() {
+            rows.push((point.values.clone(), summary));
+        }
+    }
+    if rows.is_empty() {
+        bail!(
+            "no finished point in {}/workspace (no run/summary.json yet)",
+            dir.display()
+        );
+    }
+    collect_into(&sweep, &rows, dir)
+}
+
+/// Writes `sweep.csv` and `sweep.png` from the points' `summary.json` files.
+fn collect_into(
+    sweep: &Sweep,
+    rows: &[(Vec<(String, String)>, PathBuf)],
+    out: &Path,
+) -> Result<()> {
+    let mut observables: Vec<String> = Vec::new();
+    let mut table: Vec<(Vec<(String, String)>, serde_json::Value)> = Vec::new();
+    for (values, path) in rows {
+        let summary: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(path)
+                .with_context(|| format!("cannot read {}", path.display()))?,
+        )?;
+        if observables.is_empty() {
+            observables = summary["observables"]
+                .as_object()
+                .map(|o| o.keys().cloned().collect())
+                .unwrap_or_default();
+        }
+        table.push((values.clone(), summary));
+    }
+    let mut csv = String::new();
+    let fields: Vec<&String> = sweep.fields.iter().map(|f| &f.field).collect();
+    let mut header: Vec<String> = fields.iter().map(|f| f.to_string()).collect();
+    header.push("repeats".into());
+    for o in &observables {
+        header.push(format!("{o}_mean"));
+        header.push(format!("{o}_sd"));
+    }
+    header.push("wall_time_s".into());
+    writeln!(csv, "{}", header.join(","))?;
+    let number = |v: &serde_json::Value| v.as_f64().map(|x| x.to_string()).unwrap_or_default();
+    for (values, summary) in &table {
+        let mut line: Vec<String> = values.iter().map(|(_, v)| v.clone()).collect();
+        line.push(number(&summary["repeats"]));
+        for o in &observables {
+            let stat = &summary["observables"][o];
+            line.push(number(&stat["mean"]));
+            line.push(number(&stat["sd"]));
+        }
+        line.push(number(&summary["performance"]["wall_time_s"]));
+        writeln!(csv, "{}", line.join(","))?;
+    }
+    std::fs::write(out.join("sweep.csv"), csv)?;
+    let series: Vec<(String, Vec<(f64, f64, f64)>)> = sweep
+        .plot
+        .iter()
+        .map(|o| {
+            let points = table
+                .iter()
+                .filter_map(|(values, summary)| {
+                    let x: f64 = values.first()?.1.parse().ok()?;
+                    let stat = &summary["observables"][o];
+                    Some((
+                        x,
+                        stat["mean"].as_f64()?,
+                        stat["sd"].as_f64().unwrap_or(0.0),
+                    ))
+                })
+                .collect();
+            (o.clone(), points)
+        })
+        .collect();
+    crate::plot::write_sweep_png(
+        &out.join("sweep.png"),
+        &format!("sweep {}", sweep.name),
+        fields[0],
+        &series,
+    )?;
+    Ok(())
+}
