@@ -1,0 +1,47 @@
+"""Writes the headline-numbers table of results/paper.md from the run folders
+of the ten paper scenes: python3 results/paper_table.py RUNS_DIR > table.md
+(RUNS_DIR holds a-1s/, dc-1s/, ... as written by `deposit run --out`)."""
+
+import json
+import sys
+
+SCENES = [f"{e}-{t}s" for t in (1, 10) for e in ("a", "dc", "ac", "ad", "adc")]
+COLUMNS = [
+    ("peak_density", "peak"),
+    ("ring_density", "ring"),
+    ("centre_density", "centre"),
+    ("plateau_packing_fraction", "plateau packing"),
+    ("ring_packing_fraction", "ring packing"),
+    ("critical_time_fraction", "t_cri / t_max"),
+    ("critical_radius_over_r", "r_cri / R"),
+    ("ring_hexatic_order", "ring \\|psi6\\|"),
+]
+
+
+def show(stat):
+    if stat is None:
+        return "absent"
+    sd = stat["sd"]
+    return f"{stat['mean']:.3f} ± {sd:.3f}" if sd is not None else f"{stat['mean']:.3f}"
+
+
+def main(runs):
+    head = ["scene", "ring in"] + [c[1] for c in COLUMNS] + ["wall s (2 threads)"]
+    print("| " + " | ".join(head) + " |")
+    print("|" + " --- |" * len(head))
+    for scene in SCENES:
+        try:
+            with open(f"{runs}/{scene}/summary.json") as f:
+                s = json.load(f)
+        except FileNotFoundError:
+            print(f"| {scene} | not run |" + " |" * (len(head) - 2))
+            continue
+        o = s["observables"]
+        cells = [f"**{scene}**", f"{s['repeats_with_ring']}/{s['repeats']}"]
+        cells += [show(o[key]) for key, _ in COLUMNS]
+        cells.append(f"{s['performance']['wall_time_s']:.0f}")
+        print("| " + " | ".join(cells) + " |")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1])
