@@ -403,46 +403,20 @@ fn print_summary(
         summary.repeats_with_ring,
         summary.repeats
     );
-    say!(
-        out,
-        "  peak density          {}",
-        show(Some(&o.peak_density))
-    );
-    say!(
-        out,
-        "  centre density        {}",
-        show(Some(&o.centre_density))
-    );
-    say!(
-        out,
-        "  ring density          {}",
-        show(o.ring_density.as_ref())
-    );
-    say!(
-        out,
-        "  plateau packing       {}",
-        show(Some(&o.plateau_packing_fraction))
-    );
-    say!(
-        out,
-        "  ring packing          {}",
-        show(o.ring_packing_fraction.as_ref())
-    );
-    say!(
-        out,
-        "  ring |psi6|           {}",
-        show(o.ring_hexatic_order.as_ref())
-    );
-    say!(
-        out,
-        "  t_cri / t_max         {}",
-        show(o.critical_time_fraction.as_ref())
-    );
-    say!(
-        out,
-        "  r_cri / R             {}",
-        show(o.critical_radius_over_r.as_ref())
-    );
+    let rows: [(&str, Option<&deposit::ensemble::Stat>); 9] = [
+        ("peak density", Some(&o.peak_density)),
+        ("centre density", Some(&o.centre_density)),
+        ("ring density", o.ring_density.as_ref()),
+        ("plateau packing", Some(&o.plateau_packing_fraction)),
+        ("ring packing", o.ring_packing_fraction.as_ref()),
+        ("ring |psi6|", o.ring_hexatic_order.as_ref()),
+        ("t_cri / t_max", o.critical_time_fraction.as_ref()),
+        ("r_cri / R", o.critical_radius_over_r.as_ref()),
+        ("r_in / R (final)", Some(&o.inner_front_over_r)),
+    ];
+    for (label, stat) in rows {
+        say!(out, "  {label:<22}{}", show(stat));
+    }
     say!(
         out,
         "  wall time {:.2} s, {:.3e} particle-steps/s on {} threads",

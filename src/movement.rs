@@ -17,6 +17,7 @@
 //! sub-step changes `r` by at most `r_p / 2`, a quarter of the band's width
 //! `2 r_p`, so no sub-step can cross the band.
 
+use bevy_ecs::change_detection::DetectChangesMut;
 use glam::DVec2;
 
 use crate::cell_list::{Blocker, CellList};
@@ -113,6 +114,32 @@ pub fn displace(
         cells.move_particle(index, end);
     }
     MoveResult { end, blocked_by }
+}
+
+/// Records a move's outcome in the ECS components and the cell list's state
+/// mirror: the new centre, and green turning yellow when a black or red disc
+/// blocked it (MODEL.md "Particle states"). Returns the number of changes
+/// (moved, recoloured) for the fixed-point stop.
+#[inline]
+pub fn apply_move(
+    result: MoveResult,
+    index: u32,
+    position: &mut bevy_ecs::change_detection::Mut<crate::components::Position>,
+    state: &mut bevy_ecs::change_detection::Mut<crate::components::ColourState>,
+    cells: &mut CellList,
+) -> u64 {
+    use crate::components::ColourState;
+    let mut changes = 0;
+    if result.end != position.0 {
+        position.bypass_change_detection().0 = result.end;
+        changes += 1;
+    }
+    if result.blocked_by == Some(Blocker::Pinned) && **state == ColourState::Green {
+        *state.bypass_change_detection() = ColourState::Yellow;
+        cells.set_state(index, ColourState::Yellow);
+        changes += 1;
+    }
+    changes
 }
 
 #[cfg(test)]

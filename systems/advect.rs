@@ -3,10 +3,9 @@
 
 use bevy_ecs::prelude::*;
 
-use crate::cell_list::Blocker;
 use crate::cell_list::CellList;
 use crate::components::ColourState;
-use crate::movement::{FixingBand, displace};
+use crate::movement::{FixingBand, apply_move, displace};
 use crate::physics::radial_velocity_over_radius;
 use crate::resources::{Clock, Droplet, FixingRadius, MoveLimits, NumericsCounters, TickActivity};
 use crate::systems::ParticleQuery;
@@ -55,15 +54,7 @@ pub fn advect(
             p,
             displacement,
         );
-        if result.end != p {
-            position.bypass_change_detection().0 = result.end;
-            changes += 1;
-        }
-        if result.blocked_by == Some(Blocker::Pinned) {
-            *state.bypass_change_detection() = ColourState::Yellow;
-            cells.set_state(index.0, ColourState::Yellow);
-            changes += 1;
-        }
+        changes += apply_move(result, index.0, &mut position, &mut state, cells);
     }
     activity.changes += changes;
 }

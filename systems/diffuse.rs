@@ -5,9 +5,9 @@ use bevy_ecs::prelude::*;
 use glam::DVec2;
 use rand::RngExt;
 
-use crate::cell_list::{Blocker, CellList};
+use crate::cell_list::CellList;
 use crate::components::ColourState;
-use crate::movement::{FixingBand, displace};
+use crate::movement::{FixingBand, apply_move, displace};
 use crate::resources::{
     DiffusionStep, Droplet, FixingRadius, MoveLimits, NumericsCounters, SimRng, TickActivity,
 };
@@ -64,15 +64,7 @@ pub fn diffuse(
             position.0,
             displacement,
         );
-        if result.end != position.0 {
-            position.bypass_change_detection().0 = result.end;
-            changes += 1;
-        }
-        if result.blocked_by == Some(Blocker::Pinned) && *state == ColourState::Green {
-            *state.bypass_change_detection() = ColourState::Yellow;
-            cells.set_state(index.0, ColourState::Yellow);
-            changes += 1;
-        }
+        changes += apply_move(result, index.0, &mut position, &mut state, cells);
     }
     activity.changes += changes;
 }
