@@ -81,6 +81,7 @@ pub fn run(quick: bool, max_particles: u32) -> Result<String> {
     writeln!(md, "| scene | wall s | ticks stepped | particle-steps/s |")?;
     writeln!(md, "| --- | ---: | ---: | ---: |")?;
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
+    let mut rates = std::collections::BTreeMap::new();
     for effects in ["a", "dc", "ad", "adc"] {
         let mut scene = paper_scene(effects, 9000, 60.0);
         if quick {
@@ -88,6 +89,7 @@ pub fn run(quick: bool, max_particles: u32) -> Result<String> {
         }
         let out = pool.install(|| run_repeat(&scene, 0, None, &|_| {}))?;
         let steps = scene.particles.count as f64 * out.total_ticks as f64;
+        rates.insert(effects, steps / out.wall_s);
         writeln!(
             md,
             "| {} | {:.2} | {} | {:.3e} |",
@@ -112,6 +114,8 @@ pub fn run(quick: bool, max_particles: u32) -> Result<String> {
     )?;
     writeln!(md, "| ---: | ---: | ---: | ---: | ---: |")?;
     let mut base_ns = None;
+    let mut worst_ratio: f64 = 1.0;
+    let mut worst_bytes: f64 = 0.0;
     for count in [9_000u32, 90_000, 900_000]
         .into_iter()
         .filter(|c| *c <= max_particles)
@@ -124,6 +128,8 @@ pub fn run(quick: bool, max_particles: u32) -> Result<String> {
         let rate = count as f64 * ticks as f64 / wall;
         let ns = 1e9 / rate;
         let base = *base_ns.get_or_insert(ns);
+        worst_ratio = worst_ratio.max(ns / base);
+        worst_bytes = worst_bytes.max(peak as f64 / count as f64);
         writeln!(
             md,
             "| {count} | {:.1} | {rate:.3e} | {ns:.1} ({:.2}x of 9k) | {:.0} |",
@@ -158,5 +164,14 @@ pub fn run(quick: bool, max_particles: u32) -> Result<String> {
     writeln!(md, "| 1 | {one:.2} | 1.00 |")?;
     writeln!(md, "| {cores} | {all:.2} | {:.2} |", one / all)?;
     let _ = derive(&scene);
+    let mark = |ok: bool| if ok { "met" } else { "missed" };
+    writeln!(md, "\n## Targets\n")?;
+    writeln!(md, "| target | measured | |")?;
+    writeln!(md, "| --- | ---: | --- |")?;
+    writeln!(md, "| ADC 1 s >= 1.2e7 particle-steps/s | {:.3e} | {} |", rates["adc"], mark(rates["adc"] >= 1.2e7))?;
+    writeln!(md, "| A 1 s >= 2.0e7 particle-steps/s | {:.3e} | {} |", rates["a"], mark(rates["a"] >= 2.0e7))?;
+    writeln!(md, "| cost per particle-step at the largest N within 1.5x of 9k | {worst_ratio:.2}x | {} |", mark(worst_ratio <= 1.5))?;
+    writeln!(md, "| heap under 200 bytes per particle | {worst_bytes:.0} | {} |", mark(worst_bytes < 200.0))?;
+    writeln!(md, "| 10 repeats on all cores >= 1.8x one thread | {:.2}x | {} |", one / all, mark(one / all >= 1.8))?;
     Ok(md)
 }
