@@ -260,6 +260,7 @@ pub fn write_workspace(
     writeln!(toml, "[[action]]\nname = \"collect\"")?;
     writeln!(toml, "command = \"{exe} collect . {{directories}}\"")?;
     writeln!(toml, "previous_actions = [\"run\"]")?;
+    writeln!(toml, "products = [\"collected\"]")?;
     writeln!(toml, "[action.group]\nsubmit_whole = true")?;
     std::fs::write(dir.join("workflow.toml"), toml)?;
     Ok(())
