@@ -168,10 +168,33 @@ pub fn run(quick: bool, max_particles: u32) -> Result<String> {
     writeln!(md, "\n## Targets\n")?;
     writeln!(md, "| target | measured | |")?;
     writeln!(md, "| --- | ---: | --- |")?;
-    writeln!(md, "| ADC 1 s >= 1.2e7 particle-steps/s | {:.3e} | {} |", rates["adc"], mark(rates["adc"] >= 1.2e7))?;
-    writeln!(md, "| A 1 s >= 2.0e7 particle-steps/s | {:.3e} | {} |", rates["a"], mark(rates["a"] >= 2.0e7))?;
-    writeln!(md, "| cost per particle-step at the largest N within 1.5x of 9k | {worst_ratio:.2}x | {} |", mark(worst_ratio <= 1.5))?;
-    writeln!(md, "| heap under 200 bytes per particle | {worst_bytes:.0} | {} |", mark(worst_bytes < 200.0))?;
-    writeln!(md, "| 10 repeats on all cores >= 1.8x one thread | {:.2}x | {} |", one / all, mark(one / all >= 1.8))?;
+    writeln!(
+        md,
+        "| ADC 1 s >= 1.2e7 particle-steps/s | {:.3e} | {} |",
+        rates["adc"],
+        mark(rates["adc"] >= 1.2e7)
+    )?;
+    writeln!(
+        md,
+        "| A 1 s >= 2.0e7 particle-steps/s | {:.3e} | {} |",
+        rates["a"],
+        mark(rates["a"] >= 2.0e7)
+    )?;
+    writeln!(
+        md,
+        "| cost per particle-step at the largest N within 1.5x of 9k | {worst_ratio:.2}x | {} |",
+        mark(worst_ratio <= 1.5)
+    )?;
+    writeln!(
+        md,
+        "| heap under 200 bytes per particle | {worst_bytes:.0} | {} |",
+        mark(worst_bytes < 200.0)
+    )?;
+    writeln!(
+        md,
+        "| 10 repeats on all cores >= 1.8x one thread | {:.2}x | {} |",
+        one / all,
+        mark(one / all >= 1.8)
+    )?;
     Ok(md)
 }

@@ -290,7 +290,18 @@ pub fn collect_workspace(dir: &Path, only: &[String]) -> Result<()> {
             dir.display()
         );
     }
-    collect_into(&sweep, &rows, dir)
+    collect_into(&sweep, &rows, dir)?;
+    // row's product of the `collect` action: a marker in every collected point.
+    for point in points
+        .iter()
+        .filter(|p| only.is_empty() || only.contains(&p.name))
+    {
+        let point_dir = dir.join("workspace").join(&point.name);
+        if point_dir.join("run").join("summary.json").exists() {
+            std::fs::write(point_dir.join("collected"), "")?;
+        }
+    }
+    Ok(())
 }
 
 /// Writes `sweep.csv` and `sweep.png` from the points' `summary.json` files.
