@@ -144,6 +144,9 @@ struct RunArgs {
     /// Stream trajectories (extended XYZ and GSD) with a frame every K ticks.
     #[arg(long, value_name = "K")]
     trajectory_every: Option<u64>,
+    /// Write animation.gif of repeat 0 with this many frames (default 60 when given bare).
+    #[arg(long, value_name = "FRAMES", num_args = 0..=1, default_missing_value = "60")]
+    animate: Option<u32>,
 }
 
 fn main() -> ExitCode {
@@ -320,6 +323,9 @@ fn run(args: RunArgs) -> Result<()> {
             every_ticks,
             formats,
         });
+    }
+    if let Some(frames) = args.animate {
+        loaded.scene.outputs.animation_frames = Some(frames);
     }
     for effect in &args.without {
         disable(&mut loaded.scene, *effect);

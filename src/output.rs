@@ -262,6 +262,22 @@ pub fn write_outputs(
                 .map(|s| s.mean),
         )?;
     }
+    let first = &repeats[0];
+    if !first.animation.is_empty() {
+        let frames: Vec<Structure> = first
+            .animation
+            .iter()
+            .map(|snap| Structure {
+                positions: &snap.positions,
+                states: &snap.states,
+                contact_radius_um: scene.droplet.contact_radius_um,
+                particle_radius_um: scene.particles.radius_um,
+                title: format!("{}: t = {:.2} t_max", scene.name, snap.time_fraction),
+                pixels_per_contact_radius: 300.0,
+            })
+            .collect();
+        Structure::write_gif(&frames, &folder.file("animation.gif"), 120)?;
+    }
     Ok(())
 }
 

@@ -151,6 +151,22 @@ impl Structure<'_> {
         Ok(())
     }
 
+    /// Writes the pictures as the frames of an animated GIF (`delay_ms` per frame).
+    pub fn write_gif(frames: &[Structure], path: &Path, delay_ms: u32) -> anyhow::Result<()> {
+        register_font();
+        let Some(first) = frames.first() else {
+            return Ok(());
+        };
+        let root = BitMapBackend::gif(path, first.size(), delay_ms)
+            .map_err(plot_error)?
+            .into_drawing_area();
+        for frame in frames {
+            frame.draw(&root)?;
+            root.present().map_err(plot_error)?;
+        }
+        Ok(())
+    }
+
     /// Writes the picture as PNG.
     pub fn write_png(&self, path: &Path) -> anyhow::Result<()> {
         register_font();

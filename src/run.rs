@@ -83,6 +83,8 @@ pub struct RepeatOutput {
     pub final_profile: Vec<f64>,
     /// Configurations at the profile times (repeat 0 of a scene with pictures only).
     pub snapshots: Vec<Snapshot>,
+    /// Configurations for the animation (repeat 0 of an animated scene only).
+    pub animation: Vec<Snapshot>,
     /// `R_f` and `r_in` samples.
     pub front: Vec<FrontSample>,
     /// Final positions, um, by particle index.
@@ -105,6 +107,7 @@ pub struct RepeatOutput {
 struct SamplePlan {
     profile_ticks: Vec<u64>,
     front_ticks: Vec<u64>,
+    total_ticks: u64,
 }
 
 impl SamplePlan {
@@ -123,6 +126,7 @@ impl SamplePlan {
         Self {
             profile_ticks,
             front_ticks,
+            total_ticks,
         }
     }
 }
@@ -138,6 +142,8 @@ struct Observer<'a> {
     scratch: Vec<u32>,
     keep_snapshots: bool,
     snapshots: Vec<Snapshot>,
+    animation_ticks: Vec<u64>,
+    animation: Vec<Snapshot>,
 }
 
 impl Observer<'_> {
@@ -159,6 +165,13 @@ impl Observer<'_> {
                     });
                 }
             }
+        }
+        if self.animation_ticks.binary_search(&tick).is_ok() {
+            self.animation.push(Snapshot {
+                time_fraction: tick as f64 / self.plan.total_ticks as f64,
+                positions: cells.positions().to_vec(),
+                states: cells.states().to_vec(),
+            });
         }
         while self.next_front < self.plan.front_ticks.len()
             && self.plan.front_ticks[self.next_front] == tick
@@ -261,6 +274,17 @@ pub fn run_repeat(
         scratch: Vec::new(),
         keep_snapshots: repeat == 0 && scene.outputs.picture,
         snapshots: Vec::new(),
+        animation_ticks: match scene.outputs.animation_frames.filter(|_| repeat == 0) {
+            Some(frames) => {
+                let mut ticks: Vec<u64> = (0..frames)
+                    .map(|k| (k as f64 / (frames - 1) as f64 * total_ticks as f64).round() as u64)
+                    .collect();
+                ticks.dedup();
+                ticks
+            }
+            None => Vec::new(),
+        },
+        animation: Vec::new(),
     };
     observer.observe(0, scene.time_step_s, world.resource::<CellList>());
     let report_every = (total_ticks / 200).max(1);
@@ -320,6 +344,7 @@ pub fn run_repeat(
         profiles: observer.profiles,
         final_profile,
         snapshots: observer.snapshots,
+        animation: observer.animation,
         front: observer.front,
         final_positions: cells.positions().to_vec(),
         final_states: cells.states().to_vec(),

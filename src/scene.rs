@@ -195,6 +195,10 @@ pub struct OutputSpec {
     /// Write `particles-<repeat>.csv` with every final position and state (default true).
     #[serde(default = "yes")]
     pub final_positions: bool,
+    /// Frames of `animation.gif` (repeat 0, evenly spaced over the run,
+    /// coloured by state); none by default.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub animation_frames: Option<u32>,
     /// Stream trajectories (`trajectory-<repeat>.xyz`, `.gsd`); none by default.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub trajectory: Option<crate::trajectory::TrajectorySpec>,
@@ -208,6 +212,7 @@ impl Default for OutputSpec {
             front_samples: default_front_samples(),
             picture: true,
             final_positions: true,
+            animation_frames: None,
             trajectory: None,
         }
     }
@@ -551,6 +556,14 @@ fn validate(scene: &Scene, origin: &str, source: &str) -> Result<(), SceneError>
                 o.front_samples
             ),
         );
+    }
+    if let Some(frames) = o.animation_frames {
+        if !(2..=1000).contains(&frames) {
+            return err(
+                "outputs.animation_frames",
+                format!("is {frames}; must lie in 2..=1000"),
+            );
+        }
     }
     if let Some(t) = &o.trajectory {
         if t.every_ticks == 0 {

@@ -74,3 +74,35 @@ fn check_accepts_set_and_scenes_lists_the_paper_scenes() {
         );
     }
 }
+
+#[test]
+fn animate_writes_a_gif_with_the_requested_frames() {
+    let out = std::env::temp_dir().join(format!("deposit-animate-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    deposit(&[
+        "run",
+        "--out",
+        out.to_str().unwrap(),
+        "--repeats",
+        "1",
+        "--set",
+        "droplet.drying_time_s=0.05",
+        "--animate",
+        "5",
+    ]);
+    let gif = std::fs::read(out.join("animation.gif")).unwrap();
+    assert_eq!(&gif[..6], b"GIF89a");
+    // One graphic control extension per frame.
+    let frames = gif.windows(3).filter(|w| *w == [0x21, 0xF9, 0x04]).count();
+    assert_eq!(frames, 5);
+    for picture in [
+        "final.png",
+        "final.svg",
+        "profile.png",
+        "evolution.png",
+        "front.png",
+    ] {
+        assert!(out.join(picture).exists(), "{picture} missing");
+    }
+    std::fs::remove_dir_all(&out).unwrap();
+}
