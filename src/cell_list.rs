@@ -49,6 +49,9 @@ pub struct CellList {
     cells_per_side: usize,
     contact_distance_squared: f64,
     cells: Vec<[u32; CELL_CAPACITY]>,
+    /// Cell of each particle, by index (kept: recomputing it from the old
+    /// position costs a division and two clamps per move).
+    cell_of: Vec<u32>,
     /// Slot-numbered (index + 1) positions, entry 0 the sentinel at infinity.
     slot_positions: Vec<DVec2>,
     /// Slot-numbered states, entry 0 the sentinel's (green: never pinned).
@@ -68,6 +71,7 @@ impl CellList {
             cells_per_side,
             contact_distance_squared: contact * contact,
             cells: vec![[EMPTY; CELL_CAPACITY]; cells_per_side * cells_per_side],
+            cell_of: Vec::with_capacity(capacity_particles),
             slot_positions: {
                 let mut v = Vec::with_capacity(capacity_particles + 1);
                 v.push(DVec2::splat(f64::INFINITY));
@@ -152,6 +156,7 @@ impl CellList {
             return false;
         };
         *slot = slot_id;
+        self.cell_of.push(cell as u32);
         self.slot_positions.push(position);
         self.slot_states.push(state);
         true
@@ -163,8 +168,7 @@ impl CellList {
         let i = index as usize;
         let slot_id = index + 1;
         let new_cell = self.cell_id(to);
-        // The old cell follows from the old position: no per-particle cell index to store.
-        let old_cell = self.cell_id(self.slot_positions[i + 1]);
+        let old_cell = self.cell_of[i] as usize;
         if new_cell != old_cell {
             // Keep the occupied slots first: swap the last one into the gap.
             let cell = &mut self.cells[old_cell];
@@ -185,6 +189,7 @@ impl CellList {
                     "cell overflow: only possible if discs overlap, which every move rules out",
                 );
             *slot = slot_id;
+            self.cell_of[i] = new_cell as u32;
         }
         self.slot_positions[i + 1] = to;
     }

@@ -219,7 +219,7 @@ pub fn aggregate(scene: &Scene, repeats: &[RepeatOutput], performance: Performan
             seed: r.seed,
             total_ticks: r.total_ticks,
             ticks_stepped: r.ticks_stepped,
-            largest_displacement_rp: r.counters.largest_displacement_um
+            largest_displacement_rp: r.counters.largest_displacement_um()
                 / droplet.particle_radius_um,
             substepped_moves: r.counters.substepped_moves,
             band_stops: r.counters.band_stops,

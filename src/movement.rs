@@ -71,11 +71,11 @@ pub fn displace(
     from: DVec2,
     displacement: DVec2,
 ) -> MoveResult {
-    let length = displacement.length();
-    if length > counters.largest_displacement_um {
-        counters.largest_displacement_um = length;
+    let length_squared = displacement.length_squared();
+    if length_squared > counters.largest_displacement_squared_um2 {
+        counters.largest_displacement_squared_um2 = length_squared;
     }
-    if length <= max_substep_um {
+    if length_squared <= max_substep_um * max_substep_um {
         let trial = from + displacement;
         return match cells.blocker(index, index, trial) {
             Some(blocker) => MoveResult {
@@ -92,7 +92,7 @@ pub fn displace(
         };
     }
     counters.substepped_moves += 1;
-    let substeps = (length / max_substep_um).ceil();
+    let substeps = (length_squared.sqrt() / max_substep_um).ceil();
     let mut end = from;
     let mut blocked_by = None;
     for k in 1..=(substeps as u64) {
@@ -176,7 +176,7 @@ mod tests {
             result.end
         );
         assert_eq!(counters.substepped_moves, 1);
-        assert_eq!(counters.largest_displacement_um, 6.0);
+        assert_eq!(counters.largest_displacement_um(), 6.0);
     }
 
     #[test]

@@ -89,8 +89,9 @@ pub struct MoveLimits {
 /// Counters of what the numerics had to do, per repeat (reported in `summary.json`).
 #[derive(Resource, Debug, Clone, Copy, Default, PartialEq)]
 pub struct NumericsCounters {
-    /// Largest displacement asked for by one diffusion or advection move, um.
-    pub largest_displacement_um: f64,
+    /// Square of the largest displacement asked for by one diffusion or
+    /// advection move, um^2 (squared: the hot loop compares without a `sqrt`).
+    pub largest_displacement_squared_um2: f64,
     /// Moves that had to be split into several sub-steps.
     pub substepped_moves: u64,
     /// Moves that stopped early because they entered the fixing band.
@@ -110,6 +111,13 @@ pub struct TickActivity {
     pub counts: [u64; 4],
     /// Accepted moves plus state changes during the current tick.
     pub changes: u64,
+}
+
+impl NumericsCounters {
+    /// Largest displacement asked for by one diffusion or advection move, um.
+    pub fn largest_displacement_um(&self) -> f64 {
+        self.largest_displacement_squared_um2.sqrt()
+    }
 }
 
 impl TickActivity {

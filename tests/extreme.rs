@@ -50,7 +50,7 @@ fn stiff_scene_steps_longer_than_a_particle_stay_correct() {
     let (repeats, _) = deposit::run::run_scene(&loaded.scene, 1, None, &|_| {}).unwrap();
     let counters = repeats[0].counters;
     assert!(
-        counters.largest_displacement_um > 0.35,
+        counters.largest_displacement_um() > 0.35,
         "the scene is not stiff: {counters:?}"
     );
     assert!(
