@@ -477,12 +477,15 @@ pub fn write_front_png(
     Ok(())
 }
 
+/// One line of a sweep plot: its name and `(x, mean, sd)` points.
+pub type Series = (String, Vec<(f64, f64, f64)>);
+
 /// Summary numbers (mean +- sd) against a swept value, one line per number.
 pub fn write_sweep_png(
     path: &Path,
     title: &str,
     x_label: &str,
-    series: &[(String, Vec<(f64, f64, f64)>)],
+    series: &[Series],
 ) -> anyhow::Result<()> {
     register_font();
     let all: Vec<&(f64, f64, f64)> = series.iter().flat_map(|(_, p)| p).collect();

@@ -557,13 +557,11 @@ fn validate(scene: &Scene, origin: &str, source: &str) -> Result<(), SceneError>
             ),
         );
     }
-    if let Some(frames) = o.animation_frames {
-        if !(2..=1000).contains(&frames) {
-            return err(
-                "outputs.animation_frames",
-                format!("is {frames}; must lie in 2..=1000"),
-            );
-        }
+    if let Some(frames) = o.animation_frames.filter(|f| !(2..=1000).contains(f)) {
+        return err(
+            "outputs.animation_frames",
+            format!("is {frames}; must lie in 2..=1000"),
+        );
     }
     if let Some(t) = &o.trajectory {
         if t.every_ticks == 0 {
@@ -643,32 +641,6 @@ pub fn disable(scene: &mut Scene, effect: Effect) {
         Effect::Diffusion => scene.effects.diffusion = false,
         Effect::Advection => scene.effects.advection = false,
         Effect::Capillary => scene.effects.capillary_attraction = false,
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn default_scene_parses_and_round_trips() {
-        let loaded = parse_scene(DEFAULT_SCENE, "default").unwrap();
-        let text = to_ron(&loaded.scene);
-        let again = parse_scene(&text, "again").unwrap();
-        assert_eq!(again.scene, loaded.scene);
-    }
-
-    #[test]
-    fn locate_finds_nested_fields_and_skips_comments() {
-        let src = "Scene(\n  // droplet: no\n  droplet: (\n    contact_angle_deg: 95.0,\n  ),\n)";
-        assert_eq!(locate(src, "droplet.contact_angle_deg"), Some((4, 5)));
-        assert_eq!(locate(src, "droplet"), Some((3, 3)));
-    }
-
-    #[test]
-    fn repeat_seeds_differ() {
-        let seeds: std::collections::HashSet<_> = (0..100).map(|r| repeat_seed(1, r)).collect();
-        assert_eq!(seeds.len(), 100);
     }
 }
 
@@ -772,4 +744,30 @@ pub fn describe(scene: &Scene) -> String {
         scene.time_step_s,
         scene.repeats
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_scene_parses_and_round_trips() {
+        let loaded = parse_scene(DEFAULT_SCENE, "default").unwrap();
+        let text = to_ron(&loaded.scene);
+        let again = parse_scene(&text, "again").unwrap();
+        assert_eq!(again.scene, loaded.scene);
+    }
+
+    #[test]
+    fn locate_finds_nested_fields_and_skips_comments() {
+        let src = "Scene(\n  // droplet: no\n  droplet: (\n    contact_angle_deg: 95.0,\n  ),\n)";
+        assert_eq!(locate(src, "droplet.contact_angle_deg"), Some((4, 5)));
+        assert_eq!(locate(src, "droplet"), Some((3, 3)));
+    }
+
+    #[test]
+    fn repeat_seeds_differ() {
+        let seeds: std::collections::HashSet<_> = (0..100).map(|r| repeat_seed(1, r)).collect();
+        assert_eq!(seeds.len(), 100);
+    }
 }

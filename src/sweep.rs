@@ -348,7 +348,7 @@ fn collect_into(
         writeln!(csv, "{}", line.join(","))?;
     }
     std::fs::write(out.join("sweep.csv"), csv)?;
-    let series: Vec<(String, Vec<(f64, f64, f64)>)> = sweep
+    let series: Vec<crate::plot::Series> = sweep
         .plot
         .iter()
         .map(|o| {

@@ -107,7 +107,7 @@ impl TrajectoryWriter {
 
     /// Whether a frame is due after `tick`.
     pub fn due(&self, tick: u64) -> bool {
-        tick % self.every_ticks == 0 || tick == self.total_ticks
+        tick.is_multiple_of(self.every_ticks) || tick == self.total_ticks
     }
 
     /// Appends one frame.

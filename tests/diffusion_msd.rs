@@ -4,7 +4,6 @@
 
 mod common;
 
-use bevy_ecs::prelude::*;
 use deposit::resources::Clock;
 use deposit::scene::parse_scene;
 use deposit::schedule::build_schedule;

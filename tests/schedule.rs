@@ -3,7 +3,6 @@
 
 mod common;
 
-use bevy_ecs::prelude::*;
 use deposit::resources::{CapillaryReach, DiffusionStep, SimRng};
 use deposit::schedule::{build_schedule, system_names};
 use deposit::setup::build_world;
