@@ -150,6 +150,9 @@ pub fn diffusion_error(scene: &Scene, time_step_s: f64) -> Option<(f64, f64)> {
         .filter(|((a, _), s)| a.length() < 380.0 && **s == ColourState::Green)
         .map(|((a, b), _)| (*b - *a).length_squared())
         .collect();
+    if squares.len() < 2 {
+        return None;
+    }
     let stat = Stat::all(squares.iter().copied());
     let expected = spec.step.msd_factor() * spec.diffusivity_um2_per_s * ticks as f64 * time_step_s;
     let se = stat.sd_or_zero() / (stat.n as f64).sqrt();
