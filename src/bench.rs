@@ -32,7 +32,7 @@ fn paper_scene(effects: &str, count: u32, contact_radius_um: f64) -> Scene {
 
 /// Contact radius that keeps the paper's particle area fraction inside
 /// for `count` particles: `R_f(0)` grows as `sqrt(N_p)` from the paper's 55.85 um.
-fn scaled_radius(count: u32) -> f64 {
+pub fn scaled_radius(count: u32) -> f64 {
     let theta0 = 10f64.to_radians();
     let rp = 0.35;
     let target =

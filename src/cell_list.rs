@@ -95,6 +95,14 @@ impl CellList {
         self.slot_positions.len() == 1
     }
 
+    /// Heap bytes held (grid, cell index and mirrors), for the memory figures.
+    pub fn heap_bytes(&self) -> usize {
+        self.cells.capacity() * std::mem::size_of::<[u32; CELL_CAPACITY]>()
+            + self.cell_of.capacity() * 4
+            + self.slot_positions.capacity() * std::mem::size_of::<DVec2>()
+            + self.slot_states.capacity()
+    }
+
     /// Side of one cell, um.
     pub fn cell_side_um(&self) -> f64 {
         self.cell_side_um
