@@ -14,6 +14,18 @@
 //! reads two dense arrays instead of querying the ECS. Systems that move a
 //! particle or change its state update the component and the mirror together.
 //!
+//! **Clearance certificates.** Most diffusion steps are 2% of `r_p` long and
+//! cannot reach any neighbour, yet each would cost a 3 x 3 scan. So a scan that
+//! accepts a move also certifies a clearance `c`: every other centre is at least
+//! the contact distance plus `c` away (within the scanned block, and the block
+//! reaches at least that far). Later moves of that particle skip the scan while
+//! its own travel since the certificate, plus the trial step, plus the drift of
+//! everybody else (the sum over diffusion and advection sweeps of the longest
+//! move in each, an upper bound for any one particle, who moves at most once a
+//! sweep) stays below `c`. A capillary jump, which can land anywhere, clears
+//! the certificates around its landing point. A skipped scan is one that would
+//! have found no overlap, so results are unchanged, bit for bit.
+//!
 //! Slots hold `index + 1`, 0 marks an empty slot, and a cell's occupied slots
 //! always come first, so a scan stops at the first empty one. Entry 0 of the
 //! mirror arrays is a sentinel disc at infinity (never close to anything).
@@ -56,7 +68,21 @@ pub struct CellList {
     slot_positions: Vec<DVec2>,
     /// Slot-numbered states, entry 0 the sentinel's (green: never pinned).
     slot_states: Vec<ColourState>,
+    /// Per particle: certified clearance (0: none), um.
+    clearance_um: Vec<f64>,
+    /// Per particle: everybody's drift bound when the certificate was made, um.
+    certified_at_drift_um: Vec<f64>,
+    /// Per particle: own travel since the certificate, um.
+    travel_um: Vec<f64>,
+    /// Drift bound of the completed sweeps, um.
+    drift_um: f64,
+    /// Longest move of the current sweep so far, um.
+    sweep_longest_um: f64,
 }
+
+/// Margin kept off every certificate for rounding, um (distances are exact to
+/// about 1e-14 um; steps are 1e-3 um and more).
+const CLEARANCE_SAFETY_UM: f64 = 1e-9;
 
 impl CellList {
     /// An empty grid of cells of side `2 r_p` covering the square
@@ -82,6 +108,11 @@ impl CellList {
                 v.push(ColourState::Green);
                 v
             },
+            clearance_um: Vec::with_capacity(capacity_particles),
+            certified_at_drift_um: Vec::with_capacity(capacity_particles),
+            travel_um: Vec::with_capacity(capacity_particles),
+            drift_um: 0.0,
+            sweep_longest_um: 0.0,
         }
     }
 
@@ -101,6 +132,111 @@ impl CellList {
             + self.cell_of.capacity() * 4
             + self.slot_positions.capacity() * std::mem::size_of::<DVec2>()
             + self.slot_states.capacity()
+            + (self.clearance_um.capacity()
+                + self.certified_at_drift_um.capacity()
+                + self.travel_um.capacity())
+                * 8
+    }
+
+    /// Starts a diffusion or advection sweep (each particle moves at most once in it).
+    #[inline]
+    pub fn begin_sweep(&mut self) {
+        self.drift_um += self.sweep_longest_um;
+        self.sweep_longest_um = 0.0;
+    }
+
+    /// Whether particle `index` can move by `length_um` without a scan: its
+    /// certificate still covers its own travel, the step and everybody's drift.
+    #[inline]
+    pub fn certified_free(&self, index: u32, length_um: f64) -> bool {
+        let i = index as usize;
+        let drift = self.drift_um + self.sweep_longest_um - self.certified_at_drift_um[i];
+        self.travel_um[i] + length_um + drift < self.clearance_um[i]
+    }
+
+    /// Records a move of `length_um` made under a certificate.
+    #[inline]
+    pub fn note_certified_move(&mut self, index: u32, length_um: f64) {
+        self.travel_um[index as usize] += length_um;
+        self.sweep_longest_um = self.sweep_longest_um.max(length_um);
+    }
+
+    /// Records a scanned move of `length_um` (0 when it was rejected) and the
+    /// clearance the scan certified at the particle's (new) position.
+    #[inline]
+    pub fn note_scanned_move(&mut self, index: u32, length_um: f64, clearance_um: f64) {
+        let i = index as usize;
+        self.sweep_longest_um = self.sweep_longest_um.max(length_um);
+        self.clearance_um[i] = clearance_um;
+        // The whole current sweep counts as "since the certificate": others may
+        // still move in it, by up to its longest move, which the drift of the
+        // completed sweeps does not hold yet.
+        self.certified_at_drift_um[i] = self.drift_um;
+        self.travel_um[i] = 0.0;
+    }
+
+    /// Drops the certificates of every particle within `radius_um` of `centre`
+    /// (after a capillary jump landed there), and of `index` itself.
+    pub fn clear_certificates_near(&mut self, index: u32, centre: DVec2, radius_um: f64) {
+        self.clearance_um[index as usize] = 0.0;
+        let mut near = [0u32; 64];
+        let mut count = 0;
+        self.for_each_within(index, centre, radius_um, |other, _| {
+            if count < near.len() {
+                near[count] = other;
+            }
+            count += 1;
+        });
+        if count > near.len() {
+            // Cannot happen for hard discs in a disc of radius 4 r_p; be safe anyway.
+            self.clearance_um.iter_mut().for_each(|c| *c = 0.0);
+            return;
+        }
+        for &other in &near[..count] {
+            self.clearance_um[other as usize] = 0.0;
+        }
+    }
+
+    /// Like [`blocker`](Self::blocker) for particle `index` at `trial`, but on
+    /// no overlap also returns the clearance it certifies there: the smaller of
+    /// the nearest other centre's distance and the distance to the scanned
+    /// block's edge, minus the contact distance (0 if not positive).
+    #[inline]
+    pub fn blocker_or_clearance(&self, index: u32, trial: DVec2) -> Result<f64, Blocker> {
+        let (cx, cy) = self.inner_cell_coords(trial);
+        let n = self.cells_per_side;
+        let own = index.wrapping_add(1);
+        let mut found = None;
+        let mut nearest_squared = f64::INFINITY;
+        for y in cy - 1..=cy + 1 {
+            for cell in &self.cells[y * n + cx - 1..y * n + cx + 2] {
+                for &slot in cell {
+                    if slot == EMPTY {
+                        break;
+                    }
+                    if slot == own {
+                        continue;
+                    }
+                    let d2 = (self.slot_positions[slot as usize] - trial).length_squared();
+                    if d2 < self.contact_distance_squared {
+                        if self.slot_states[slot as usize].is_pinned() {
+                            return Err(Blocker::Pinned);
+                        }
+                        found = Some(Blocker::Free);
+                    }
+                    nearest_squared = nearest_squared.min(d2);
+                }
+            }
+        }
+        if let Some(blocker) = found {
+            return Err(blocker);
+        }
+        let lo = self.origin_um + DVec2::new((cx - 1) as f64, (cy - 1) as f64) * self.cell_side_um;
+        let hi = lo + DVec2::splat(3.0 * self.cell_side_um);
+        let to_edge = (trial - lo).min(hi - trial).min_element();
+        let reach = nearest_squared.sqrt().min(to_edge);
+        let contact = self.contact_distance_squared.sqrt();
+        Ok((reach - contact - CLEARANCE_SAFETY_UM).max(0.0))
     }
 
     /// Side of one cell, um.
@@ -165,6 +301,9 @@ impl CellList {
         };
         *slot = slot_id;
         self.cell_of.push(cell as u32);
+        self.clearance_um.push(0.0);
+        self.certified_at_drift_um.push(0.0);
+        self.travel_um.push(0.0);
         self.slot_positions.push(position);
         self.slot_states.push(state);
         true

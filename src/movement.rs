@@ -77,13 +77,32 @@ pub fn displace(
     }
     if length_squared <= max_substep_um * max_substep_um {
         let trial = from + displacement;
-        return match cells.blocker(index, index, trial) {
-            Some(blocker) => MoveResult {
-                end: from,
-                blocked_by: Some(blocker),
-            },
-            None => {
+        let length = length_squared.sqrt();
+        // A certified particle cannot reach anyone: no scan needed.
+        if cells.certified_free(index, length) {
+            debug_assert_eq!(
+                cells.blocker(index, index, trial),
+                None,
+                "certificate wrong for {index}"
+            );
+            cells.move_particle(index, trial);
+            cells.note_certified_move(index, length);
+            return MoveResult {
+                end: trial,
+                blocked_by: None,
+            };
+        }
+        return match cells.blocker_or_clearance(index, trial) {
+            Err(blocker) => {
+                cells.note_scanned_move(index, 0.0, 0.0);
+                MoveResult {
+                    end: from,
+                    blocked_by: Some(blocker),
+                }
+            }
+            Ok(clearance) => {
                 cells.move_particle(index, trial);
+                cells.note_scanned_move(index, length, clearance);
                 MoveResult {
                     end: trial,
                     blocked_by: None,
@@ -113,6 +132,8 @@ pub fn displace(
     if end != from {
         cells.move_particle(index, end);
     }
+    // No certificate after a long move; it counts in everybody's drift.
+    cells.note_scanned_move(index, length_squared.sqrt(), 0.0);
     MoveResult { end, blocked_by }
 }
 

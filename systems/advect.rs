@@ -29,6 +29,7 @@ pub fn advect(
     let time_s = clock.tick_time_s();
     let inverse_radius_squared = 1.0 / (droplet.contact_radius_um * droplet.contact_radius_um);
     let cells = &mut *cells;
+    cells.begin_sweep();
     let counters = &mut *counters;
     let mut changes = 0;
     for (index, mut position, mut state) in particles.iter_mut() {

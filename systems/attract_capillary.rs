@@ -41,6 +41,10 @@ pub fn attract_capillary(
         let target = anchor + (p - anchor) * (contact_um / distance);
         if cells.blocker(index.0, partner, target).is_none() {
             cells.move_particle(index.0, target);
+            // The jump can land next to anybody: the clearance certificates
+            // (see cell_list.rs) of particles within 4 r_p (a certified
+            // clearance is at most r_p, travelled at most once more) no longer hold.
+            cells.clear_certificates_near(index.0, target, 2.25 * contact_um);
             position.bypass_change_detection().0 = target;
             jumps += 1;
         }

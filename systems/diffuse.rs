@@ -48,6 +48,7 @@ pub fn diffuse(
     let band = FixingBand::new(fixing.radius_um, droplet.particle_radius_um);
     let rng = &mut *rng;
     let cells = &mut *cells;
+    cells.begin_sweep();
     let counters = &mut *counters;
     let mut changes = 0;
     for (index, mut position, mut state) in particles.iter_mut() {
