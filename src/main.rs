@@ -200,8 +200,15 @@ fn bench(quick: bool, max_particles: u32, write: Option<PathBuf>) -> Result<()> 
     let report = deposit::bench::run(quick, max_particles)?;
     emit(&report);
     if let Some(path) = write {
-        std::fs::write(&path, &report)
-            .with_context(|| format!("cannot write {}", path.display()))?;
+        // Replace the generated block of an existing document, keep the rest.
+        const START: &str = "<!-- bench:start -->";
+        const END: &str = "<!-- bench:end -->";
+        let old = std::fs::read_to_string(&path).unwrap_or_default();
+        let text = match (old.find(START), old.find(END)) {
+            (Some(a), Some(b)) if a < b => format!("{}{START}\n{report}{}", &old[..a], &old[b..]),
+            _ => format!("{old}{START}\n{report}{END}\n"),
+        };
+        std::fs::write(&path, text).with_context(|| format!("cannot write {}", path.display()))?;
     }
     Ok(())
 }
