@@ -11,7 +11,7 @@ use anyhow::{Context, Result, bail};
 
 use crate::ensemble::{Ensemble, Stat};
 use crate::plot::{self, Structure};
-use crate::run::RepeatOutput;
+use crate::run::{RepeatOutput, Snapshot};
 use crate::scene::{Scene, to_ron};
 
 /// A run folder being written.
@@ -125,6 +125,23 @@ fn sd_field(s: &Stat) -> String {
     s.sd.map(|v| v.to_string()).unwrap_or_default()
 }
 
+/// The structure picture of one snapshot.
+fn snapshot_picture<'a>(
+    scene: &Scene,
+    snap: &'a Snapshot,
+    title: String,
+    pixels_per_contact_radius: f64,
+) -> Structure<'a> {
+    Structure {
+        positions: &snap.positions,
+        states: &snap.states,
+        contact_radius_um: scene.droplet.contact_radius_um,
+        particle_radius_um: scene.particles.radius_um,
+        title,
+        pixels_per_contact_radius,
+    }
+}
+
 /// Writes every output of a finished run into `folder`.
 pub fn write_outputs(
     folder: &RunFolder,
@@ -235,13 +252,13 @@ pub fn write_outputs(
             let panels: Vec<Structure> = first
                 .snapshots
                 .iter()
-                .map(|snap| Structure {
-                    positions: &snap.positions,
-                    states: &snap.states,
-                    contact_radius_um: scene.droplet.contact_radius_um,
-                    particle_radius_um: scene.particles.radius_um,
-                    title: format!("t = {} t_max", snap.time_fraction),
-                    pixels_per_contact_radius: 400.0,
+                .map(|snap| {
+                    snapshot_picture(
+                        scene,
+                        snap,
+                        format!("t = {} t_max", snap.time_fraction),
+                        400.0,
+                    )
                 })
                 .collect();
             Structure::write_panels_png(&panels, &folder.file("evolution.png"))?;
@@ -267,13 +284,9 @@ pub fn write_outputs(
         let frames: Vec<Structure> = first
             .animation
             .iter()
-            .map(|snap| Structure {
-                positions: &snap.positions,
-                states: &snap.states,
-                contact_radius_um: scene.droplet.contact_radius_um,
-                particle_radius_um: scene.particles.radius_um,
-                title: format!("{}: t = {:.2} t_max", scene.name, snap.time_fraction),
-                pixels_per_contact_radius: 300.0,
+            .map(|snap| {
+                let title = format!("{}: t = {:.2} t_max", scene.name, snap.time_fraction);
+                snapshot_picture(scene, snap, title, 300.0)
             })
             .collect();
         Structure::write_gif(&frames, &folder.file("animation.gif"), 120)?;
