@@ -53,15 +53,8 @@ enum Command {
     Sweep {
         /// Sweep file (RON).
         sweep: PathBuf,
-        /// Output folder of a local sweep (default: runs/<sweep name>).
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Replace existing output folders.
-        #[arg(long)]
-        force: bool,
-        /// Worker threads for the repeats of each point (default: all cores).
-        #[arg(long)]
-        threads: Option<usize>,
+        #[command(flatten)]
+        output: OutputArgs,
         /// Write a row project into this folder instead of running.
         #[arg(long)]
         workspace: Option<PathBuf>,
@@ -102,39 +95,47 @@ struct ConvergenceArgs {
     /// Repeats per time step for the whole-model measures (default: the scene's, at least 2).
     #[arg(long)]
     repeats: Option<u32>,
-    /// Output folder (default: runs/<scene name>-convergence).
+    #[command(flatten)]
+    output: OutputArgs,
+    /// Only re-plot an existing convergence.csv into convergence.png beside it.
+    #[arg(long, value_name = "CSV")]
+    replot: Option<PathBuf>,
+}
+
+/// Where a command writes and how many threads it uses (run, sweep, convergence).
+#[derive(clap::Args)]
+struct OutputArgs {
+    /// Output folder (default: under runs/, named after the scene or sweep;
+    /// -2, -3, ... appended if taken).
     #[arg(long)]
     out: Option<PathBuf>,
     /// Replace the output folder if it already holds files.
     #[arg(long)]
     force: bool,
-    /// Worker threads (default: all cores).
+    /// Worker threads for the repeats (default: all cores). Results do not depend on it.
     #[arg(long)]
     threads: Option<usize>,
-    /// Only re-plot an existing convergence.csv into convergence.png beside it.
-    #[arg(long, value_name = "CSV")]
-    replot: Option<PathBuf>,
+}
+
+impl OutputArgs {
+    /// The output folder, or a fresh `runs/<name>` folder.
+    fn target(&self, name: &str) -> PathBuf {
+        self.out.clone().unwrap_or_else(|| default_out_dir(name))
+    }
 }
 
 #[derive(clap::Args)]
 struct RunArgs {
     /// Scene file (RON); the built-in default scene when omitted.
     scene: Option<PathBuf>,
-    /// Output folder (default: runs/<scene name>, or runs/<name>-2, ... if taken).
-    #[arg(long)]
-    out: Option<PathBuf>,
-    /// Replace the output folder if it already holds files.
-    #[arg(long)]
-    force: bool,
+    #[command(flatten)]
+    output: OutputArgs,
     /// Number of repeats (overrides the scene).
     #[arg(long)]
     repeats: Option<u32>,
     /// Base seed (overrides the scene).
     #[arg(long)]
     seed: Option<u64>,
-    /// Worker threads for the repeats (default: all cores). Results do not depend on it.
-    #[arg(long)]
-    threads: Option<usize>,
     /// Switch an effect off (repeatable).
     #[arg(long, value_enum)]
     without: Vec<Effect>,
@@ -157,12 +158,10 @@ fn main() -> ExitCode {
         Command::Scenes => scenes(),
         Command::Sweep {
             sweep,
-            out,
-            force,
-            threads,
+            output,
             workspace,
             set,
-        } => run_sweep(sweep, out, force, threads, workspace, &set),
+        } => run_sweep(sweep, &output, workspace, &set),
         Command::Collect { dir, points } => {
             deposit::sweep::collect_workspace(&dir, &points).map(|_| {
                 emit(&format!(
@@ -252,13 +251,11 @@ fn convergence(args: ConvergenceArgs) -> Result<()> {
         args.dt.iter().map(|dt| dt / scene.time_step_s).collect()
     };
     let repeats = args.repeats.unwrap_or(scene.repeats).max(2);
-    let target = args
-        .out
-        .clone()
-        .unwrap_or_else(|| default_out_dir(&format!("{}-convergence", scene.name)));
-    deposit::output::RunFolder::create(&target, args.force)?.abandon();
-    let rows = study(scene, &factors, repeats, default_threads(args.threads))?;
-    let folder = deposit::output::RunFolder::create(&target, args.force)?;
+    let output = &args.output;
+    let target = output.target(&format!("{}-convergence", scene.name));
+    deposit::output::RunFolder::create(&target, output.force)?.abandon();
+    let rows = study(scene, &factors, repeats, default_threads(output.threads))?;
+    let folder = deposit::output::RunFolder::create(&target, output.force)?;
     let written = write_csv(&folder.file("convergence.csv"), &rows).and_then(|_| {
         deposit::plot::write_convergence_png(
             &folder.file("convergence.png"),
@@ -341,18 +338,8 @@ fn run(args: RunArgs) -> Result<()> {
         .revalidate()
         .context("after command-line overrides")?;
     let scene = &loaded.scene;
-    let target = args
-        .out
-        .clone()
-        .unwrap_or_else(|| default_out_dir(&scene.name));
-    let threads = args
-        .threads
-        .unwrap_or_else(|| {
-            std::thread::available_parallelism()
-                .map(|n| n.get())
-                .unwrap_or(1)
-        })
-        .max(1);
+    let target = args.output.target(&scene.name);
+    let threads = default_threads(args.output.threads);
     let derived = derive(scene);
     let total = derived.total_ticks * scene.repeats as u64;
     let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
@@ -372,7 +359,7 @@ fn run(args: RunArgs) -> Result<()> {
         let now = done.fetch_add(ticks, Ordering::Relaxed) + ticks;
         bar.set_position(now);
     };
-    let (dir, ensemble) = run_to_folder(scene, threads, &target, args.force, &progress)
+    let (dir, ensemble) = run_to_folder(scene, threads, &target, args.output.force, &progress)
         .with_context(|| format!("scene {}", loaded.origin))?;
     bar.finish_and_clear();
     print_summary(&loaded, &ensemble.summary, &dir);
@@ -442,9 +429,7 @@ fn print_summary(
 
 fn run_sweep(
     path: PathBuf,
-    out: Option<PathBuf>,
-    force: bool,
-    threads: Option<usize>,
+    output: &OutputArgs,
     workspace: Option<PathBuf>,
     set: &[String],
 ) -> Result<()> {
@@ -465,9 +450,14 @@ fn run_sweep(
             ));
         }
         None => {
-            let out = out.unwrap_or_else(|| default_out_dir(&sweep.name));
-            let dir =
-                deposit::sweep::run_local(&sweep, &points, &out, default_threads(threads), force)?;
+            let out = output.target(&sweep.name);
+            let dir = deposit::sweep::run_local(
+                &sweep,
+                &points,
+                &out,
+                default_threads(output.threads),
+                output.force,
+            )?;
             emit(&format!(
                 "sweep of {} points written to {} (sweep.csv, sweep.png)\n",
                 points.len(),
