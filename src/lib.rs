@@ -27,6 +27,7 @@ pub mod plot;
 pub mod reference;
 pub mod resources;
 pub mod run;
+pub mod run_folder;
 pub mod scene;
 pub mod schedule;
 pub mod setup;

@@ -31,8 +31,9 @@ macro_rules! say {
     about = "Colloidal deposits from drying droplets (Kolegov & Barash 2019), as an ECS simulation"
 )]
 struct Cli {
+    /// Without a subcommand, `deposit` runs the built-in default scene (`deposit run`).
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
 }
 
 #[derive(Subcommand)]
@@ -103,7 +104,7 @@ struct ConvergenceArgs {
 }
 
 /// Where a command writes and how many threads it uses (run, sweep, convergence).
-#[derive(clap::Args)]
+#[derive(clap::Args, Default)]
 struct OutputArgs {
     /// Output folder (default: under runs/, named after the scene or sweep;
     /// -2, -3, ... appended if taken).
@@ -124,7 +125,7 @@ impl OutputArgs {
     }
 }
 
-#[derive(clap::Args)]
+#[derive(clap::Args, Default)]
 struct RunArgs {
     /// Scene file (RON); the built-in default scene when omitted.
     scene: Option<PathBuf>,
@@ -152,7 +153,10 @@ struct RunArgs {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let result = match cli.command {
+    let result = match cli
+        .command
+        .unwrap_or_else(|| Command::Run(RunArgs::default()))
+    {
         Command::Run(args) => run(args),
         Command::Check { scene, set } => check(scene, &set),
         Command::Scenes => scenes(),
@@ -253,9 +257,10 @@ fn convergence(args: ConvergenceArgs) -> Result<()> {
     let repeats = args.repeats.unwrap_or(scene.repeats).max(2);
     let output = &args.output;
     let target = output.target(&format!("{}-convergence", scene.name));
-    deposit::output::RunFolder::create(&target, output.force)?.abandon();
+    use deposit::run_folder::{FolderKind, RunFolder};
+    // The folder is claimed before the study runs, so that a bad --out fails at once.
+    let folder = RunFolder::create(&target, output.force, FolderKind::Convergence)?;
     let rows = study(scene, &factors, repeats, default_threads(output.threads))?;
-    let folder = deposit::output::RunFolder::create(&target, output.force)?;
     let written = write_csv(&folder.file("convergence.csv"), &rows).and_then(|_| {
         deposit::plot::write_convergence_png(
             &folder.file("convergence.png"),

@@ -1,113 +1,16 @@
-//! The run folder: every output written under a temporary name beside the
-//! target, then renamed into place, so that a failed or interrupted run leaves
-//! no half-written folder; an existing non-empty folder is replaced only when
-//! asked (`--force`).
+//! The output files of a run, written into its [`RunFolder`].
 
 use std::fs;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 
 use crate::ensemble::{Ensemble, Stat};
 use crate::plot::{self, Structure};
 use crate::run::{RepeatOutput, Snapshot};
+pub use crate::run_folder::{FolderKind, RunFolder, default_out_dir};
 use crate::scene::{Scene, to_ron};
-
-/// A run folder being written.
-#[derive(Debug)]
-pub struct RunFolder {
-    target: PathBuf,
-    partial: PathBuf,
-    replace: bool,
-}
-
-fn is_nonempty_dir(path: &Path) -> bool {
-    fs::read_dir(path)
-        .map(|mut d| d.next().is_some())
-        .unwrap_or(false)
-}
-
-/// `runs/<name>`, or the first of `runs/<name>-2`, `-3`, ... that does not
-/// exist yet, so that a run without `--out` never touches an earlier one.
-pub fn default_out_dir(name: &str) -> PathBuf {
-    let base = Path::new("runs").join(name);
-    if !base.exists() {
-        return base;
-    }
-    (2..)
-        .map(|k| Path::new("runs").join(format!("{name}-{k}")))
-        .find(|p| !p.exists())
-        .expect("some suffix is free")
-}
-
-impl RunFolder {
-    /// Checks that `target` may be written (refusing a non-empty folder unless
-    /// `force`) and creates the temporary folder beside it.
-    pub fn create(target: &Path, force: bool) -> Result<Self> {
-        if target.exists() && !target.is_dir() {
-            bail!(
-                "output path {} exists and is not a folder; choose another --out",
-                target.display()
-            );
-        }
-        let replace = is_nonempty_dir(target);
-        if replace && !force {
-            bail!(
-                "output folder {} already holds files; pass --force to replace it, or choose another --out",
-                target.display()
-            );
-        }
-        let parent = target
-            .parent()
-            .filter(|p| !p.as_os_str().is_empty())
-            .unwrap_or(Path::new("."));
-        fs::create_dir_all(parent)
-            .with_context(|| format!("cannot create {}", parent.display()))?;
-        let name = target
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_else(|| "run".into());
-        let partial = parent.join(format!(".{name}.partial-{}", std::process::id()));
-        if partial.exists() {
-            fs::remove_dir_all(&partial)?;
-        }
-        fs::create_dir(&partial).with_context(|| format!("cannot create {}", partial.display()))?;
-        Ok(Self {
-            target: target.to_path_buf(),
-            partial,
-            replace,
-        })
-    }
-
-    /// Path of a file inside the (temporary) folder.
-    pub fn file(&self, name: &str) -> PathBuf {
-        self.partial.join(name)
-    }
-
-    /// Moves the finished folder into place.
-    pub fn commit(self) -> Result<PathBuf> {
-        if self.target.exists() {
-            if self.replace || !is_nonempty_dir(&self.target) {
-                fs::remove_dir_all(&self.target)
-                    .with_context(|| format!("cannot replace {}", self.target.display()))?;
-            } else {
-                bail!(
-                    "output folder {} appeared while the run was going on",
-                    self.target.display()
-                );
-            }
-        }
-        fs::rename(&self.partial, &self.target)
-            .with_context(|| format!("cannot move the outputs to {}", self.target.display()))?;
-        Ok(self.target.clone())
-    }
-
-    /// Removes the temporary folder (after a failure).
-    pub fn abandon(self) {
-        let _ = fs::remove_dir_all(&self.partial);
-    }
-}
 
 fn write_text(
     path: &Path,
@@ -305,13 +208,12 @@ pub fn run_to_folder(
 ) -> Result<(PathBuf, Ensemble)> {
     // The folder is created first so that trajectories can stream into it; it
     // only gets its final name once everything is written.
-    let folder = RunFolder::create(target, force)?;
-    let result = crate::run::run_scene(scene, threads, Some(&folder.partial), progress).and_then(
-        |(repeats, performance)| {
+    let folder = RunFolder::create(target, force, FolderKind::Run)?;
+    let result = crate::run::run_scene(scene, threads, Some(folder.partial_dir()), progress)
+        .and_then(|(repeats, performance)| {
             let ensemble = crate::ensemble::aggregate(scene, &repeats, performance);
             write_outputs(&folder, scene, &repeats, &ensemble).map(|_| ensemble)
-        },
-    );
+        });
     match result {
         Ok(ensemble) => Ok((folder.commit()?, ensemble)),
         Err(e) => {

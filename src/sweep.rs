@@ -132,6 +132,14 @@ pub fn load(path: &Path) -> Result<(Sweep, Vec<Point>)> {
     Ok((sweep, points))
 }
 
+/// The sweep as RON text.
+fn sweep_text(sweep: &Sweep) -> Result<String> {
+    let pretty = ron::ser::PrettyConfig::new()
+        .struct_names(true)
+        .extensions(ron::extensions::Extensions::IMPLICIT_SOME);
+    Ok(crate::scene::ron_options().to_string_pretty(sweep, pretty)? + "\n")
+}
+
 /// Runs every point locally into `out/<point>/` (repeats in parallel), then
 /// collects them.
 pub fn run_local(
@@ -141,18 +149,10 @@ pub fn run_local(
     threads: usize,
     force: bool,
 ) -> Result<PathBuf> {
-    if out.exists()
-        && std::fs::read_dir(out)
-            .map(|mut d| d.next().is_some())
-            .unwrap_or(false)
-        && !force
-    {
-        bail!(
-            "output folder {} already holds files; pass --force to replace it, or choose another --out",
-            out.display()
-        );
-    }
-    std::fs::create_dir_all(out)?;
+    let out =
+        &crate::run_folder::prepare_in_place(out, force, crate::run_folder::FolderKind::Sweep)?;
+    std::fs::write(out.join("sweep.ron"), sweep_text(sweep)?)
+        .with_context(|| format!("cannot write {}", out.join("sweep.ron").display()))?;
     for point in points {
         eprintln!(
             "sweep {}: point {} of {}: {}",
@@ -224,13 +224,7 @@ pub fn write_workspace(
     std::fs::write(dir.join("base.ron"), to_ron(&base.scene) + "\n")?;
     let mut copy = sweep.clone();
     copy.base = "base.ron".into();
-    let pretty = ron::ser::PrettyConfig::new()
-        .struct_names(true)
-        .extensions(ron::extensions::Extensions::IMPLICIT_SOME);
-    std::fs::write(
-        dir.join("sweep.ron"),
-        crate::scene::ron_options().to_string_pretty(&copy, pretty)? + "\n",
-    )?;
+    std::fs::write(dir.join("sweep.ron"), sweep_text(&copy)?)?;
     let exe = deposit_exe.display();
     let mut toml = String::new();
     writeln!(

@@ -106,3 +106,103 @@ fn animate_writes_a_gif_with_the_requested_frames() {
     }
     std::fs::remove_dir_all(&out).unwrap();
 }
+
+/// A fresh empty folder under the system's temporary directory.
+fn sandbox(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("deposit-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn deposit_in(dir: &std::path::Path, args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_deposit"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn no_arguments_runs_the_built_in_default_scene() {
+    // The README's first command, `cargo run --release`, is the binary with no arguments.
+    let dir = sandbox("no-args");
+    let out = deposit_in(&dir, &[]);
+    assert!(
+        out.status.success(),
+        "exit {:?}: {}",
+        out.status,
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(String::from_utf8_lossy(&out.stdout).contains("scene `default`"));
+    for file in ["scene.ron", "summary.json", "final.png", "particles-1.csv"] {
+        assert!(
+            dir.join("runs/default").join(file).is_file(),
+            "{file} missing"
+        );
+    }
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+#[test]
+fn force_never_replaces_what_is_not_an_earlier_run_folder() {
+    let quick = [
+        "--repeats",
+        "1",
+        "--set",
+        "droplet.drying_time_s=0.01",
+        "--set",
+        "time_step_s=1e-3",
+        "--force",
+    ];
+    let dir = sandbox("force");
+    let inner = dir.join("sandbox");
+    std::fs::create_dir_all(&inner).unwrap();
+    std::fs::write(inner.join("keep.txt"), "keep").unwrap();
+    std::fs::write(dir.join("parent.txt"), "parent").unwrap();
+    let mut unrelated = dir.join("unrelated");
+    std::fs::create_dir_all(&unrelated).unwrap();
+    std::fs::write(unrelated.join("data.txt"), "data").unwrap();
+    for out in [".", "..", "/", unrelated.to_str().unwrap()] {
+        let mut args = vec!["run", "--out", out];
+        args.extend(quick);
+        let result = deposit_in(&inner, &args);
+        assert!(!result.status.success(), "--out {out} --force was accepted");
+        let stderr = String::from_utf8_lossy(&result.stderr);
+        assert!(
+            stderr.contains("never writes") || stderr.contains("not an earlier run folder"),
+            "--out {out}: {stderr}"
+        );
+    }
+    assert_eq!(
+        std::fs::read_to_string(inner.join("keep.txt")).unwrap(),
+        "keep"
+    );
+    assert_eq!(
+        std::fs::read_to_string(dir.join("parent.txt")).unwrap(),
+        "parent"
+    );
+    assert_eq!(
+        std::fs::read_to_string(unrelated.join("data.txt")).unwrap(),
+        "data"
+    );
+    // An earlier run folder is replaced, and nothing is left beside it.
+    unrelated = dir.join("earlier");
+    for _ in 0..2 {
+        let mut args = vec!["run", "--out", unrelated.to_str().unwrap()];
+        args.extend(quick);
+        let result = deposit_in(&inner, &args);
+        assert!(
+            result.status.success(),
+            "{}",
+            String::from_utf8_lossy(&result.stderr)
+        );
+    }
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["earlier", "parent.txt", "sandbox", "unrelated"]);
+    std::fs::remove_dir_all(dir).unwrap();
+}

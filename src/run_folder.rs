@@ -1,0 +1,422 @@
+//! The output folder of a run, a sweep or a convergence study, written so that
+//! nothing is lost:
+//!
+//! * every file goes into a hidden temporary folder beside the target
+//!   (`.<name>.partial-<pid>`), which is renamed into place only when complete,
+//!   so a failed or interrupted run never leaves a half-written target;
+//! * the target is resolved to its canonical path first, and `/`, the home
+//!   directory, the working directory and its ancestors are refused outright;
+//! * an existing folder that holds files is replaced only with `--force`, and
+//!   only when it is an earlier output folder of this program (it holds that
+//!   kind's signature files, e.g. `scene.ron` and `summary.json` for a run);
+//!   the old folder is moved aside, the new one put in place, and only then is
+//!   the old one deleted;
+//! * the temporary folder is removed when the run fails (and on unwinding).
+
+use std::fs;
+use std::io::ErrorKind;
+use std::path::{Component, Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+
+/// What kind of output a folder holds: which files prove that an existing
+/// folder is an earlier output of this program, and so may be replaced.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FolderKind {
+    /// `deposit run`: `scene.ron` and `summary.json`.
+    Run,
+    /// `deposit convergence`: `convergence.csv`.
+    Convergence,
+    /// `deposit sweep`: `sweep.ron` (written first, so a sweep that failed
+    /// half-way can be rerun with `--force`).
+    Sweep,
+}
+
+impl FolderKind {
+    /// Files every folder of this kind holds.
+    pub fn signature(self) -> &'static [&'static str] {
+        match self {
+            Self::Run => &["scene.ron", "summary.json"],
+            Self::Convergence => &["convergence.csv"],
+            Self::Sweep => &["sweep.ron"],
+        }
+    }
+
+    fn describe(self) -> &'static str {
+        match self {
+            Self::Run => "run folder",
+            Self::Convergence => "convergence folder",
+            Self::Sweep => "sweep folder",
+        }
+    }
+
+    /// Whether `dir` looks like an earlier output folder of this kind.
+    pub fn is_earlier_output(self, dir: &Path) -> bool {
+        self.signature().iter().all(|f| dir.join(f).is_file())
+    }
+}
+
+/// An output folder being written.
+#[derive(Debug)]
+pub struct RunFolder {
+    target: PathBuf,
+    partial: PathBuf,
+    replaces: bool,
+    /// False once committed or deliberately kept: then `Drop` leaves it alone.
+    owns_partial: bool,
+}
+
+/// `runs/<name>`, or the first of `runs/<name>-2`, `-3`, ... that does not
+/// exist yet, so that a run without `--out` never touches an earlier one.
+pub fn default_out_dir(name: &str) -> PathBuf {
+    free_sibling(&Path::new("runs").join(name))
+}
+
+/// `path` itself if nothing is there, else the first free `path-2`, `path-3`, ...
+fn free_sibling(path: &Path) -> PathBuf {
+    if fs::symlink_metadata(path).is_err() {
+        return path.to_path_buf();
+    }
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    (2..)
+        .map(|k| path.with_file_name(format!("{name}-{k}")))
+        .find(|p| fs::symlink_metadata(p).is_err())
+        .expect("some suffix is free")
+}
+
+/// The absolute, canonical form of `target`, which need not exist yet: its
+/// parent (created if missing) is canonicalised and the last component kept.
+/// `.` and `..` as the last component are resolved too.
+fn resolve(target: &Path) -> Result<PathBuf> {
+    let absolute = std::path::absolute(target)
+        .with_context(|| format!("cannot resolve the output path {}", target.display()))?;
+    let last_is_plain = matches!(
+        absolute.components().next_back(),
+        Some(Component::Normal(_))
+    );
+    if !last_is_plain {
+        return fs::canonicalize(&absolute)
+            .with_context(|| format!("cannot resolve the output path {}", target.display()));
+    }
+    let parent = absolute.parent().unwrap_or(Path::new("/"));
+    fs::create_dir_all(parent).with_context(|| format!("cannot create {}", parent.display()))?;
+    let parent = fs::canonicalize(parent)
+        .with_context(|| format!("cannot resolve the output path {}", target.display()))?;
+    Ok(parent.join(absolute.file_name().expect("a normal last component")))
+}
+
+/// Refuses `/`, the home directory, and the working directory and its
+/// ancestors: no output may ever land on (or replace) one of these.
+fn refuse_protected(canonical: &Path, shown: &Path) -> Result<()> {
+    let cwd = std::env::current_dir()
+        .ok()
+        .and_then(|d| fs::canonicalize(d).ok());
+    let home = std::env::home_dir().and_then(|d| fs::canonicalize(d).ok());
+    let why = if canonical.parent().is_none() {
+        Some("the root directory")
+    } else if home.as_deref() == Some(canonical) {
+        Some("your home directory")
+    } else if cwd.as_deref() == Some(canonical) {
+        Some("the working directory")
+    } else if cwd.as_deref().is_some_and(|c| c.starts_with(canonical)) {
+        Some("an ancestor of the working directory")
+    } else {
+        None
+    };
+    match why {
+        Some(what) => bail!(
+            "output folder {} is {what} ({}); deposit never writes its outputs there: choose a new folder with --out",
+            shown.display(),
+            canonical.display()
+        ),
+        None => Ok(()),
+    }
+}
+
+fn is_nonempty_dir(path: &Path) -> bool {
+    fs::read_dir(path)
+        .map(|mut d| d.next().is_some())
+        .unwrap_or(false)
+}
+
+/// Decides whether `target` (canonical) may be written, and whether that
+/// replaces an earlier output folder.
+fn check_target(target: &Path, shown: &Path, force: bool, kind: FolderKind) -> Result<bool> {
+    let meta = match fs::symlink_metadata(target) {
+        Err(e) if e.kind() == ErrorKind::NotFound => return Ok(false),
+        Err(e) => bail!("cannot inspect the output path {}: {e}", shown.display()),
+        Ok(meta) => meta,
+    };
+    if meta.file_type().is_symlink() {
+        bail!(
+            "output path {} is a symbolic link; deposit does not write through links: give the folder it points to, or another --out",
+            shown.display()
+        );
+    }
+    if !meta.is_dir() {
+        bail!(
+            "output path {} exists and is not a folder; choose another --out",
+            shown.display()
+        );
+    }
+    if !is_nonempty_dir(target) {
+        return Ok(false);
+    }
+    if !force {
+        bail!(
+            "output folder {} already holds files; pass --force to replace it (only an earlier {} of deposit is replaced), or choose another --out",
+            shown.display(),
+            kind.describe()
+        );
+    }
+    if !kind.is_earlier_output(target) {
+        bail!(
+            "output folder {} holds files but is not an earlier {} of deposit (it lacks {}); --force replaces only those, so nothing was touched: choose another --out",
+            shown.display(),
+            kind.describe(),
+            kind.signature().join(" and ")
+        );
+    }
+    Ok(true)
+}
+
+/// For outputs written in place, one atomic folder per part (a sweep's
+/// points): applies the same checks as [`RunFolder::create`] to `target`,
+/// creates it, and returns its canonical path.
+pub fn prepare_in_place(target: &Path, force: bool, kind: FolderKind) -> Result<PathBuf> {
+    let canonical = resolve(target)?;
+    refuse_protected(&canonical, target)?;
+    check_target(&canonical, target, force, kind)?;
+    fs::create_dir_all(&canonical)
+        .with_context(|| format!("cannot create {}", target.display()))?;
+    Ok(canonical)
+}
+
+impl RunFolder {
+    /// Checks that `target` may be written (see the module docs) and creates
+    /// the temporary folder beside it.
+    pub fn create(target: &Path, force: bool, kind: FolderKind) -> Result<Self> {
+        let canonical = resolve(target)?;
+        refuse_protected(&canonical, target)?;
+        let replaces = check_target(&canonical, target, force, kind)?;
+        let parent = canonical.parent().expect("not the root: refused above");
+        let name = canonical
+            .file_name()
+            .expect("a canonical non-root path has a last component")
+            .to_string_lossy()
+            .into_owned();
+        let partial = parent.join(format!(".{name}.partial-{}", std::process::id()));
+        if fs::symlink_metadata(&partial).is_ok() {
+            // Our own pid's leftover: a crashed earlier process with this pid.
+            fs::remove_dir_all(&partial)
+                .with_context(|| format!("cannot remove the stale {}", partial.display()))?;
+        }
+        fs::create_dir(&partial).with_context(|| format!("cannot create {}", partial.display()))?;
+        Ok(Self {
+            target: canonical,
+            partial,
+            replaces,
+            owns_partial: true,
+        })
+    }
+
+    /// Path of a file inside the (temporary) folder.
+    pub fn file(&self, name: &str) -> PathBuf {
+        self.partial.join(name)
+    }
+
+    /// The temporary folder the outputs are written into.
+    pub fn partial_dir(&self) -> &Path {
+        &self.partial
+    }
+
+    /// Moves the finished folder into place and returns where it is. An
+    /// earlier output folder being replaced is moved aside first and deleted
+    /// only once the new one is in place. If the target was taken by someone
+    /// else during the run, the outputs go to the first free `<target>-2`,
+    /// `-3`, ... instead (the returned path says where).
+    pub fn commit(mut self) -> Result<PathBuf> {
+        if self.replaces {
+            self.replace_earlier()?;
+            self.owns_partial = false;
+            return Ok(self.target.clone());
+        }
+        let destination = match fs::symlink_metadata(&self.target) {
+            Ok(meta) if !meta.is_dir() || is_nonempty_dir(&self.target) => {
+                free_sibling(&self.target)
+            }
+            _ => self.target.clone(),
+        };
+        fs::rename(&self.partial, &destination).with_context(|| {
+            format!(
+                "cannot move the finished outputs from {} to {}; they are complete in {}",
+                self.partial.display(),
+                destination.display(),
+                self.partial.display()
+            )
+        })?;
+        self.owns_partial = false;
+        Ok(destination)
+    }
+
+    fn replace_earlier(&self) -> Result<()> {
+        let parent = self
+            .partial
+            .parent()
+            .expect("the partial folder has a parent");
+        let name = self.target.file_name().expect("checked at creation");
+        let aside = parent.join(format!(
+            ".{}.replaced-{}",
+            name.to_string_lossy(),
+            std::process::id()
+        ));
+        fs::rename(&self.target, &aside).with_context(|| {
+            format!(
+                "cannot move the earlier {} aside to replace it; nothing was changed there, and the new outputs are complete in {}",
+                self.target.display(),
+                self.partial.display()
+            )
+        })?;
+        if let Err(e) = fs::rename(&self.partial, &self.target) {
+            let restored = fs::rename(&aside, &self.target).is_ok();
+            bail!(
+                "cannot move the new outputs into {}: {e}; {}the new outputs are complete in {}",
+                self.target.display(),
+                if restored {
+                    "the earlier folder is back in place, and ".to_string()
+                } else {
+                    format!("the earlier folder is in {}, and ", aside.display())
+                },
+                self.partial.display()
+            );
+        }
+        fs::remove_dir_all(&aside).with_context(|| {
+            format!(
+                "the new outputs are in {}, but the earlier folder, moved aside to {}, could not be deleted",
+                self.target.display(),
+                aside.display()
+            )
+        })
+    }
+
+    /// Removes the temporary folder (after a failure).
+    pub fn abandon(mut self) {
+        self.owns_partial = false;
+        let _ = fs::remove_dir_all(&self.partial);
+    }
+}
+
+impl Drop for RunFolder {
+    fn drop(&mut self) {
+        if self.owns_partial {
+            let _ = fs::remove_dir_all(&self.partial);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scratch(name: &str) -> PathBuf {
+        let dir =
+            std::env::temp_dir().join(format!("deposit-folder-{name}-{}", std::process::id()));
+        let _ = fs::remove_dir_all(&dir);
+        fs::create_dir_all(&dir).unwrap();
+        fs::canonicalize(dir).unwrap()
+    }
+
+    fn earlier_run(dir: &Path) {
+        fs::create_dir_all(dir).unwrap();
+        fs::write(dir.join("scene.ron"), "old").unwrap();
+        fs::write(dir.join("summary.json"), "{}").unwrap();
+    }
+
+    #[test]
+    fn force_replaces_an_earlier_run_folder_and_nothing_else() {
+        let root = scratch("force");
+        let old = root.join("old-run");
+        earlier_run(&old);
+        let folder = RunFolder::create(&old, true, FolderKind::Run).unwrap();
+        fs::write(folder.file("scene.ron"), "new").unwrap();
+        assert_eq!(folder.commit().unwrap(), old);
+        assert_eq!(fs::read_to_string(old.join("scene.ron")).unwrap(), "new");
+        assert!(!old.join("summary.json").exists(), "the old folder is gone");
+        let names: Vec<_> = fs::read_dir(&root)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(names.len(), 1, "nothing left aside: {names:?}");
+
+        let mine = root.join("mine");
+        fs::create_dir_all(&mine).unwrap();
+        fs::write(mine.join("keep.txt"), "keep").unwrap();
+        let e = RunFolder::create(&mine, true, FolderKind::Run)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("not an earlier run folder"), "{e}");
+        assert_eq!(fs::read_to_string(mine.join("keep.txt")).unwrap(), "keep");
+        fs::remove_dir_all(root).unwrap();
+    }
+
+    #[test]
+    fn root_home_and_ancestors_of_the_working_directory_are_refused() {
+        for path in [Path::new("/"), Path::new("."), Path::new("..")] {
+            let e = RunFolder::create(path, true, FolderKind::Run)
+                .unwrap_err()
+                .to_string();
+            assert!(
+                e.contains("deposit never writes its outputs there"),
+                "{path:?}: {e}"
+            );
+        }
+        if let Some(home) = std::env::home_dir() {
+            let e = RunFolder::create(&home, true, FolderKind::Run)
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains("never writes"), "{e}");
+        }
+    }
+
+    #[test]
+    fn a_failed_run_leaves_no_temporary_folder() {
+        let root = scratch("drop");
+        {
+            let folder = RunFolder::create(&root.join("x"), false, FolderKind::Run).unwrap();
+            fs::write(folder.file("a"), "1").unwrap();
+            // dropped without commit, as on an early return or a panic
+        }
+        assert_eq!(fs::read_dir(&root).unwrap().count(), 0);
+        fs::remove_dir_all(root).unwrap();
+    }
+
+    #[test]
+    fn a_target_taken_during_the_run_sends_the_outputs_beside_it() {
+        let root = scratch("taken");
+        let target = root.join("t");
+        let folder = RunFolder::create(&target, false, FolderKind::Run).unwrap();
+        fs::create_dir_all(&target).unwrap();
+        fs::write(target.join("other.txt"), "someone else's").unwrap();
+        let written = folder.commit().unwrap();
+        assert_eq!(written, root.join("t-2"));
+        assert_eq!(
+            fs::read_to_string(target.join("other.txt")).unwrap(),
+            "someone else's"
+        );
+        fs::remove_dir_all(root).unwrap();
+    }
+
+    #[test]
+    fn symbolic_links_are_refused_before_the_run() {
+        let root = scratch("link");
+        std::os::unix::fs::symlink(root.join("nowhere"), root.join("dangling")).unwrap();
+        let e = RunFolder::create(&root.join("dangling"), true, FolderKind::Run)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("symbolic link"), "{e}");
+        fs::remove_dir_all(root).unwrap();
+    }
+}
