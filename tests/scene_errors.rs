@@ -245,12 +245,22 @@ fn an_occupied_output_folder_is_not_overwritten_without_force() {
         std::fs::read_to_string(out.join("notes.txt")).unwrap(),
         "mine"
     );
+    // --force replaces only an earlier run folder of deposit, and this is not one.
+    let forced = run(true);
+    assert!(!forced.status.success());
+    assert!(String::from_utf8_lossy(&forced.stderr).contains("not an earlier run folder"));
+    assert_eq!(
+        std::fs::read_to_string(out.join("notes.txt")).unwrap(),
+        "mine"
+    );
+    std::fs::remove_dir_all(&out).unwrap();
+    assert!(run(false).status.success(), "a fresh folder is written");
     let forced = run(true);
     assert!(
         forced.status.success(),
         "{}",
         String::from_utf8_lossy(&forced.stderr)
     );
-    assert!(out.join("summary.json").exists() && !out.join("notes.txt").exists());
+    assert!(out.join("summary.json").exists());
     std::fs::remove_dir_all(&dir).unwrap();
 }
