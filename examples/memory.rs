@@ -1,8 +1,8 @@
 //! Where the heap goes: live bytes per particle after each stage of building
 //! and stepping a world (`cargo run --release --example memory`).
 
-use deposit::alloc_counter::{CountingAllocator, live_bytes, peak_bytes, reset_peak};
-use deposit::resources::Clock;
+use deposit::studies::alloc_counter::{CountingAllocator, live_bytes, peak_bytes, reset_peak};
+use deposit::model::resources::Clock;
 use deposit::scene::load_scene;
 
 #[global_allocator]
@@ -18,24 +18,24 @@ fn main() {
         .unwrap_or(9000);
     scene.particles.count = count;
     // Keep the paper's area fraction: R_f(0) grows as sqrt(N_p).
-    scene.droplet.contact_radius_um = deposit::bench::scaled_radius(count);
+    scene.droplet.contact_radius_um = deposit::studies::bench::scaled_radius(count);
     let n = scene.particles.count as f64;
     let base = live_bytes();
     reset_peak();
-    let mut world = deposit::setup::build_world(&scene, 1).unwrap();
+    let mut world = deposit::sim::setup::build_world(&scene, 1).unwrap();
     println!(
         "after build: live {:.0} B/particle, peak {:.0}",
         (live_bytes() - base) as f64 / n,
         (peak_bytes() - base) as f64 / n
     );
     let cells = world
-        .resource::<deposit::cell_list::CellList>()
+        .resource::<deposit::model::cell_list::CellList>()
         .heap_bytes() as f64
         / n;
     println!(
         "  of which the cell list (grid, cell index, mirrors): {cells:.0} B/particle; the rest is the ECS"
     );
-    let mut schedule = deposit::schedule::build_schedule(&scene.effects);
+    let mut schedule = deposit::systems::schedule::build_schedule(&scene.effects);
     for tick in 1..=10 {
         world.resource_mut::<Clock>().tick = tick;
         schedule.run(&mut world);

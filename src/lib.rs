@@ -1,6 +1,6 @@
 //! `deposit`: colloidal particles in a drying sessile droplet, as an ECS
 //! simulation (Kolegov & Barash, Phys. Rev. E 100, 033304, 2019; the model with
-//! every open choice fixed is `MODEL.md`, summarised in the README).
+//! every open choice fixed is `docs/MODEL.md`, summarised in the README).
 //!
 //! One tick, in order (each step one system in `systems/`):
 //! 1. fixing radius `R_f(t)`;
@@ -9,34 +9,28 @@
 //! 4. advection;
 //! 5. capillary attraction.
 //!
+//! The crate is layered; each layer uses only those above it:
+//! * [`model`]: components, resources, closed-form physics, the cell list;
+//! * [`systems`]: what runs inside a tick, and the schedule;
+//! * [`scene`]: the RON description of a run, its validation and overrides;
+//! * [`analysis`]: observables of a configuration, per repeat and over repeats;
+//! * [`sim`]: building a world, [`sim::Simulation::step`], the run loop, repeats;
+//! * [`io`]: output folders, files, trajectories, pictures;
+//! * [`studies`]: `check`, convergence, sweeps, benchmarks.
+//!
 //! Units: micrometres (um) and seconds (s) throughout.
 #![warn(missing_docs)]
 
-pub mod alloc_counter;
-pub mod bench;
-pub mod cell_list;
-pub mod components;
-pub mod convergence;
-pub mod domain;
-pub mod ensemble;
-pub mod movement;
-pub mod observe;
-pub mod output;
-pub mod physics;
-pub mod plot;
-pub mod reference;
-pub mod resources;
-pub mod run;
-pub mod run_folder;
+pub mod analysis;
+pub mod io;
+pub mod model;
 pub mod scene;
-pub mod schedule;
-pub mod setup;
-pub mod sweep;
-pub mod trajectory;
+pub mod sim;
+pub mod studies;
 
 // The systems live in a top-level `systems/` folder beside `src/`, one file per
 // system, but are compiled into this one crate: `cargo test`, `cargo fmt` and
-// packaging see them, and they reach `crate::components` without a dependency
+// packaging see them, and they reach `crate::model` without a dependency
 // cycle between crates.
 #[path = "../systems/mod.rs"]
 pub mod systems;

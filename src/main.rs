@@ -10,11 +10,11 @@ use bevy_ecs::prelude::World;
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use deposit::output::{default_out_dir, run_to_folder};
-use deposit::physics;
+use deposit::io::outputs::{default_out_dir, run_to_folder};
+use deposit::model::physics;
 use deposit::scene::{Effect, LoadedScene, apply_overrides, describe, disable, load_scene};
-use deposit::schedule::{build_schedule, system_names};
-use deposit::setup::derive;
+use deposit::systems::schedule::{build_schedule, system_names};
+use deposit::sim::setup::derive;
 
 /// Appends one formatted line to a `String` (writing to a `String` cannot fail).
 macro_rules! say {
@@ -167,7 +167,7 @@ fn main() -> ExitCode {
             set,
         } => run_sweep(sweep, &output, workspace, &set),
         Command::Collect { dir, points } => {
-            deposit::sweep::collect_workspace(&dir, &points).map(|_| {
+            deposit::studies::sweep::collect_workspace(&dir, &points).map(|_| {
                 emit(&format!(
                     "collected {} into {}\n",
                     dir.display(),
@@ -196,11 +196,11 @@ fn load(path: Option<&PathBuf>) -> Result<LoadedScene> {
 }
 
 #[global_allocator]
-static ALLOCATOR: deposit::alloc_counter::CountingAllocator =
-    deposit::alloc_counter::CountingAllocator;
+static ALLOCATOR: deposit::studies::alloc_counter::CountingAllocator =
+    deposit::studies::alloc_counter::CountingAllocator;
 
 fn bench(quick: bool, max_particles: u32, write: Option<PathBuf>) -> Result<()> {
-    let report = deposit::bench::run(quick, max_particles)?;
+    let report = deposit::studies::bench::run(quick, max_particles)?;
     emit(&report);
     if let Some(path) = write {
         // Replace the generated block of an existing document, keep the rest.
@@ -227,11 +227,11 @@ fn default_threads(requested: Option<usize>) -> usize {
 }
 
 fn convergence(args: ConvergenceArgs) -> Result<()> {
-    use deposit::convergence::{DEFAULT_FACTORS, read_csv, study, write_csv};
+    use deposit::studies::convergence::{DEFAULT_FACTORS, read_csv, study, write_csv};
     if let Some(csv) = &args.replot {
         let rows = read_csv(csv)?;
         let png = csv.with_file_name("convergence.png");
-        deposit::plot::write_convergence_png(&png, "error against run time", &rows)?;
+        deposit::io::plot::write_convergence_png(&png, "error against run time", &rows)?;
         emit(&format!(
             "re-plotted {} rows into {}\n",
             rows.len(),
@@ -257,12 +257,12 @@ fn convergence(args: ConvergenceArgs) -> Result<()> {
     let repeats = args.repeats.unwrap_or(scene.repeats).max(2);
     let output = &args.output;
     let target = output.target(&format!("{}-convergence", scene.name));
-    use deposit::run_folder::{FolderKind, RunFolder};
+    use deposit::io::run_folder::{FolderKind, RunFolder};
     // The folder is claimed before the study runs, so that a bad --out fails at once.
     let folder = RunFolder::create(&target, output.force, FolderKind::Convergence)?;
     let rows = study(scene, &factors, repeats, default_threads(output.threads))?;
     let written = write_csv(&folder.file("convergence.csv"), &rows).and_then(|_| {
-        deposit::plot::write_convergence_png(
+        deposit::io::plot::write_convergence_png(
             &folder.file("convergence.png"),
             &format!(
                 "{}: error against run time ({} repeats per dt)",
@@ -327,8 +327,8 @@ fn run(args: RunArgs) -> Result<()> {
             .trajectory
             .take()
             .map(|t| t.formats)
-            .unwrap_or_else(deposit::trajectory::both_formats);
-        loaded.scene.outputs.trajectory = Some(deposit::trajectory::TrajectorySpec {
+            .unwrap_or_else(deposit::io::trajectory::both_formats);
+        loaded.scene.outputs.trajectory = Some(deposit::io::trajectory::TrajectorySpec {
             every_ticks,
             formats,
         });
@@ -371,7 +371,7 @@ fn run(args: RunArgs) -> Result<()> {
     Ok(())
 }
 
-fn show(stat: Option<&deposit::ensemble::Stat>) -> String {
+fn show(stat: Option<&deposit::analysis::ensemble::Stat>) -> String {
     match stat {
         None => "absent".into(),
         Some(s) => match s.sd {
@@ -389,7 +389,7 @@ fn emit(text: &str) {
 
 fn print_summary(
     loaded: &LoadedScene,
-    summary: &deposit::ensemble::Summary,
+    summary: &deposit::analysis::ensemble::Summary,
     dir: &std::path::Path,
 ) {
     let o = &summary.observables;
@@ -408,7 +408,7 @@ fn print_summary(
         summary.repeats_with_ring,
         summary.repeats
     );
-    let rows: [(&str, Option<&deposit::ensemble::Stat>); 9] = [
+    let rows: [(&str, Option<&deposit::analysis::ensemble::Stat>); 9] = [
         ("peak density", Some(&o.peak_density)),
         ("centre density", Some(&o.centre_density)),
         ("ring density", o.ring_density.as_ref()),
@@ -438,14 +438,14 @@ fn run_sweep(
     workspace: Option<PathBuf>,
     set: &[String],
 ) -> Result<()> {
-    let (sweep, mut points) = deposit::sweep::load(&path)?;
+    let (sweep, mut points) = deposit::studies::sweep::load(&path)?;
     for point in &mut points {
         apply_overrides(&mut point.scene, set)?;
     }
     match workspace {
         Some(dir) => {
             let exe = std::env::current_exe()?;
-            deposit::sweep::write_workspace(&path, &sweep, &points, &dir, &exe)?;
+            deposit::studies::sweep::write_workspace(&path, &sweep, &points, &dir, &exe)?;
             emit(&format!(
                 "wrote a row project with {} points to {}: `cd {} && row submit` runs them on the cluster, `deposit collect {}` merges them\n",
                 points.len(),
@@ -456,7 +456,7 @@ fn run_sweep(
         }
         None => {
             let out = output.target(&sweep.name);
-            let dir = deposit::sweep::run_local(
+            let dir = deposit::studies::sweep::run_local(
                 &sweep,
                 &points,
                 &out,
@@ -596,7 +596,7 @@ fn check(path: Option<PathBuf>, set: &[String]) -> Result<()> {
         d.total_ticks as f64 * scene.particles.count as f64 * scene.repeats as f64,
         scene.repeats
     );
-    let findings = deposit::domain::assess(scene);
+    let findings = deposit::studies::validity::assess(scene);
     say!(out, "numerics and the model's domain of validity:");
     for f in &findings {
         say!(

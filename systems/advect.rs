@@ -3,11 +3,11 @@
 
 use bevy_ecs::prelude::*;
 
-use crate::cell_list::CellList;
-use crate::components::ColourState;
-use crate::movement::{FixingBand, apply_move, displace};
-use crate::physics::radial_velocity_over_radius;
-use crate::resources::{Clock, Droplet, FixingRadius, MoveLimits, NumericsCounters, TickActivity};
+use crate::model::cell_list::CellList;
+use crate::model::components::ColourState;
+use crate::systems::movement::{FixingBand, apply_move, displace};
+use crate::model::physics::radial_velocity_over_radius;
+use crate::model::resources::{Clock, Droplet, FixingRadius, MoveLimits, NumericsCounters, TickActivity};
 use crate::systems::ParticleQuery;
 
 /// Moves each green particle radially outward by `v_r(r, t) dt` (um), with
@@ -66,8 +66,8 @@ mod tests {
     use glam::DVec2;
 
     use super::*;
-    use crate::components::ColourState::*;
-    use crate::physics::radial_velocity;
+    use crate::model::components::ColourState::*;
+    use crate::model::physics::radial_velocity;
     use crate::systems::test_support::*;
 
     fn advect_once(start: &[(f64, f64, ColourState)], tick: u64) -> Vec<(DVec2, ColourState)> {

@@ -4,11 +4,11 @@
 
 use bevy_ecs::prelude::*;
 
-use crate::cell_list::CellList;
-use crate::components::ColourState;
-use crate::resources::{Clock, Droplet, FixingRadius, NumericsCounters, TickActivity};
+use crate::model::cell_list::CellList;
+use crate::model::components::ColourState;
+use crate::model::resources::{Clock, Droplet, FixingRadius, NumericsCounters, TickActivity};
 use crate::systems::ParticleQuery;
-use crate::trajectory::CaptureTicks;
+use crate::io::trajectory::CaptureTicks;
 
 /// The rules, in order, for a particle that is not red, at centre distance
 /// `radius_um` from the axis:
@@ -85,7 +85,7 @@ mod tests {
     use bevy_ecs::system::RunSystemOnce;
 
     use super::*;
-    use crate::components::ColourState::*;
+    use crate::model::components::ColourState::*;
     use crate::systems::test_support::*;
 
     const RF: f64 = 10.0;

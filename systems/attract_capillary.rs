@@ -4,9 +4,9 @@
 
 use bevy_ecs::prelude::*;
 
-use crate::cell_list::{CellList, OVERLAP_TOLERANCE};
-use crate::components::ColourState;
-use crate::resources::{CapillaryReach, Droplet, NumericsCounters, TickActivity};
+use crate::model::cell_list::{CellList, OVERLAP_TOLERANCE};
+use crate::model::components::ColourState;
+use crate::model::resources::{CapillaryReach, Droplet, NumericsCounters, TickActivity};
 use crate::systems::ParticleQuery;
 
 /// For each black particle `i`, finds the nearest other black or red particle
@@ -59,7 +59,7 @@ mod tests {
     use glam::DVec2;
 
     use super::*;
-    use crate::components::ColourState::*;
+    use crate::model::components::ColourState::*;
     use crate::systems::test_support::*;
 
     fn attract_once(start: &[(f64, f64, ColourState)], reach_um: f64) -> Vec<(DVec2, ColourState)> {

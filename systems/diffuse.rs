@@ -5,10 +5,10 @@ use bevy_ecs::prelude::*;
 use glam::DVec2;
 use rand::RngExt;
 
-use crate::cell_list::CellList;
-use crate::components::ColourState;
-use crate::movement::{FixingBand, apply_move, displace};
-use crate::resources::{
+use crate::model::cell_list::CellList;
+use crate::model::components::ColourState;
+use crate::systems::movement::{FixingBand, apply_move, displace};
+use crate::model::resources::{
     DiffusionStep, Droplet, FixingRadius, MoveLimits, NumericsCounters, SimRng, TickActivity,
 };
 use crate::systems::ParticleQuery;
@@ -75,7 +75,7 @@ mod tests {
     use bevy_ecs::system::RunSystemOnce;
 
     use super::*;
-    use crate::components::ColourState::*;
+    use crate::model::components::ColourState::*;
     use crate::systems::test_support::*;
 
     const STEP: f64 = 0.2;

@@ -17,6 +17,8 @@
 
 pub mod advect;
 pub mod apply_transitions;
+pub mod movement;
+pub mod schedule;
 pub mod attract_capillary;
 pub mod diffuse;
 pub mod update_fixing_radius;
@@ -32,9 +34,9 @@ pub type ParticleQuery<'w, 's> = bevy_ecs::prelude::Query<
     'w,
     's,
     (
-        &'static crate::components::ParticleIndex,
-        &'static mut crate::components::Position,
-        &'static mut crate::components::ColourState,
+        &'static crate::model::components::ParticleIndex,
+        &'static mut crate::model::components::Position,
+        &'static mut crate::model::components::ColourState,
     ),
 >;
 
@@ -45,10 +47,10 @@ pub(crate) mod test_support {
     use bevy_ecs::prelude::*;
     use glam::DVec2;
 
-    use crate::cell_list::CellList;
-    use crate::components::{ColourState, ParticleIndex, Position};
-    use crate::resources::*;
-    use crate::setup::spawn_particles;
+    use crate::model::cell_list::CellList;
+    use crate::model::components::{ColourState, ParticleIndex, Position};
+    use crate::model::resources::*;
+    use crate::sim::setup::spawn_particles;
 
     /// Particle radius of the test worlds, um.
     pub const RP: f64 = 0.5;

@@ -3,8 +3,8 @@
 
 use bevy_ecs::prelude::*;
 
-use crate::physics;
-use crate::resources::{Clock, Droplet, FixingRadius};
+use crate::model::physics;
+use crate::model::resources::{Clock, Droplet, FixingRadius};
 
 /// Sets [`FixingRadius`] to `theta(t) = theta0 (1 - t / t_max)` and
 /// `R_f(t) = sqrt(R^2 - 4 r_p R / theta)`, clamped to `r_p`, at the tick's

@@ -4,7 +4,7 @@
 
 mod common;
 
-use deposit::convergence::{advection_error, diffusion_error, study};
+use deposit::studies::convergence::{advection_error, diffusion_error, study};
 
 #[test]
 fn advection_error_is_first_order_in_dt() {

@@ -6,7 +6,7 @@ mod common;
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use deposit::output::run_to_folder;
+use deposit::io::outputs::run_to_folder;
 use deposit::scene::Scene;
 
 /// Every file of a run folder; `summary.json` without its `performance` (wall

@@ -4,10 +4,10 @@
 
 mod common;
 
-use deposit::resources::Clock;
+use deposit::model::resources::Clock;
 use deposit::scene::parse_scene;
-use deposit::schedule::build_schedule;
-use deposit::setup::build_world;
+use deposit::systems::schedule::build_schedule;
+use deposit::sim::setup::build_world;
 
 /// MSD after `ticks` steps and its standard error, for 3000 particles in a
 /// droplet so large (R = 300 um, area fraction 3e-3: a particle meets another about once per 100 um of path, against 0.4 um travelled) and slow (t_max = 1e5 s)
@@ -36,7 +36,7 @@ fn msd(step: &str, ticks: u64) -> (f64, f64, f64) {
         .zip(&states)
         .filter(|((a, _), _)| a.length() < 280.0)
         .map(|((a, b), s)| {
-            assert_eq!(*s, deposit::components::ColourState::Green);
+            assert_eq!(*s, deposit::model::components::ColourState::Green);
             (*b - *a).length_squared()
         })
         .collect();

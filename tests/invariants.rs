@@ -6,7 +6,7 @@
 mod common;
 
 use common::*;
-use deposit::components::ColourState;
+use deposit::model::components::ColourState;
 
 #[test]
 fn all_effects_small_droplet_keeps_every_invariant() {

@@ -4,10 +4,10 @@
 mod common;
 
 use bevy_ecs::prelude::*;
-use deposit::alloc_counter::{CountingAllocator, allocations};
-use deposit::resources::Clock;
-use deposit::schedule::build_schedule;
-use deposit::setup::build_world;
+use deposit::studies::alloc_counter::{CountingAllocator, allocations};
+use deposit::model::resources::Clock;
+use deposit::systems::schedule::build_schedule;
+use deposit::sim::setup::build_world;
 
 #[global_allocator]
 static ALLOCATOR: CountingAllocator = CountingAllocator;

@@ -155,7 +155,7 @@ fn impossible_values_name_field_line_and_valid_range() {
 fn too_many_particles_says_how_many_fit() {
     let text = GOOD.replacen("count: 100", "count: 40000", 1);
     let scene = parse_scene(&text, "crowded.ron").unwrap().scene;
-    let Err(e) = deposit::setup::build_world(&scene, 1) else {
+    let Err(e) = deposit::sim::setup::build_world(&scene, 1) else {
         panic!("40000 discs cannot fit")
     };
     let e = e.to_string();

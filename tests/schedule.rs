@@ -3,9 +3,9 @@
 
 mod common;
 
-use deposit::resources::{CapillaryReach, DiffusionStep, SimRng};
-use deposit::schedule::{build_schedule, system_names};
-use deposit::setup::build_world;
+use deposit::model::resources::{CapillaryReach, DiffusionStep, SimRng};
+use deposit::systems::schedule::{build_schedule, system_names};
+use deposit::sim::setup::build_world;
 
 #[test]
 fn schedule_has_exactly_the_enabled_systems_in_paper_order() {

@@ -2,12 +2,12 @@
 #![allow(dead_code)]
 
 use bevy_ecs::prelude::*;
-use deposit::cell_list::OVERLAP_TOLERANCE;
-use deposit::components::{ColourState, ParticleIndex, Position};
-use deposit::resources::Clock;
+use deposit::model::cell_list::OVERLAP_TOLERANCE;
+use deposit::model::components::{ColourState, ParticleIndex, Position};
+use deposit::model::resources::Clock;
 use deposit::scene::{LoadedScene, parse_scene};
-use deposit::schedule::build_schedule;
-use deposit::setup::{build_world, derive};
+use deposit::systems::schedule::build_schedule;
+use deposit::sim::setup::{build_world, derive};
 use glam::DVec2;
 
 /// A scene with the paper's particles, angle and area fraction in a smaller

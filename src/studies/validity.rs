@@ -3,9 +3,9 @@
 //! the model's own domain of validity (the estimates the paper uses to justify
 //! its simplifications), each with numbers and what to change.
 
-use crate::physics;
+use crate::model::physics;
 use crate::scene::Scene;
-use crate::setup::derive;
+use crate::sim::setup::derive;
 
 /// Boltzmann constant, J/K.
 const BOLTZMANN_J_PER_K: f64 = 1.380_649e-23;

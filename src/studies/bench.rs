@@ -7,12 +7,12 @@ use std::time::Instant;
 
 use anyhow::Result;
 
-use crate::alloc_counter;
-use crate::resources::Clock;
-use crate::run::run_repeat;
+use crate::studies::alloc_counter;
+use crate::model::resources::Clock;
+use crate::sim::run::run_repeat;
 use crate::scene::{Scene, parse_scene};
-use crate::schedule::build_schedule;
-use crate::setup::{build_world, derive};
+use crate::systems::schedule::build_schedule;
+use crate::sim::setup::{build_world, derive};
 
 /// One paper scene at `t_max = 1 s` with the paper's parameters.
 fn paper_scene(effects: &str, count: u32, contact_radius_um: f64) -> Scene {

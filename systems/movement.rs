@@ -20,8 +20,8 @@
 use bevy_ecs::change_detection::DetectChangesMut;
 use glam::DVec2;
 
-use crate::cell_list::{Blocker, CellList};
-use crate::resources::NumericsCounters;
+use crate::model::cell_list::{Blocker, CellList};
+use crate::model::resources::NumericsCounters;
 
 /// The annulus `|r - R_f| <= r_p` of the current tick, as squared radii.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -145,11 +145,11 @@ pub fn displace(
 pub fn apply_move(
     result: MoveResult,
     index: u32,
-    position: &mut bevy_ecs::change_detection::Mut<crate::components::Position>,
-    state: &mut bevy_ecs::change_detection::Mut<crate::components::ColourState>,
+    position: &mut bevy_ecs::change_detection::Mut<crate::model::components::Position>,
+    state: &mut bevy_ecs::change_detection::Mut<crate::model::components::ColourState>,
     cells: &mut CellList,
 ) -> u64 {
-    use crate::components::ColourState;
+    use crate::model::components::ColourState;
     let mut changes = 0;
     if result.end != position.0 {
         position.bypass_change_detection().0 = result.end;
@@ -166,7 +166,7 @@ pub fn apply_move(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::components::ColourState;
+    use crate::model::components::ColourState;
 
     fn single(at: DVec2) -> CellList {
         let mut cells = CellList::new(20.0, 0.5, 2);

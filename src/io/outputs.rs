@@ -6,10 +6,10 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 
-use crate::ensemble::{Ensemble, Stat};
-use crate::plot::{self, Structure};
-use crate::run::{RepeatOutput, Snapshot};
-pub use crate::run_folder::{FolderKind, RunFolder, default_out_dir};
+use crate::analysis::ensemble::{Ensemble, Stat};
+use crate::io::plot::{self, Structure};
+use crate::sim::run::{RepeatOutput, Snapshot};
+pub use crate::io::run_folder::{FolderKind, RunFolder, default_out_dir};
 use crate::scene::{Scene, to_ron};
 
 fn write_text(
@@ -209,9 +209,9 @@ pub fn run_to_folder(
     // The folder is created first so that trajectories can stream into it; it
     // only gets its final name once everything is written.
     let folder = RunFolder::create(target, force, FolderKind::Run)?;
-    let result = crate::run::run_scene(scene, threads, Some(folder.partial_dir()), progress)
+    let result = crate::sim::run::run_scene(scene, threads, Some(folder.partial_dir()), progress)
         .and_then(|(repeats, performance)| {
-            let ensemble = crate::ensemble::aggregate(scene, &repeats, performance);
+            let ensemble = crate::analysis::ensemble::aggregate(scene, &repeats, performance);
             write_outputs(&folder, scene, &repeats, &ensemble).map(|_| ensemble)
         });
     match result {

@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 pub struct Position(pub DVec2);
 
 /// Index of the particle in the fixed sweep order (0-based), and its slot in the
-/// [`CellList`](crate::cell_list::CellList) mirror arrays.
+/// [`CellList`](crate::model::cell_list::CellList) mirror arrays.
 #[derive(Component, Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub struct ParticleIndex(pub u32);
 

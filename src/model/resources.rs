@@ -5,7 +5,7 @@
 use bevy_ecs::prelude::Resource;
 use rand_mt::Mt64;
 
-use crate::components::ColourState;
+use crate::model::components::ColourState;
 
 /// Droplet and particle parameters every system reads (from the scene).
 #[derive(Resource, Debug, Clone, Copy, PartialEq)]

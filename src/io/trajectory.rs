@@ -26,7 +26,7 @@ use glam::DVec2;
 use hoomd_gsd::hoomd::{Dimensions, HoomdGsdFile};
 use serde::{Deserialize, Serialize};
 
-use crate::components::ColourState;
+use crate::model::components::ColourState;
 
 /// A trajectory file format.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

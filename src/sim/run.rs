@@ -7,15 +7,15 @@ use std::time::Instant;
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 
-use crate::cell_list::CellList;
-use crate::components::ColourState;
-use crate::observe;
-use crate::physics;
-use crate::resources::{Clock, Droplet, FixingRadius, NumericsCounters, TickActivity};
+use crate::model::cell_list::CellList;
+use crate::model::components::ColourState;
+use crate::analysis::observe;
+use crate::model::physics;
+use crate::model::resources::{Clock, Droplet, FixingRadius, NumericsCounters, TickActivity};
 use crate::scene::{Scene, repeat_seed};
-use crate::schedule::build_schedule;
-use crate::setup::{build_world, derive};
-use crate::trajectory::{CaptureTicks, TrajectoryWriter};
+use crate::systems::schedule::build_schedule;
+use crate::sim::setup::{build_world, derive};
+use crate::io::trajectory::{CaptureTicks, TrajectoryWriter};
 
 /// Final peak density below this multiple of the centre density means "no ring".
 pub const RING_CONTRAST: f64 = 1.3;
@@ -434,7 +434,7 @@ pub fn run_scene(
     threads: usize,
     trajectory_dir: Option<&Path>,
     progress: &(dyn Fn(u64) + Sync),
-) -> anyhow::Result<(Vec<RepeatOutput>, crate::ensemble::Performance)> {
+) -> anyhow::Result<(Vec<RepeatOutput>, crate::analysis::ensemble::Performance)> {
     use rayon::prelude::*;
     let started = Instant::now();
     let pool = rayon::ThreadPoolBuilder::new()
@@ -452,7 +452,7 @@ pub fn run_scene(
         scene.particles.count as f64 * derive(scene).total_ticks as f64 * scene.repeats as f64;
     Ok((
         repeats,
-        crate::ensemble::Performance {
+        crate::analysis::ensemble::Performance {
             wall_time_s,
             threads,
             particle_steps,

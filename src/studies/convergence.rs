@@ -5,7 +5,7 @@
 //! 1. diffusion: mean squared displacement of a dilute free population after a
 //!    fixed time against `2 D t` (or `4 D t`), relative, with its standard error;
 //! 2. advection: lone tracers moved by the simulator's own `advect` system,
-//!    against [`crate::reference::tracer_scaled_radius`] (adaptive
+//!    against [`crate::studies::reference::tracer_scaled_radius`] (adaptive
 //!    Dormand-Prince to 1e-12), largest relative radius error, and the observed
 //!    order `log2(e(2 dt) / e(dt))`;
 //! 3. the whole model: final profile (L1 distance over `rt`), `t_cri / t_max`,
@@ -23,14 +23,14 @@ use bevy_ecs::prelude::*;
 use bevy_ecs::schedule::SingleThreadedExecutor;
 use glam::DVec2;
 
-use crate::cell_list::CellList;
-use crate::components::{ColourState, ParticleIndex, Position};
-use crate::ensemble::Stat;
-use crate::reference::tracer_scaled_radius;
-use crate::resources::*;
-use crate::run::{RepeatOutput, run_scene};
+use crate::model::cell_list::CellList;
+use crate::model::components::{ColourState, ParticleIndex, Position};
+use crate::analysis::ensemble::Stat;
+use crate::studies::reference::tracer_scaled_radius;
+use crate::model::resources::*;
+use crate::sim::run::{RepeatOutput, run_scene};
 use crate::scene::Scene;
-use crate::setup::{derive, spawn_particles};
+use crate::sim::setup::{derive, spawn_particles};
 
 /// Default ladder, as multiples of the scene's `dt`.
 pub const DEFAULT_FACTORS: [f64; 6] = [8.0, 4.0, 2.0, 1.0, 0.5, 0.25];
@@ -135,8 +135,8 @@ pub fn diffusion_error(scene: &Scene, time_step_s: f64) -> Option<(f64, f64)> {
     dilute.droplet.drying_time_s = scene.droplet.drying_time_s * 1e4;
     dilute.time_step_s = time_step_s;
     let ticks = (0.1 * scene.droplet.drying_time_s / time_step_s).round() as u64;
-    let mut world = crate::setup::build_world(&dilute, 7).ok()?;
-    let mut schedule = crate::schedule::build_schedule(&dilute.effects);
+    let mut world = crate::sim::setup::build_world(&dilute, 7).ok()?;
+    let mut schedule = crate::systems::schedule::build_schedule(&dilute.effects);
     let start: Vec<DVec2> = world.resource::<CellList>().positions().to_vec();
     for tick in 1..=ticks {
         world.resource_mut::<Clock>().tick = tick;

@@ -3,8 +3,8 @@
 
 use glam::DVec2;
 
-use crate::cell_list::CellList;
-use crate::components::ColourState;
+use crate::model::cell_list::CellList;
+use crate::model::components::ColourState;
 
 /// Radial density profile: particles per unit area in `bins` equal-width
 /// annuli of `rt = r / R` on [0, 1], normalised by `N_p / R^2`. A uniform

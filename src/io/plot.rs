@@ -9,8 +9,8 @@ use glam::DVec2;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::components::ColourState;
-use crate::ensemble::Stat;
+use crate::model::components::ColourState;
+use crate::analysis::ensemble::Stat;
 
 /// Colour of each state in every picture.
 pub fn state_colour(state: ColourState) -> RGBColor {
@@ -274,7 +274,7 @@ pub fn write_profile_png(
 pub fn write_convergence_png(
     path: &Path,
     title: &str,
-    rows: &[crate::convergence::Row],
+    rows: &[crate::studies::convergence::Row],
 ) -> anyhow::Result<()> {
     register_font();
     let positive: Vec<_> = rows
@@ -332,7 +332,7 @@ pub fn write_convergence_png(
     ];
     for (k, measure) in measures.iter().enumerate() {
         let colour = COLOURS[k % COLOURS.len()].to_rgba();
-        let mut points: Vec<&&crate::convergence::Row> =
+        let mut points: Vec<&&crate::studies::convergence::Row> =
             positive.iter().filter(|r| r.measure == *measure).collect();
         // Along the ladder: coarse to fine time step, then more repeats.
         points.sort_by(|a, b| {
@@ -383,7 +383,7 @@ pub fn write_front_png(
     path: &Path,
     title: &str,
     drying_time_s: f64,
-    front: &[crate::ensemble::FrontRow],
+    front: &[crate::analysis::ensemble::FrontRow],
     critical_time_fraction: Option<f64>,
 ) -> anyhow::Result<()> {
     register_font();
@@ -409,7 +409,7 @@ pub fn write_front_png(
         .axis_desc_style(("sans-serif", 20))
         .draw()
         .map_err(plot_error)?;
-    let t = |f: &crate::ensemble::FrontRow| f.time_s / drying_time_s;
+    let t = |f: &crate::analysis::ensemble::FrontRow| f.time_s / drying_time_s;
     let band: Vec<(f64, f64)> = front
         .iter()
         .map(|f| (t(f), f.inner_front_um.mean + f.inner_front_um.sd_or_zero()))

@@ -8,10 +8,10 @@ use bevy_ecs::prelude::*;
 use glam::DVec2;
 use rand::RngExt;
 
-use crate::cell_list::CellList;
-use crate::components::{ColourState, ParticleIndex, Position};
-use crate::physics;
-use crate::resources::*;
+use crate::model::cell_list::CellList;
+use crate::model::components::{ColourState, ParticleIndex, Position};
+use crate::model::physics;
+use crate::model::resources::*;
 use crate::scene::Scene;
 
 /// Random sequential addition in a bounded region jams at an area fraction of

@@ -4,7 +4,7 @@
 //!
 //! With `u = -ln(1 - t / t_max) / 4` the flow equation becomes autonomous,
 //! `d rt / du = rt f(rt)` with `f = 1 / (s (1 + s)) + 1`, `s = sqrt(1 - rt^2)`
-//! (see [`crate::physics::radial_velocity_over_radius`]), which removes the
+//! (see [`crate::model::physics::radial_velocity_over_radius`]), which removes the
 //! `1 / (t_max - t)` singularity from the integration variable.
 
 /// `d rt / du`.

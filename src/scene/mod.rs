@@ -9,10 +9,10 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::physics;
+use crate::model::physics;
 
 /// The built-in default scene (also `scenes/default.ron`).
-pub const DEFAULT_SCENE: &str = include_str!("../scenes/default.ron");
+pub const DEFAULT_SCENE: &str = include_str!("../../scenes/default.ron");
 /// Name under which the built-in scene is reported.
 pub const DEFAULT_SCENE_NAME: &str = "<built-in default scene>";
 
@@ -201,7 +201,7 @@ pub struct OutputSpec {
     pub animation_frames: Option<u32>,
     /// Stream trajectories (`trajectory-<repeat>.xyz`, `.gsd`); none by default.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub trajectory: Option<crate::trajectory::TrajectorySpec>,
+    pub trajectory: Option<crate::io::trajectory::TrajectorySpec>,
 }
 
 impl Default for OutputSpec {

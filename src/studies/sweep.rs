@@ -150,7 +150,7 @@ pub fn run_local(
     force: bool,
 ) -> Result<PathBuf> {
     let out =
-        &crate::run_folder::prepare_in_place(out, force, crate::run_folder::FolderKind::Sweep)?;
+        &crate::io::run_folder::prepare_in_place(out, force, crate::io::run_folder::FolderKind::Sweep)?;
     std::fs::write(out.join("sweep.ron"), sweep_text(sweep)?)
         .with_context(|| format!("cannot write {}", out.join("sweep.ron").display()))?;
     for point in points {
@@ -165,7 +165,7 @@ pub fn run_local(
             points.len(),
             point.name
         );
-        crate::output::run_to_folder(
+        crate::io::outputs::run_to_folder(
             &point.scene.scene,
             threads,
             &out.join(&point.name),
@@ -342,7 +342,7 @@ fn collect_into(
         writeln!(csv, "{}", line.join(","))?;
     }
     std::fs::write(out.join("sweep.csv"), csv)?;
-    let series: Vec<crate::plot::Series> = sweep
+    let series: Vec<crate::io::plot::Series> = sweep
         .plot
         .iter()
         .map(|o| {
@@ -361,7 +361,7 @@ fn collect_into(
             (o.clone(), points)
         })
         .collect();
-    crate::plot::write_sweep_png(
+    crate::io::plot::write_sweep_png(
         &out.join("sweep.png"),
         &format!("sweep {}", sweep.name),
         fields[0],

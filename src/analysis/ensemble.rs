@@ -3,11 +3,11 @@
 
 use serde::Serialize;
 
-use crate::components::ColourState;
-use crate::physics;
-use crate::run::RepeatOutput;
+use crate::model::components::ColourState;
+use crate::model::physics;
+use crate::sim::run::RepeatOutput;
 use crate::scene::Scene;
-use crate::setup::derive;
+use crate::sim::setup::derive;
 
 /// Mean and sample standard deviation of the repeats where a quantity exists.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]

@@ -10,7 +10,7 @@
 //! `Vec` for the whole grid.
 //!
 //! The grid also mirrors each particle's position and state by
-//! [`ParticleIndex`](crate::components::ParticleIndex), so that a neighbour test
+//! [`ParticleIndex`](crate::model::components::ParticleIndex), so that a neighbour test
 //! reads two dense arrays instead of querying the ECS. Systems that move a
 //! particle or change its state update the component and the mirror together.
 //!
@@ -33,7 +33,7 @@
 use bevy_ecs::prelude::Resource;
 use glam::DVec2;
 
-use crate::components::ColourState;
+use crate::model::components::ColourState;
 
 /// Slots per cell (see the module docs for why four always suffice).
 pub const CELL_CAPACITY: usize = 4;

@@ -1,0 +1,11 @@
+//! Tools built on runs: the validity assessment of `deposit check`
+//! ([`validity`]), time-step convergence ([`convergence`]) with its reference
+//! solution ([`reference`]), parameter sweeps ([`sweep`]) and benchmarks
+//! ([`bench`], with the counting allocator [`alloc_counter`]).
+
+pub mod alloc_counter;
+pub mod bench;
+pub mod convergence;
+pub mod reference;
+pub mod sweep;
+pub mod validity;
