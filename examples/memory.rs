@@ -1,9 +1,8 @@
 //! Where the heap goes: live bytes per particle after each stage of building
 //! and stepping a world (`cargo run --release --example memory`).
 
-use deposit::studies::alloc_counter::{CountingAllocator, live_bytes, peak_bytes, reset_peak};
-use deposit::model::resources::Clock;
 use deposit::scene::load_scene;
+use deposit::studies::alloc_counter::{CountingAllocator, live_bytes, peak_bytes, reset_peak};
 
 #[global_allocator]
 static ALLOCATOR: CountingAllocator = CountingAllocator;
@@ -22,24 +21,20 @@ fn main() {
     let n = scene.particles.count as f64;
     let base = live_bytes();
     reset_peak();
-    let mut world = deposit::sim::setup::build_world(&scene, 1).unwrap();
+    let mut sim = deposit::sim::Simulation::new(&scene, 1).unwrap();
     println!(
         "after build: live {:.0} B/particle, peak {:.0}",
         (live_bytes() - base) as f64 / n,
         (peak_bytes() - base) as f64 / n
     );
-    let cells = world
+    let cells = sim
         .resource::<deposit::model::cell_list::CellList>()
         .heap_bytes() as f64
         / n;
     println!(
         "  of which the cell list (grid, cell index, mirrors): {cells:.0} B/particle; the rest is the ECS"
     );
-    let mut schedule = deposit::systems::schedule::build_schedule(&scene.effects);
-    for tick in 1..=10 {
-        world.resource_mut::<Clock>().tick = tick;
-        schedule.run(&mut world);
-    }
+    sim.step_to(10);
     println!(
         "after 10 ticks: live {:.0} B/particle, peak {:.0}",
         (live_bytes() - base) as f64 / n,

@@ -14,8 +14,8 @@
 //! * [`systems`]: what runs inside a tick, and the schedule;
 //! * [`scene`]: the RON description of a run, its validation and overrides;
 //! * [`analysis`]: observables of a configuration, per repeat and over repeats;
-//! * [`sim`]: building a world, [`sim::Simulation::step`], the run loop, repeats;
 //! * [`io`]: output folders, files, trajectories, pictures;
+//! * [`sim`]: building a world, [`sim::Simulation::step`], the run loop, repeats;
 //! * [`studies`]: `check`, convergence, sweeps, benchmarks.
 //!
 //! Units: micrometres (um) and seconds (s) throughout.

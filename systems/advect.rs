@@ -3,34 +3,25 @@
 
 use bevy_ecs::prelude::*;
 
-use crate::model::cell_list::CellList;
 use crate::model::components::ColourState;
-use crate::systems::movement::{FixingBand, apply_move, displace};
 use crate::model::physics::radial_velocity_over_radius;
-use crate::model::resources::{Clock, Droplet, FixingRadius, MoveLimits, NumericsCounters, TickActivity};
-use crate::systems::ParticleQuery;
+use crate::model::resources::Clock;
+use crate::systems::movement::{FixingBand, apply_move, displace};
+use crate::systems::{MoveContext, ParticleQuery};
 
 /// Moves each green particle radially outward by `v_r(r, t) dt` (um), with
 /// `v_r = R / (4 rt (t_max - t)) [1/sqrt(1 - rt^2) - (1 - rt^2)]` evaluated at
 /// the tick's time `t = (j - 1) dt`, unless the new disc would overlap another;
 /// blocked by a black or red disc, it turns yellow. Exactly zero on the axis.
-#[allow(clippy::too_many_arguments)]
-pub fn advect(
-    droplet: Res<Droplet>,
-    clock: Res<Clock>,
-    fixing: Res<FixingRadius>,
-    limits: Res<MoveLimits>,
-    mut cells: ResMut<CellList>,
-    mut counters: ResMut<NumericsCounters>,
-    mut activity: ResMut<TickActivity>,
-    mut particles: ParticleQuery,
-) {
-    let band = FixingBand::new(fixing.radius_um, droplet.particle_radius_um);
+pub fn advect(clock: Res<Clock>, mut context: MoveContext, mut particles: ParticleQuery) {
+    let droplet = *context.droplet;
+    let band = FixingBand::new(context.fixing.radius_um, droplet.particle_radius_um);
+    let max_substep_um = context.limits.max_substep_um;
     let time_s = clock.tick_time_s();
     let inverse_radius_squared = 1.0 / (droplet.contact_radius_um * droplet.contact_radius_um);
-    let cells = &mut *cells;
+    let cells = &mut *context.cells;
     cells.begin_sweep();
-    let counters = &mut *counters;
+    let counters = &mut *context.counters;
     let mut changes = 0;
     for (index, mut position, mut state) in particles.iter_mut() {
         if *state != ColourState::Green {
@@ -50,14 +41,14 @@ pub fn advect(
             cells,
             counters,
             band,
-            limits.max_substep_um,
+            max_substep_um,
             index.0,
             p,
             displacement,
         );
         changes += apply_move(result, index.0, &mut position, &mut state, cells);
     }
-    activity.changes += changes;
+    context.activity.changes += changes;
 }
 
 #[cfg(test)]

@@ -3,12 +3,17 @@
 //! diffused back into the bulk rejoin the flow.
 
 use bevy_ecs::prelude::*;
+use bevy_ecs::system::SystemParam;
 
 use crate::model::cell_list::CellList;
 use crate::model::components::ColourState;
+use crate::model::resources::CaptureTicks;
 use crate::model::resources::{Clock, Droplet, FixingRadius, NumericsCounters, TickActivity};
 use crate::systems::ParticleQuery;
-use crate::io::trajectory::CaptureTicks;
+
+/// How far inside the band, in particle diameters, a blocked (yellow)
+/// particle must have diffused to rejoin the flow (MODEL.md rule 3: `5 d_p`).
+pub const YELLOW_TO_GREEN_DIAMETERS: f64 = 5.0;
 
 /// The rules, in order, for a particle that is not red, at centre distance
 /// `radius_um` from the axis:
@@ -28,26 +33,38 @@ pub fn next_state(
         _ if radius_um > fixing_radius_um + particle_radius_um => ColourState::Red,
         ColourState::Black => ColourState::Black,
         _ if (radius_um - fixing_radius_um).abs() <= particle_radius_um => ColourState::Black,
-        ColourState::Yellow if radius_um < fixing_radius_um - 10.0 * particle_radius_um => {
+        ColourState::Yellow
+            if radius_um
+                < fixing_radius_um - YELLOW_TO_GREEN_DIAMETERS * 2.0 * particle_radius_um =>
+        {
             ColourState::Green
         }
         other => other,
     }
 }
 
+/// The bookkeeping the transitions update besides the particles.
+#[derive(SystemParam)]
+pub struct TransitionRecords<'w> {
+    /// The state mirror.
+    cells: ResMut<'w, CellList>,
+    /// Counts per state and changes, for the fixed-point stop.
+    activity: ResMut<'w, TickActivity>,
+    /// Band pass-overs.
+    counters: ResMut<'w, NumericsCounters>,
+    /// The tick each particle turned red, when a trajectory is written.
+    capture: Option<ResMut<'w, CaptureTicks>>,
+}
+
 /// Applies [`next_state`] to every non-red particle, counts the particles per
 /// state into [`TickActivity`], and counts band pass-overs (green or yellow
 /// straight to red) into [`NumericsCounters`]. When a trajectory is written,
 /// records the tick each particle turns red in [`CaptureTicks`].
-#[allow(clippy::too_many_arguments)]
 pub fn apply_transitions(
     droplet: Res<Droplet>,
     fixing: Res<FixingRadius>,
     clock: Res<Clock>,
-    mut capture: Option<ResMut<CaptureTicks>>,
-    mut cells: ResMut<CellList>,
-    mut activity: ResMut<TickActivity>,
-    mut counters: ResMut<NumericsCounters>,
+    mut records: TransitionRecords,
     mut particles: ParticleQuery,
 ) {
     let rp = droplet.particle_radius_um;
@@ -64,20 +81,20 @@ pub fn apply_transitions(
                     if old != ColourState::Black {
                         passovers += 1;
                     }
-                    if let Some(capture) = capture.as_mut() {
+                    if let Some(capture) = records.capture.as_mut() {
                         capture.0[index.0 as usize] = clock.tick as u32;
                     }
                 }
                 *state.bypass_change_detection() = new;
-                cells.set_state(index.0, new);
+                records.cells.set_state(index.0, new);
                 changes += 1;
             }
         }
         counts[*state as usize] += 1;
     }
-    activity.counts = counts;
-    activity.changes += changes;
-    counters.band_passovers += passovers;
+    records.activity.counts = counts;
+    records.activity.changes += changes;
+    records.counters.band_passovers += passovers;
 }
 
 #[cfg(test)]
@@ -135,8 +152,8 @@ mod tests {
     #[test]
     fn yellow_turns_green_only_five_diameters_inside() {
         let states = after_transitions(&[
-            (RF - 10.0 * RP - EPS, Yellow),
-            (RF - 10.0 * RP + EPS, Yellow),
+            (RF - 5.0 * 2.0 * RP - EPS, Yellow),
+            (RF - 5.0 * 2.0 * RP + EPS, Yellow),
         ]);
         assert_eq!(states, vec![Green, Yellow]);
     }

@@ -9,6 +9,16 @@ use crate::model::components::ColourState;
 use crate::model::resources::{CapillaryReach, Droplet, NumericsCounters, TickActivity};
 use crate::systems::ParticleQuery;
 
+/// Radius, in contact distances `2 r_p`, around a capillary landing point
+/// within which clearance certificates are dropped. A certificate made at `q`
+/// promises no other centre within the contact distance plus its clearance,
+/// and a clearance is at most `r_p` (the scan certifies no farther than the
+/// edge of its 3 x 3 block, at most `3 r_p` from `q`); its particle has moved
+/// less than the clearance since. So only certificates of particles within
+/// `2 r_p + r_p + r_p = 4 r_p = 2 contacts` can cover the landing point; 2.25
+/// keeps a margin.
+pub const CERTIFICATE_REACH_CONTACTS: f64 = 2.25;
+
 /// For each black particle `i`, finds the nearest other black or red particle
 /// `j` with centre distance `<= R_n`. If there is one and they do not already
 /// touch, the trial position is `p_j + 2 r_p unit(p_i - p_j)` (touching `j` on
@@ -41,10 +51,9 @@ pub fn attract_capillary(
         let target = anchor + (p - anchor) * (contact_um / distance);
         if cells.blocker(index.0, partner, target).is_none() {
             cells.move_particle(index.0, target);
-            // The jump can land next to anybody: the clearance certificates
-            // (see cell_list.rs) of particles within 4 r_p (a certified
-            // clearance is at most r_p, travelled at most once more) no longer hold.
-            cells.clear_certificates_near(index.0, target, 2.25 * contact_um);
+            // The jump can land next to anybody: drop the clearance
+            // certificates (see the cell list) that could cover the landing point.
+            cells.clear_certificates_near(index.0, target, CERTIFICATE_REACH_CONTACTS * contact_um);
             position.bypass_change_detection().0 = target;
             jumps += 1;
         }

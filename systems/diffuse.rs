@@ -5,13 +5,10 @@ use bevy_ecs::prelude::*;
 use glam::DVec2;
 use rand::RngExt;
 
-use crate::model::cell_list::CellList;
 use crate::model::components::ColourState;
+use crate::model::resources::{DiffusionStep, SimRng};
 use crate::systems::movement::{FixingBand, apply_move, displace};
-use crate::model::resources::{
-    DiffusionStep, Droplet, FixingRadius, MoveLimits, NumericsCounters, SimRng, TickActivity,
-};
-use crate::systems::ParticleQuery;
+use crate::systems::{MoveContext, ParticleQuery};
 
 /// A direction uniform on the circle, drawn by rejection from the square
 /// `[-1, 1)^2`: the same distribution as `alpha` uniform in `[-pi, pi)`, without
@@ -33,23 +30,18 @@ pub fn random_direction(rng: &mut SimRng) -> DVec2 {
 /// with the planar convention) in a uniform random direction, unless the new
 /// disc would overlap another. A green particle blocked by a black or red disc
 /// turns yellow.
-#[allow(clippy::too_many_arguments)]
 pub fn diffuse(
     step: Res<DiffusionStep>,
-    droplet: Res<Droplet>,
-    fixing: Res<FixingRadius>,
-    limits: Res<MoveLimits>,
     mut rng: ResMut<SimRng>,
-    mut cells: ResMut<CellList>,
-    mut counters: ResMut<NumericsCounters>,
-    mut activity: ResMut<TickActivity>,
+    mut context: MoveContext,
     mut particles: ParticleQuery,
 ) {
-    let band = FixingBand::new(fixing.radius_um, droplet.particle_radius_um);
+    let band = FixingBand::new(context.fixing.radius_um, context.droplet.particle_radius_um);
+    let max_substep_um = context.limits.max_substep_um;
     let rng = &mut *rng;
-    let cells = &mut *cells;
+    let cells = &mut *context.cells;
     cells.begin_sweep();
-    let counters = &mut *counters;
+    let counters = &mut *context.counters;
     let mut changes = 0;
     for (index, mut position, mut state) in particles.iter_mut() {
         if !matches!(*state, ColourState::Green | ColourState::Yellow) {
@@ -60,14 +52,14 @@ pub fn diffuse(
             cells,
             counters,
             band,
-            limits.max_substep_um,
+            max_substep_um,
             index.0,
             position.0,
             displacement,
         );
         changes += apply_move(result, index.0, &mut position, &mut state, cells);
     }
-    activity.changes += changes;
+    context.activity.changes += changes;
 }
 
 #[cfg(test)]

@@ -17,10 +17,10 @@
 
 pub mod advect;
 pub mod apply_transitions;
-pub mod movement;
-pub mod schedule;
 pub mod attract_capillary;
 pub mod diffuse;
+pub mod movement;
+pub mod schedule;
 pub mod update_fixing_radius;
 
 pub use advect::advect;
@@ -28,6 +28,24 @@ pub use apply_transitions::apply_transitions;
 pub use attract_capillary::attract_capillary;
 pub use diffuse::diffuse;
 pub use update_fixing_radius::update_fixing_radius;
+
+/// What diffusion and advection share: the band and sub-step limit every move
+/// obeys, the cell list it updates, and the counters it feeds.
+#[derive(bevy_ecs::system::SystemParam)]
+pub struct MoveContext<'w> {
+    /// `r_p`, for the band's half-width.
+    pub droplet: bevy_ecs::prelude::Res<'w, crate::model::resources::Droplet>,
+    /// `R_f` of the tick.
+    pub fixing: bevy_ecs::prelude::Res<'w, crate::model::resources::FixingRadius>,
+    /// Longest sub-step.
+    pub limits: bevy_ecs::prelude::Res<'w, crate::model::resources::MoveLimits>,
+    /// The grid and mirrors.
+    pub cells: bevy_ecs::prelude::ResMut<'w, crate::model::cell_list::CellList>,
+    /// What the numerics had to do.
+    pub counters: bevy_ecs::prelude::ResMut<'w, crate::model::resources::NumericsCounters>,
+    /// Changes of the tick, for the fixed-point stop.
+    pub activity: bevy_ecs::prelude::ResMut<'w, crate::model::resources::TickActivity>,
+}
 
 /// The query every moving system sweeps.
 pub type ParticleQuery<'w, 's> = bevy_ecs::prelude::Query<
@@ -42,7 +60,8 @@ pub type ParticleQuery<'w, 's> = bevy_ecs::prelude::Query<
 
 #[cfg(test)]
 pub(crate) mod test_support {
-    //! Tiny hand-built worlds for the systems' unit tests.
+    //! Tiny hand-built worlds for the systems' unit tests, built through
+    //! [`crate::sim::setup`] like every world.
 
     use bevy_ecs::prelude::*;
     use glam::DVec2;
@@ -50,46 +69,40 @@ pub(crate) mod test_support {
     use crate::model::cell_list::CellList;
     use crate::model::components::{ColourState, ParticleIndex, Position};
     use crate::model::resources::*;
-    use crate::sim::setup::spawn_particles;
+    use crate::scene::{Scene, parse_scene};
+    use crate::sim::setup::build_world_with;
 
     /// Particle radius of the test worlds, um.
     pub const RP: f64 = 0.5;
+    /// Contact radius of the test droplet, um.
+    pub const R: f64 = 20.0;
+    /// Initial contact angle of the test droplet, degrees.
+    pub const THETA0_DEG: f64 = 30.0;
 
-    /// A droplet of contact radius 20 um with the fixing radius set by hand to
-    /// `fixing_radius_um`, and the given particles.
+    /// The test droplet: `R` = 20 um, 30 degrees, `t_max` = 1 s, `dt` = 1e-3 s,
+    /// `r_p` = 0.5 um, every effect on.
+    pub fn test_scene(count: usize) -> Scene {
+        let text = format!(
+            "Scene(name: \"unit\", droplet: (contact_radius_um: {R}, contact_angle_deg: {THETA0_DEG}, drying_time_s: 1.0), \
+             particles: (count: {}, radius_um: {RP}), effects: (diffusion: true, advection: true, capillary_attraction: true), \
+             diffusion: (diffusivity_um2_per_s: 0.2), capillary: (reach_um: 7.0), time_step_s: 1e-3, seed: 1)",
+            count.max(1)
+        );
+        parse_scene(&text, "unit test").unwrap().scene
+    }
+
+    /// The test droplet with the given particles, at tick 1 (`t` = 0), and
+    /// the fixing radius set by hand to `fixing_radius_um`.
     pub fn world_with(fixing_radius_um: f64, particles: &[(f64, f64, ColourState)]) -> World {
-        let mut world = World::new();
-        world.insert_resource(Droplet {
-            contact_radius_um: 20.0,
-            initial_contact_angle_rad: 0.5,
-            drying_time_s: 1.0,
-            particle_radius_um: RP,
-            initial_fixing_radius_um: 18.0,
-        });
-        world.insert_resource(Clock {
-            time_step_s: 1e-3,
-            tick: 1,
-            total_ticks: 1000,
-        });
-        world.insert_resource(FixingRadius {
-            radius_um: fixing_radius_um,
-            contact_angle_rad: 0.5,
-            clamped: false,
-        });
-        world.insert_resource(MoveLimits {
-            max_substep_um: 0.25,
-        });
-        world.insert_resource(NumericsCounters::default());
-        world.insert_resource(TickActivity::default());
         let positions: Vec<DVec2> = particles
             .iter()
             .map(|&(x, y, _)| DVec2::new(x, y))
             .collect();
         let states: Vec<ColourState> = particles.iter().map(|&(_, _, s)| s).collect();
-        let mut cells = CellList::new(20.0, RP, particles.len());
-        spawn_particles(&mut world, &mut cells, &positions, &states)
+        let mut world = build_world_with(&test_scene(particles.len()), &positions, &states, 1)
             .expect("test particles overlap");
-        world.insert_resource(cells);
+        world.resource_mut::<Clock>().tick = 1;
+        world.resource_mut::<FixingRadius>().radius_um = fixing_radius_um;
         world
     }
 

@@ -35,34 +35,41 @@ mod tests {
     use super::*;
     use crate::systems::test_support::*;
 
-    fn fixing_at_tick(tick: u64) -> FixingRadius {
+    fn fixing_at_tick(tick: u64) -> (FixingRadius, f64) {
         let mut world = world_with(18.0, &[]);
         world.resource_mut::<Clock>().tick = tick;
         world.run_system_once(update_fixing_radius).unwrap();
-        *world.resource::<FixingRadius>()
+        let theta0 = world.resource::<Droplet>().initial_contact_angle_rad;
+        (*world.resource::<FixingRadius>(), theta0)
     }
 
     #[test]
     fn follows_the_formula_at_the_tick_time() {
-        // Tick 251 is evaluated at t = 0.25 s: theta = 0.5 * 0.75 = 0.375 rad.
-        let f = fixing_at_tick(251);
-        assert_eq!(f.contact_angle_rad, 0.5 * (1.0 - 0.25));
-        let expected = (400.0_f64 - 4.0 * RP * 20.0 / 0.375).sqrt();
+        // Tick 251 is evaluated at t = 0.25 s (dt = 1e-3 s, t_max = 1 s).
+        let (f, theta0) = fixing_at_tick(251);
+        let theta = theta0 * (1.0 - 0.25);
+        assert_eq!(f.contact_angle_rad, theta);
+        let expected = (R * R - 4.0 * RP * R / theta).sqrt();
         assert_eq!(f.radius_um, expected);
         assert!(!f.clamped);
         // Tick 1 is evaluated at t = 0.
-        assert_eq!(fixing_at_tick(1).contact_angle_rad, 0.5);
+        let (f, theta0) = fixing_at_tick(1);
+        assert_eq!(f.contact_angle_rad, theta0);
     }
 
     #[test]
     fn clamps_to_the_particle_radius_late_in_drying() {
-        // Radicand 400 - 40 / theta drops below r_p^2 = 0.25 once theta < 0.1001 rad,
-        // i.e. after t = 0.7998 s; and theta reaches 0 at t_max.
-        for tick in [801, 900, 1000, 1001] {
-            let f = fixing_at_tick(tick);
+        // The radicand R^2 - 4 r_p R / theta drops below r_p^2 once
+        // theta < 4 r_p R / (R^2 - r_p^2), i.e. after t = t_max (1 - that / theta0);
+        // theta reaches 0 at t_max.
+        let (_, theta0) = fixing_at_tick(1);
+        let t_clamp = 1.0 - 4.0 * RP * R / (R * R - RP * RP) / theta0;
+        let first_clamped = (t_clamp / 1e-3).ceil() as u64 + 1;
+        for tick in [first_clamped, first_clamped + 50, 1000, 1001] {
+            let (f, _) = fixing_at_tick(tick);
             assert!(f.clamped, "tick {tick}");
             assert_eq!(f.radius_um, RP);
         }
-        assert!(!fixing_at_tick(799).clamped);
+        assert!(!fixing_at_tick(first_clamped - 1).0.clamped);
     }
 }

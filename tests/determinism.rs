@@ -6,8 +6,8 @@ mod common;
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use deposit::io::outputs::run_to_folder;
 use deposit::scene::Scene;
+use deposit::sim::repeats::run_to_folder;
 
 /// Every file of a run folder; `summary.json` without its `performance` (wall
 /// time) member, and per-repeat `ticks_stepped` removed where asked.

@@ -4,10 +4,8 @@
 
 mod common;
 
-use deposit::model::resources::Clock;
 use deposit::scene::parse_scene;
-use deposit::systems::schedule::build_schedule;
-use deposit::sim::setup::build_world;
+use deposit::sim::Simulation;
 
 /// MSD after `ticks` steps and its standard error, for 3000 particles in a
 /// droplet so large (R = 300 um, area fraction 3e-3: a particle meets another about once per 100 um of path, against 0.4 um travelled) and slow (t_max = 1e5 s)
@@ -20,14 +18,10 @@ fn msd(step: &str, ticks: u64) -> (f64, f64, f64) {
          diffusion: (diffusivity_um2_per_s: 0.2, step: {step}), time_step_s: 0.01, seed: 3)"
     );
     let scene = parse_scene(&text, "msd").unwrap().scene;
-    let mut world = build_world(&scene, 99).unwrap();
-    let mut schedule = build_schedule(&scene.effects);
-    let (start, _) = common::snapshot(&mut world);
-    for tick in 1..=ticks {
-        world.resource_mut::<Clock>().tick = tick;
-        schedule.run(&mut world);
-    }
-    let (end, states) = common::snapshot(&mut world);
+    let mut sim = Simulation::new(&scene, 99).unwrap();
+    let (start, _) = common::snapshot(sim.world_mut());
+    sim.step_to(ticks);
+    let (end, states) = common::snapshot(sim.world_mut());
     // Particles placed in the fixing band at the edge are captured at once; the
     // bulk (r < 280 um, more than 10 um from the band) stays free throughout.
     let sq: Vec<f64> = start

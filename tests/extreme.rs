@@ -5,8 +5,9 @@ mod common;
 
 use common::*;
 use deposit::model::components::ColourState;
+use deposit::scene::derive;
 use deposit::scene::parse_scene;
-use deposit::sim::setup::{build_world, derive};
+use deposit::sim::setup::build_world;
 use proptest::prelude::*;
 
 fn scene_text(
@@ -47,7 +48,7 @@ fn stiff_scene_steps_longer_than_a_particle_stay_correct() {
     .unwrap();
     let states = run_checked(&loaded, 1);
     assert!(pinned_at_end(&states));
-    let (repeats, _) = deposit::sim::run::run_scene(&loaded.scene, 1, None, &|_| {}).unwrap();
+    let (repeats, _) = deposit::sim::repeats::run_scene(&loaded.scene, 1, None, &|_| {}).unwrap();
     let counters = repeats[0].counters;
     assert!(
         counters.largest_displacement_um() > 0.35,

@@ -4,8 +4,8 @@
 mod common;
 
 use deposit::model::resources::{CapillaryReach, DiffusionStep, SimRng};
-use deposit::systems::schedule::{build_schedule, system_names};
 use deposit::sim::setup::build_world;
+use deposit::systems::schedule::{build_schedule, system_names};
 
 #[test]
 fn schedule_has_exactly_the_enabled_systems_in_paper_order() {

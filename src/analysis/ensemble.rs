@@ -3,11 +3,13 @@
 
 use serde::Serialize;
 
+use crate::analysis::observables::OBSERVABLES;
+use crate::analysis::repeat::RepeatOutput;
 use crate::model::components::ColourState;
 use crate::model::physics;
-use crate::sim::run::RepeatOutput;
+use crate::model::resources::Droplet;
 use crate::scene::Scene;
-use crate::sim::setup::derive;
+use crate::scene::derive;
 
 /// Mean and sample standard deviation of the repeats where a quantity exists.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -46,27 +48,47 @@ impl Stat {
     }
 }
 
-/// The summary numbers over repeats (`summary.json`'s `observables`).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct ObservableStats {
-    /// Peak bin of the final profile (units of `N_p / R^2`).
-    pub peak_density: Stat,
-    /// Mean final density at `rt < 0.5`.
-    pub centre_density: Stat,
-    /// Final density in the ring (absent without a ring).
-    pub ring_density: Option<Stat>,
-    /// Area fraction of the densest bin.
-    pub plateau_packing_fraction: Stat,
-    /// Area fraction of the ring (absent without a ring).
-    pub ring_packing_fraction: Option<Stat>,
-    /// Mean `|psi6|` of ring particles (absent without a ring).
-    pub ring_hexatic_order: Option<Stat>,
-    /// Final inner front `r_in / R`.
-    pub inner_front_over_r: Stat,
-    /// `t_cri / t_max` (absent without a ring or a crossing).
-    pub critical_time_fraction: Option<Stat>,
-    /// `r_cri / R = R_f(t_cri) / R`.
-    pub critical_radius_over_r: Option<Stat>,
+/// The summary numbers over repeats (`summary.json`'s `observables`): one
+/// entry per row of [`OBSERVABLES`], in that order, `None` (JSON `null`) where
+/// no repeat has the quantity.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ObservableStats(pub Vec<(&'static str, Option<Stat>)>);
+
+impl ObservableStats {
+    /// Statistics of every observable over `repeats`.
+    pub fn of(repeats: &[RepeatOutput]) -> Self {
+        Self(
+            OBSERVABLES
+                .iter()
+                .enumerate()
+                .map(|(k, o)| {
+                    (
+                        o.name,
+                        Stat::of(repeats.iter().map(|r| r.observables.values[k])),
+                    )
+                })
+                .collect(),
+        )
+    }
+
+    /// The statistics of the observable `name`.
+    pub fn get(&self, name: &str) -> Option<Stat> {
+        self.0
+            .iter()
+            .find(|(n, _)| *n == name)
+            .and_then(|(_, s)| *s)
+    }
+}
+
+impl Serialize for ObservableStats {
+    fn serialize<S: serde::Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut map = serializer.serialize_map(Some(self.0.len()))?;
+        for (name, stat) in &self.0 {
+            map.serialize_entry(name, stat)?;
+        }
+        map.end()
+    }
 }
 
 /// Numerical counters of one repeat (`summary.json`'s `numerics`).
@@ -154,37 +176,65 @@ pub struct Ensemble {
 
 /// Averages the repeats (given in repeat order) of `scene`.
 pub fn aggregate(scene: &Scene, repeats: &[RepeatOutput], performance: Performance) -> Ensemble {
+    let observables = ObservableStats::of(repeats);
+    let droplet = derive(scene).droplet;
+    let packing = observables.get("ring_packing_fraction").map(|s| s.mean);
+    let front = front_rows(scene, &droplet, repeats, packing);
+    let final_counts = ColourState::ALL
+        .iter()
+        .map(|s| {
+            let counts = repeats
+                .iter()
+                .map(|r| r.observables.final_counts[*s as usize] as f64);
+            (s.name().to_string(), Stat::all(counts))
+        })
+        .collect();
+    Ensemble {
+        profiles: profile_stats(scene, repeats),
+        front,
+        summary: Summary {
+            scene: scene.name.clone(),
+            program_version: env!("CARGO_PKG_VERSION").to_string(),
+            repeats: repeats.len(),
+            repeats_with_ring: repeats.iter().filter(|r| r.observables.has_ring).count(),
+            observables,
+            final_counts,
+            numerics: repeats
+                .iter()
+                .map(|r| RepeatNumerics::of(r, &droplet))
+                .collect(),
+            performance,
+        },
+    }
+}
+
+/// Mean and sd per profile time and bin.
+fn profile_stats(scene: &Scene, repeats: &[RepeatOutput]) -> Vec<Vec<Stat>> {
     let bins = scene.outputs.profile_bins as usize;
-    let profiles = (0..scene.outputs.profile_times.len())
+    (0..scene.outputs.profile_times.len())
         .map(|k| {
             (0..bins)
                 .map(|b| Stat::all(repeats.iter().map(|r| r.profiles[k][b])))
                 .collect()
         })
-        .collect();
-    let obs = |f: &dyn Fn(&RepeatOutput) -> Option<f64>| Stat::of(repeats.iter().map(f));
-    let always = |f: &dyn Fn(&RepeatOutput) -> f64| Stat::all(repeats.iter().map(f));
-    let observables = ObservableStats {
-        peak_density: always(&|r| r.observables.peak_density),
-        centre_density: always(&|r| r.observables.centre_density),
-        ring_density: obs(&|r| r.observables.ring_density),
-        plateau_packing_fraction: always(&|r| r.observables.plateau_packing_fraction),
-        ring_packing_fraction: obs(&|r| r.observables.ring_packing_fraction),
-        ring_hexatic_order: obs(&|r| r.observables.ring_hexatic_order),
-        inner_front_over_r: always(&|r| r.observables.inner_front_over_r),
-        critical_time_fraction: obs(&|r| r.observables.critical_time_fraction),
-        critical_radius_over_r: obs(&|r| r.observables.critical_radius_over_r),
-    };
-    let derived = derive(scene);
-    let droplet = derived.droplet;
+        .collect()
+}
+
+/// The averaged front, with Deegan's inner front for the measured ring
+/// packing fraction `packing` (absent without a ring).
+fn front_rows(
+    scene: &Scene,
+    droplet: &Droplet,
+    repeats: &[RepeatOutput],
+    packing: Option<f64>,
+) -> Vec<FrontRow> {
     let phi = physics::volume_fraction(
         scene.particles.count as usize,
         droplet.particle_radius_um,
         droplet.contact_radius_um,
         droplet.initial_contact_angle_rad,
     );
-    let packing = observables.ring_packing_fraction.map(|s| s.mean);
-    let front = (0..repeats[0].front.len())
+    (0..repeats[0].front.len())
         .map(|i| {
             let sample = repeats[0].front[i];
             FrontRow {
@@ -202,19 +252,13 @@ pub fn aggregate(scene: &Scene, repeats: &[RepeatOutput], performance: Performan
                 }),
             }
         })
-        .collect();
-    let final_counts = ColourState::ALL
-        .iter()
-        .map(|s| {
-            (
-                s.name().to_string(),
-                always(&|r| r.observables.final_counts[*s as usize] as f64),
-            )
-        })
-        .collect();
-    let numerics = repeats
-        .iter()
-        .map(|r| RepeatNumerics {
+        .collect()
+}
+
+impl RepeatNumerics {
+    /// The counters of one repeat.
+    fn of(r: &RepeatOutput, droplet: &Droplet) -> Self {
+        Self {
             repeat: r.repeat,
             seed: r.seed,
             total_ticks: r.total_ticks,
@@ -225,21 +269,7 @@ pub fn aggregate(scene: &Scene, repeats: &[RepeatOutput], performance: Performan
             band_stops: r.counters.band_stops,
             band_passovers: r.counters.band_passovers,
             capillary_jumps: r.counters.capillary_jumps,
-        })
-        .collect();
-    Ensemble {
-        profiles,
-        front,
-        summary: Summary {
-            scene: scene.name.clone(),
-            program_version: env!("CARGO_PKG_VERSION").to_string(),
-            repeats: repeats.len(),
-            repeats_with_ring: repeats.iter().filter(|r| r.observables.has_ring).count(),
-            observables,
-            final_counts,
-            numerics,
-            performance,
-        },
+        }
     }
 }
 

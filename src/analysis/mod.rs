@@ -1,5 +1,8 @@
-//! What a run measures: observables of one configuration ([`observe`]) and
-//! statistics over repeats ([`ensemble`]).
+//! What a run measures: observables of one configuration ([`observe`]), the
+//! headline numbers of one repeat in one table ([`observables`]), the record
+//! of a repeat ([`repeat`]) and statistics over repeats ([`ensemble`]).
 
 pub mod ensemble;
+pub mod observables;
 pub mod observe;
+pub mod repeat;

@@ -3,5 +3,6 @@
 
 pub mod outputs;
 pub mod plot;
+pub mod report;
 pub mod run_folder;
 pub mod trajectory;

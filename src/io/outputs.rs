@@ -2,14 +2,14 @@
 
 use std::fs;
 use std::io::{BufWriter, Write};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use anyhow::{Context, Result};
 
 use crate::analysis::ensemble::{Ensemble, Stat};
+use crate::analysis::repeat::{RepeatOutput, Snapshot};
 use crate::io::plot::{self, Structure};
-use crate::sim::run::{RepeatOutput, Snapshot};
-pub use crate::io::run_folder::{FolderKind, RunFolder, default_out_dir};
+use crate::io::run_folder::RunFolder;
 use crate::scene::{Scene, to_ron};
 
 fn write_text(
@@ -52,6 +52,27 @@ pub fn write_outputs(
     repeats: &[RepeatOutput],
     ensemble: &Ensemble,
 ) -> Result<()> {
+    write_scene(folder, scene, repeats)?;
+    write_profile_csv(folder, scene, ensemble)?;
+    write_front_csv(folder, scene, ensemble)?;
+    write_text(&folder.file("summary.json"), |out| {
+        serde_json::to_writer_pretty(&mut *out, &ensemble.summary)
+            .map_err(std::io::Error::other)?;
+        writeln!(out)
+    })?;
+    if scene.outputs.final_positions {
+        for r in repeats {
+            write_particles_csv(folder, r)?;
+        }
+    }
+    if scene.outputs.picture {
+        write_pictures(folder, scene, repeats, ensemble)?;
+    }
+    write_animation(folder, scene, &repeats[0])
+}
+
+/// `scene.ron`: the scene as run, with the version and the repeat seeds.
+fn write_scene(folder: &RunFolder, scene: &Scene, repeats: &[RepeatOutput]) -> Result<()> {
     write_text(&folder.file("scene.ron"), |out| {
         writeln!(
             out,
@@ -64,7 +85,11 @@ pub fn write_outputs(
         }
         write!(out, "{}", to_ron(scene))?;
         writeln!(out)
-    })?;
+    })
+}
+
+/// `profile.csv`: the density profile at every requested time, over repeats.
+fn write_profile_csv(folder: &RunFolder, scene: &Scene, ensemble: &Ensemble) -> Result<()> {
     let bins = scene.outputs.profile_bins as usize;
     write_text(&folder.file("profile.csv"), |out| {
         writeln!(
@@ -85,7 +110,11 @@ pub fn write_outputs(
             }
         }
         Ok(())
-    })?;
+    })
+}
+
+/// `front.csv`: `R_f(t)`, the measured ring front and Deegan's prediction.
+fn write_front_csv(folder: &RunFolder, scene: &Scene, ensemble: &Ensemble) -> Result<()> {
     write_text(&folder.file("front.csv"), |out| {
         writeln!(
             out,
@@ -106,119 +135,94 @@ pub fn write_outputs(
             )?;
         }
         Ok(())
-    })?;
-    write_text(&folder.file("summary.json"), |out| {
-        serde_json::to_writer_pretty(&mut *out, &ensemble.summary)
-            .map_err(std::io::Error::other)?;
-        writeln!(out)
-    })?;
-    if scene.outputs.final_positions {
-        for r in repeats {
-            write_text(
-                &folder.file(&format!("particles-{}.csv", r.repeat)),
-                |out| {
-                    writeln!(out, "x_um,y_um,state")?;
-                    for (p, s) in r.final_positions.iter().zip(&r.final_states) {
-                        writeln!(out, "{},{},{}", p.x, p.y, s.name())?;
-                    }
-                    Ok(())
-                },
-            )?;
-        }
-    }
-    if scene.outputs.picture {
-        let first = &repeats[0];
-        let structure = Structure {
-            positions: &first.final_positions,
-            states: &first.final_states,
-            contact_radius_um: scene.droplet.contact_radius_um,
-            particle_radius_um: scene.particles.radius_um,
-            title: format!(
-                "{}: final deposit, repeat 0 (seed {})",
-                scene.name, first.seed
-            ),
-            pixels_per_contact_radius: 1200.0,
-        };
-        structure.write_png(&folder.file("final.png"))?;
-        structure.write_svg(&folder.file("final.svg"))?;
-        if !scene.outputs.profile_times.is_empty() {
-            plot::write_profile_png(
-                &folder.file("profile.png"),
-                &format!(
-                    "{}: radial density, mean +- sd of {} repeats",
-                    scene.name,
-                    repeats.len()
-                ),
-                &scene.outputs.profile_times,
-                &ensemble.profiles,
-            )?;
-            let panels: Vec<Structure> = first
-                .snapshots
-                .iter()
-                .map(|snap| {
-                    snapshot_picture(
-                        scene,
-                        snap,
-                        format!("t = {} t_max", snap.time_fraction),
-                        400.0,
-                    )
-                })
-                .collect();
-            Structure::write_panels_png(&panels, &folder.file("evolution.png"))?;
-        }
-        plot::write_front_png(
-            &folder.file("front.png"),
+    })
+}
+
+/// `particles-<k>.csv`: the final position and state of every particle.
+fn write_particles_csv(folder: &RunFolder, r: &RepeatOutput) -> Result<()> {
+    write_text(
+        &folder.file(&format!("particles-{}.csv", r.repeat)),
+        |out| {
+            writeln!(out, "x_um,y_um,state")?;
+            for (p, s) in r.final_positions.iter().zip(&r.final_states) {
+                writeln!(out, "{},{},{}", p.x, p.y, s.name())?;
+            }
+            Ok(())
+        },
+    )
+}
+
+/// `final.png`, `final.svg`, `profile.png`, `evolution.png` and `front.png`.
+fn write_pictures(
+    folder: &RunFolder,
+    scene: &Scene,
+    repeats: &[RepeatOutput],
+    ensemble: &Ensemble,
+) -> Result<()> {
+    let first = &repeats[0];
+    let structure = Structure {
+        positions: &first.final_positions,
+        states: &first.final_states,
+        contact_radius_um: scene.droplet.contact_radius_um,
+        particle_radius_um: scene.particles.radius_um,
+        title: format!(
+            "{}: final deposit, repeat 0 (seed {})",
+            scene.name, first.seed
+        ),
+        pixels_per_contact_radius: 1200.0,
+    };
+    structure.write_png(&folder.file("final.png"))?;
+    structure.write_svg(&folder.file("final.svg"))?;
+    if !scene.outputs.profile_times.is_empty() {
+        plot::write_profile_png(
+            &folder.file("profile.png"),
             &format!(
-                "{}: fixing radius and ring front, {} repeats",
+                "{}: radial density, mean +- sd of {} repeats",
                 scene.name,
                 repeats.len()
             ),
-            scene.droplet.drying_time_s,
-            &ensemble.front,
-            ensemble
-                .summary
-                .observables
-                .critical_time_fraction
-                .map(|s| s.mean),
+            &scene.outputs.profile_times,
+            &ensemble.profiles,
         )?;
-    }
-    let first = &repeats[0];
-    if !first.animation.is_empty() {
-        let frames: Vec<Structure> = first
-            .animation
+        let panels: Vec<Structure> = first
+            .snapshots
             .iter()
             .map(|snap| {
-                let title = format!("{}: t = {:.2} t_max", scene.name, snap.time_fraction);
-                snapshot_picture(scene, snap, title, 300.0)
+                let title = format!("t = {} t_max", snap.time_fraction);
+                snapshot_picture(scene, snap, title, 400.0)
             })
             .collect();
-        Structure::write_gif(&frames, &folder.file("animation.gif"), 120)?;
+        Structure::write_panels_png(&panels, &folder.file("evolution.png"))?;
     }
-    Ok(())
+    plot::write_front_png(
+        &folder.file("front.png"),
+        &format!(
+            "{}: fixing radius and ring front, {} repeats",
+            scene.name,
+            repeats.len()
+        ),
+        scene.droplet.drying_time_s,
+        &ensemble.front,
+        ensemble
+            .summary
+            .observables
+            .get("critical_time_fraction")
+            .map(|s| s.mean),
+    )
 }
 
-/// Runs every repeat of `scene` and writes the outputs to `target` atomically.
-/// Refuses an occupied `target` (unless `force`) before running anything.
-pub fn run_to_folder(
-    scene: &Scene,
-    threads: usize,
-    target: &Path,
-    force: bool,
-    progress: &(dyn Fn(u64) + Sync),
-) -> Result<(PathBuf, Ensemble)> {
-    // The folder is created first so that trajectories can stream into it; it
-    // only gets its final name once everything is written.
-    let folder = RunFolder::create(target, force, FolderKind::Run)?;
-    let result = crate::sim::run::run_scene(scene, threads, Some(folder.partial_dir()), progress)
-        .and_then(|(repeats, performance)| {
-            let ensemble = crate::analysis::ensemble::aggregate(scene, &repeats, performance);
-            write_outputs(&folder, scene, &repeats, &ensemble).map(|_| ensemble)
-        });
-    match result {
-        Ok(ensemble) => Ok((folder.commit()?, ensemble)),
-        Err(e) => {
-            folder.abandon();
-            Err(e)
-        }
+/// `animation.gif` of repeat 0, when the scene asked for frames.
+fn write_animation(folder: &RunFolder, scene: &Scene, first: &RepeatOutput) -> Result<()> {
+    if first.animation.is_empty() {
+        return Ok(());
     }
+    let frames: Vec<Structure> = first
+        .animation
+        .iter()
+        .map(|snap| {
+            let title = format!("{}: t = {:.2} t_max", scene.name, snap.time_fraction);
+            snapshot_picture(scene, snap, title, 300.0)
+        })
+        .collect();
+    Structure::write_gif(&frames, &folder.file("animation.gif"), 120)
 }

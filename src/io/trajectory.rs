@@ -21,42 +21,11 @@ use std::io::{BufWriter, Write};
 use std::path::Path;
 
 use anyhow::{Context, Result};
-use bevy_ecs::prelude::Resource;
 use glam::DVec2;
 use hoomd_gsd::hoomd::{Dimensions, HoomdGsdFile};
-use serde::{Deserialize, Serialize};
 
 use crate::model::components::ColourState;
-
-/// A trajectory file format.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum TrajectoryFormat {
-    /// Extended XYZ text.
-    Xyz,
-    /// HOOMD-schema GSD.
-    Gsd,
-}
-
-/// Which trajectories to write.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct TrajectorySpec {
-    /// A frame every this many ticks (at least 1).
-    pub every_ticks: u64,
-    /// Formats to write (default both).
-    #[serde(default = "both_formats")]
-    pub formats: Vec<TrajectoryFormat>,
-}
-
-/// Both formats.
-pub fn both_formats() -> Vec<TrajectoryFormat> {
-    vec![TrajectoryFormat::Xyz, TrajectoryFormat::Gsd]
-}
-
-/// Tick at which each particle turned red (`u32::MAX` while it has not);
-/// present only when a trajectory is written.
-#[derive(Resource, Debug, Clone, PartialEq)]
-pub struct CaptureTicks(pub Vec<u32>);
+use crate::scene::{TrajectoryFormat, TrajectorySpec};
 
 /// Open trajectory files of one repeat.
 pub struct TrajectoryWriter {

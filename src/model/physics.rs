@@ -20,6 +20,13 @@ pub struct FixingRadiusValue {
     pub clamped: bool,
 }
 
+/// `R_f^2 = R^2 - 4 r_p R / theta` (um^2): the one place the fixing-radius
+/// formula is written (the film height `theta (R^2 - r^2) / (2 R)` equals the
+/// particle diameter `2 r_p` at `r = R_f`).
+fn fixing_radius_squared(contact_radius_um: f64, particle_radius_um: f64, angle_rad: f64) -> f64 {
+    contact_radius_um * contact_radius_um - 4.0 * particle_radius_um * contact_radius_um / angle_rad
+}
+
 /// Fixing radius `R_f = sqrt(R^2 - 4 r_p R / theta)` (um), where the film height
 /// equals the particle diameter; clamped to `r_p` when `theta <= 0` or the
 /// radicand is below `r_p^2` (MODEL.md "The fixing radius").
@@ -35,8 +42,7 @@ pub fn fixing_radius(
     if contact_angle_rad <= 0.0 {
         return clamp;
     }
-    let radicand = contact_radius_um * contact_radius_um
-        - 4.0 * particle_radius_um * contact_radius_um / contact_angle_rad;
+    let radicand = fixing_radius_squared(contact_radius_um, particle_radius_um, contact_angle_rad);
     if radicand < particle_radius_um * particle_radius_um {
         return clamp;
     }
@@ -53,9 +59,19 @@ pub fn initial_fixing_radius(
     particle_radius_um: f64,
     initial_angle_rad: f64,
 ) -> Option<f64> {
-    let radicand = contact_radius_um * contact_radius_um
-        - 4.0 * particle_radius_um * contact_radius_um / initial_angle_rad;
+    let radicand = fixing_radius_squared(contact_radius_um, particle_radius_um, initial_angle_rad);
     (radicand >= 0.0).then(|| radicand.sqrt())
+}
+
+/// The contact radius `R` (um) whose initial fixing radius is
+/// `fixing_radius_um`: the positive root of `R^2 - (4 r_p / theta0) R - R_f^2 = 0`.
+pub fn contact_radius_for_fixing_radius(
+    fixing_radius_um: f64,
+    particle_radius_um: f64,
+    initial_angle_rad: f64,
+) -> f64 {
+    let b = 4.0 * particle_radius_um / initial_angle_rad;
+    (b + (b * b + 4.0 * fixing_radius_um * fixing_radius_um).sqrt()) / 2.0
 }
 
 /// Radial advection velocity divided by radius, `v_r / r` (1/s), for the
@@ -158,6 +174,14 @@ mod tests {
         // small-rt limit 3 r / (8 (t_max - t))
         let v = radial_velocity(1e-9, 60.0, 0.5, 1.0);
         assert!((v - 3.0e-9 / 4.0).abs() < 1e-20);
+    }
+
+    #[test]
+    fn contact_radius_inverts_the_initial_fixing_radius() {
+        let theta0 = 10f64.to_radians();
+        let rf0 = initial_fixing_radius(60.0, 0.35, theta0).unwrap();
+        let r = contact_radius_for_fixing_radius(rf0, 0.35, theta0);
+        assert!((r - 60.0).abs() < 1e-12, "{r}");
     }
 
     #[test]

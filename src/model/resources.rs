@@ -22,16 +22,15 @@ pub struct Droplet {
     pub initial_fixing_radius_um: f64,
 }
 
-/// Tick counter. Tick `j` (1-based) evaluates everything at `t = (j - 1) dt`;
-/// after it the clock reads `j dt` (MODEL.md "One tick").
+/// Tick counter, advanced only by [`Simulation::step`](crate::sim::Simulation::step).
+/// Tick `j` (1-based) evaluates everything at `t = (j - 1) dt`; after it the
+/// clock reads `j dt` (MODEL.md "One tick").
 #[derive(Resource, Debug, Clone, Copy, PartialEq)]
 pub struct Clock {
     /// Time step `dt`, s.
     pub time_step_s: f64,
     /// The tick being run (1-based); 0 before the first.
     pub tick: u64,
-    /// Number of ticks `n = round(t_max / dt)`.
-    pub total_ticks: u64,
 }
 
 impl Clock {
@@ -41,8 +40,7 @@ impl Clock {
     }
 }
 
-/// The fixing radius and contact angle of the current tick (tick step 1), plus
-/// the previous tick's radius.
+/// The fixing radius and contact angle of the current tick (tick step 1).
 #[derive(Resource, Debug, Clone, Copy, PartialEq)]
 pub struct FixingRadius {
     /// `R_f(t)`, um.
@@ -102,6 +100,12 @@ pub struct NumericsCounters {
     /// Accepted capillary jumps.
     pub capillary_jumps: u64,
 }
+
+/// Tick at which each particle turned red (`u32::MAX` while it has not), by
+/// particle index; present only when a trajectory is written (its
+/// `capture_tick` column).
+#[derive(Resource, Debug, Clone, PartialEq)]
+pub struct CaptureTicks(pub Vec<u32>);
 
 /// Particles per state after the transitions of the current tick, and whether
 /// anything changed during the tick (for the fixed-point stop).

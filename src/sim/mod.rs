@@ -1,6 +1,12 @@
 //! Running the model: building the world of one repeat from a scene
-//! ([`setup`]), advancing it one tick at a time ([`Simulation::step`]), and the
-//! run loop that samples the observables ([`run`]).
+//! ([`setup`]), advancing it one tick at a time ([`Simulation::step`]), the
+//! run loop that samples the observables ([`run`], [`observer`]), and all
+//! repeats of a scene in parallel ([`repeats`]).
 
+mod observer;
+pub mod repeats;
 pub mod run;
 pub mod setup;
+mod simulation;
+
+pub use simulation::Simulation;

@@ -12,11 +12,7 @@ use crate::model::cell_list::CellList;
 use crate::model::components::{ColourState, ParticleIndex, Position};
 use crate::model::physics;
 use crate::model::resources::*;
-use crate::scene::Scene;
-
-/// Random sequential addition in a bounded region jams at an area fraction of
-/// about 0.547 (Feder 1980); no scene asking for more can be placed.
-pub const RSA_JAMMING_FRACTION: f64 = 0.547;
+use crate::scene::{Derived, Scene, derive};
 
 /// Consecutive rejected placement attempts after which placement gives up.
 const MAX_CONSECUTIVE_REJECTIONS: u64 = 2_000_000;
@@ -54,58 +50,10 @@ impl fmt::Display for SetupError {
 
 impl std::error::Error for SetupError {}
 
-/// Quantities derived from a scene that the setup and `deposit check` share.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Derived {
-    /// The droplet resource.
-    pub droplet: Droplet,
-    /// Number of ticks `round(t_max / dt)`.
-    pub total_ticks: u64,
-    /// Diffusion step length, um (0 when diffusion is off).
-    pub diffusion_step_um: f64,
-    /// Radius of the disc holding the initial centres, `R_f(0) - r_p`, um.
-    pub placement_radius_um: f64,
-    /// Estimated RSA capacity of that disc.
-    pub rsa_capacity: u64,
-}
-
-/// Derives the resources' numbers from a validated scene.
-pub fn derive(scene: &Scene) -> Derived {
-    let theta0 = scene.droplet.contact_angle_deg.to_radians();
-    let rp = scene.particles.radius_um;
-    let rf0 = physics::initial_fixing_radius(scene.droplet.contact_radius_um, rp, theta0)
-        .expect("validated scenes have a real R_f(0)");
-    let placement = rf0 - rp;
-    // Discs may reach r_p beyond the centres' disc; count that area too.
-    let capacity = (RSA_JAMMING_FRACTION * (placement + rp).powi(2) / (rp * rp)).floor() as u64;
-    let diffusion_step_um = match (&scene.diffusion, scene.effects.diffusion) {
-        (Some(d), true) => {
-            (d.step.msd_factor() * d.diffusivity_um2_per_s * scene.time_step_s).sqrt()
-        }
-        _ => 0.0,
-    };
-    Derived {
-        droplet: Droplet {
-            contact_radius_um: scene.droplet.contact_radius_um,
-            initial_contact_angle_rad: theta0,
-            drying_time_s: scene.droplet.drying_time_s,
-            particle_radius_um: rp,
-            initial_fixing_radius_um: rf0,
-        },
-        total_ticks: (scene.droplet.drying_time_s / scene.time_step_s)
-            .round()
-            .max(1.0) as u64,
-        diffusion_step_um,
-        placement_radius_um: placement,
-        rsa_capacity: capacity,
-    }
-}
-
-/// Spawns particles with the given positions and states, in index order, and
-/// stores them in `cells`. Fails with the index of the first particle that does
-/// not fit (overlap), spawning nothing.
-pub fn spawn_particles(
-    world: &mut World,
+/// Stores particles with the given positions and states, in index order, in
+/// `cells`. Fails with the index of the first particle that does not fit
+/// (overlap), leaving `cells` partly filled.
+fn store_particles(
     cells: &mut CellList,
     positions: &[DVec2],
     states: &[ColourState],
@@ -115,7 +63,6 @@ pub fn spawn_particles(
             return Err(k);
         }
     }
-    spawn_entities(world, positions, states);
     Ok(())
 }
 
@@ -162,42 +109,68 @@ pub fn place_particles(
     Ok(())
 }
 
+/// An empty grid for the scene: every centre stays within `R_f(0) + r_p`
+/// (MODEL.md), so the grid covers that disc with a margin, not the whole
+/// contact disc.
+fn empty_grid(derived: &Derived, capacity_particles: usize) -> CellList {
+    let droplet = derived.droplet;
+    CellList::new(
+        droplet.initial_fixing_radius_um + 2.0 * droplet.particle_radius_um,
+        droplet.particle_radius_um,
+        capacity_particles,
+    )
+}
+
 /// The world of one repeat, seeded with `seed`: resources for the enabled
 /// effects only, and `N_p` green particles placed by random sequential addition.
 pub fn build_world(scene: &Scene, seed: u64) -> Result<World, SetupError> {
     let derived = derive(scene);
     let count = scene.particles.count;
+    let too_many = |fit| SetupError::TooManyParticles {
+        requested: count,
+        fit,
+        placement_radius_um: derived.placement_radius_um,
+    };
     if count as u64 > derived.rsa_capacity {
-        return Err(SetupError::TooManyParticles {
-            requested: count,
-            fit: derived.rsa_capacity,
-            placement_radius_um: derived.placement_radius_um,
-        });
+        return Err(too_many(derived.rsa_capacity));
     }
-    let droplet = derived.droplet;
     let mut rng = SimRng::seeded(seed);
-    // Every centre stays within R_f(0) + r_p (MODEL.md); the grid covers that
-    // disc with a margin, not the whole contact disc.
-    let mut cells = CellList::new(
-        droplet.initial_fixing_radius_um + 2.0 * droplet.particle_radius_um,
-        droplet.particle_radius_um,
-        count as usize,
-    );
-    place_particles(&mut rng, &mut cells, count, derived.placement_radius_um).map_err(|fit| {
-        SetupError::TooManyParticles {
-            requested: count,
-            fit,
-            placement_radius_um: derived.placement_radius_um,
-        }
-    })?;
+    let mut cells = empty_grid(&derived, count as usize);
+    place_particles(&mut rng, &mut cells, count, derived.placement_radius_um).map_err(too_many)?;
+    // The stream continues from where placement left it.
+    Ok(finish_world(scene, &derived, cells, rng))
+}
+
+/// A world of the scene with particles placed by hand (unit tests, tracers):
+/// the same resources as [`build_world`], the random stream seeded with
+/// `seed`. Fails with the index of the first particle that overlaps another.
+pub fn build_world_with(
+    scene: &Scene,
+    positions: &[DVec2],
+    states: &[ColourState],
+    seed: u64,
+) -> Result<World, usize> {
+    let derived = derive(scene);
+    let mut cells = empty_grid(&derived, positions.len());
+    store_particles(&mut cells, positions, states)?;
+    Ok(finish_world(scene, &derived, cells, SimRng::seeded(seed)))
+}
+
+/// Spawns the particles stored in `cells` and inserts the resources: the core
+/// ones always, each effect's only when the effect is on.
+fn finish_world(scene: &Scene, derived: &Derived, cells: CellList, rng: SimRng) -> World {
+    let droplet = derived.droplet;
     let mut world = World::new();
     spawn_entities(&mut world, cells.positions(), cells.states());
+    let mut counts = [0u64; 4];
+    for s in cells.states() {
+        counts[*s as usize] += 1;
+    }
     world.insert_resource(cells);
     world.insert_resource(droplet);
     world.insert_resource(Clock {
         time_step_s: scene.time_step_s,
         tick: 0,
-        total_ticks: derived.total_ticks,
     });
     let rf0 = physics::fixing_radius(
         droplet.contact_radius_um,
@@ -213,15 +186,11 @@ pub fn build_world(scene: &Scene, seed: u64) -> Result<World, SetupError> {
         max_substep_um: scene.numerics.max_substep_rp * droplet.particle_radius_um,
     });
     world.insert_resource(NumericsCounters::default());
-    world.insert_resource(TickActivity {
-        counts: [count as u64, 0, 0, 0],
-        changes: 0,
-    });
+    world.insert_resource(TickActivity { counts, changes: 0 });
     if scene.effects.diffusion {
         world.insert_resource(DiffusionStep {
             length_um: derived.diffusion_step_um,
         });
-        // The stream continues from where placement left it.
         world.insert_resource(rng);
     }
     if scene.effects.capillary_attraction {
@@ -231,5 +200,5 @@ pub fn build_world(scene: &Scene, seed: u64) -> Result<World, SetupError> {
             .reach_um;
         world.insert_resource(CapillaryReach { reach_um: reach });
     }
-    Ok(world)
+    world
 }

@@ -1,7 +1,9 @@
 //! A global allocator wrapper that counts allocations and tracks the peak of
 //! live heap bytes: the benchmark's memory figure and the test that the tick
 //! loop allocates nothing. Install it with
-//! `#[global_allocator] static A: CountingAllocator = CountingAllocator;`.
+//! `#[global_allocator] static A: CountingAllocator = CountingAllocator;`:
+//! the tests, the examples and the bench build (`--features heap-profile`)
+//! do; the shipped binary does not.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
@@ -66,6 +68,12 @@ pub fn live_bytes() -> usize {
 /// Highest live heap bytes since the last [`reset_peak`].
 pub fn peak_bytes() -> usize {
     PEAK_BYTES.load(Ordering::Relaxed)
+}
+
+/// Whether the counting allocator is the global allocator of this build (it
+/// has then counted the allocations every program makes before `main`).
+pub fn installed() -> bool {
+    allocations() > 0
 }
 
 /// Starts a new peak measurement from the current live bytes.

@@ -15,6 +15,7 @@
 //! 4. statistics: at the scene's own `dt`, the standard error of the same
 //!    observables against the number of repeats (and so against run time).
 
+use std::fmt::Write as _;
 use std::path::Path;
 use std::time::Instant;
 
@@ -23,14 +24,17 @@ use bevy_ecs::prelude::*;
 use bevy_ecs::schedule::SingleThreadedExecutor;
 use glam::DVec2;
 
-use crate::model::cell_list::CellList;
-use crate::model::components::{ColourState, ParticleIndex, Position};
 use crate::analysis::ensemble::Stat;
+use crate::analysis::repeat::RepeatOutput;
+use crate::io::plot::{ErrorSeries, write_error_vs_cost_png};
+use crate::model::cell_list::CellList;
+use crate::model::components::ColourState;
+use crate::model::resources::FixingRadius;
+use crate::scene::{Scene, derive};
+use crate::sim::Simulation;
+use crate::sim::repeats::run_scene;
+use crate::sim::setup::build_world_with;
 use crate::studies::reference::tracer_scaled_radius;
-use crate::model::resources::*;
-use crate::sim::run::{RepeatOutput, run_scene};
-use crate::scene::Scene;
-use crate::sim::setup::{derive, spawn_particles};
 
 /// Default ladder, as multiples of the scene's `dt`.
 pub const DEFAULT_FACTORS: [f64; 6] = [8.0, 4.0, 2.0, 1.0, 0.5, 0.25];
@@ -58,63 +62,41 @@ pub struct Row {
     pub order: Option<f64>,
 }
 
+/// A lone green tracer at `rt0 R` in the scene's droplet, moved by the
+/// `advect` system alone (time step `time_step_s`), with the fixing band set
+/// far outside the droplet so that it is never captured.
+fn tracer(scene: &Scene, rt0: f64, time_step_s: f64) -> Simulation {
+    let mut lone = scene.clone();
+    lone.time_step_s = time_step_s;
+    let r = derive(scene).droplet.contact_radius_um;
+    let mut world = build_world_with(&lone, &[DVec2::new(rt0 * r, 0.0)], &[ColourState::Green], 1)
+        .expect("one particle fits");
+    world.resource_mut::<FixingRadius>().radius_um = 10.0 * r;
+    let mut schedule = Schedule::default();
+    schedule.set_executor(SingleThreadedExecutor::new());
+    schedule.add_systems(crate::systems::advect);
+    Simulation::from_parts(world, schedule)
+}
+
 /// Largest relative radius error of lone tracers advected by the simulator's
 /// `advect` system with time step `dt`, against the reference trajectories.
 pub fn advection_error(scene: &Scene, time_step_s: f64) -> f64 {
-    let derived = derive(scene);
-    let droplet = derived.droplet;
+    let droplet = derive(scene).droplet;
     let r = droplet.contact_radius_um;
     let total_ticks = (droplet.drying_time_s / time_step_s).round() as u64;
     let mut worst: f64 = 0.0;
     for &rt0 in &TRACER_RELEASE {
-        let mut world = World::new();
-        world.insert_resource(droplet);
-        world.insert_resource(Clock {
-            time_step_s,
-            tick: 0,
-            total_ticks,
-        });
-        // A band far outside the droplet: the tracer is never captured.
-        world.insert_resource(FixingRadius {
-            radius_um: 10.0 * r,
-            contact_angle_rad: droplet.initial_contact_angle_rad,
-            clamped: false,
-        });
-        world.insert_resource(MoveLimits {
-            max_substep_um: scene.numerics.max_substep_rp * droplet.particle_radius_um,
-        });
-        world.insert_resource(NumericsCounters::default());
-        world.insert_resource(TickActivity::default());
-        let mut cells = CellList::new(r, droplet.particle_radius_um, 1);
-        spawn_particles(
-            &mut world,
-            &mut cells,
-            &[DVec2::new(rt0 * r, 0.0)],
-            &[ColourState::Green],
-        )
-        .expect("one particle fits");
-        world.insert_resource(cells);
-        let mut schedule = Schedule::default();
-        schedule.set_executor(SingleThreadedExecutor::new());
-        schedule.add_systems(crate::systems::advect);
-        let mut query = world.query::<(&ParticleIndex, &Position)>();
-        let mut tick = 0;
+        let mut sim = tracer(scene, rt0, time_step_s);
         for &fraction in &TRACER_TIMES {
-            let target = (fraction * total_ticks as f64).round() as u64;
-            while tick < target {
-                tick += 1;
-                world.resource_mut::<Clock>().tick = tick;
-                schedule.run(&mut world);
-            }
-            let exact_fraction = tick as f64 * time_step_s / droplet.drying_time_s;
+            sim.step_to((fraction * total_ticks as f64).round() as u64);
+            let exact_fraction = sim.tick() as f64 * time_step_s / droplet.drying_time_s;
             let Some(reference) = tracer_scaled_radius(rt0, exact_fraction) else {
                 continue;
             };
             if reference > 0.9 {
                 continue;
             }
-            let (_, p) = query.single(&world).expect("one tracer");
-            let simulated = p.0.length() / r;
+            let simulated = sim.resource::<CellList>().position(0).length() / r;
             worst = worst.max((simulated - reference).abs() / reference);
         }
     }
@@ -135,14 +117,10 @@ pub fn diffusion_error(scene: &Scene, time_step_s: f64) -> Option<(f64, f64)> {
     dilute.droplet.drying_time_s = scene.droplet.drying_time_s * 1e4;
     dilute.time_step_s = time_step_s;
     let ticks = (0.1 * scene.droplet.drying_time_s / time_step_s).round() as u64;
-    let mut world = crate::sim::setup::build_world(&dilute, 7).ok()?;
-    let mut schedule = crate::systems::schedule::build_schedule(&dilute.effects);
-    let start: Vec<DVec2> = world.resource::<CellList>().positions().to_vec();
-    for tick in 1..=ticks {
-        world.resource_mut::<Clock>().tick = tick;
-        schedule.run(&mut world);
-    }
-    let cells = world.resource::<CellList>();
+    let mut sim = Simulation::new(&dilute, 7).ok()?;
+    let start: Vec<DVec2> = sim.resource::<CellList>().positions().to_vec();
+    sim.step_to(ticks);
+    let cells = sim.resource::<CellList>();
     let squares: Vec<f64> = start
         .iter()
         .zip(cells.positions())
@@ -174,8 +152,8 @@ impl ModelRun {
             .collect()
     }
 
-    fn stat(&self, f: impl Fn(&RepeatOutput) -> Option<f64>) -> Option<Stat> {
-        Stat::of(self.repeats.iter().map(f))
+    fn stat(&self, observable: &str) -> Option<Stat> {
+        Stat::of(self.repeats.iter().map(|r| r.observables.get(observable)))
     }
 }
 
@@ -183,18 +161,42 @@ fn standard_error(s: &Stat) -> f64 {
     s.sd_or_zero() / (s.n as f64).sqrt()
 }
 
-/// Runs the whole study.
-pub fn study(scene: &Scene, factors: &[f64], repeats: u32, threads: usize) -> Result<Vec<Row>> {
-    let mut steps: Vec<f64> = factors.iter().map(|f| f * scene.time_step_s).collect();
+/// The ladder's time steps, coarsest first, each shorter than `t_max`.
+fn ladder(scene: &Scene, factors: &[f64]) -> Vec<f64> {
+    let mut steps: Vec<f64> = factors
+        .iter()
+        .map(|f| f * scene.time_step_s)
+        .filter(|dt| *dt < scene.droplet.drying_time_s)
+        .collect();
     steps.sort_by(|a, b| b.total_cmp(a));
     steps.dedup();
+    steps
+}
+
+/// Runs the whole study.
+pub fn study(scene: &Scene, factors: &[f64], repeats: u32, threads: usize) -> Result<Vec<Row>> {
+    let steps = ladder(scene, factors);
+    anyhow::ensure!(
+        !steps.is_empty(),
+        "no time step of the ladder is shorter than drying_time_s = {} s",
+        scene.droplet.drying_time_s
+    );
+    let mut rows = advection_rows(scene, &steps);
+    rows.extend(diffusion_rows(scene, &steps));
+    let runs = steps
+        .iter()
+        .map(|&dt| model_run(scene, dt, repeats, threads))
+        .collect::<Result<Vec<_>>>()?;
+    rows.extend(model_rows(&runs, repeats));
+    rows.extend(statistics_rows(scene, &runs));
+    Ok(rows)
+}
+
+/// 2. Advection (cheap: one particle), with the observed order.
+fn advection_rows(scene: &Scene, steps: &[f64]) -> Vec<Row> {
     let mut rows = Vec::new();
-    // 2. advection (cheap: one particle).
     let mut previous: Option<f64> = None;
-    for &dt in &steps {
-        if dt >= scene.droplet.drying_time_s {
-            continue;
-        }
+    for &dt in steps {
         let started = Instant::now();
         let error = advection_error(scene, dt);
         let order = previous
@@ -211,11 +213,17 @@ pub fn study(scene: &Scene, factors: &[f64], repeats: u32, threads: usize) -> Re
         });
         previous = Some(error);
     }
-    // 1. diffusion.
-    for &dt in &steps {
-        let started = Instant::now();
-        if let Some((error, se)) = diffusion_error(scene, dt) {
-            rows.push(Row {
+    rows
+}
+
+/// 1. Diffusion.
+fn diffusion_rows(scene: &Scene, steps: &[f64]) -> Vec<Row> {
+    steps
+        .iter()
+        .filter_map(|&dt| {
+            let started = Instant::now();
+            let (error, se) = diffusion_error(scene, dt)?;
+            Some(Row {
                 measure: "diffusion_msd_rel_error".into(),
                 time_step_s: dt,
                 repeats: 1,
@@ -223,36 +231,38 @@ pub fn study(scene: &Scene, factors: &[f64], repeats: u32, threads: usize) -> Re
                 error,
                 uncertainty: Some(se),
                 order: None,
-            });
-        }
-    }
-    // 3. the whole model, finest step last.
-    let mut runs = Vec::new();
-    for &dt in &steps {
-        if dt >= scene.droplet.drying_time_s {
-            continue;
-        }
-        let mut s = scene.clone();
-        s.time_step_s = dt;
-        s.repeats = repeats;
-        let (outputs, performance) = run_scene(&s, threads, None, &|_| {})?;
-        runs.push(ModelRun {
-            time_step_s: dt,
-            wall_s: performance.wall_time_s,
-            repeats: outputs,
-        });
-    }
+            })
+        })
+        .collect()
+}
+
+/// The scene rerun at time step `dt` with `repeats` repeats.
+fn model_run(scene: &Scene, dt: f64, repeats: u32, threads: usize) -> Result<ModelRun> {
+    let mut s = scene.clone();
+    s.time_step_s = dt;
+    s.repeats = repeats;
+    let (outputs, performance) = run_scene(&s, threads, None, &|_| {})?;
+    Ok(ModelRun {
+        time_step_s: dt,
+        wall_s: performance.wall_time_s,
+        repeats: outputs,
+    })
+}
+
+/// The whole-model observables compared against the finest time step, as
+/// `(row name, observable name)`.
+const COMPARED: [(&str, &str); 3] = [
+    ("t_cri_abs_error", "critical_time_fraction"),
+    ("r_cri_abs_error", "critical_radius_over_r"),
+    ("ring_packing_abs_error", "ring_packing_fraction"),
+];
+
+/// 3. The whole model against the finest time step (the last run).
+fn model_rows(runs: &[ModelRun], repeats: u32) -> Vec<Row> {
     let finest = runs.last().expect("at least one time step");
     let fine_profile = finest.profile();
     let bin_width = 1.0 / fine_profile.len() as f64;
-    type Pick = fn(&RepeatOutput) -> Option<f64>;
-    let observables: [(&'static str, Pick); 3] = [
-        ("t_cri_abs_error", |r| r.observables.critical_time_fraction),
-        ("r_cri_abs_error", |r| r.observables.critical_radius_over_r),
-        ("ring_packing_abs_error", |r| {
-            r.observables.ring_packing_fraction
-        }),
-    ];
+    let mut rows = Vec::new();
     for run in &runs[..runs.len() - 1] {
         let profile = run.profile();
         let l1: f64 = profile
@@ -267,62 +277,118 @@ pub fn study(scene: &Scene, factors: &[f64], repeats: u32, threads: usize) -> Re
                 (standard_error(a).powi(2) + standard_error(b).powi(2)).sqrt() * bin_width
             })
             .sum();
-        rows.push(Row {
-            measure: "profile_l1_vs_finest".into(),
+        let row = |measure: &str, error: f64, uncertainty: f64| Row {
+            measure: measure.into(),
             time_step_s: run.time_step_s,
             repeats,
             wall_s: run.wall_s,
-            error: l1,
-            uncertainty: Some(noise),
+            error,
+            uncertainty: Some(uncertainty),
             order: None,
-        });
-        for (name, pick) in observables {
-            if let (Some(a), Some(b)) = (run.stat(pick), finest.stat(pick)) {
-                rows.push(Row {
-                    measure: name.into(),
-                    time_step_s: run.time_step_s,
-                    repeats,
-                    wall_s: run.wall_s,
-                    error: (a.mean - b.mean).abs(),
-                    uncertainty: Some(
-                        (standard_error(&a).powi(2) + standard_error(&b).powi(2)).sqrt(),
-                    ),
-                    order: None,
-                });
+        };
+        rows.push(row("profile_l1_vs_finest", l1, noise));
+        for (measure, observable) in COMPARED {
+            if let (Some(a), Some(b)) = (run.stat(observable), finest.stat(observable)) {
+                let noise = (standard_error(&a).powi(2) + standard_error(&b).powi(2)).sqrt();
+                rows.push(row(measure, (a.mean - b.mean).abs(), noise));
             }
         }
     }
-    // 4. statistics at the scene's own dt: standard error against repeats.
-    if let Some(own) = runs
+    rows
+}
+
+/// Statistics (measure 4) at the scene's own `dt`: standard error against
+/// repeats, and so against run time.
+fn statistics_rows(scene: &Scene, runs: &[ModelRun]) -> Vec<Row> {
+    let Some(own) = runs
         .iter()
         .find(|r| (r.time_step_s - scene.time_step_s).abs() <= 1e-12 * scene.time_step_s)
-    {
-        let per_repeat_s =
-            own.repeats.iter().map(|r| r.wall_s).sum::<f64>() / own.repeats.len() as f64;
-        let measures: [(&'static str, Pick); 3] = [
-            ("stat_se_t_cri", |r| r.observables.critical_time_fraction),
-            ("stat_se_r_cri", |r| r.observables.critical_radius_over_r),
-            ("stat_se_ring_packing", |r| {
-                r.observables.ring_packing_fraction
-            }),
-        ];
-        for (name, pick) in measures {
-            if let Some(s) = own.stat(pick).filter(|s| s.n > 1) {
-                for n in [1u32, 2, 4, 8, 16, 32, 64] {
-                    rows.push(Row {
-                        measure: name.into(),
-                        time_step_s: own.time_step_s,
-                        repeats: n,
-                        wall_s: per_repeat_s * n as f64,
-                        error: s.sd_or_zero() / (n as f64).sqrt(),
-                        uncertainty: None,
-                        order: None,
-                    });
-                }
-            }
+    else {
+        return Vec::new();
+    };
+    let per_repeat_s = own.repeats.iter().map(|r| r.wall_s).sum::<f64>() / own.repeats.len() as f64;
+    let mut rows = Vec::new();
+    for (measure, observable) in [
+        ("stat_se_t_cri", "critical_time_fraction"),
+        ("stat_se_r_cri", "critical_radius_over_r"),
+        ("stat_se_ring_packing", "ring_packing_fraction"),
+    ] {
+        let Some(s) = own.stat(observable).filter(|s| s.n > 1) else {
+            continue;
+        };
+        for n in [1u32, 2, 4, 8, 16, 32, 64] {
+            rows.push(Row {
+                measure: measure.into(),
+                time_step_s: own.time_step_s,
+                repeats: n,
+                wall_s: per_repeat_s * n as f64,
+                error: s.sd_or_zero() / (n as f64).sqrt(),
+                uncertainty: None,
+                order: None,
+            });
         }
     }
-    Ok(rows)
+    rows
+}
+
+/// Draws `convergence.png`: each measure's error against wall time, along the
+/// ladder from coarse to fine time step, then more repeats.
+pub fn write_png(path: &Path, title: &str, rows: &[Row]) -> Result<()> {
+    let mut measures: Vec<&str> = Vec::new();
+    for r in rows {
+        if !measures.contains(&r.measure.as_str()) {
+            measures.push(&r.measure);
+        }
+    }
+    let series: Vec<ErrorSeries> = measures
+        .iter()
+        .map(|m| {
+            let mut points: Vec<&Row> = rows.iter().filter(|r| r.measure == *m).collect();
+            points.sort_by(|a, b| {
+                b.time_step_s
+                    .total_cmp(&a.time_step_s)
+                    .then(a.repeats.cmp(&b.repeats))
+            });
+            ErrorSeries {
+                name: m.to_string(),
+                points: points
+                    .iter()
+                    .map(|r| (r.wall_s, r.error, r.uncertainty))
+                    .collect(),
+            }
+        })
+        .collect();
+    write_error_vs_cost_png(path, title, "wall time, s", "error", &series)
+}
+
+/// The table of a convergence study.
+pub fn convergence_table(scene_name: &str, dir: &Path, rows: &[Row]) -> String {
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "convergence of `{scene_name}` written to {}",
+        dir.display()
+    );
+    let _ = writeln!(
+        out,
+        "{:<28} {:>10} {:>9} {:>12} {:>12} {:>7}",
+        "measure", "dt_s", "wall_s", "error", "+-", "order"
+    );
+    for r in rows {
+        let _ = writeln!(
+            out,
+            "{:<28} {:>10.3e} {:>9.2} {:>12.4e} {:>12} {:>7}",
+            r.measure,
+            r.time_step_s,
+            r.wall_s,
+            r.error,
+            r.uncertainty
+                .map(|u| format!("{u:.4e}"))
+                .unwrap_or_default(),
+            r.order.map(|o| format!("{o:.2}")).unwrap_or_default()
+        );
+    }
+    out
 }
 
 /// Writes `convergence.csv`.

@@ -5,6 +5,7 @@
 
 pub mod alloc_counter;
 pub mod bench;
+pub mod check;
 pub mod convergence;
 pub mod reference;
 pub mod sweep;

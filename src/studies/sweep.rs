@@ -149,8 +149,11 @@ pub fn run_local(
     threads: usize,
     force: bool,
 ) -> Result<PathBuf> {
-    let out =
-        &crate::io::run_folder::prepare_in_place(out, force, crate::io::run_folder::FolderKind::Sweep)?;
+    let out = &crate::io::run_folder::prepare_in_place(
+        out,
+        force,
+        crate::io::run_folder::FolderKind::Sweep,
+    )?;
     std::fs::write(out.join("sweep.ron"), sweep_text(sweep)?)
         .with_context(|| format!("cannot write {}", out.join("sweep.ron").display()))?;
     for point in points {
@@ -165,7 +168,7 @@ pub fn run_local(
             points.len(),
             point.name
         );
-        crate::io::outputs::run_to_folder(
+        crate::sim::repeats::run_to_folder(
             &point.scene.scene,
             threads,
             &out.join(&point.name),

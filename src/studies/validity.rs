@@ -5,7 +5,7 @@
 
 use crate::model::physics;
 use crate::scene::Scene;
-use crate::sim::setup::derive;
+use crate::scene::derive;
 
 /// Boltzmann constant, J/K.
 const BOLTZMANN_J_PER_K: f64 = 1.380_649e-23;
@@ -64,125 +64,178 @@ pub fn largest_advection_step_um(scene: &Scene) -> f64 {
 /// Numerical warnings and validity estimates for a validated scene.
 pub fn assess(scene: &Scene) -> Vec<Finding> {
     let mut findings = Vec::new();
-    let d = derive(scene);
+    findings.extend(advection_step(scene));
+    findings.extend(diffusion_step(scene));
+    findings.extend(sedimentation(scene));
+    findings.extend(stokes_einstein(scene));
+    findings.push(drying_time(scene));
+    findings.push(monolayer(scene));
+    findings.push(quasi_stationary_vapour(scene));
+    findings
+}
+
+/// Centre height `h0 = R theta0 / 2`, um.
+fn centre_height_um(scene: &Scene) -> f64 {
+    scene.droplet.contact_radius_um * scene.droplet.contact_angle_deg.to_radians() / 2.0
+}
+
+/// The longest advection step against a particle radius.
+fn advection_step(scene: &Scene) -> Option<Finding> {
+    if !scene.effects.advection {
+        return None;
+    }
+    let rp = scene.particles.radius_um;
+    let step = largest_advection_step_um(scene);
+    let text = format!(
+        "largest advection step (at the band, before R_f clamps) is {step:.3e} um = {:.3} r_p",
+        step / rp
+    );
+    Some(if step > rp {
+        warn(format!(
+            "{text}: longer than a particle radius; moves are split into sub-steps of at most {} r_p \
+             (counted in summary.json), but the flow is poorly resolved: use a shorter time_step_s \
+             (below {:.2e} s for steps under r_p)",
+            scene.numerics.max_substep_rp,
+            scene.time_step_s * rp / step
+        ))
+    } else {
+        note(text)
+    })
+}
+
+/// The diffusion step against a particle radius and against resolving order.
+fn diffusion_step(scene: &Scene) -> Vec<Finding> {
+    let Some(diffusion) = scene.diffusion.filter(|_| scene.effects.diffusion) else {
+        return Vec::new();
+    };
+    let mut findings = Vec::new();
     let rp = scene.particles.radius_um;
     let dp = 2.0 * rp;
-    let t_max = scene.droplet.drying_time_s;
-    let substep = scene.numerics.max_substep_rp;
-    if scene.effects.advection {
-        let step = largest_advection_step_um(scene);
-        let text = format!(
-            "largest advection step (at the band, before R_f clamps) is {step:.3e} um = {:.3} r_p",
-            step / rp
-        );
-        if step > rp {
-            findings.push(warn(format!(
-                "{text}: longer than a particle radius; moves are split into sub-steps of at most {substep} r_p \
-                 (counted in summary.json), but the flow is poorly resolved: use a shorter time_step_s \
-                 (below {:.2e} s for steps under r_p)",
-                scene.time_step_s * rp / step
-            )));
-        } else {
-            findings.push(note(text));
-        }
+    let step = derive(scene).diffusion_step_um;
+    if step > rp {
+        findings.push(warn(format!(
+            "diffusion step {step:.3e} um = {:.3} r_p is longer than a particle radius; moves are split \
+             into sub-steps of at most {} r_p",
+            step / rp,
+            scene.numerics.max_substep_rp
+        )));
     }
-    if let Some(diffusion) = scene.diffusion.filter(|_| scene.effects.diffusion) {
-        let step = d.diffusion_step_um;
-        if step > rp {
-            findings.push(warn(format!(
-                "diffusion step {step:.3e} um = {:.3} r_p is longer than a particle radius; moves are split \
-                 into sub-steps of at most {substep} r_p",
-                step / rp
-            )));
-        }
-        let ordering_s = dp * dp / diffusion.diffusivity_um2_per_s;
-        if step > COARSE_DIFFUSION_STEP_DP * dp {
-            // Steps to diffuse one diameter: (d_p / L)^2.
-            let steps = (dp / step).powi(2);
-            let dt_fine = scene.time_step_s * (COARSE_DIFFUSION_STEP_DP * dp / step).powi(2);
-            findings.push(warn(format!(
-                "time_step_s = {} s is too long to resolve ordering: the diffusion step is {:.3} d_p, so a particle \
-                 crosses its own diameter (the ordering time d_p^2/D = {ordering_s:.3} s) in only {steps:.0} steps; \
-                 use time_step_s <= {dt_fine:.2e} s for steps under {COARSE_DIFFUSION_STEP_DP} d_p",
-                scene.time_step_s,
-                step / dp
-            )));
-        }
+    let ordering_s = dp * dp / diffusion.diffusivity_um2_per_s;
+    if step > COARSE_DIFFUSION_STEP_DP * dp {
+        // Steps to diffuse one diameter: (d_p / L)^2.
+        let steps = (dp / step).powi(2);
+        let dt_fine = scene.time_step_s * (COARSE_DIFFUSION_STEP_DP * dp / step).powi(2);
+        findings.push(warn(format!(
+            "time_step_s = {} s is too long to resolve ordering: the diffusion step is {:.3} d_p, so a particle \
+             crosses its own diameter (the ordering time d_p^2/D = {ordering_s:.3} s) in only {steps:.0} steps; \
+             use time_step_s <= {dt_fine:.2e} s for steps under {COARSE_DIFFUSION_STEP_DP} d_p",
+            scene.time_step_s,
+            step / dp
+        )));
     }
+    findings
+}
+
+/// Stokes settling time over the centre height against the drying time.
+fn sedimentation(scene: &Scene) -> Option<Finding> {
     let m = &scene.materials;
-    let r_m = rp * 1e-6;
-    let contact_m = scene.droplet.contact_radius_um * 1e-6;
-    let theta0 = d.droplet.initial_contact_angle_rad;
-    let h0_um = scene.droplet.contact_radius_um * theta0 / 2.0;
-    // Sedimentation: Stokes settling speed against the centre height.
+    let r_m = scene.particles.radius_um * 1e-6;
+    let t_max = scene.droplet.drying_time_s;
+    let h0_um = centre_height_um(scene);
     let stokes_m_s =
         2.0 * r_m * r_m * (m.particle_density_kg_m3 - m.liquid_density_kg_m3) * GRAVITY_M_PER_S2
             / (9.0 * m.viscosity_pa_s);
-    if stokes_m_s > 0.0 {
-        let settle_s = h0_um * 1e-6 / stokes_m_s;
-        let text = format!(
-            "sedimentation time h0 / U_Stokes = {settle_s:.3} s (h0 = R theta0 / 2 = {h0_um:.3} um, U = {:.3e} um/s) vs t_max = {t_max} s",
-            stokes_m_s * 1e6
-        );
-        findings.push(if settle_s < t_max {
-            warn(format!(
-                "{text}: particles settle before the drop dries, but the model has no sedimentation; \
-                 use smaller or lighter particles or a shorter drying_time_s"
-            ))
-        } else {
-            note(text)
-        });
+    if stokes_m_s <= 0.0 {
+        return None;
     }
-    // Stokes-Einstein diffusivity.
+    let settle_s = h0_um * 1e-6 / stokes_m_s;
+    let text = format!(
+        "sedimentation time h0 / U_Stokes = {settle_s:.3} s (h0 = R theta0 / 2 = {h0_um:.3} um, U = {:.3e} um/s) vs t_max = {t_max} s",
+        stokes_m_s * 1e6
+    );
+    Some(if settle_s < t_max {
+        warn(format!(
+            "{text}: particles settle before the drop dries, but the model has no sedimentation; \
+             use smaller or lighter particles or a shorter drying_time_s"
+        ))
+    } else {
+        note(text)
+    })
+}
+
+/// The scene's diffusivity against Stokes-Einstein.
+fn stokes_einstein(scene: &Scene) -> Option<Finding> {
+    let diffusion = scene.diffusion.filter(|_| scene.effects.diffusion)?;
+    let m = &scene.materials;
+    let r_m = scene.particles.radius_um * 1e-6;
     let se_um2_s = BOLTZMANN_J_PER_K * m.temperature_k
         / (6.0 * std::f64::consts::PI * m.viscosity_pa_s * r_m)
         * 1e12;
-    if let Some(diffusion) = scene.diffusion.filter(|_| scene.effects.diffusion) {
-        let ratio = diffusion.diffusivity_um2_per_s / se_um2_s;
-        let text = format!(
-            "Stokes-Einstein diffusivity k T / (6 pi eta r_p) = {se_um2_s:.3} um^2/s vs the scene's D = {} um^2/s (ratio {ratio:.2})",
-            diffusion.diffusivity_um2_per_s
-        );
-        findings.push(if !(0.1..=10.0).contains(&ratio) {
-            warn(format!("{text}: more than a factor 10 apart; check diffusion.diffusivity_um2_per_s or materials"))
-        } else {
-            note(text)
-        });
-    }
-    // Pure-liquid drying time (Popov's diffusion-limited evaporation).
-    let drying_s = m.liquid_density_kg_m3 * h0_um * 1e-6 * contact_m
+    let ratio = diffusion.diffusivity_um2_per_s / se_um2_s;
+    let text = format!(
+        "Stokes-Einstein diffusivity k T / (6 pi eta r_p) = {se_um2_s:.3} um^2/s vs the scene's D = {} um^2/s (ratio {ratio:.2})",
+        diffusion.diffusivity_um2_per_s
+    );
+    Some(if !(0.1..=10.0).contains(&ratio) {
+        warn(format!(
+            "{text}: more than a factor 10 apart; check diffusion.diffusivity_um2_per_s or materials"
+        ))
+    } else {
+        note(text)
+    })
+}
+
+/// Pure-liquid drying time (Popov's diffusion-limited evaporation).
+fn drying_time(scene: &Scene) -> Finding {
+    let m = &scene.materials;
+    let contact_m = scene.droplet.contact_radius_um * 1e-6;
+    let theta0 = scene.droplet.contact_angle_deg.to_radians();
+    let drying_s = m.liquid_density_kg_m3 * centre_height_um(scene) * 1e-6 * contact_m
         / (std::f64::consts::PI
             * m.vapour_diffusivity_m2_s
             * m.saturated_vapour_density_kg_m3
             * (1.0 - m.relative_humidity)
             * (0.27 * theta0 + 1.3));
-    findings.push(note(format!(
-        "pure-liquid drying time rho_l h0 R / (pi D_v c_s (1 - H)(0.27 theta0 + 1.3)) = {drying_s:.3} s vs t_max = {t_max} s"
-    )));
-    // Monolayer: the film must be a few particle diameters thick at the centre.
-    let layers = h0_um / dp;
+    note(format!(
+        "pure-liquid drying time rho_l h0 R / (pi D_v c_s (1 - H)(0.27 theta0 + 1.3)) = {drying_s:.3} s vs t_max = {} s",
+        scene.droplet.drying_time_s
+    ))
+}
+
+/// Monolayer: the film must be a few particle diameters thick at the centre.
+fn monolayer(scene: &Scene) -> Finding {
+    let h0_um = centre_height_um(scene);
+    let layers = h0_um / (2.0 * scene.particles.radius_um);
     let text = format!("centre height h0 = {h0_um:.3} um = {layers:.2} d_p");
-    findings.push(if layers < 2.0 {
-        warn(format!("{text}: thinner than two diameters; particles are pinned almost everywhere at once"))
+    if layers < 2.0 {
+        warn(format!(
+            "{text}: thinner than two diameters; particles are pinned almost everywhere at once"
+        ))
     } else if layers > 20.0 {
         warn(format!(
             "{text}: many diameters thick; the model's monolayer (2D) picture of the deposit is doubtful; \
              lower droplet.contact_angle_deg or droplet.contact_radius_um"
         ))
     } else {
-        note(format!("{text}: a few diameters, as the monolayer model assumes"))
-    });
-    // Quasi-stationary vapour field.
-    let vapour_s = contact_m * contact_m / m.vapour_diffusivity_m2_s;
+        note(format!(
+            "{text}: a few diameters, as the monolayer model assumes"
+        ))
+    }
+}
+
+/// Quasi-stationary vapour field: the vapour diffusion time is short.
+fn quasi_stationary_vapour(scene: &Scene) -> Finding {
+    let contact_m = scene.droplet.contact_radius_um * 1e-6;
+    let t_max = scene.droplet.drying_time_s;
+    let vapour_s = contact_m * contact_m / scene.materials.vapour_diffusivity_m2_s;
     let text = format!("vapour diffusion time R^2 / D_v = {vapour_s:.3e} s vs t_max = {t_max} s");
-    findings.push(if vapour_s > 0.1 * t_max {
+    if vapour_s > 0.1 * t_max {
         warn(format!(
             "{text}: not much shorter than the drying time, so the quasi-stationary evaporation flux behind v_r does not hold"
         ))
     } else {
         note(format!("{text}: quasi-stationary evaporation holds"))
-    });
-    findings
+    }
 }
 
 #[cfg(test)]

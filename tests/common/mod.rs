@@ -4,10 +4,9 @@
 use bevy_ecs::prelude::*;
 use deposit::model::cell_list::OVERLAP_TOLERANCE;
 use deposit::model::components::{ColourState, ParticleIndex, Position};
-use deposit::model::resources::Clock;
+use deposit::scene::derive;
 use deposit::scene::{LoadedScene, parse_scene};
-use deposit::systems::schedule::build_schedule;
-use deposit::sim::setup::{build_world, derive};
+use deposit::sim::Simulation;
 use glam::DVec2;
 
 /// A scene with the paper's particles, angle and area fraction in a smaller
@@ -99,16 +98,14 @@ pub fn run_checked(loaded: &deposit::scene::LoadedScene, check_every: u64) -> Ve
     let derived = derive(scene);
     let rp = scene.particles.radius_um;
     let limit = derived.droplet.initial_fixing_radius_um + rp;
-    let mut world = build_world(scene, 5).unwrap();
-    let mut schedule = build_schedule(&scene.effects);
-    let (mut positions, mut states) = snapshot(&mut world);
+    let mut sim = Simulation::new(scene, 5).unwrap();
+    let (mut positions, mut states) = snapshot(sim.world_mut());
     assert_eq!(positions.len(), scene.particles.count as usize);
     assert_valid_configuration(&positions, rp, limit, "start");
     assert!(states.iter().all(|s| *s == ColourState::Green));
     for tick in 1..=derived.total_ticks {
-        world.resource_mut::<Clock>().tick = tick;
-        schedule.run(&mut world);
-        let (new_positions, new_states) = snapshot(&mut world);
+        sim.step();
+        let (new_positions, new_states) = snapshot(sim.world_mut());
         assert_eq!(
             new_positions.len(),
             positions.len(),

@@ -1,207 +1,12 @@
-//! Pictures of a run: the final structure (every disc to scale, coloured by
-//! state) and the density profiles. Drawn with `plotters`; text uses the
-//! embedded DejaVu Sans font, so no system fonts are needed.
+//! Charts: density profiles, the fixing radius and ring front, sweeps, and
+//! error against cost.
 
 use std::path::Path;
-use std::sync::Once;
 
-use glam::DVec2;
-use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::model::components::ColourState;
-use crate::analysis::ensemble::Stat;
-
-/// Colour of each state in every picture.
-pub fn state_colour(state: ColourState) -> RGBColor {
-    match state {
-        ColourState::Green => RGBColor(46, 160, 67),
-        ColourState::Yellow => RGBColor(230, 180, 0),
-        ColourState::Black => RGBColor(0, 0, 0),
-        ColourState::Red => RGBColor(200, 30, 30),
-    }
-}
-
-fn register_font() {
-    static ONCE: Once = Once::new();
-    ONCE.call_once(|| {
-        // DejaVu Sans is a valid font: registration cannot fail.
-        let _ = plotters::style::register_font(
-            "sans-serif",
-            FontStyle::Normal,
-            dejavu::sans::regular(),
-        );
-    });
-}
-
-fn plot_error(e: impl std::fmt::Display) -> anyhow::Error {
-    anyhow::anyhow!("drawing failed: {e}")
-}
-
-/// The legend every plot draws: a framed, translucent box at `position`.
-fn draw_legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
-    chart: &mut ChartContext<'a, DB, CT>,
-    position: SeriesLabelPosition,
-    font_px: u32,
-) -> anyhow::Result<()> {
-    chart
-        .configure_series_labels()
-        .position(position)
-        .label_font(("sans-serif", font_px))
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .draw()
-        .map_err(plot_error)?;
-    Ok(())
-}
-
-/// What the structure picture shows.
-pub struct Structure<'a> {
-    /// Disc centres, um.
-    pub positions: &'a [DVec2],
-    /// States, same order.
-    pub states: &'a [ColourState],
-    /// Contact radius `R`, um.
-    pub contact_radius_um: f64,
-    /// Particle radius `r_p`, um.
-    pub particle_radius_um: f64,
-    /// Caption.
-    pub title: String,
-    /// Drawing size: pixels per contact radius `R` (about; the disc radius is
-    /// rounded to whole pixels). 1200 for `final.png`.
-    pub pixels_per_contact_radius: f64,
-}
-
-impl Structure<'_> {
-    /// Pixels per um: a disc radius of a whole number of pixels (at least 1)
-    /// so that discs keep their size relations.
-    fn scale(&self) -> f64 {
-        let pixels = (self.pixels_per_contact_radius * self.particle_radius_um
-            / self.contact_radius_um)
-            .round()
-            .clamp(1.0, 12.0);
-        pixels / self.particle_radius_um
-    }
-
-    fn size(&self) -> (u32, u32) {
-        let side = (2.0 * self.contact_radius_um * self.scale()).ceil() as u32 + 80;
-        (side, side + 40)
-    }
-
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> anyhow::Result<()> {
-        root.fill(&WHITE).map_err(plot_error)?;
-        let scale = self.scale();
-        let (side, _) = self.size();
-        let centre = (side as f64 / 2.0, side as f64 / 2.0 + 40.0);
-        let to_px = |p: DVec2| {
-            (
-                (centre.0 + p.x * scale).round() as i32,
-                (centre.1 - p.y * scale).round() as i32,
-            )
-        };
-        root.draw(&Text::new(
-            self.title.clone(),
-            (20, 12),
-            ("sans-serif", 24).into_font(),
-        ))
-        .map_err(plot_error)?;
-        let contact = (self.contact_radius_um * scale).round() as i32;
-        root.draw(&Circle::new(
-            to_px(DVec2::ZERO),
-            contact,
-            ShapeStyle::from(&RGBColor(150, 150, 150)).stroke_width(2),
-        ))
-        .map_err(plot_error)?;
-        let radius = (self.particle_radius_um * scale).round() as i32;
-        for (p, s) in self.positions.iter().zip(self.states) {
-            root.draw(&Circle::new(to_px(*p), radius, state_colour(*s).filled()))
-                .map_err(plot_error)?;
-        }
-        // Legend and scale bar.
-        let mut x = 20;
-        let y = side as i32 + 20;
-        for s in ColourState::ALL {
-            root.draw(&Circle::new((x, y), 8, state_colour(s).filled()))
-                .map_err(plot_error)?;
-            root.draw(&Text::new(
-                s.name(),
-                (x + 14, y - 9),
-                ("sans-serif", 18).into_font(),
-            ))
-            .map_err(plot_error)?;
-            x += 110;
-        }
-        let bar_um = (self.contact_radius_um / 6.0).round().max(1.0);
-        let bar_px = (bar_um * scale).round() as i32;
-        let bar_x = side as i32 - 40 - bar_px;
-        root.draw(&PathElement::new(
-            vec![(bar_x, y), (bar_x + bar_px, y)],
-            BLACK.stroke_width(4),
-        ))
-        .map_err(plot_error)?;
-        root.draw(&Text::new(
-            format!("{bar_um} um"),
-            (bar_x, y - 30),
-            ("sans-serif", 18).into_font(),
-        ))
-        .map_err(plot_error)?;
-        Ok(())
-    }
-
-    /// Writes several pictures as panels of one PNG, three to a row.
-    pub fn write_panels_png(panels: &[Structure], path: &Path) -> anyhow::Result<()> {
-        register_font();
-        let Some(first) = panels.first() else {
-            return Ok(());
-        };
-        let (w, h) = first.size();
-        let columns = panels.len().min(3);
-        let rows = panels.len().div_ceil(3);
-        let root =
-            BitMapBackend::new(path, (w * columns as u32, h * rows as u32)).into_drawing_area();
-        root.fill(&WHITE).map_err(plot_error)?;
-        let areas = root.split_evenly((rows, columns));
-        for (panel, area) in panels.iter().zip(&areas) {
-            panel.draw(area)?;
-        }
-        root.present().map_err(plot_error)?;
-        Ok(())
-    }
-
-    /// Writes the pictures as the frames of an animated GIF (`delay_ms` per frame).
-    pub fn write_gif(frames: &[Structure], path: &Path, delay_ms: u32) -> anyhow::Result<()> {
-        register_font();
-        let Some(first) = frames.first() else {
-            return Ok(());
-        };
-        let root = BitMapBackend::gif(path, first.size(), delay_ms)
-            .map_err(plot_error)?
-            .into_drawing_area();
-        for frame in frames {
-            frame.draw(&root)?;
-            root.present().map_err(plot_error)?;
-        }
-        Ok(())
-    }
-
-    /// Writes the picture as PNG.
-    pub fn write_png(&self, path: &Path) -> anyhow::Result<()> {
-        register_font();
-        let root = BitMapBackend::new(path, self.size()).into_drawing_area();
-        self.draw(&root)?;
-        root.present().map_err(plot_error)?;
-        Ok(())
-    }
-
-    /// Writes the picture as SVG.
-    pub fn write_svg(&self, path: &Path) -> anyhow::Result<()> {
-        register_font();
-        let root = SVGBackend::new(path, self.size()).into_drawing_area();
-        self.draw(&root)?;
-        root.present().map_err(plot_error)?;
-        Ok(())
-    }
-}
+use super::{SERIES_COLOURS, draw_legend, plot_error, register_font};
+use crate::analysis::ensemble::{FrontRow, Stat};
 
 /// Draws the density profiles (mean with standard-deviation bars) at the
 /// requested times into a PNG.
@@ -269,27 +74,39 @@ pub fn write_profile_png(
     Ok(())
 }
 
-/// Log-log plot of each error measure against wall seconds (one line per
-/// measure, error bars where the measure is statistical) into a PNG.
-pub fn write_convergence_png(
+/// One line of a log-log chart: its name and `(x, y, y uncertainty)` points,
+/// in the order the line joins them.
+pub struct ErrorSeries {
+    /// Legend name.
+    pub name: String,
+    /// The points.
+    pub points: Vec<(f64, f64, Option<f64>)>,
+}
+
+/// Log-log chart of each series (error against cost: one line per measure,
+/// error bars where the measure is statistical) into a PNG; points with a
+/// non-positive coordinate are left out.
+pub fn write_error_vs_cost_png(
     path: &Path,
     title: &str,
-    rows: &[crate::studies::convergence::Row],
+    x_desc: &str,
+    y_desc: &str,
+    series: &[ErrorSeries],
 ) -> anyhow::Result<()> {
     register_font();
-    let positive: Vec<_> = rows
-        .iter()
-        .filter(|r| r.error > 0.0 && r.wall_s > 0.0)
-        .collect();
+    let positive = |&(x, y, _): &(f64, f64, Option<f64>)| x > 0.0 && y > 0.0;
     let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-    for r in &positive {
-        x0 = x0.min(r.wall_s);
-        x1 = x1.max(r.wall_s);
-        let lo = (r.error - r.uncertainty.unwrap_or(0.0)).max(r.error * 0.1);
-        y0 = y0.min(lo);
-        y1 = y1.max(r.error + r.uncertainty.unwrap_or(0.0));
+    for &(x, y, u) in series
+        .iter()
+        .flat_map(|s| &s.points)
+        .filter(|p| positive(p))
+    {
+        x0 = x0.min(x);
+        x1 = x1.max(x);
+        y0 = y0.min((y - u.unwrap_or(0.0)).max(y * 0.1));
+        y1 = y1.max(y + u.unwrap_or(0.0));
     }
-    if positive.is_empty() {
+    if x0 > x1 {
         (x0, x1, y0, y1) = (1e-3, 1.0, 1e-3, 1.0);
     }
     let root = BitMapBackend::new(path, (1100, 750)).into_drawing_area();
@@ -306,47 +123,25 @@ pub fn write_convergence_png(
         .map_err(plot_error)?;
     chart
         .configure_mesh()
-        .x_desc("wall time, s")
-        .y_desc("error")
+        .x_desc(x_desc)
+        .y_desc(y_desc)
         .label_style(("sans-serif", 16))
         .axis_desc_style(("sans-serif", 20))
         .draw()
         .map_err(plot_error)?;
-    let mut measures: Vec<&str> = Vec::new();
-    for r in &positive {
-        if !measures.contains(&r.measure.as_str()) {
-            measures.push(&r.measure);
+    for (k, s) in series.iter().enumerate() {
+        let colour = SERIES_COLOURS[k % SERIES_COLOURS.len()].to_rgba();
+        let points: Vec<_> = s.points.iter().copied().filter(positive).collect();
+        if points.is_empty() {
+            continue;
         }
-    }
-    const COLOURS: [RGBColor; 10] = [
-        RGBColor(31, 119, 180),
-        RGBColor(255, 127, 14),
-        RGBColor(44, 160, 44),
-        RGBColor(214, 39, 40),
-        RGBColor(148, 103, 189),
-        RGBColor(140, 86, 75),
-        RGBColor(227, 119, 194),
-        RGBColor(127, 127, 127),
-        RGBColor(188, 189, 34),
-        RGBColor(23, 190, 207),
-    ];
-    for (k, measure) in measures.iter().enumerate() {
-        let colour = COLOURS[k % COLOURS.len()].to_rgba();
-        let mut points: Vec<&&crate::studies::convergence::Row> =
-            positive.iter().filter(|r| r.measure == *measure).collect();
-        // Along the ladder: coarse to fine time step, then more repeats.
-        points.sort_by(|a, b| {
-            b.time_step_s
-                .total_cmp(&a.time_step_s)
-                .then(a.repeats.cmp(&b.repeats))
-        });
         chart
             .draw_series(LineSeries::new(
-                points.iter().map(|r| (r.wall_s, r.error)),
+                points.iter().map(|&(x, y, _)| (x, y)),
                 colour.stroke_width(2),
             ))
             .map_err(plot_error)?
-            .label(*measure)
+            .label(s.name.as_str())
             .legend(move |(x, y)| {
                 PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
             });
@@ -354,20 +149,13 @@ pub fn write_convergence_png(
             .draw_series(
                 points
                     .iter()
-                    .map(|r| Circle::new((r.wall_s, r.error), 4, colour.filled())),
+                    .map(|&(x, y, _)| Circle::new((x, y), 4, colour.filled())),
             )
             .map_err(plot_error)?;
         chart
-            .draw_series(points.iter().filter_map(|r| {
-                r.uncertainty.map(|u| {
-                    ErrorBar::new_vertical(
-                        r.wall_s,
-                        (r.error - u).max(r.error * 0.1),
-                        r.error,
-                        r.error + u,
-                        colour.filled(),
-                        6,
-                    )
+            .draw_series(points.iter().filter_map(|&(x, y, u)| {
+                u.map(|u| {
+                    ErrorBar::new_vertical(x, (y - u).max(y * 0.1), y, y + u, colour.filled(), 6)
                 })
             }))
             .map_err(plot_error)?;
@@ -383,7 +171,7 @@ pub fn write_front_png(
     path: &Path,
     title: &str,
     drying_time_s: f64,
-    front: &[crate::analysis::ensemble::FrontRow],
+    front: &[FrontRow],
     critical_time_fraction: Option<f64>,
 ) -> anyhow::Result<()> {
     register_font();
@@ -409,7 +197,7 @@ pub fn write_front_png(
         .axis_desc_style(("sans-serif", 20))
         .draw()
         .map_err(plot_error)?;
-    let t = |f: &crate::analysis::ensemble::FrontRow| f.time_s / drying_time_s;
+    let t = |f: &FrontRow| f.time_s / drying_time_s;
     let band: Vec<(f64, f64)> = front
         .iter()
         .map(|f| (t(f), f.inner_front_um.mean + f.inner_front_um.sd_or_zero()))

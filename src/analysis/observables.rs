@@ -1,0 +1,218 @@
+//! The headline numbers of a run (MODEL.md "What a run measures"), in one
+//! table, [`OBSERVABLES`]: its order is the order of `summary.json`, of the
+//! printed summary and of `sweep.csv`, its names are the keys there. Adding an
+//! observable is one entry in this table.
+
+use crate::analysis::observe;
+use crate::analysis::repeat::FrontSample;
+use crate::model::cell_list::CellList;
+use crate::model::resources::Droplet;
+
+/// Final peak density below this multiple of the centre density means "no ring".
+pub const RING_CONTRAST: f64 = 1.3;
+
+/// What the observables of one repeat are computed from: its final
+/// configuration (in the cell list), final profile and front samples, and the
+/// ring analysis every ring quantity shares.
+pub struct MeasureContext<'a> {
+    /// The droplet.
+    pub droplet: &'a Droplet,
+    /// Number of particles.
+    pub count: f64,
+    /// The final configuration.
+    pub cells: &'a CellList,
+    /// The final density profile.
+    pub profile: &'a [f64],
+    /// The front samples of the run.
+    pub front: &'a [FrontSample],
+    /// Largest bin of the final profile.
+    pub peak_density: f64,
+    /// Mean of the final profile's bins with `rt < 0.5`.
+    pub centre_density: f64,
+    /// Whether a ring formed: peak >= [`RING_CONTRAST`] x centre density.
+    pub has_ring: bool,
+    /// Final inner front `r_in`, um.
+    pub inner_front_um: f64,
+}
+
+/// One observable: its `summary.json` key, its label in the printed summary,
+/// and how it is computed (`None`: absent in this repeat, e.g. without a ring).
+pub struct ObservableInfo {
+    /// Key in `summary.json` and column stem in `sweep.csv`.
+    pub name: &'static str,
+    /// Label in the printed summary.
+    pub label: &'static str,
+    /// The value of one repeat.
+    pub compute: fn(&MeasureContext) -> Option<f64>,
+}
+
+/// Every headline observable, in output order.
+pub const OBSERVABLES: [ObservableInfo; 9] = [
+    ObservableInfo {
+        name: "peak_density",
+        label: "peak density",
+        compute: |c| Some(c.peak_density),
+    },
+    ObservableInfo {
+        name: "centre_density",
+        label: "centre density",
+        compute: |c| Some(c.centre_density),
+    },
+    ObservableInfo {
+        name: "ring_density",
+        label: "ring density",
+        compute: |c| c.has_ring.then(|| ring_density(c)),
+    },
+    ObservableInfo {
+        name: "plateau_packing_fraction",
+        label: "plateau packing",
+        compute: |c| {
+            let (r, rp) = (c.droplet.contact_radius_um, c.droplet.particle_radius_um);
+            Some(c.peak_density * std::f64::consts::PI * rp * rp * c.count / (r * r))
+        },
+    },
+    ObservableInfo {
+        name: "ring_packing_fraction",
+        label: "ring packing",
+        compute: |c| {
+            let rp = c.droplet.particle_radius_um;
+            c.has_ring
+                .then(|| observe::ring_packing_fraction(c.cells.positions(), rp, c.inner_front_um))
+                .flatten()
+        },
+    },
+    ObservableInfo {
+        name: "ring_hexatic_order",
+        label: "ring |psi6|",
+        compute: |c| {
+            let rp = c.droplet.particle_radius_um;
+            c.has_ring
+                .then(|| observe::mean_ring_hexatic_order(c.cells, rp, c.inner_front_um))
+                .flatten()
+        },
+    },
+    ObservableInfo {
+        name: "inner_front_over_r",
+        label: "r_in / R (final)",
+        compute: |c| Some(c.inner_front_um / c.droplet.contact_radius_um),
+    },
+    ObservableInfo {
+        name: "critical_time_fraction",
+        label: "t_cri / t_max",
+        compute: |c| critical(c).map(|f| f.time_s / c.droplet.drying_time_s),
+    },
+    ObservableInfo {
+        name: "critical_radius_over_r",
+        label: "r_cri / R",
+        compute: |c| critical(c).map(|f| f.fixing_radius_um / c.droplet.contact_radius_um),
+    },
+];
+
+/// Position of the observable `name` in [`OBSERVABLES`], if it is one.
+pub fn index_of(name: &str) -> Option<usize> {
+    OBSERVABLES.iter().position(|o| o.name == name)
+}
+
+/// The measured numbers of one repeat, in [`OBSERVABLES`] order (`None` where
+/// absent), plus whether a ring formed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Observables {
+    /// One value per entry of [`OBSERVABLES`].
+    pub values: [Option<f64>; OBSERVABLES.len()],
+    /// Whether a ring formed (peak >= 1.3 x centre density).
+    pub has_ring: bool,
+    /// Final count per state (green, yellow, black, red).
+    pub final_counts: [u64; 4],
+}
+
+impl Observables {
+    /// The value of the observable `name` (panics on a name not in the table:
+    /// a programming error, caught by the tests).
+    pub fn get(&self, name: &str) -> Option<f64> {
+        self.values[index_of(name).unwrap_or_else(|| panic!("no observable `{name}`"))]
+    }
+}
+
+/// Mean of the final profile's bins whose centres lie between `r_in / R` and
+/// `R_f(0) / R` (a ring narrower than a bin: the bin holding its middle).
+fn ring_density(c: &MeasureContext) -> f64 {
+    let bins = c.profile.len();
+    let centre_of = |k: usize| (k as f64 + 0.5) / bins as f64;
+    let r = c.droplet.contact_radius_um;
+    let (lo, hi) = (c.inner_front_um / r, c.droplet.initial_fixing_radius_um / r);
+    let inside: Vec<f64> = (0..bins)
+        .filter(|&k| centre_of(k) >= lo && centre_of(k) <= hi)
+        .map(|k| c.profile[k])
+        .collect();
+    if inside.is_empty() {
+        let mid = 0.5 * (lo + hi);
+        c.profile[((mid * bins as f64) as usize).min(bins - 1)]
+    } else {
+        inside.iter().sum::<f64>() / inside.len() as f64
+    }
+}
+
+/// The front sample at `t_cri`: the first with `R_f(t) <= r_in(t) < R_f(0)`
+/// (only when a ring formed).
+fn critical<'a>(c: &MeasureContext<'a>) -> Option<&'a FrontSample> {
+    let rf0 = c.droplet.initial_fixing_radius_um;
+    c.front
+        .iter()
+        .filter(|_| c.has_ring)
+        .find(|f| f.inner_front_um < rf0 && f.fixing_radius_um <= f.inner_front_um)
+}
+
+/// The observables of one repeat from its final configuration, final profile
+/// and front samples.
+pub fn measure(
+    droplet: &Droplet,
+    cells: &CellList,
+    profile: &[f64],
+    front: &[FrontSample],
+) -> Observables {
+    let bins = profile.len();
+    let centre_of = |k: usize| (k as f64 + 0.5) / bins as f64;
+    let peak_density = profile.iter().copied().fold(0.0, f64::max);
+    let centre: Vec<f64> = (0..bins)
+        .filter(|&k| centre_of(k) < 0.5)
+        .map(|k| profile[k])
+        .collect();
+    let centre_density = centre.iter().sum::<f64>() / centre.len().max(1) as f64;
+    let context = MeasureContext {
+        droplet,
+        count: cells.len() as f64,
+        cells,
+        profile,
+        front,
+        peak_density,
+        centre_density,
+        has_ring: peak_density >= RING_CONTRAST * centre_density,
+        inner_front_um: front
+            .last()
+            .map(|f| f.inner_front_um)
+            .unwrap_or(droplet.initial_fixing_radius_um),
+    };
+    Observables {
+        values: OBSERVABLES.map(|o| (o.compute)(&context)),
+        has_ring: context.has_ring,
+        final_counts: observe::state_counts(cells.states()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_are_unique_and_the_readme_documents_each() {
+        let readme = include_str!("../../README.md");
+        for (k, o) in OBSERVABLES.iter().enumerate() {
+            assert_eq!(index_of(o.name), Some(k), "duplicate name {}", o.name);
+            assert!(
+                readme.contains(o.name),
+                "README does not mention {}",
+                o.name
+            );
+        }
+    }
+}

@@ -1,0 +1,64 @@
+//! What one repeat produced: the samples taken during the run, the final
+//! configuration, the numerical counters and the headline numbers.
+
+use glam::DVec2;
+
+use crate::analysis::observables::Observables;
+use crate::model::components::ColourState;
+use crate::model::resources::NumericsCounters;
+
+/// One sample of the fixing radius and the ring front.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FrontSample {
+    /// Time `j dt` after tick `j`, s.
+    pub time_s: f64,
+    /// `R_f(t)` from the formula, um.
+    pub fixing_radius_um: f64,
+    /// Measured inner front `r_in(t)`, um.
+    pub inner_front_um: f64,
+}
+
+/// The configuration at one instant (kept for the evolution picture and the
+/// animation).
+#[derive(Debug, Clone)]
+pub struct Snapshot {
+    /// Time as a fraction of `t_max`.
+    pub time_fraction: f64,
+    /// Positions, um, by particle index.
+    pub positions: Vec<DVec2>,
+    /// States, by particle index.
+    pub states: Vec<ColourState>,
+}
+
+/// Everything one repeat produced.
+#[derive(Debug, Clone)]
+pub struct RepeatOutput {
+    /// Repeat number (0-based).
+    pub repeat: u32,
+    /// Seed of its Mersenne Twister.
+    pub seed: u64,
+    /// Density profile per requested time (same order as the scene's list).
+    pub profiles: Vec<Vec<f64>>,
+    /// Final density profile.
+    pub final_profile: Vec<f64>,
+    /// Configurations at the profile times (repeat 0 of a scene with pictures only).
+    pub snapshots: Vec<Snapshot>,
+    /// Configurations for the animation (repeat 0 of an animated scene only).
+    pub animation: Vec<Snapshot>,
+    /// `R_f` and `r_in` samples.
+    pub front: Vec<FrontSample>,
+    /// Final positions, um, by particle index.
+    pub final_positions: Vec<DVec2>,
+    /// Final states, by particle index.
+    pub final_states: Vec<ColourState>,
+    /// What the numerics had to do.
+    pub counters: NumericsCounters,
+    /// Ticks actually stepped (fewer than nominal after a fixed-point stop).
+    pub ticks_stepped: u64,
+    /// Nominal ticks `round(t_max / dt)`.
+    pub total_ticks: u64,
+    /// The measured numbers.
+    pub observables: Observables,
+    /// Wall-clock seconds of this repeat.
+    pub wall_s: f64,
+}

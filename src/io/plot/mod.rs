@@ -1,0 +1,76 @@
+//! Pictures of a run: the final structure (every disc to scale, coloured by
+//! state) and the density profiles. Drawn with `plotters`; text uses the
+//! embedded DejaVu Sans font, so no system fonts are needed.
+
+//!
+//! * [`structure`]: the deposit itself, every disc to scale;
+//! * [`charts`]: profiles, fronts, sweeps and error-against-cost charts.
+
+use std::sync::Once;
+
+use plotters::prelude::*;
+
+use crate::model::components::ColourState;
+
+mod charts;
+mod structure;
+
+pub use charts::*;
+pub use structure::Structure;
+
+/// Line colours of the charts with several series.
+pub(crate) const SERIES_COLOURS: [RGBColor; 10] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
+];
+
+/// Colour of each state in every picture.
+pub fn state_colour(state: ColourState) -> RGBColor {
+    match state {
+        ColourState::Green => RGBColor(46, 160, 67),
+        ColourState::Yellow => RGBColor(230, 180, 0),
+        ColourState::Black => RGBColor(0, 0, 0),
+        ColourState::Red => RGBColor(200, 30, 30),
+    }
+}
+
+pub(crate) fn register_font() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        // DejaVu Sans is a valid font: registration cannot fail.
+        let _ = plotters::style::register_font(
+            "sans-serif",
+            FontStyle::Normal,
+            dejavu::sans::regular(),
+        );
+    });
+}
+
+pub(crate) fn plot_error(e: impl std::fmt::Display) -> anyhow::Error {
+    anyhow::anyhow!("drawing failed: {e}")
+}
+
+/// The legend every plot draws: a framed, translucent box at `position`.
+pub(crate) fn draw_legend<'a, DB: DrawingBackend + 'a, CT: plotters::coord::CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    position: SeriesLabelPosition,
+    font_px: u32,
+) -> anyhow::Result<()> {
+    chart
+        .configure_series_labels()
+        .position(position)
+        .label_font(("sans-serif", font_px))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(plot_error)?;
+    Ok(())
+}

@@ -1,0 +1,58 @@
+//! Quantities derived from a validated scene that the setup, `deposit check`
+//! and the statistics share: the droplet resource, the tick count, the
+//! diffusion step, and how many particles fit.
+
+use super::schema::Scene;
+use crate::model::physics;
+use crate::model::resources::Droplet;
+
+/// Random sequential addition in a bounded region jams at an area fraction of
+/// about 0.547 (Feder 1980); no scene asking for more can be placed.
+pub const RSA_JAMMING_FRACTION: f64 = 0.547;
+
+/// Quantities derived from a scene.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Derived {
+    /// The droplet resource.
+    pub droplet: Droplet,
+    /// Number of ticks `round(t_max / dt)`.
+    pub total_ticks: u64,
+    /// Diffusion step length, um (0 when diffusion is off).
+    pub diffusion_step_um: f64,
+    /// Radius of the disc holding the initial centres, `R_f(0) - r_p`, um.
+    pub placement_radius_um: f64,
+    /// Estimated RSA capacity of that disc.
+    pub rsa_capacity: u64,
+}
+
+/// Derives the resources' numbers from a validated scene.
+pub fn derive(scene: &Scene) -> Derived {
+    let theta0 = scene.droplet.contact_angle_deg.to_radians();
+    let rp = scene.particles.radius_um;
+    let rf0 = physics::initial_fixing_radius(scene.droplet.contact_radius_um, rp, theta0)
+        .expect("validated scenes have a real R_f(0)");
+    let placement = rf0 - rp;
+    // Discs may reach r_p beyond the centres' disc; count that area too.
+    let capacity = (RSA_JAMMING_FRACTION * (placement + rp).powi(2) / (rp * rp)).floor() as u64;
+    let diffusion_step_um = match (&scene.diffusion, scene.effects.diffusion) {
+        (Some(d), true) => {
+            (d.step.msd_factor() * d.diffusivity_um2_per_s * scene.time_step_s).sqrt()
+        }
+        _ => 0.0,
+    };
+    Derived {
+        droplet: Droplet {
+            contact_radius_um: scene.droplet.contact_radius_um,
+            initial_contact_angle_rad: theta0,
+            drying_time_s: scene.droplet.drying_time_s,
+            particle_radius_um: rp,
+            initial_fixing_radius_um: rf0,
+        },
+        total_ticks: (scene.droplet.drying_time_s / scene.time_step_s)
+            .round()
+            .max(1.0) as u64,
+        diffusion_step_um,
+        placement_radius_um: placement,
+        rsa_capacity: capacity,
+    }
+}

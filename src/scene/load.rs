@@ -1,0 +1,271 @@
+//! Reading scenes: parsing RON text, loading files and the built-in scene,
+//! writing a scene back, and locating a field's line for error messages.
+
+use std::fmt;
+use std::path::Path;
+
+use super::schema::Scene;
+use super::validate::validate;
+
+/// The built-in default scene (also `scenes/default.ron`).
+pub const DEFAULT_SCENE: &str = include_str!("../../scenes/default.ron");
+/// Name under which the built-in scene is reported.
+pub const DEFAULT_SCENE_NAME: &str = "<built-in default scene>";
+
+/// A scene error: where, which field, what is wrong and what would be valid.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SceneError {
+    /// The scene file (or the built-in scene's name).
+    pub file: String,
+    /// Dotted path of the field, when known (`droplet.contact_angle_deg`).
+    pub field: Option<String>,
+    /// 1-based line and column, when known.
+    pub location: Option<(usize, usize)>,
+    /// What is wrong and what would be valid.
+    pub message: String,
+}
+
+impl fmt::Display for SceneError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.file)?;
+        if let Some((line, col)) = self.location {
+            write!(f, ":{line}:{col}")?;
+        }
+        write!(f, ": ")?;
+        if let Some(field) = &self.field {
+            write!(f, "field `{field}`: ")?;
+        }
+        write!(f, "{}", self.message)
+    }
+}
+
+impl std::error::Error for SceneError {}
+
+/// A scene with the text it came from, so that later errors can point at lines.
+#[derive(Debug, Clone)]
+pub struct LoadedScene {
+    /// The parsed, validated scene.
+    pub scene: Scene,
+    /// Where it came from (a path or [`DEFAULT_SCENE_NAME`]).
+    pub origin: String,
+    source: String,
+}
+
+impl LoadedScene {
+    /// An error about `field` (dotted path), located in the source text.
+    pub fn error(&self, field: &str, message: impl Into<String>) -> SceneError {
+        field_error(&self.origin, &self.source, field, message.into())
+    }
+
+    /// The text the scene was parsed from.
+    pub fn source(&self) -> &str {
+        &self.source
+    }
+
+    /// Re-validates after command-line overrides.
+    pub fn revalidate(&self) -> Result<(), SceneError> {
+        validate(&self.scene, &self.origin, &self.source)
+    }
+}
+
+/// RON options of every scene and sweep file (`implicit_some` on by default).
+pub(crate) fn ron_options() -> ron::Options {
+    ron::Options::default().with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
+}
+
+/// Parses and validates scene text; `origin` names it in errors.
+pub fn parse_scene(source: &str, origin: &str) -> Result<LoadedScene, SceneError> {
+    let scene: Scene = ron_options().from_str(source).map_err(|e| SceneError {
+        file: origin.to_string(),
+        field: None,
+        location: Some((e.span.start.line, e.span.start.col)),
+        message: describe_ron_error(&e.code),
+    })?;
+    validate(&scene, origin, source)?;
+    Ok(LoadedScene {
+        scene,
+        origin: origin.to_string(),
+        source: source.to_string(),
+    })
+}
+
+/// Loads a scene file, or the built-in default scene when `path` is `None`.
+pub fn load_scene(path: Option<&Path>) -> Result<LoadedScene, SceneError> {
+    match path {
+        None => parse_scene(DEFAULT_SCENE, DEFAULT_SCENE_NAME),
+        Some(path) => {
+            let origin = path.display().to_string();
+            let source = std::fs::read_to_string(path).map_err(|e| SceneError {
+                file: origin.clone(),
+                field: None,
+                location: None,
+                message: format!("cannot read the scene file: {e}"),
+            })?;
+            parse_scene(&source, &origin)
+        }
+    }
+}
+
+/// The scene as RON text that loads back to the same scene.
+pub fn to_ron(scene: &Scene) -> String {
+    let config = ron::ser::PrettyConfig::new()
+        .struct_names(true)
+        .extensions(ron::extensions::Extensions::IMPLICIT_SOME);
+    ron_options()
+        .to_string_pretty(scene, config)
+        .expect("a Scene always serialises: it holds only numbers, strings and booleans")
+}
+
+fn describe_ron_error(code: &ron::Error) -> String {
+    match code {
+        ron::Error::NoSuchStructField {
+            expected,
+            found,
+            outer,
+        } => format!(
+            "unknown field `{found}`{}; valid fields are: {}",
+            outer
+                .as_ref()
+                .map(|o| format!(" in `{o}`"))
+                .unwrap_or_default(),
+            expected.join(", ")
+        ),
+        ron::Error::MissingStructField { field, outer } => format!(
+            "missing required field `{field}`{}",
+            outer
+                .as_ref()
+                .map(|o| format!(" in `{o}`"))
+                .unwrap_or_default()
+        ),
+        other => format!("{other} (see scenes/default.ron for a complete, commented scene)"),
+    }
+}
+
+/// Finds the line and column of the last path component of `field` in `source`,
+/// searching after the earlier components (best effort: RON keeps no spans
+/// after parsing).
+fn locate(source: &str, field: &str) -> Option<(usize, usize)> {
+    let mut from = 0;
+    for part in field.split('.') {
+        let found = find_key(&source[from..], part)?;
+        from += found;
+    }
+    let line = source[..from].matches('\n').count() + 1;
+    let col = from - source[..from].rfind('\n').map(|i| i + 1).unwrap_or(0) + 1;
+    Some((line, col))
+}
+
+/// Byte offset of `key` used as a field name (`key:`), outside comments.
+fn find_key(text: &str, key: &str) -> Option<usize> {
+    let mut offset = 0;
+    for line in text.split_inclusive('\n') {
+        let code = line.split("//").next().unwrap_or("");
+        let mut search = 0;
+        while let Some(pos) = code[search..].find(key) {
+            let start = search + pos;
+            let end = start + key.len();
+            let before_ok = start == 0 || !is_ident(code.as_bytes()[start - 1]);
+            let after = code[end..].trim_start();
+            if before_ok
+                && after.starts_with(':')
+                && (end == code.len() || !is_ident(code.as_bytes()[end]))
+            {
+                return Some(offset + start);
+            }
+            search = end;
+        }
+        offset += line.len();
+    }
+    None
+}
+
+fn is_ident(b: u8) -> bool {
+    b.is_ascii_alphanumeric() || b == b'_'
+}
+
+pub(super) fn field_error(origin: &str, source: &str, field: &str, message: String) -> SceneError {
+    SceneError {
+        file: origin.to_string(),
+        field: Some(field.to_string()),
+        location: locate(source, field),
+        message,
+    }
+}
+
+/// One line describing a scene, for `deposit scenes`.
+pub fn describe(scene: &Scene) -> String {
+    let e = &scene.effects;
+    let effects: String = [
+        (e.advection, 'A'),
+        (e.diffusion, 'D'),
+        (e.capillary_attraction, 'C'),
+    ]
+    .iter()
+    .filter(|(on, _)| *on)
+    .map(|(_, c)| *c)
+    .collect();
+    format!(
+        "{:<10} effects {:<3} N_p {:>7}  R {:>6} um  theta0 {:>4} deg  t_max {:>5} s  dt {:>7} s  {} repeats",
+        scene.name,
+        if effects.is_empty() { "-" } else { &effects },
+        scene.particles.count,
+        scene.droplet.contact_radius_um,
+        scene.droplet.contact_angle_deg,
+        scene.droplet.drying_time_s,
+        scene.time_step_s,
+        scene.repeats
+    )
+}
+
+/// Every `.ron` file under `root` (recursively, sorted), each with its scene
+/// or the reason it is not a valid one. Symbolic links are not followed (so a
+/// link loop cannot trap the walk), and only regular files are read (a FIFO
+/// would block).
+pub fn scenes_under(root: &Path) -> Vec<(std::path::PathBuf, Result<LoadedScene, SceneError>)> {
+    let mut files = Vec::new();
+    let mut dirs = vec![root.to_path_buf()];
+    while let Some(dir) = dirs.pop() {
+        let Ok(entries) = std::fs::read_dir(&dir) else {
+            continue;
+        };
+        for entry in entries.flatten() {
+            let Ok(kind) = entry.file_type() else {
+                continue;
+            };
+            let path = entry.path();
+            if kind.is_dir() {
+                dirs.push(path);
+            } else if kind.is_file() && path.extension().is_some_and(|e| e == "ron") {
+                files.push(path);
+            }
+        }
+    }
+    files.sort();
+    files
+        .into_iter()
+        .map(|path| {
+            let loaded = load_scene(Some(&path));
+            (path, loaded)
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_scene_parses_and_round_trips() {
+        let loaded = parse_scene(DEFAULT_SCENE, "default").unwrap();
+        let text = to_ron(&loaded.scene);
+        let again = parse_scene(&text, "again").unwrap();
+        assert_eq!(again.scene, loaded.scene);
+    }
+
+    #[test]
+    fn locate_finds_nested_fields_and_skips_comments() {
+        let src = "Scene(\n  // droplet: no\n  droplet: (\n    contact_angle_deg: 95.0,\n  ),\n)";
+        assert_eq!(locate(src, "droplet.contact_angle_deg"), Some((4, 5)));
+        assert_eq!(locate(src, "droplet"), Some((3, 3)));
+    }
+}

@@ -1,0 +1,280 @@
+//! The scene schema: one run's droplet, particles, effects, numerics and
+//! outputs, with units in the field names (MODEL.md's parameters). Every
+//! default is written once, in the `Default` of its section.
+
+use serde::{Deserialize, Serialize};
+
+/// One run: droplet, particles, effects, numerics and outputs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// Short name; the default output folder is `runs/<name>`.
+    pub name: String,
+    /// The drying droplet.
+    pub droplet: DropletSpec,
+    /// The colloidal particles.
+    pub particles: ParticleSpec,
+    /// Which movement mechanisms run (fixing radius and transitions always do).
+    pub effects: Effects,
+    /// Diffusion parameters; required when `effects.diffusion` is true.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub diffusion: Option<DiffusionSpec>,
+    /// Capillary attraction parameters; required when `effects.capillary_attraction` is true.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub capillary: Option<CapillarySpec>,
+    /// Time step `dt`, s (paper: 1e-4). The run has `round(t_max / dt)` ticks.
+    pub time_step_s: f64,
+    /// Seed of the Mersenne Twister; repeat `k` uses a seed derived from it
+    /// (see [`repeat_seed`]).
+    pub seed: u64,
+    /// Independent repeats (default [`DEFAULT_REPEATS`]); they run in parallel.
+    #[serde(default = "default_repeats")]
+    pub repeats: u32,
+    /// What to measure and write.
+    #[serde(default)]
+    pub outputs: OutputSpec,
+    /// Numerical safeguards.
+    #[serde(default)]
+    pub numerics: NumericsSpec,
+    /// Material constants, used only by `deposit check` to test the model's
+    /// domain of validity (default: silica in water at room temperature).
+    #[serde(default)]
+    pub materials: Materials,
+}
+
+/// Material constants for the validity estimates of `deposit check` (SI units,
+/// named in the fields). Not used by the simulation itself.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Materials {
+    /// Particle density, kg/m^3 (default 2200, silica).
+    pub particle_density_kg_m3: f64,
+    /// Liquid density, kg/m^3 (default 998, water).
+    pub liquid_density_kg_m3: f64,
+    /// Liquid dynamic viscosity, Pa s (default 1.0e-3, water at 20 C).
+    pub viscosity_pa_s: f64,
+    /// Temperature, K (default 293.15).
+    pub temperature_k: f64,
+    /// Diffusivity of the vapour in air, m^2/s (default 2.4e-5, water).
+    pub vapour_diffusivity_m2_s: f64,
+    /// Saturated vapour density, kg/m^3 (default 17.3e-3, water at 20 C).
+    pub saturated_vapour_density_kg_m3: f64,
+    /// Relative humidity of the air, in [0, 1) (default 0.4).
+    pub relative_humidity: f64,
+}
+
+impl Default for Materials {
+    fn default() -> Self {
+        Self {
+            particle_density_kg_m3: 2200.0,
+            liquid_density_kg_m3: 998.0,
+            viscosity_pa_s: 1.0e-3,
+            temperature_k: 293.15,
+            vapour_diffusivity_m2_s: 2.4e-5,
+            saturated_vapour_density_kg_m3: 17.3e-3,
+            relative_humidity: 0.4,
+        }
+    }
+}
+
+/// Droplet geometry (MODEL.md "Geometry and units").
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DropletSpec {
+    /// Pinned contact-line radius `R`, um (paper: 60).
+    pub contact_radius_um: f64,
+    /// Initial contact angle `theta0`, degrees, in (0, 90) (paper: 10).
+    pub contact_angle_deg: f64,
+    /// Drying time `t_max`, s (paper: 1 and 10).
+    pub drying_time_s: f64,
+}
+
+/// The particles.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ParticleSpec {
+    /// Number of particles `N_p`, at least 1 (paper: 9000).
+    pub count: u32,
+    /// Disc radius `r_p`, um (paper: 0.35).
+    pub radius_um: f64,
+}
+
+/// Effects to enable; a disabled effect's system is not in the schedule.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Effects {
+    /// Brownian motion of green and yellow particles.
+    pub diffusion: bool,
+    /// Capillary flow carrying green particles outward.
+    pub advection: bool,
+    /// Black particles snapping to their nearest black or red neighbour.
+    pub capillary_attraction: bool,
+}
+
+/// An effect that can be switched off by name (`--without`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Effect {
+    /// Brownian motion.
+    Diffusion,
+    /// Capillary flow.
+    Advection,
+    /// Capillary attraction.
+    Capillary,
+}
+
+/// Diffusion parameters.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DiffusionSpec {
+    /// Diffusivity `D`, um^2/s (paper: 0.2, Stokes-Einstein for 0.35 um silica in water).
+    pub diffusivity_um2_per_s: f64,
+    /// Step-length convention (default `Paper`).
+    #[serde(default)]
+    pub step: StepConvention,
+}
+
+/// How the diffusion step length follows from `D` (MODEL.md "Diffusion check").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum StepConvention {
+    /// The paper's `sqrt(2 D dt)`: mean squared displacement `2 D t` in the plane
+    /// (an effective planar diffusivity of `D / 2`).
+    #[default]
+    Paper,
+    /// `sqrt(4 D dt)`: mean squared displacement `4 D t`, the planar Einstein relation.
+    Planar,
+}
+
+impl StepConvention {
+    /// Mean squared displacement per unit time per unit `D`: 2 (paper) or 4 (planar).
+    pub fn msd_factor(self) -> f64 {
+        match self {
+            Self::Paper => 2.0,
+            Self::Planar => 4.0,
+        }
+    }
+}
+
+/// Capillary attraction parameters.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CapillarySpec {
+    /// Reach `R_n` of the attraction, um, at least `2 r_p` (paper: 20 r_p = 7).
+    pub reach_um: f64,
+}
+
+/// What a run measures and writes. A missing field takes its value from
+/// [`OutputSpec::default`], the one place the defaults are written.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OutputSpec {
+    /// Times of the density profiles, as fractions of `t_max` in [0, 1]
+    /// (default 0.2, 0.4, 0.6, 0.8, 1.0).
+    pub profile_times: Vec<f64>,
+    /// Equal-width bins of `rt = r / R` on [0, 1] (default 20).
+    pub profile_bins: u32,
+    /// Number of samples of `R_f` and the ring front over the run, at least 100
+    /// (default 1000, every 0.1% of `t_max`).
+    pub front_samples: u32,
+    /// Write `final.png` and `final.svg` of the first repeat and `profile.png` (default true).
+    pub picture: bool,
+    /// Write `particles-<repeat>.csv` with every final position and state (default true).
+    pub final_positions: bool,
+    /// Frames of `animation.gif` (repeat 0, evenly spaced over the run,
+    /// coloured by state); none by default.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub animation_frames: Option<u32>,
+    /// Stream trajectories (`trajectory-<repeat>.xyz`, `.gsd`); none by default.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub trajectory: Option<TrajectorySpec>,
+}
+
+impl Default for OutputSpec {
+    fn default() -> Self {
+        Self {
+            profile_times: vec![0.2, 0.4, 0.6, 0.8, 1.0],
+            profile_bins: 20,
+            front_samples: 1000,
+            picture: true,
+            final_positions: true,
+            animation_frames: None,
+            trajectory: None,
+        }
+    }
+}
+
+/// A trajectory file format.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum TrajectoryFormat {
+    /// Extended XYZ text.
+    Xyz,
+    /// HOOMD-schema GSD.
+    Gsd,
+}
+
+impl TrajectoryFormat {
+    /// Both formats (the default).
+    pub fn both() -> Vec<TrajectoryFormat> {
+        vec![TrajectoryFormat::Xyz, TrajectoryFormat::Gsd]
+    }
+}
+
+/// Which trajectories to write.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrajectorySpec {
+    /// A frame every this many ticks (at least 1).
+    pub every_ticks: u64,
+    /// Formats to write (default both).
+    #[serde(default = "TrajectoryFormat::both")]
+    pub formats: Vec<TrajectoryFormat>,
+}
+
+/// Numerical safeguards (MODEL.md "Where the numerics bite"). A missing field
+/// takes its value from [`NumericsSpec::default`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct NumericsSpec {
+    /// Longest collision-checked sub-step of one move, in units of `r_p`, in
+    /// (0, 1] (default 0.5; see `systems/movement.rs` for why).
+    pub max_substep_rp: f64,
+    /// Stop stepping once nothing can change any more (all particles red, or
+    /// `R_f` clamped and a tick without any change); results are identical to
+    /// stepping on (default true).
+    pub stop_when_frozen: bool,
+}
+
+impl Default for NumericsSpec {
+    fn default() -> Self {
+        Self {
+            max_substep_rp: 0.5,
+            stop_when_frozen: true,
+        }
+    }
+}
+
+/// Repeats of a scene that does not say (one).
+pub const DEFAULT_REPEATS: u32 = 1;
+
+fn default_repeats() -> u32 {
+    DEFAULT_REPEATS
+}
+
+/// Seed of repeat `repeat` (0-based): SplitMix64 of `seed + repeat * golden`,
+/// so neighbouring repeats get unrelated Mersenne Twister states.
+pub fn repeat_seed(seed: u64, repeat: u32) -> u64 {
+    let mut z = seed.wrapping_add((repeat as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn repeat_seeds_differ() {
+        let seeds: std::collections::HashSet<_> = (0..100).map(|r| repeat_seed(1, r)).collect();
+        assert_eq!(seeds.len(), 100);
+    }
+}

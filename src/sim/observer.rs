@@ -1,0 +1,154 @@
+//! Sampling during a run: the density profiles at the requested times, the
+//! fixing radius and the ring front every few ticks, and the snapshots for the
+//! pictures, read from the cell list's mirrors after a tick.
+
+use crate::analysis::observe;
+use crate::analysis::repeat::{FrontSample, Snapshot};
+use crate::model::cell_list::CellList;
+use crate::model::physics;
+use crate::model::resources::Droplet;
+use crate::scene::Scene;
+
+/// Ticks after which observations are due: profile times and front samples.
+pub(super) struct SamplePlan {
+    profile_ticks: Vec<u64>,
+    front_ticks: Vec<u64>,
+    total_ticks: u64,
+}
+
+impl SamplePlan {
+    pub(super) fn new(scene: &Scene, total_ticks: u64) -> Self {
+        let profile_ticks = scene
+            .outputs
+            .profile_times
+            .iter()
+            .map(|f| (f * total_ticks as f64).round() as u64)
+            .collect();
+        let samples = scene.outputs.front_samples as u64;
+        let mut front_ticks: Vec<u64> = (0..=samples)
+            .map(|k| ((k as f64 / samples as f64) * total_ticks as f64).round() as u64)
+            .collect();
+        front_ticks.dedup();
+        Self {
+            profile_ticks,
+            front_ticks,
+            total_ticks,
+        }
+    }
+}
+
+/// State carried through the loop for observations (buffers reused).
+pub(super) struct Observer<'a> {
+    scene: &'a Scene,
+    droplet: Droplet,
+    plan: SamplePlan,
+    /// Density profile per requested time.
+    pub(super) profiles: Vec<Vec<f64>>,
+    /// `R_f` and `r_in` samples so far.
+    pub(super) front: Vec<FrontSample>,
+    next_front: usize,
+    scratch: Vec<u32>,
+    keep_snapshots: bool,
+    /// Configurations at the profile times (repeat 0 with pictures only).
+    pub(super) snapshots: Vec<Snapshot>,
+    animation_ticks: Vec<u64>,
+    /// Configurations for the animation.
+    pub(super) animation: Vec<Snapshot>,
+}
+
+impl<'a> Observer<'a> {
+    /// An observer of repeat `repeat` of `scene` (`total_ticks` nominal ticks):
+    /// snapshots and animation frames are kept for repeat 0 only.
+    pub(super) fn new(scene: &'a Scene, droplet: Droplet, repeat: u32, total_ticks: u64) -> Self {
+        Self {
+            scene,
+            droplet,
+            plan: SamplePlan::new(scene, total_ticks),
+            profiles: vec![Vec::new(); scene.outputs.profile_times.len()],
+            front: Vec::with_capacity(scene.outputs.front_samples as usize + 1),
+            next_front: 0,
+            scratch: Vec::new(),
+            keep_snapshots: repeat == 0 && scene.outputs.picture,
+            snapshots: Vec::new(),
+            animation_ticks: match scene.outputs.animation_frames.filter(|_| repeat == 0) {
+                Some(frames) => evenly_spaced_ticks(frames, total_ticks),
+                None => Vec::new(),
+            },
+            animation: Vec::new(),
+        }
+    }
+
+    /// Records whatever is due after tick `tick` from the cell list's mirror.
+    pub(super) fn observe(&mut self, tick: u64, time_step_s: f64, cells: &CellList) {
+        for k in 0..self.plan.profile_ticks.len() {
+            if self.plan.profile_ticks[k] == tick {
+                self.profile(k, cells);
+            }
+        }
+        if self.animation_ticks.binary_search(&tick).is_ok() {
+            self.animation.push(Snapshot {
+                time_fraction: tick as f64 / self.plan.total_ticks as f64,
+                positions: cells.positions().to_vec(),
+                states: cells.states().to_vec(),
+            });
+        }
+        while self.next_front < self.plan.front_ticks.len()
+            && self.plan.front_ticks[self.next_front] == tick
+        {
+            self.front_sample(tick as f64 * time_step_s, cells);
+            self.next_front += 1;
+        }
+    }
+
+    /// The density profile of the `k`-th requested time (and its snapshot).
+    fn profile(&mut self, k: usize, cells: &CellList) {
+        observe::radial_profile(
+            cells.positions(),
+            self.droplet.contact_radius_um,
+            self.scene.outputs.profile_bins as usize,
+            &mut self.profiles[k],
+        );
+        if self.keep_snapshots {
+            self.snapshots.push(Snapshot {
+                time_fraction: self.scene.outputs.profile_times[k],
+                positions: cells.positions().to_vec(),
+                states: cells.states().to_vec(),
+            });
+        }
+    }
+
+    /// `R_f(t)` from the formula and the measured inner front at `time_s`.
+    fn front_sample(&mut self, time_s: f64, cells: &CellList) {
+        let angle = physics::contact_angle_rad(
+            self.droplet.initial_contact_angle_rad,
+            time_s,
+            self.droplet.drying_time_s,
+        );
+        let rf = physics::fixing_radius(
+            self.droplet.contact_radius_um,
+            self.droplet.particle_radius_um,
+            angle,
+        );
+        let front = observe::inner_front(
+            cells.positions(),
+            cells.states(),
+            self.droplet.initial_fixing_radius_um,
+            self.droplet.particle_radius_um,
+            &mut self.scratch,
+        );
+        self.front.push(FrontSample {
+            time_s,
+            fixing_radius_um: rf.radius_um,
+            inner_front_um: front,
+        });
+    }
+}
+
+/// `frames` ticks evenly spaced from 0 to `total_ticks` (duplicates merged).
+fn evenly_spaced_ticks(frames: u32, total_ticks: u64) -> Vec<u64> {
+    let mut ticks: Vec<u64> = (0..frames)
+        .map(|k| (k as f64 / (frames - 1) as f64 * total_ticks as f64).round() as u64)
+        .collect();
+    ticks.dedup();
+    ticks
+}

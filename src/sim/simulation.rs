@@ -1,0 +1,73 @@
+//! One repeat's world and its tick schedule, advanced one tick at a time. The
+//! only place where the clock moves: callers never set `Clock.tick` (like
+//! Avian, whose schedule runner advances physics time, not its users).
+
+use bevy_ecs::prelude::*;
+
+use crate::model::resources::{Clock, TickActivity};
+use crate::scene::Scene;
+use crate::sim::setup::{SetupError, build_world};
+use crate::systems::schedule::build_schedule;
+
+/// A world and the schedule that advances it.
+pub struct Simulation {
+    world: World,
+    schedule: Schedule,
+}
+
+impl Simulation {
+    /// The world of `scene`'s repeat with seed `seed` (random placement) and
+    /// the schedule of its effects.
+    pub fn new(scene: &Scene, seed: u64) -> Result<Self, SetupError> {
+        Ok(Self::from_parts(
+            build_world(scene, seed)?,
+            build_schedule(&scene.effects),
+        ))
+    }
+
+    /// A simulation of a world built by [`crate::sim::setup`] and a schedule
+    /// (a study may run only some systems, e.g. advection alone for tracers).
+    pub fn from_parts(world: World, schedule: Schedule) -> Self {
+        Self { world, schedule }
+    }
+
+    /// Runs the next tick: advances the clock to it, clears the tick's change
+    /// count, and runs every system of the schedule once, in order.
+    pub fn step(&mut self) {
+        self.world.resource_mut::<Clock>().tick += 1;
+        self.world.resource_mut::<TickActivity>().changes = 0;
+        self.schedule.run(&mut self.world);
+    }
+
+    /// Steps until the clock has completed `tick` (no-op if it already has).
+    pub fn step_to(&mut self, tick: u64) {
+        while self.tick() < tick {
+            self.step();
+        }
+    }
+
+    /// The last completed tick (0 before the first).
+    pub fn tick(&self) -> u64 {
+        self.world.resource::<Clock>().tick
+    }
+
+    /// The world, to read resources and components.
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// The world, to insert optional resources before the run (e.g. capture ticks).
+    pub fn world_mut(&mut self) -> &mut World {
+        &mut self.world
+    }
+
+    /// The world's resource `R`.
+    pub fn resource<R: Resource>(&self) -> &R {
+        self.world.resource::<R>()
+    }
+
+    /// The schedule (initialised after the first step).
+    pub fn schedule_mut(&mut self) -> &mut Schedule {
+        &mut self.schedule
+    }
+}

@@ -1,0 +1,166 @@
+//! The report of `deposit check`: the schedule a scene would build, the
+//! derived quantities, and the numerical and physical assessment
+//! ([`crate::studies::validity`]). Built here, printed by `main`, so tests
+//! can read it.
+
+use std::fmt::Write as _;
+
+use bevy_ecs::prelude::World;
+
+use crate::model::physics;
+use crate::scene::{Derived, LoadedScene, Scene, derive};
+use crate::studies::validity;
+use crate::systems::schedule::{build_schedule, system_names};
+
+/// Appends one formatted line to a `String` (writing to a `String` cannot fail).
+macro_rules! say {
+    ($out:expr, $($arg:tt)*) => {{
+        let _ = writeln!($out, $($arg)*);
+    }};
+}
+
+/// The whole report for a validated scene.
+pub fn report(loaded: &LoadedScene) -> anyhow::Result<String> {
+    let scene = &loaded.scene;
+    let d = derive(scene);
+    let mut schedule = build_schedule(&scene.effects);
+    schedule
+        .initialize(&mut World::new())
+        .map_err(|e| anyhow::anyhow!("schedule does not build: {e:?}"))?;
+    let mut out = String::new();
+    say!(out, "scene `{}` ({}) is valid", scene.name, loaded.origin);
+    say!(
+        out,
+        "schedule, in order: {}",
+        system_names(&schedule).join(" -> ")
+    );
+    say!(out, "derived quantities:");
+    geometry(&mut out, scene, &d);
+    movement(&mut out, scene, &d);
+    cost(&mut out, scene, &d);
+    assessment(&mut out, scene);
+    Ok(out)
+}
+
+/// `R_f(0)` and how many particles fit.
+fn geometry(out: &mut String, scene: &Scene, d: &Derived) {
+    let rp = d.droplet.particle_radius_um;
+    let rf0 = d.droplet.initial_fixing_radius_um;
+    let r = d.droplet.contact_radius_um;
+    say!(
+        out,
+        "  R_f(0)                      {rf0:.4} um  (R = {r} um, R_f(0)/R = {:.4})",
+        rf0 / r
+    );
+    say!(
+        out,
+        "  particles                   {} of at most ~{} by random sequential addition (area fraction {:.3})",
+        scene.particles.count,
+        d.rsa_capacity,
+        scene.particles.count as f64 * rp * rp / (d.placement_radius_um * d.placement_radius_um)
+    );
+}
+
+/// Step lengths of the enabled effects, the ordering time and the reach.
+fn movement(out: &mut String, scene: &Scene, d: &Derived) {
+    let rp = d.droplet.particle_radius_um;
+    let r = d.droplet.contact_radius_um;
+    if scene.effects.diffusion {
+        say!(
+            out,
+            "  diffusion step              {:.4e} um = {:.4} r_p",
+            d.diffusion_step_um,
+            d.diffusion_step_um / rp
+        );
+    }
+    if scene.effects.advection {
+        let dt = scene.time_step_s;
+        let t_max = d.droplet.drying_time_s;
+        let mid = physics::radial_velocity(0.5 * r, r, 0.0, t_max) * dt;
+        let edge =
+            physics::radial_velocity(d.droplet.initial_fixing_radius_um - rp, r, 0.0, t_max) * dt;
+        say!(
+            out,
+            "  advection step at t = 0     {mid:.4e} um at r = R/2, {edge:.4e} um = {:.4} r_p at the band",
+            edge / rp
+        );
+    }
+    if let Some(diffusion) = scene.diffusion.filter(|_| scene.effects.diffusion) {
+        let ordering = (2.0 * rp).powi(2) / diffusion.diffusivity_um2_per_s;
+        say!(
+            out,
+            "  ordering time d_p^2 / D     {ordering:.4} s  (t_max = {} s: {})",
+            d.droplet.drying_time_s,
+            if d.droplet.drying_time_s > ordering {
+                "particles have time to order"
+            } else {
+                "faster than ordering"
+            }
+        );
+    }
+    if let Some(cap) = scene
+        .capillary
+        .filter(|_| scene.effects.capillary_attraction)
+    {
+        say!(
+            out,
+            "  capillary reach R_n         {} um = {:.2} r_p",
+            cap.reach_um,
+            cap.reach_um / rp
+        );
+    }
+}
+
+/// Ticks and particle-steps.
+fn cost(out: &mut String, scene: &Scene, d: &Derived) {
+    let steps = d.total_ticks as f64 * scene.particles.count as f64;
+    say!(
+        out,
+        "  ticks                       {} (dt = {} s)",
+        d.total_ticks,
+        scene.time_step_s
+    );
+    say!(
+        out,
+        "  particle-steps              {steps:.4e} per repeat, {:.4e} for {} repeats",
+        steps * scene.repeats as f64,
+        scene.repeats
+    );
+}
+
+/// The numerical warnings and validity estimates.
+fn assessment(out: &mut String, scene: &Scene) {
+    let findings = validity::assess(scene);
+    say!(out, "numerics and the model's domain of validity:");
+    for f in &findings {
+        say!(
+            out,
+            "  {} {}",
+            if f.warning { "WARNING:" } else { "-" },
+            f.text
+        );
+    }
+    let warnings = findings.iter().filter(|f| f.warning).count();
+    say!(out, "{warnings} warning(s)");
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_paper_scene_reports_its_schedule_and_derived_numbers() {
+        let loaded = crate::scene::load_scene(Some(std::path::Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/scenes/paper/adc-1s.ron"
+        ))))
+        .unwrap();
+        let text = report(&loaded).unwrap();
+        assert!(text.contains(
+            "schedule, in order: update_fixing_radius -> apply_transitions -> diffuse -> advect -> attract_capillary"
+        ));
+        assert!(text.contains("R_f(0)                      55.8"), "{text}");
+        assert!(text.contains("ticks                       10000 (dt = 0.0001 s)"));
+        assert!(text.contains("0 warning(s)"), "{text}");
+    }
+}
