@@ -76,58 +76,13 @@ pub fn displace(
         counters.largest_displacement_squared_um2 = length_squared;
     }
     if length_squared <= max_substep_um * max_substep_um {
-        let trial = from + displacement;
-        let length = length_squared.sqrt();
-        // A certified particle cannot reach anyone: no scan needed.
-        if cells.certified_free(index, length) {
-            debug_assert_eq!(
-                cells.blocker(index, index, trial),
-                None,
-                "certificate wrong for {index}"
-            );
-            cells.move_particle(index, trial);
-            cells.note_certified_move(index, length);
-            return MoveResult {
-                end: trial,
-                blocked_by: None,
-            };
-        }
-        return match cells.blocker_or_clearance(index, trial) {
-            Err(blocker) => {
-                cells.note_scanned_move(index, 0.0, 0.0);
-                MoveResult {
-                    end: from,
-                    blocked_by: Some(blocker),
-                }
-            }
-            Ok(clearance) => {
-                cells.move_particle(index, trial);
-                cells.note_scanned_move(index, length, clearance);
-                MoveResult {
-                    end: trial,
-                    blocked_by: None,
-                }
-            }
-        };
+        return displace_in_one_step(cells, index, from + displacement, length_squared.sqrt());
     }
     counters.substepped_moves += 1;
-    let substeps = (length_squared.sqrt() / max_substep_um).ceil();
-    let mut end = from;
-    let mut blocked_by = None;
-    for k in 1..=(substeps as u64) {
-        // From the start each time, so that rounding does not accumulate.
-        let trial = from + displacement * (k as f64 / substeps);
-        if let Some(blocker) = cells.blocker(index, index, trial) {
-            blocked_by = Some(blocker);
-            break;
-        }
-        end = trial;
-        if band.contains(trial) {
-            if (k as f64) < substeps {
-                counters.band_stops += 1;
-            }
-            break;
-        }
+    let (end, blocked_by, band_stop) =
+        substepped_end(cells, band, max_substep_um, index, from, displacement);
+    if band_stop {
+        counters.band_stops += 1;
     }
     if end != from {
         cells.move_particle(index, end);
@@ -135,6 +90,72 @@ pub fn displace(
     // No certificate after a long move; it counts in everybody's drift.
     cells.note_scanned_move(index, length_squared.sqrt(), 0.0);
     MoveResult { end, blocked_by }
+}
+
+/// The paper's accept-or-reject move to `trial`, `length` um away; a scan is
+/// skipped when the particle's clearance certificate covers the move, and a
+/// scan that accepts certifies a new clearance.
+#[inline]
+fn displace_in_one_step(cells: &mut CellList, index: u32, trial: DVec2, length: f64) -> MoveResult {
+    // A certified particle cannot reach anyone: no scan needed.
+    if cells.certified_free(index, length) {
+        debug_assert_eq!(
+            cells.blocker(index, index, trial),
+            None,
+            "certificate wrong for {index}"
+        );
+        cells.move_particle(index, trial);
+        cells.note_certified_move(index, length);
+        return MoveResult {
+            end: trial,
+            blocked_by: None,
+        };
+    }
+    match cells.blocker_or_clearance(index, trial) {
+        Err(blocker) => {
+            let from = cells.position(index);
+            cells.note_scanned_move(index, 0.0, 0.0);
+            MoveResult {
+                end: from,
+                blocked_by: Some(blocker),
+            }
+        }
+        Ok(clearance) => {
+            cells.move_particle(index, trial);
+            cells.note_scanned_move(index, length, clearance);
+            MoveResult {
+                end: trial,
+                blocked_by: None,
+            }
+        }
+    }
+}
+
+/// Walks a long move in `ceil(|d| / max_substep)` equal sub-steps, each end
+/// tested for overlap; returns the last free end, the blocker of the first
+/// rejected sub-step, and whether the walk stopped early on entering the band.
+fn substepped_end(
+    cells: &CellList,
+    band: FixingBand,
+    max_substep_um: f64,
+    index: u32,
+    from: DVec2,
+    displacement: DVec2,
+) -> (DVec2, Option<Blocker>, bool) {
+    let substeps = (displacement.length() / max_substep_um).ceil();
+    let mut end = from;
+    for k in 1..=(substeps as u64) {
+        // From the start each time, so that rounding does not accumulate.
+        let trial = from + displacement * (k as f64 / substeps);
+        if let Some(blocker) = cells.blocker(index, index, trial) {
+            return (end, Some(blocker), false);
+        }
+        end = trial;
+        if band.contains(trial) {
+            return (end, None, (k as f64) < substeps);
+        }
+    }
+    (end, None, false)
 }
 
 /// Records a move's outcome in the ECS components and the cell list's state

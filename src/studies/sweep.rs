@@ -204,8 +204,23 @@ pub fn write_workspace(
             dir.display()
         );
     }
-    let workspace = dir.join("workspace");
-    std::fs::create_dir_all(&workspace)?;
+    write_point_dirs(&dir.join("workspace"), points)?;
+    // The project carries its own copy of the sweep and of its base scene.
+    let base = base_scene(sweep_path, sweep)?;
+    std::fs::write(dir.join("base.ron"), to_ron(&base.scene) + "\n")?;
+    let mut copy = sweep.clone();
+    copy.base = "base.ron".into();
+    std::fs::write(dir.join("sweep.ron"), sweep_text(&copy)?)?;
+    std::fs::write(
+        dir.join("workflow.toml"),
+        workflow_toml(sweep, points, deposit_exe)?,
+    )?;
+    Ok(())
+}
+
+/// `workspace/<point>/` with the point's `scene.ron` and `value.json` (its
+/// swept values, for row's groups and `row show`).
+fn write_point_dirs(workspace: &Path, points: &[Point]) -> Result<()> {
     for point in points {
         let pdir = workspace.join(&point.name);
         std::fs::create_dir_all(&pdir)?;
@@ -222,12 +237,11 @@ pub fn write_workspace(
             serde_json::to_string_pretty(&value)? + "\n",
         )?;
     }
-    // The project carries its own copy of the sweep and of its base scene.
-    let base = base_scene(sweep_path, sweep)?;
-    std::fs::write(dir.join("base.ron"), to_ron(&base.scene) + "\n")?;
-    let mut copy = sweep.clone();
-    copy.base = "base.ron".into();
-    std::fs::write(dir.join("sweep.ron"), sweep_text(&copy)?)?;
+    Ok(())
+}
+
+/// The row workflow: a `run` action per point and a `collect` action after.
+fn workflow_toml(sweep: &Sweep, points: &[Point], deposit_exe: &Path) -> Result<String> {
     let exe = deposit_exe.display();
     let mut toml = String::new();
     writeln!(
@@ -259,8 +273,7 @@ pub fn write_workspace(
     writeln!(toml, "previous_actions = [\"run\"]")?;
     writeln!(toml, "products = [\"collected\"]")?;
     writeln!(toml, "[action.group]\nsubmit_whole = true")?;
-    std::fs::write(dir.join("workflow.toml"), toml)?;
-    Ok(())
+    Ok(toml)
 }
 
 /// `deposit collect DIR [POINTS...]`: merges the finished points of a row
@@ -301,42 +314,62 @@ pub fn collect_workspace(dir: &Path, only: &[String]) -> Result<()> {
     Ok(())
 }
 
+/// One finished point: its swept values and its `summary.json`.
+type PointSummary = (Vec<(String, String)>, serde_json::Value);
+
 /// Writes `sweep.csv` and `sweep.png` from the points' `summary.json` files.
 fn collect_into(
     sweep: &Sweep,
     rows: &[(Vec<(String, String)>, PathBuf)],
     out: &Path,
 ) -> Result<()> {
-    let mut observables: Vec<String> = Vec::new();
-    let mut table: Vec<(Vec<(String, String)>, serde_json::Value)> = Vec::new();
+    let mut table: Vec<PointSummary> = Vec::new();
     for (values, path) in rows {
-        let summary: serde_json::Value = serde_json::from_str(
-            &std::fs::read_to_string(path)
-                .with_context(|| format!("cannot read {}", path.display()))?,
-        )?;
-        if observables.is_empty() {
-            observables = summary["observables"]
-                .as_object()
-                .map(|o| o.keys().cloned().collect())
-                .unwrap_or_default();
-        }
+        let text = std::fs::read_to_string(path)
+            .with_context(|| format!("cannot read {}", path.display()))?;
+        let summary = serde_json::from_str(&text)
+            .with_context(|| format!("{} is not a summary.json of deposit", path.display()))?;
         table.push((values.clone(), summary));
     }
+    let observables: Vec<String> = table
+        .first()
+        .and_then(|(_, summary)| summary["observables"].as_object())
+        .map(|o| o.keys().cloned().collect())
+        .unwrap_or_default();
+    std::fs::write(
+        out.join("sweep.csv"),
+        sweep_csv(sweep, &observables, &table)?,
+    )?;
+    let series: Vec<crate::io::plot::Series> = sweep
+        .plot
+        .iter()
+        .map(|o| (o.clone(), plotted_points(&table, o)))
+        .collect();
+    crate::io::plot::write_sweep_png(
+        &out.join("sweep.png"),
+        &format!("sweep {}", sweep.name),
+        &sweep.fields[0].field,
+        &series,
+    )
+}
+
+/// `sweep.csv`: per point the swept values, the repeats, every observable's
+/// mean and sd, and the wall time.
+fn sweep_csv(sweep: &Sweep, observables: &[String], table: &[PointSummary]) -> Result<String> {
     let mut csv = String::new();
-    let fields: Vec<&String> = sweep.fields.iter().map(|f| &f.field).collect();
-    let mut header: Vec<String> = fields.iter().map(|f| f.to_string()).collect();
+    let mut header: Vec<String> = sweep.fields.iter().map(|f| f.field.clone()).collect();
     header.push("repeats".into());
-    for o in &observables {
+    for o in observables {
         header.push(format!("{o}_mean"));
         header.push(format!("{o}_sd"));
     }
     header.push("wall_time_s".into());
     writeln!(csv, "{}", header.join(","))?;
     let number = |v: &serde_json::Value| v.as_f64().map(|x| x.to_string()).unwrap_or_default();
-    for (values, summary) in &table {
+    for (values, summary) in table {
         let mut line: Vec<String> = values.iter().map(|(_, v)| v.clone()).collect();
         line.push(number(&summary["repeats"]));
-        for o in &observables {
+        for o in observables {
             let stat = &summary["observables"][o];
             line.push(number(&stat["mean"]));
             line.push(number(&stat["sd"]));
@@ -344,31 +377,21 @@ fn collect_into(
         line.push(number(&summary["performance"]["wall_time_s"]));
         writeln!(csv, "{}", line.join(","))?;
     }
-    std::fs::write(out.join("sweep.csv"), csv)?;
-    let series: Vec<crate::io::plot::Series> = sweep
-        .plot
+    Ok(csv)
+}
+
+/// `(first swept value, mean, sd)` of `observable` at every point that has it.
+fn plotted_points(table: &[PointSummary], observable: &str) -> Vec<(f64, f64, f64)> {
+    table
         .iter()
-        .map(|o| {
-            let points = table
-                .iter()
-                .filter_map(|(values, summary)| {
-                    let x: f64 = values.first()?.1.parse().ok()?;
-                    let stat = &summary["observables"][o];
-                    Some((
-                        x,
-                        stat["mean"].as_f64()?,
-                        stat["sd"].as_f64().unwrap_or(0.0),
-                    ))
-                })
-                .collect();
-            (o.clone(), points)
+        .filter_map(|(values, summary)| {
+            let x: f64 = values.first()?.1.parse().ok()?;
+            let stat = &summary["observables"][observable];
+            Some((
+                x,
+                stat["mean"].as_f64()?,
+                stat["sd"].as_f64().unwrap_or(0.0),
+            ))
         })
-        .collect();
-    crate::io::plot::write_sweep_png(
-        &out.join("sweep.png"),
-        &format!("sweep {}", sweep.name),
-        fields[0],
-        &series,
-    )?;
-    Ok(())
+        .collect()
 }

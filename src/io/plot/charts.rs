@@ -3,10 +3,100 @@
 
 use std::path::Path;
 
+use plotters::coord::Shift;
+use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
 use plotters::prelude::*;
 
 use super::{SERIES_COLOURS, draw_legend, plot_error, register_font};
 use crate::analysis::ensemble::{FrontRow, Stat};
+
+/// A 1000 x 700 (or `size`) PNG canvas, white.
+fn canvas(path: &Path, size: (u32, u32)) -> anyhow::Result<DrawingArea<BitMapBackend<'_>, Shift>> {
+    register_font();
+    let root = BitMapBackend::new(path, size).into_drawing_area();
+    root.fill(&WHITE).map_err(plot_error)?;
+    Ok(root)
+}
+
+/// A chart on `root` with a caption (text, pixels), the given axis ranges
+/// and labelled axes, `y_label_px` wide.
+fn axes<'a, 'b, X, Y>(
+    root: &'a DrawingArea<BitMapBackend<'b>, Shift>,
+    (title, caption_px): (&str, u32),
+    y_label_px: u32,
+    (x_range, x_desc): (X, &str),
+    (y_range, y_desc): (Y, &str),
+) -> anyhow::Result<
+    ChartContext<'a, BitMapBackend<'b>, Cartesian2d<X::CoordDescType, Y::CoordDescType>>,
+>
+where
+    X: AsRangedCoord,
+    Y: AsRangedCoord,
+    X::CoordDescType: ValueFormatter<X::Value>,
+    Y::CoordDescType: ValueFormatter<Y::Value>,
+{
+    let mut chart = ChartBuilder::on(root)
+        .caption(title, ("sans-serif", caption_px))
+        .margin(20)
+        .x_label_area_size(50)
+        .y_label_area_size(y_label_px)
+        .build_cartesian_2d(x_range, y_range)
+        .map_err(plot_error)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .label_style(("sans-serif", 16))
+        .axis_desc_style(("sans-serif", 20))
+        .draw()
+        .map_err(plot_error)?;
+    Ok(chart)
+}
+
+/// How a line's points are marked: bars `bar_px` wide, and dots.
+#[derive(Clone, Copy)]
+struct Marks {
+    bar_px: u32,
+    dots: bool,
+}
+
+/// A named line through `(x, y)` points with vertical bars `[lo, hi]` where
+/// given.
+fn line_with_bars<'a, DB, CT>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    name: &str,
+    colour: RGBAColor,
+    points: &[(f64, f64, Option<(f64, f64)>)],
+    marks: Marks,
+) -> anyhow::Result<()>
+where
+    DB: DrawingBackend + 'a,
+    CT: CoordTranslate<From = (f64, f64)>,
+{
+    chart
+        .draw_series(LineSeries::new(
+            points.iter().map(|&(x, y, _)| (x, y)),
+            colour.stroke_width(2),
+        ))
+        .map_err(plot_error)?
+        .label(name)
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
+    chart
+        .draw_series(points.iter().filter_map(|&(x, y, bar)| {
+            bar.map(|(lo, hi)| ErrorBar::new_vertical(x, lo, y, hi, colour.filled(), marks.bar_px))
+        }))
+        .map_err(plot_error)?;
+    if marks.dots {
+        chart
+            .draw_series(
+                points
+                    .iter()
+                    .map(|&(x, y, _)| Circle::new((x, y), 4, colour.filled())),
+            )
+            .map_err(plot_error)?;
+    }
+    Ok(())
+}
 
 /// Draws the density profiles (mean with standard-deviation bars) at the
 /// requested times into a PNG.
@@ -16,9 +106,7 @@ pub fn write_profile_png(
     time_fractions: &[f64],
     profiles: &[Vec<Stat>],
 ) -> anyhow::Result<()> {
-    register_font();
-    let root = BitMapBackend::new(path, (1000, 700)).into_drawing_area();
-    root.fill(&WHITE).map_err(plot_error)?;
+    let root = canvas(path, (1000, 700))?;
     let bins = profiles.first().map(|p| p.len()).unwrap_or(1);
     let top = profiles
         .iter()
@@ -27,47 +115,38 @@ pub fn write_profile_png(
         .fold(0.0f64, f64::max)
         .max(1e-3)
         * 1.08;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 26))
-        .margin(20)
-        .x_label_area_size(50)
-        .y_label_area_size(70)
-        .build_cartesian_2d(0f64..1f64, 0f64..top)
-        .map_err(plot_error)?;
-    chart
-        .configure_mesh()
-        .x_desc("r / R")
-        .y_desc("density / (N_p / R^2)")
-        .label_style(("sans-serif", 16))
-        .axis_desc_style(("sans-serif", 20))
-        .draw()
-        .map_err(plot_error)?;
+    let mut chart = axes(
+        &root,
+        (title, 26),
+        70,
+        (0f64..1f64, "r / R"),
+        (0f64..top, "density / (N_p / R^2)"),
+    )?;
     for (k, (fraction, profile)) in time_fractions.iter().zip(profiles).enumerate() {
-        let colour = Palette99::pick(k).to_rgba();
-        let points: Vec<(f64, f64)> = profile
+        let points: Vec<_> = profile
             .iter()
             .enumerate()
-            .map(|(b, s)| ((b as f64 + 0.5) / bins as f64, s.mean))
-            .collect();
-        chart
-            .draw_series(LineSeries::new(points.clone(), colour.stroke_width(2)))
-            .map_err(plot_error)?
-            .label(format!("t = {fraction} t_max"))
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
-            });
-        chart
-            .draw_series(profile.iter().zip(&points).map(|(s, &(x, y))| {
-                ErrorBar::new_vertical(
-                    x,
-                    y - s.sd_or_zero(),
-                    y,
-                    y + s.sd_or_zero(),
-                    colour.filled(),
-                    6,
+            .map(|(b, s)| {
+                let sd = s.sd_or_zero();
+                (
+                    (b as f64 + 0.5) / bins as f64,
+                    s.mean,
+                    Some((s.mean - sd, s.mean + sd)),
                 )
-            }))
-            .map_err(plot_error)?;
+            })
+            .collect();
+        let name = format!("t = {fraction} t_max");
+        let marks = Marks {
+            bar_px: 6,
+            dots: false,
+        };
+        line_with_bars(
+            &mut chart,
+            &name,
+            Palette99::pick(k).to_rgba(),
+            &points,
+            marks,
+        )?;
     }
     draw_legend(&mut chart, SeriesLabelPosition::UpperLeft, 18)?;
     root.present().map_err(plot_error)?;
@@ -93,72 +172,44 @@ pub fn write_error_vs_cost_png(
     y_desc: &str,
     series: &[ErrorSeries],
 ) -> anyhow::Result<()> {
-    register_font();
     let positive = |&(x, y, _): &(f64, f64, Option<f64>)| x > 0.0 && y > 0.0;
+    // The bar's foot is kept above a tenth of the value, where a log axis can show it.
+    let bar = |y: f64, u: f64| ((y - u).max(y * 0.1), y + u);
     let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
     for &(x, y, u) in series
         .iter()
         .flat_map(|s| &s.points)
         .filter(|p| positive(p))
     {
-        x0 = x0.min(x);
-        x1 = x1.max(x);
-        y0 = y0.min((y - u.unwrap_or(0.0)).max(y * 0.1));
-        y1 = y1.max(y + u.unwrap_or(0.0));
+        let (lo, hi) = bar(y, u.unwrap_or(0.0));
+        (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(lo), y1.max(hi));
     }
     if x0 > x1 {
         (x0, x1, y0, y1) = (1e-3, 1.0, 1e-3, 1.0);
     }
-    let root = BitMapBackend::new(path, (1100, 750)).into_drawing_area();
-    root.fill(&WHITE).map_err(plot_error)?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 24))
-        .margin(20)
-        .x_label_area_size(50)
-        .y_label_area_size(80)
-        .build_cartesian_2d(
-            (x0 / 1.5..x1 * 1.5).log_scale(),
-            (y0 / 2.0..y1 * 2.0).log_scale(),
-        )
-        .map_err(plot_error)?;
-    chart
-        .configure_mesh()
-        .x_desc(x_desc)
-        .y_desc(y_desc)
-        .label_style(("sans-serif", 16))
-        .axis_desc_style(("sans-serif", 20))
-        .draw()
-        .map_err(plot_error)?;
+    let root = canvas(path, (1100, 750))?;
+    let mut chart = axes(
+        &root,
+        (title, 24),
+        80,
+        ((x0 / 1.5..x1 * 1.5).log_scale(), x_desc),
+        ((y0 / 2.0..y1 * 2.0).log_scale(), y_desc),
+    )?;
     for (k, s) in series.iter().enumerate() {
-        let colour = SERIES_COLOURS[k % SERIES_COLOURS.len()].to_rgba();
-        let points: Vec<_> = s.points.iter().copied().filter(positive).collect();
-        if points.is_empty() {
-            continue;
+        let points: Vec<_> = s
+            .points
+            .iter()
+            .filter(|p| positive(p))
+            .map(|&(x, y, u)| (x, y, u.map(|u| bar(y, u))))
+            .collect();
+        if !points.is_empty() {
+            let colour = SERIES_COLOURS[k % SERIES_COLOURS.len()].to_rgba();
+            let marks = Marks {
+                bar_px: 6,
+                dots: true,
+            };
+            line_with_bars(&mut chart, &s.name, colour, &points, marks)?;
         }
-        chart
-            .draw_series(LineSeries::new(
-                points.iter().map(|&(x, y, _)| (x, y)),
-                colour.stroke_width(2),
-            ))
-            .map_err(plot_error)?
-            .label(s.name.as_str())
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
-            });
-        chart
-            .draw_series(
-                points
-                    .iter()
-                    .map(|&(x, y, _)| Circle::new((x, y), 4, colour.filled())),
-            )
-            .map_err(plot_error)?;
-        chart
-            .draw_series(points.iter().filter_map(|&(x, y, u)| {
-                u.map(|u| {
-                    ErrorBar::new_vertical(x, (y - u).max(y * 0.1), y, y + u, colour.filled(), 6)
-                })
-            }))
-            .map_err(plot_error)?;
     }
     draw_legend(&mut chart, SeriesLabelPosition::UpperLeft, 15)?;
     root.present().map_err(plot_error)?;
@@ -174,30 +225,21 @@ pub fn write_front_png(
     front: &[FrontRow],
     critical_time_fraction: Option<f64>,
 ) -> anyhow::Result<()> {
-    register_font();
-    let root = BitMapBackend::new(path, (1000, 700)).into_drawing_area();
-    root.fill(&WHITE).map_err(plot_error)?;
+    let root = canvas(path, (1000, 700))?;
     let top = front
         .iter()
         .map(|f| f.fixing_radius_um.max(f.inner_front_um.mean))
         .fold(1.0f64, f64::max)
         * 1.05;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 24))
-        .margin(20)
-        .x_label_area_size(50)
-        .y_label_area_size(70)
-        .build_cartesian_2d(0f64..1f64, 0f64..top)
-        .map_err(plot_error)?;
-    chart
-        .configure_mesh()
-        .x_desc("t / t_max")
-        .y_desc("radius, um")
-        .label_style(("sans-serif", 16))
-        .axis_desc_style(("sans-serif", 20))
-        .draw()
-        .map_err(plot_error)?;
+    let mut chart = axes(
+        &root,
+        (title, 24),
+        70,
+        (0f64..1f64, "t / t_max"),
+        (0f64..top, "radius, um"),
+    )?;
     let t = |f: &FrontRow| f.time_s / drying_time_s;
+    let red = RGBColor(200, 30, 30);
     let band: Vec<(f64, f64)> = front
         .iter()
         .map(|f| (t(f), f.inner_front_um.mean + f.inner_front_um.sd_or_zero()))
@@ -209,29 +251,35 @@ pub fn write_front_png(
         )
         .collect();
     chart
-        .draw_series(std::iter::once(Polygon::new(
-            band,
-            RGBColor(200, 30, 30).mix(0.2),
-        )))
+        .draw_series(std::iter::once(Polygon::new(band, red.mix(0.2))))
         .map_err(plot_error)?;
-    let blue = RGBColor(30, 80, 200);
-    chart
-        .draw_series(LineSeries::new(
-            front.iter().map(|f| (t(f), f.fixing_radius_um)),
-            blue.stroke_width(2),
-        ))
-        .map_err(plot_error)?
-        .label("fixing radius R_f(t)")
-        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], blue.stroke_width(2)));
-    let red = RGBColor(200, 30, 30);
-    chart
-        .draw_series(LineSeries::new(
-            front.iter().map(|f| (t(f), f.inner_front_um.mean)),
-            red.stroke_width(2),
-        ))
-        .map_err(plot_error)?
-        .label("ring front r_in(t), mean +- sd")
-        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], red.stroke_width(2)));
+    let line = |value: fn(&FrontRow) -> f64| -> Vec<_> {
+        front.iter().map(|f| (t(f), value(f), None)).collect()
+    };
+    let blue = RGBColor(30, 80, 200).to_rgba();
+    let plain = Marks {
+        bar_px: 0,
+        dots: false,
+    };
+    let rf = line(|f| f.fixing_radius_um);
+    line_with_bars(&mut chart, "fixing radius R_f(t)", blue, &rf, plain)?;
+    let name = "ring front r_in(t), mean +- sd";
+    let r_in = line(|f| f.inner_front_um.mean);
+    line_with_bars(&mut chart, name, red.to_rgba(), &r_in, plain)?;
+    deegan_and_critical(&mut chart, front, t, critical_time_fraction, top)?;
+    draw_legend(&mut chart, SeriesLabelPosition::LowerLeft, 17)?;
+    root.present().map_err(plot_error)?;
+    Ok(())
+}
+
+/// Deegan's inner front (dashed, where a ring formed) and the critical time.
+fn deegan_and_critical<'a, DB: DrawingBackend + 'a, CT: CoordTranslate<From = (f64, f64)>>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    front: &[FrontRow],
+    t: impl Fn(&FrontRow) -> f64,
+    critical_time_fraction: Option<f64>,
+    top: f64,
+) -> anyhow::Result<()> {
     let deegan: Vec<(f64, f64)> = front
         .iter()
         .filter_map(|f| f.deegan_inner_front_um.map(|d| (t(f), d.max(0.0))))
@@ -256,8 +304,6 @@ pub fn write_front_png(
             .label(format!("t_cri = {tc:.3} t_max"))
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.stroke_width(1)));
     }
-    draw_legend(&mut chart, SeriesLabelPosition::LowerLeft, 17)?;
-    root.present().map_err(plot_error)?;
     Ok(())
 }
 
@@ -271,7 +317,6 @@ pub fn write_sweep_png(
     x_label: &str,
     series: &[Series],
 ) -> anyhow::Result<()> {
-    register_font();
     let all: Vec<&(f64, f64, f64)> = series.iter().flat_map(|(_, p)| p).collect();
     let (x0, x1) = all
         .iter()
@@ -290,49 +335,31 @@ pub fn write_sweep_png(
         (x0, x1)
     };
     let pad = 0.05 * (x1 - x0);
-    let root = BitMapBackend::new(path, (1000, 700)).into_drawing_area();
-    root.fill(&WHITE).map_err(plot_error)?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 24))
-        .margin(20)
-        .x_label_area_size(50)
-        .y_label_area_size(70)
-        .build_cartesian_2d(x0 - pad..x1 + pad, 0f64..top)
-        .map_err(plot_error)?;
-    chart
-        .configure_mesh()
-        .x_desc(x_label)
-        .y_desc("value (mean +- sd over repeats)")
-        .label_style(("sans-serif", 16))
-        .axis_desc_style(("sans-serif", 20))
-        .draw()
-        .map_err(plot_error)?;
+    let root = canvas(path, (1000, 700))?;
+    let mut chart = axes(
+        &root,
+        (title, 24),
+        70,
+        (x0 - pad..x1 + pad, x_label),
+        (0f64..top, "value (mean +- sd over repeats)"),
+    )?;
     for (k, (name, points)) in series.iter().enumerate() {
-        let colour = Palette99::pick(k).to_rgba();
-        let mut points = points.clone();
+        let mut points: Vec<_> = points
+            .iter()
+            .map(|&(x, mean, sd)| (x, mean, Some((mean - sd, mean + sd))))
+            .collect();
         points.sort_by(|a, b| a.0.total_cmp(&b.0));
-        chart
-            .draw_series(LineSeries::new(
-                points.iter().map(|p| (p.0, p.1)),
-                colour.stroke_width(2),
-            ))
-            .map_err(plot_error)?
-            .label(name.as_str())
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
-            });
-        chart
-            .draw_series(points.iter().map(|p| {
-                ErrorBar::new_vertical(p.0, p.1 - p.2, p.1, p.1 + p.2, colour.filled(), 8)
-            }))
-            .map_err(plot_error)?;
-        chart
-            .draw_series(
-                points
-                    .iter()
-                    .map(|p| Circle::new((p.0, p.1), 4, colour.filled())),
-            )
-            .map_err(plot_error)?;
+        let marks = Marks {
+            bar_px: 8,
+            dots: true,
+        };
+        line_with_bars(
+            &mut chart,
+            name,
+            Palette99::pick(k).to_rgba(),
+            &points,
+            marks,
+        )?;
     }
     draw_legend(&mut chart, SeriesLabelPosition::LowerRight, 18)?;
     root.present().map_err(plot_error)?;
