@@ -10,7 +10,13 @@ use plotters::prelude::*;
 use super::{SERIES_COLOURS, draw_legend, plot_error, register_font};
 use crate::analysis::ensemble::{FrontRow, Stat};
 
-/// A 1000 x 700 (or `size`) PNG canvas, white.
+/// A chart on a PNG canvas with two axes of the given coordinate types.
+type Chart<'a, 'b, X, Y> = ChartContext<'a, BitMapBackend<'b>, Cartesian2d<X, Y>>;
+
+/// One point of a line: `(x, y)` and an optional vertical bar `[lo, hi]`.
+type BarredPoint = (f64, f64, Option<(f64, f64)>);
+
+/// A white PNG canvas of `size` pixels.
 fn canvas(path: &Path, size: (u32, u32)) -> anyhow::Result<DrawingArea<BitMapBackend<'_>, Shift>> {
     register_font();
     let root = BitMapBackend::new(path, size).into_drawing_area();
@@ -26,9 +32,7 @@ fn axes<'a, 'b, X, Y>(
     y_label_px: u32,
     (x_range, x_desc): (X, &str),
     (y_range, y_desc): (Y, &str),
-) -> anyhow::Result<
-    ChartContext<'a, BitMapBackend<'b>, Cartesian2d<X::CoordDescType, Y::CoordDescType>>,
->
+) -> anyhow::Result<Chart<'a, 'b, X::CoordDescType, Y::CoordDescType>>
 where
     X: AsRangedCoord,
     Y: AsRangedCoord,
@@ -66,7 +70,7 @@ fn line_with_bars<'a, DB, CT>(
     chart: &mut ChartContext<'a, DB, CT>,
     name: &str,
     colour: RGBAColor,
-    points: &[(f64, f64, Option<(f64, f64)>)],
+    points: &[BarredPoint],
     marks: Marks,
 ) -> anyhow::Result<()>
 where
