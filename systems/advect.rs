@@ -59,6 +59,7 @@ mod tests {
     use super::*;
     use crate::model::components::ColourState::*;
     use crate::model::physics::radial_velocity;
+    use crate::model::resources::TickActivity;
     use crate::systems::test_support::*;
 
     fn advect_once(start: &[(f64, f64, ColourState)], tick: u64) -> Vec<(DVec2, ColourState)> {
@@ -84,6 +85,21 @@ mod tests {
             );
             assert_eq!(after[k].1, Green);
         }
+    }
+
+    #[test]
+    fn changes_count_moves_and_recolourings() {
+        // One free disc moves; one blocked by a red disc turns yellow; the disc
+        // on the axis does not move.
+        let start = [
+            (6.0, 8.0, Green),
+            (10.0, 0.0, Green),
+            (11.0, 0.0, Red),
+            (0.0, 0.0, Green),
+        ];
+        let mut world = world_with(18.0, &start);
+        world.run_system_once(advect).unwrap();
+        assert_eq!(world.resource::<TickActivity>().changes, 2);
     }
 
     #[test]

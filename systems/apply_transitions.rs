@@ -31,6 +31,8 @@ pub fn next_state(
     match state {
         ColourState::Red => ColourState::Red,
         _ if radius_um > fixing_radius_um + particle_radius_um => ColourState::Red,
+        // Redundant with the arms below (black then falls to `other`), kept to
+        // state rule 4: deleting it is an equivalent mutant.
         ColourState::Black => ColourState::Black,
         _ if (radius_um - fixing_radius_um).abs() <= particle_radius_um => ColourState::Black,
         ColourState::Yellow
@@ -158,10 +160,77 @@ mod tests {
         assert_eq!(states, vec![Green, Yellow]);
     }
 
+    /// Runs the system once on up to four particles placed on the axes at
+    /// exactly the radii given (so that `|p| = r` holds to the last bit).
+    fn on_axes(particles: &[(f64, ColourState)]) -> Vec<ColourState> {
+        let directions = [(1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0)];
+        let placed: Vec<_> = particles
+            .iter()
+            .zip(directions)
+            .map(|(&(r, s), (x, y))| (r * x, r * y, s))
+            .collect();
+        let mut world = world_with(RF, &placed);
+        world.run_system_once(apply_transitions).unwrap();
+        particles_of(&mut world)
+    }
+
+    #[test]
+    fn the_band_edges_themselves_are_black() {
+        // |r - R_f| <= r_p is black, and only r > R_f + r_p is red.
+        for state in [Green, Yellow, Black] {
+            assert_eq!(
+                on_axes(&[(RF + RP, state), (RF - RP, state)]),
+                vec![Black, Black],
+                "{state:?} on the band's edges"
+            );
+        }
+        assert_eq!(on_axes(&[(RF + RP + EPS, Black)]), vec![Red]);
+    }
+
+    #[test]
+    fn yellow_exactly_five_diameters_inside_stays_yellow() {
+        // Rule 3 is strict: r < R_f - 5 d_p.
+        assert_eq!(
+            on_axes(&[(RF - 5.0 * 2.0 * RP, Yellow), (RF - 5.0 * 2.0 * RP, Green)]),
+            vec![Yellow, Green]
+        );
+    }
+
     #[test]
     fn black_stays_black_until_outside_and_red_is_final() {
-        let states = after_transitions(&[(2.0, Black), (2.0 + RP, Red)]);
-        assert_eq!(states, vec![Black, Red]);
+        // Black inside the band's inner edge (where green would stay green and
+        // yellow would turn green) stays black; red stays red wherever it is,
+        // even where any other state would turn black.
+        let states = on_axes(&[
+            (2.0, Black),
+            (RF, Red),
+            (RF - RP - EPS, Black),
+            (RF + RP, Red),
+        ]);
+        assert_eq!(states, vec![Black, Red, Black, Red]);
+        // The rule itself, for states the system never passes to it.
+        for r in [0.0, RF - RP, RF, RF + RP, RF + 2.0 * RP] {
+            assert_eq!(next_state(Red, r, RF, RP), Red, "red at r = {r}");
+        }
+    }
+
+    #[test]
+    fn changes_count_every_recolouring_and_nothing_else() {
+        let mut world = world_with(
+            RF,
+            &[(RF, 0.0, Green), (0.0, 2.0, Black), (-3.0, 0.0, Green)],
+        );
+        world.run_system_once(apply_transitions).unwrap();
+        let activity = *world.resource::<TickActivity>();
+        assert_eq!(activity.changes, 1, "only the green disc on R_f changed");
+        assert_eq!(activity.counts, [1, 0, 2, 0]);
+        world.run_system_once(apply_transitions).unwrap();
+        assert_eq!(
+            world.resource::<TickActivity>().changes,
+            1,
+            "nothing more changed"
+        );
+        assert_eq!(world.resource::<NumericsCounters>().band_passovers, 0);
     }
 
     #[test]

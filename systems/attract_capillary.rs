@@ -108,6 +108,31 @@ mod tests {
     }
 
     #[test]
+    fn the_nearest_pinned_particle_wins_not_the_lowest_index() {
+        // Particle 0 (red, 5 um away) has the lower index; particle 1 (red,
+        // 3 um away) is nearer: the black particle 2 snaps to particle 1.
+        let after = attract_once(&[(5.0, 0.0, Red), (0.0, 3.0, Red), (0.0, 0.0, Black)], 7.0);
+        assert_eq!(after[2].0, DVec2::new(0.0, 2.0));
+    }
+
+    #[test]
+    fn jumps_are_counted_as_jumps_and_as_changes() {
+        let start = [(0.0, 0.0, Black), (4.0, 0.0, Red), (-8.0, 8.0, Black)];
+        let mut world = world_with(10.0, &start);
+        world.insert_resource(CapillaryReach { reach_um: 7.0 });
+        world.run_system_once(attract_capillary).unwrap();
+        // Particle 0 jumps; particle 2 has nobody within reach.
+        assert_eq!(world.resource::<NumericsCounters>().capillary_jumps, 1);
+        assert_eq!(world.resource::<TickActivity>().changes, 1);
+        world.run_system_once(attract_capillary).unwrap();
+        assert_eq!(
+            world.resource::<NumericsCounters>().capillary_jumps,
+            1,
+            "touching: no jump"
+        );
+    }
+
+    #[test]
     fn reach_is_inclusive() {
         let after = attract_once(&[(0.0, 0.0, Black), (-7.0, 0.0, Red)], 7.0);
         assert_eq!(after[0].0, DVec2::new(-6.0, 0.0));
@@ -119,6 +144,26 @@ mod tests {
         let start = [(0.0, 0.0, Black), (4.0, 0.0, Red), (2.5, 0.0, Green)];
         let after = attract_once(&start, 7.0);
         assert_eq!(after[0].0, DVec2::ZERO);
+    }
+
+    #[test]
+    fn particles_already_touching_do_not_jump_even_by_rounding() {
+        // At exactly the contact distance (and within its 1e-9 tolerance) the
+        // pair already touches: no jump, no change counted.
+        for gap in [1.0, 1.0 + 0.5e-9] {
+            let mut world = world_with(10.0, &[(0.0, 0.0, Black), (gap, 0.0, Red)]);
+            world.insert_resource(CapillaryReach { reach_um: 7.0 });
+            world.run_system_once(attract_capillary).unwrap();
+            assert_eq!(particles(&mut world)[0].0, DVec2::ZERO, "gap {gap}");
+            assert_eq!(world.resource::<NumericsCounters>().capillary_jumps, 0);
+        }
+        // Just beyond the tolerance it jumps into exact contact.
+        let after = attract_once(&[(0.0, 0.0, Black), (1.0 + 2e-9, 0.0, Red)], 7.0);
+        assert!(
+            (after[0].0 - DVec2::new(2e-9, 0.0)).length() < 1e-15,
+            "{:?}",
+            after[0].0
+        );
     }
 
     #[test]

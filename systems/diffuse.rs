@@ -68,6 +68,7 @@ mod tests {
 
     use super::*;
     use crate::model::components::ColourState::*;
+    use crate::model::resources::TickActivity;
     use crate::systems::test_support::*;
 
     const STEP: f64 = 0.2;
@@ -147,6 +148,56 @@ mod tests {
         let start = [(0.0, 0.0, Green), (3.0, 0.0, Yellow)];
         assert_eq!(diffuse_once(&start, 7), diffuse_once(&start, 7));
         assert_ne!(diffuse_once(&start, 7), diffuse_once(&start, 8));
+    }
+
+    #[test]
+    fn direction_angles_fill_the_circle_evenly() {
+        // A chi-square test of the angle histogram (36 bins of 10 degrees):
+        // normalising a point of the square without the rejection step would
+        // put twice the density on the diagonals as on the axes.
+        let mut rng = SimRng::seeded(5);
+        let (n, bins) = (180_000, 36);
+        let mut counts = vec![0u32; bins];
+        for _ in 0..n {
+            let d = random_direction(&mut rng);
+            let turn = (d.y.atan2(d.x) / std::f64::consts::TAU).rem_euclid(1.0);
+            counts[((turn * bins as f64) as usize).min(bins - 1)] += 1;
+        }
+        let expected = n as f64 / bins as f64;
+        let chi2: f64 = counts
+            .iter()
+            .map(|&c| (c as f64 - expected).powi(2) / expected)
+            .sum();
+        // 35 degrees of freedom: the 99.9% quantile is 66.6.
+        assert!(chi2 < 66.6, "chi^2 = {chi2:.1}, counts {counts:?}");
+    }
+
+    #[test]
+    fn changes_count_accepted_moves_and_recolourings() {
+        // Three free discs far apart: three moves. A green disc touching a red
+        // one from the inside, stepping into it in some direction: one rejected
+        // move that recolours it yellow, over enough seeds.
+        let mut world = world_with(
+            15.0,
+            &[(0.0, 0.0, Green), (5.0, 0.0, Yellow), (-5.0, 0.0, Green)],
+        );
+        world.insert_resource(DiffusionStep { length_um: STEP });
+        world.insert_resource(SimRng::seeded(2));
+        world.run_system_once(diffuse).unwrap();
+        assert_eq!(world.resource::<TickActivity>().changes, 3);
+        for seed in 0..40 {
+            let mut world = world_with(15.0, &[(0.0, 0.0, Green), (1.0 + 1e-6, 0.0, Red)]);
+            world.insert_resource(DiffusionStep { length_um: STEP });
+            world.insert_resource(SimRng::seeded(seed));
+            world.run_system_once(diffuse).unwrap();
+            let moved = particles(&mut world)[0].0 != DVec2::ZERO;
+            // Moved: one change. Blocked by the red disc: recoloured, one change.
+            assert_eq!(
+                world.resource::<TickActivity>().changes,
+                1,
+                "seed {seed}, moved {moved}"
+            );
+        }
     }
 
     #[test]

@@ -112,6 +112,7 @@ pub(crate) mod test_support {
         let mut all: Vec<_> = q.iter(world).map(|(i, p, s)| (i.0, p.0, *s)).collect();
         all.sort_by_key(|(i, _, _)| *i);
         let cells = world.resource::<CellList>();
+        assert_eq!(cells.consistency_error(), None);
         for &(i, p, s) in &all {
             assert_eq!(
                 cells.position(i),

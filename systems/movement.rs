@@ -212,11 +212,11 @@ mod tests {
             DVec2::new(6.0, 0.0),
         );
         assert_eq!(result.blocked_by, Some(Blocker::Pinned));
-        assert!(
-            result.end.x <= 2.0 + 1e-12 && result.end.x > 1.7,
-            "end {:?}",
-            result.end
-        );
+        // Sub-steps of 0.25 um: the 8th ends at x = 2.0, touching the red disc
+        // (centres 1.0 = 2 r_p apart); the 9th would overlap it.
+        assert_eq!(result.end, DVec2::new(2.0, 0.0));
+        assert_eq!(cells.position(0), result.end, "the grid follows the move");
+        assert_eq!(cells.consistency_error(), None);
         assert_eq!(counters.substepped_moves, 1);
         assert_eq!(counters.largest_displacement_um(), 6.0);
     }
@@ -238,6 +238,34 @@ mod tests {
         assert!(band.contains(result.end));
         assert_eq!(result.end, DVec2::new(13.5, 0.0));
         assert_eq!(counters.band_stops, 1);
+        assert_eq!(counters.substepped_moves, 1);
+        assert_eq!(cells.position(0), result.end, "the grid follows the move");
+        assert_eq!(cells.consistency_error(), None);
+    }
+
+    #[test]
+    fn a_free_long_move_goes_all_the_way_and_is_no_band_stop() {
+        let mut cells = single(DVec2::ZERO);
+        let mut counters = NumericsCounters::default();
+        // The band's inner edge (13.5) is reached by the last sub-step only.
+        let band = FixingBand::new(14.0, 0.5);
+        let result = displace(
+            &mut cells,
+            &mut counters,
+            band,
+            0.25,
+            0,
+            DVec2::new(10.0, 0.0),
+            DVec2::new(3.5, 0.0),
+        );
+        assert_eq!(
+            result,
+            MoveResult {
+                end: DVec2::new(13.5, 0.0),
+                blocked_by: None
+            }
+        );
+        assert_eq!((counters.substepped_moves, counters.band_stops), (1, 0));
     }
 
     #[test]

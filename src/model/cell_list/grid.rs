@@ -166,4 +166,30 @@ impl CellList {
     pub fn set_state(&mut self, index: u32, state: ColourState) {
         self.slot_states[index as usize + 1] = state;
     }
+
+    /// `None` when the grid is consistent with the mirrors: every particle sits
+    /// in exactly one slot, of the cell that holds its mirrored position, and
+    /// every cell's occupied slots come first. Otherwise what is wrong (for
+    /// tests and debug checks; it walks the whole grid).
+    pub fn consistency_error(&self) -> Option<String> {
+        let mut seen = vec![0u32; self.len()];
+        for (cell_id, cell) in self.cells.iter().enumerate() {
+            let occupied = cell.iter().take_while(|s| **s != EMPTY).count();
+            if cell[occupied..].iter().any(|s| *s != EMPTY) {
+                return Some(format!("cell {cell_id} has a gap before an occupied slot"));
+            }
+            for &slot in &cell[..occupied] {
+                let index = slot as usize - 1;
+                seen[index] += 1;
+                if self.cell_id(self.slot_positions[slot as usize]) != cell_id {
+                    return Some(format!(
+                        "particle {index} is in cell {cell_id}, not its position's"
+                    ));
+                }
+            }
+        }
+        seen.iter()
+            .position(|&n| n != 1)
+            .map(|i| format!("particle {i} is in {} slots", seen[i]))
+    }
 }

@@ -128,6 +128,8 @@ mod tests {
     fn moving_across_cells_keeps_the_grid_consistent() {
         let mut cells = grid_with(&[(0.0, 0.0, ColourState::Green)]);
         cells.move_particle(0, DVec2::new(5.0, -3.0));
+        // No slot left behind in the old cell, one in the new.
+        assert_eq!(cells.consistency_error(), None);
         assert_eq!(cells.blocker(99, 99, DVec2::new(0.0, 0.0)), None);
         assert_eq!(
             cells.blocker(99, 99, DVec2::new(5.2, -3.0)),
