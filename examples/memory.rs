@@ -27,12 +27,20 @@ fn main() {
         (live_bytes() - base) as f64 / n,
         (peak_bytes() - base) as f64 / n
     );
-    let cells = sim
-        .resource::<deposit::model::cell_list::CellList>()
+    let grid = sim
+        .resource::<deposit::model::grid::CellGrid>()
         .heap_bytes() as f64
         / n;
+    let domains = sim
+        .resource::<deposit::model::domains::Domains>()
+        .heap_bytes() as f64
+        / n;
+    let clearances = sim
+        .world()
+        .get_resource::<deposit::model::clearance::Clearances>()
+        .map_or(0.0, |c| c.heap_bytes() as f64 / n);
     println!(
-        "  of which the cell list (grid, cell index, mirrors): {cells:.0} B/particle; the rest is the ECS"
+        "  of which the grid {grid:.1}, the domains {domains:.1}, the certificates {clearances:.1} B/particle; the rest is the ECS (and the domains' random streams)"
     );
     sim.step_to(10);
     println!(

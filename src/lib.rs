@@ -9,12 +9,13 @@
 //! 4. advection;
 //! 5. capillary attraction.
 //!
-//! The crate is layered; each layer uses only those above it:
+//! The crate is layered; each layer uses only those listed before it (no
+//! module cycles):
 //! * [`model`]: components, resources, closed-form physics, the cell list;
-//! * [`systems`]: what runs inside a tick, and the schedule;
 //! * [`scene`]: the RON description of a run, its validation and overrides;
+//! * [`systems`]: what runs inside a tick, and the schedule built from a scene;
 //! * [`analysis`]: observables of a configuration, per repeat and over repeats;
-//! * [`io`]: output folders, files, trajectories, pictures;
+//! * [`io`]: output folders, files, trajectories, pictures, reports;
 //! * [`sim`]: building a world, [`sim::Simulation::step`], the run loop, repeats;
 //! * [`studies`]: `check`, convergence, sweeps, benchmarks.
 //!

@@ -3,52 +3,75 @@
 
 use bevy_ecs::prelude::*;
 
+use glam::DVec2;
+
 use crate::model::components::ColourState;
-use crate::model::physics::radial_velocity_over_radius;
-use crate::model::resources::Clock;
+use crate::model::physics::{radial_velocity, radial_velocity_over_radius};
+use crate::model::resources::{Clock, DiffusionStep, Droplet, FixingRadius};
 use crate::systems::movement::{FixingBand, apply_move, displace};
-use crate::systems::{MoveContext, ParticleQuery};
+use crate::systems::{MoveContext, ParticleColumns};
 
 /// Moves each green particle radially outward by `v_r(r, t) dt` (um), with
 /// `v_r = R / (4 rt (t_max - t)) [1/sqrt(1 - rt^2) - (1 - rt^2)]` evaluated at
 /// the tick's time `t = (j - 1) dt`, unless the new disc would overlap another;
 /// blocked by a black or red disc, it turns yellow. Exactly zero on the axis.
-pub fn advect(clock: Res<Clock>, mut context: MoveContext, mut particles: ParticleQuery) {
+pub fn advect(
+    clock: Res<Clock>,
+    diffusion: Option<Res<DiffusionStep>>,
+    mut context: MoveContext,
+    mut particles: ParticleColumns,
+) {
     let droplet = *context.droplet;
     let band = FixingBand::new(context.fixing.radius_um, droplet.particle_radius_um);
     let max_substep_um = context.limits.max_substep_um;
     let time_s = clock.tick_time_s();
+    let dt = clock.time_step_s;
     let inverse_radius_squared = 1.0 / (droplet.contact_radius_um * droplet.contact_radius_um);
-    let cells = &mut *context.cells;
-    cells.begin_sweep();
-    let counters = &mut *context.counters;
-    let mut changes = 0;
-    for (index, mut position, mut state) in particles.iter_mut() {
-        if *state != ColourState::Green {
-            continue;
+    let halo_um = longest_step_um(&droplet, &context.fixing, diffusion.as_deref(), time_s, dt)
+        + 2.0 * droplet.particle_radius_um;
+    let mut units = vec![(); context.domains.count()];
+    context.sweep(&mut particles, halo_um, &mut units, true, |task, _| {
+        for row in task.rows() {
+            if task.state(row) != ColourState::Green {
+                continue;
+            }
+            let from = task.position(row);
+            let rate = radial_velocity_over_radius(
+                from.length_squared() * inverse_radius_squared,
+                time_s,
+                droplet.drying_time_s,
+            );
+            let displacement = from * (rate * dt);
+            if displacement == DVec2::ZERO {
+                continue;
+            }
+            debug_assert!(
+                displacement.length() <= halo_um,
+                "advection step beyond its bound"
+            );
+            let result = displace(task, band, max_substep_um, row, from, displacement);
+            apply_move(task, row, from, result);
         }
-        let p = position.0;
-        let rate = radial_velocity_over_radius(
-            p.length_squared() * inverse_radius_squared,
-            time_s,
-            droplet.drying_time_s,
-        );
-        let displacement = p * (rate * clock.time_step_s);
-        if displacement == glam::DVec2::ZERO {
-            continue;
-        }
-        let result = displace(
-            cells,
-            counters,
-            band,
-            max_substep_um,
-            index.0,
-            p,
-            displacement,
-        );
-        changes += apply_move(result, index.0, &mut position, &mut state, cells);
+    });
+}
+
+/// An upper bound of this tick's advection steps, um: a green particle lies
+/// inside the band's inner edge after the transitions (else it would be black
+/// or red), plus at most one diffusion step, and `v_r` grows with `r`.
+fn longest_step_um(
+    droplet: &Droplet,
+    fixing: &FixingRadius,
+    diffusion: Option<&DiffusionStep>,
+    time_s: f64,
+    dt: f64,
+) -> f64 {
+    let reach =
+        fixing.radius_um - droplet.particle_radius_um + diffusion.map_or(0.0, |d| d.length_um);
+    let r = reach.clamp(0.0, droplet.contact_radius_um);
+    if r >= droplet.contact_radius_um {
+        return f64::INFINITY;
     }
-    context.activity.changes += changes;
+    radial_velocity(r, droplet.contact_radius_um, time_s, droplet.drying_time_s) * dt
 }
 
 #[cfg(test)]

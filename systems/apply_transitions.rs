@@ -5,11 +5,12 @@
 use bevy_ecs::prelude::*;
 use bevy_ecs::system::SystemParam;
 
-use crate::model::cell_list::CellList;
-use crate::model::components::ColourState;
-use crate::model::resources::CaptureTicks;
-use crate::model::resources::{Clock, Droplet, FixingRadius, NumericsCounters, TickActivity};
-use crate::systems::ParticleQuery;
+use rayon::prelude::*;
+
+use crate::model::components::{ColourState, Position};
+use crate::model::resources::{
+    CaptureTicks, Clock, Droplet, FixingRadius, NumericsCounters, TickActivity,
+};
 
 /// How far inside the band, in particle diameters, a blocked (yellow)
 /// particle must have diffused to rejoin the flow (MODEL.md rule 3: `5 d_p`).
@@ -48,8 +49,6 @@ pub fn next_state(
 /// The bookkeeping the transitions update besides the particles.
 #[derive(SystemParam)]
 pub struct TransitionRecords<'w> {
-    /// The state mirror.
-    cells: ResMut<'w, CellList>,
     /// Counts per state and changes, for the fixed-point stop.
     activity: ResMut<'w, TickActivity>,
     /// Band pass-overs.
@@ -58,45 +57,97 @@ pub struct TransitionRecords<'w> {
     capture: Option<ResMut<'w, CaptureTicks>>,
 }
 
-/// Applies [`next_state`] to every non-red particle, counts the particles per
-/// state into [`TickActivity`], and counts band pass-overs (green or yellow
-/// straight to red) into [`NumericsCounters`]. When a trajectory is written,
-/// records the tick each particle turns red in [`CaptureTicks`].
-pub fn apply_transitions(
-    droplet: Res<Droplet>,
-    fixing: Res<FixingRadius>,
-    clock: Res<Clock>,
-    mut records: TransitionRecords,
-    mut particles: ParticleQuery,
-) {
-    let rp = droplet.particle_radius_um;
-    let rf = fixing.radius_um;
-    let mut counts = [0u64; 4];
-    let mut changes = 0;
-    let mut passovers = 0;
-    for (index, position, mut state) in particles.iter_mut() {
+/// Rows per parallel chunk of the transitions (each row is independent).
+const CHUNK_ROWS: usize = 8192;
+
+/// What one chunk of rows did: counts per state, changes, pass-overs.
+#[derive(Default, Clone, Copy)]
+struct ChunkTally {
+    counts: [u64; 4],
+    changes: u64,
+    passovers: u64,
+}
+
+impl ChunkTally {
+    fn add(mut self, other: Self) -> Self {
+        for (a, b) in self.counts.iter_mut().zip(other.counts) {
+            *a += b;
+        }
+        self.changes += other.changes;
+        self.passovers += other.passovers;
+        self
+    }
+}
+
+/// Applies [`next_state`] to the non-red particles of one chunk of rows,
+/// recording the tick of each capture when `capture` is given.
+fn transition_chunk(
+    positions: &[Position],
+    states: &mut [ColourState],
+    mut capture: Option<&mut [u32]>,
+    band: (f64, f64),
+    tick: u32,
+) -> ChunkTally {
+    let (rf, rp) = band;
+    let mut tally = ChunkTally::default();
+    for (row, (position, state)) in positions.iter().zip(states.iter_mut()).enumerate() {
         let old = *state;
         if old != ColourState::Red {
             let new = next_state(old, position.0.length(), rf, rp);
             if new != old {
                 if new == ColourState::Red {
                     if old != ColourState::Black {
-                        passovers += 1;
+                        tally.passovers += 1;
                     }
-                    if let Some(capture) = records.capture.as_mut() {
-                        capture.0[index.0 as usize] = clock.tick as u32;
+                    if let Some(capture) = capture.as_mut() {
+                        capture[row] = tick;
                     }
                 }
-                *state.bypass_change_detection() = new;
-                records.cells.set_state(index.0, new);
-                changes += 1;
+                *state = new;
+                tally.changes += 1;
             }
         }
-        counts[*state as usize] += 1;
+        tally.counts[*state as usize] += 1;
     }
-    records.activity.counts = counts;
-    records.activity.changes += changes;
-    records.counters.band_passovers += passovers;
+    tally
+}
+
+/// Applies [`next_state`] to every non-red particle, counts the particles per
+/// state into [`TickActivity`], and counts band pass-overs (green or yellow
+/// straight to red) into [`NumericsCounters`]. When a trajectory is written,
+/// records the tick each particle turns red in [`CaptureTicks`]. Each row is
+/// independent, so chunks of rows run in parallel.
+pub fn apply_transitions(
+    droplet: Res<Droplet>,
+    fixing: Res<FixingRadius>,
+    clock: Res<Clock>,
+    mut records: TransitionRecords,
+    mut particles: Query<(&Position, &mut ColourState)>,
+) {
+    let band = (fixing.radius_um, droplet.particle_radius_um);
+    let tick = clock.tick as u32;
+    let mut total = ChunkTally::default();
+    let mut tables = particles
+        .contiguous_iter_mut()
+        .expect("particle components are table components");
+    if let Some((positions, mut states)) = tables.next() {
+        let states = states.bypass_change_detection();
+        let chunks = positions
+            .par_chunks(CHUNK_ROWS)
+            .zip(states.par_chunks_mut(CHUNK_ROWS));
+        total = match records.capture.as_mut() {
+            Some(capture) => chunks
+                .zip(capture.0.par_chunks_mut(CHUNK_ROWS))
+                .map(|((p, s), c)| transition_chunk(p, s, Some(c), band, tick))
+                .reduce(ChunkTally::default, ChunkTally::add),
+            None => chunks
+                .map(|(p, s)| transition_chunk(p, s, None, band, tick))
+                .reduce(ChunkTally::default, ChunkTally::add),
+        };
+    }
+    records.activity.counts = total.counts;
+    records.activity.changes += total.changes;
+    records.counters.band_passovers += total.passovers;
 }
 
 #[cfg(test)]
@@ -242,13 +293,15 @@ mod tests {
                 (0.0, RF + 2.0, Black),
                 (0.0, 0.0, Yellow),
                 (-RF, 0.0, Green),
+                (0.0, -RF - 2.0, Yellow),
             ],
         );
         world.run_system_once(apply_transitions).unwrap();
         let activity = *world.resource::<TickActivity>();
-        // yellow on the axis -> green, green on R_f -> black, the two outside -> red
-        assert_eq!(activity.counts, [1, 0, 1, 2]);
-        assert_eq!(activity.changes, 4);
-        assert_eq!(world.resource::<NumericsCounters>().band_passovers, 1);
+        // yellow on the axis -> green, green on R_f -> black, the three outside -> red
+        assert_eq!(activity.counts, [1, 0, 1, 3]);
+        assert_eq!(activity.changes, 5);
+        // Green and yellow straight to red pass over the band; black to red does not.
+        assert_eq!(world.resource::<NumericsCounters>().band_passovers, 2);
     }
 }

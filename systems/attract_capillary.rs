@@ -4,10 +4,10 @@
 
 use bevy_ecs::prelude::*;
 
-use crate::model::cell_list::{CellList, OVERLAP_TOLERANCE};
 use crate::model::components::ColourState;
-use crate::model::resources::{CapillaryReach, Droplet, NumericsCounters, TickActivity};
-use crate::systems::ParticleQuery;
+use crate::model::grid::OVERLAP_TOLERANCE;
+use crate::model::resources::CapillaryReach;
+use crate::systems::{MoveContext, ParticleColumns};
 
 /// Radius, in contact distances `2 r_p`, around a capillary landing point
 /// within which clearance certificates are dropped. A certificate made at `q`
@@ -25,41 +25,49 @@ pub const CERTIFICATE_REACH_CONTACTS: f64 = 2.25;
 /// the line between them); it is accepted if it overlaps no disc but `j`.
 pub fn attract_capillary(
     reach: Res<CapillaryReach>,
-    droplet: Res<Droplet>,
-    mut cells: ResMut<CellList>,
-    mut counters: ResMut<NumericsCounters>,
-    mut activity: ResMut<TickActivity>,
-    mut particles: ParticleQuery,
+    mut context: MoveContext,
+    mut particles: ParticleColumns,
 ) {
-    let contact_um = 2.0 * droplet.particle_radius_um;
+    let reach_um = reach.reach_um;
+    let contact_um = 2.0 * context.droplet.particle_radius_um;
     let touching_um = contact_um * (1.0 + OVERLAP_TOLERANCE);
-    let mut jumps = 0;
-    for (index, mut position, state) in particles.iter_mut() {
-        if *state != ColourState::Black {
-            continue;
+    let clear_um = CERTIFICATE_REACH_CONTACTS * contact_um;
+    // A jump reads within R_n, and clears certificates around its landing.
+    let halo_um = reach_um + clear_um;
+    let mut units = vec![(); context.domains.count()];
+    context.sweep(&mut particles, halo_um, &mut units, false, |task, _| {
+        for row in task.rows() {
+            if task.state(row) != ColourState::Black {
+                continue;
+            }
+            let p = task.position(row);
+            let neighbours = task.neighbours();
+            let Some((partner, distance)) = task.grid().nearest_within(
+                neighbours,
+                row as u32,
+                p,
+                reach_um,
+                ColourState::is_pinned,
+            ) else {
+                continue;
+            };
+            if distance <= touching_um {
+                continue;
+            }
+            let anchor = task.position(partner as usize);
+            let target = anchor + (p - anchor) * (contact_um / distance);
+            if task
+                .grid()
+                .blocker(neighbours, row as u32, partner, target)
+                .is_none()
+            {
+                task.move_to(row, p, target, distance - contact_um);
+                task.clear_certificates_near(row, target, clear_um);
+                task.tally.capillary_jumps += 1;
+                task.tally.changes += 1;
+            }
         }
-        let p = position.0;
-        let Some((partner, distance)) =
-            cells.nearest_within(index.0, p, reach.reach_um, ColourState::is_pinned)
-        else {
-            continue;
-        };
-        if distance <= touching_um {
-            continue;
-        }
-        let anchor = cells.position(partner);
-        let target = anchor + (p - anchor) * (contact_um / distance);
-        if cells.blocker(index.0, partner, target).is_none() {
-            cells.move_particle(index.0, target);
-            // The jump can land next to anybody: drop the clearance
-            // certificates (see the cell list) that could cover the landing point.
-            cells.clear_certificates_near(index.0, target, CERTIFICATE_REACH_CONTACTS * contact_um);
-            position.bypass_change_detection().0 = target;
-            jumps += 1;
-        }
-    }
-    counters.capillary_jumps += jumps;
-    activity.changes += jumps;
+    });
 }
 
 #[cfg(test)]
@@ -69,6 +77,7 @@ mod tests {
 
     use super::*;
     use crate::model::components::ColourState::*;
+    use crate::model::resources::{NumericsCounters, TickActivity};
     use crate::systems::test_support::*;
 
     fn attract_once(start: &[(f64, f64, ColourState)], reach_um: f64) -> Vec<(DVec2, ColourState)> {

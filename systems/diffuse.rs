@@ -3,22 +3,27 @@
 
 use bevy_ecs::prelude::*;
 use glam::DVec2;
-use rand::RngExt;
+use rand_mt::Mt64;
 
 use crate::model::components::ColourState;
-use crate::model::resources::{DiffusionStep, SimRng};
+use crate::model::resources::{DiffusionStep, DomainStreams};
 use crate::systems::movement::{FixingBand, apply_move, displace};
-use crate::systems::{MoveContext, ParticleQuery};
+use crate::systems::{MoveContext, ParticleColumns};
+
+/// Scale of a signed 32-bit integer to `[-1, 1)`.
+const I32_SCALE: f64 = 1.0 / 2_147_483_648.0;
 
 /// A direction uniform on the circle, drawn by rejection from the square
-/// `[-1, 1)^2`: the same distribution as `alpha` uniform in `[-pi, pi)`, without
-/// `sin`/`cos`, whose last bit differs between maths libraries (so runs stay
-/// bit-identical on every machine), and cheaper.
+/// `[-1, 1)^2` with both coordinates from one 64-bit draw (32 bits each: an
+/// angular resolution of about 1e-9 rad): the same distribution as `alpha`
+/// uniform in `[-pi, pi)`, without `sin`/`cos`, whose last bit differs between
+/// maths libraries (so runs stay bit-identical on every machine), and cheaper.
 #[inline]
-pub fn random_direction(rng: &mut SimRng) -> DVec2 {
+pub fn random_direction(rng: &mut Mt64) -> DVec2 {
     loop {
-        let x: f64 = rng.0.random_range(-1.0..1.0);
-        let y: f64 = rng.0.random_range(-1.0..1.0);
+        let bits = rng.next_u64();
+        let x = (bits as u32 as i32) as f64 * I32_SCALE;
+        let y = ((bits >> 32) as u32 as i32) as f64 * I32_SCALE;
         let q = x * x + y * y;
         if q <= 1.0 && q > 1e-12 {
             return DVec2::new(x, y) / q.sqrt();
@@ -27,39 +32,36 @@ pub fn random_direction(rng: &mut SimRng) -> DVec2 {
 }
 
 /// Moves each green or yellow particle `sqrt(2 D dt)` um (or `sqrt(4 D dt)`
-/// with the planar convention) in a uniform random direction, unless the new
-/// disc would overlap another. A green particle blocked by a black or red disc
-/// turns yellow.
+/// with the planar convention) in a uniform random direction drawn from its
+/// domain's stream, unless the new disc would overlap another. A green
+/// particle blocked by a black or red disc turns yellow.
 pub fn diffuse(
     step: Res<DiffusionStep>,
-    mut rng: ResMut<SimRng>,
+    mut streams: ResMut<DomainStreams>,
     mut context: MoveContext,
-    mut particles: ParticleQuery,
+    mut particles: ParticleColumns,
 ) {
     let band = FixingBand::new(context.fixing.radius_um, context.droplet.particle_radius_um);
     let max_substep_um = context.limits.max_substep_um;
-    let rng = &mut *rng;
-    let cells = &mut *context.cells;
-    cells.begin_sweep();
-    let counters = &mut *context.counters;
-    let mut changes = 0;
-    for (index, mut position, mut state) in particles.iter_mut() {
-        if !matches!(*state, ColourState::Green | ColourState::Yellow) {
-            continue;
-        }
-        let displacement = random_direction(rng) * step.length_um;
-        let result = displace(
-            cells,
-            counters,
-            band,
-            max_substep_um,
-            index.0,
-            position.0,
-            displacement,
-        );
-        changes += apply_move(result, index.0, &mut position, &mut state, cells);
-    }
-    context.activity.changes += changes;
+    let length = step.length_um;
+    let halo_um = length + 2.0 * context.droplet.particle_radius_um;
+    context.sweep(
+        &mut particles,
+        halo_um,
+        &mut streams.0,
+        true,
+        |task, rng| {
+            for row in task.rows() {
+                if !matches!(task.state(row), ColourState::Green | ColourState::Yellow) {
+                    continue;
+                }
+                let from = task.position(row);
+                let displacement = random_direction(rng) * length;
+                let result = displace(task, band, max_substep_um, row, from, displacement);
+                apply_move(task, row, from, result);
+            }
+        },
+    );
 }
 
 #[cfg(test)]
@@ -79,7 +81,7 @@ mod tests {
     ) -> Vec<(DVec2, ColourState)> {
         let mut world = world_with(15.0, particles_in);
         world.insert_resource(DiffusionStep { length_um: STEP });
-        world.insert_resource(SimRng::seeded(seed));
+        world.insert_resource(DomainStreams::seeded(seed, 1));
         world.run_system_once(diffuse).unwrap();
         particles(&mut world)
     }
@@ -155,7 +157,7 @@ mod tests {
         // A chi-square test of the angle histogram (36 bins of 10 degrees):
         // normalising a point of the square without the rejection step would
         // put twice the density on the diagonals as on the axes.
-        let mut rng = SimRng::seeded(5);
+        let mut rng = Mt64::new(5);
         let (n, bins) = (180_000, 36);
         let mut counts = vec![0u32; bins];
         for _ in 0..n {
@@ -182,13 +184,13 @@ mod tests {
             &[(0.0, 0.0, Green), (5.0, 0.0, Yellow), (-5.0, 0.0, Green)],
         );
         world.insert_resource(DiffusionStep { length_um: STEP });
-        world.insert_resource(SimRng::seeded(2));
+        world.insert_resource(DomainStreams::seeded(2, 1));
         world.run_system_once(diffuse).unwrap();
         assert_eq!(world.resource::<TickActivity>().changes, 3);
         for seed in 0..40 {
             let mut world = world_with(15.0, &[(0.0, 0.0, Green), (1.0 + 1e-6, 0.0, Red)]);
             world.insert_resource(DiffusionStep { length_um: STEP });
-            world.insert_resource(SimRng::seeded(seed));
+            world.insert_resource(DomainStreams::seeded(seed, 1));
             world.run_system_once(diffuse).unwrap();
             let moved = particles(&mut world)[0].0 != DVec2::ZERO;
             // Moved: one change. Blocked by the red disc: recoloured, one change.
@@ -203,7 +205,7 @@ mod tests {
     #[test]
     fn directions_are_uniform_on_the_circle() {
         // Mean of cos and sin over many draws vanishes within 5 standard errors.
-        let mut rng = SimRng::seeded(3);
+        let mut rng = Mt64::new(3);
         let n = 200_000;
         let (mut sx, mut sy) = (0.0, 0.0);
         for _ in 0..n {

@@ -1,6 +1,8 @@
-//! The five ECS systems of one tick, one file each, in the paper's order
-//! (MODEL.md "One tick"):
+//! The ECS systems of one tick, one file each, in the paper's order (MODEL.md
+//! "One tick"), after one bookkeeping step:
 //!
+//! 0. [`sort_rows_by_domain`]: regroups the rows by domain when a particle has
+//!    strayed from its home domain (no rule of the model: see "Sweep order");
 //! 1. [`update_fixing_radius`]: `theta(t)` and `R_f(t)`;
 //! 2. [`apply_transitions`]: the colour-state rules;
 //! 3. [`diffuse`]: fixed-length random steps of green and yellow particles;
@@ -8,9 +10,11 @@
 //! 5. [`attract_capillary`]: black particles snap to their nearest black or red
 //!    neighbour.
 //!
-//! Each system sweeps the particles in their spawn order (the query's table
-//! order, which never changes because no system changes an archetype) and
-//! applies every accepted move at once, so later particles see it.
+//! The moving systems (3-5) sweep the particles in row order, domain by domain
+//! ([`sweep`]), and apply every accepted move at once, so later particles see
+//! it; [`movement`] is the collision-checked move of 3 and 4. Every system
+//! reads and writes the particle components as the columns of their one table
+//! (bevy's contiguous queries): row `k` of every column is one particle.
 //!
 //! This folder sits beside `src/` and is compiled into the `deposit` library
 //! through `#[path]` in `src/lib.rs` (see the README's architecture section).
@@ -21,42 +25,112 @@ pub mod attract_capillary;
 pub mod diffuse;
 pub mod movement;
 pub mod schedule;
+pub mod sort_rows_by_domain;
+pub mod sweep;
 pub mod update_fixing_radius;
 
 pub use advect::advect;
 pub use apply_transitions::apply_transitions;
 pub use attract_capillary::attract_capillary;
 pub use diffuse::diffuse;
+pub use sort_rows_by_domain::sort_rows_by_domain;
 pub use update_fixing_radius::update_fixing_radius;
 
-/// What diffusion and advection share: the band and sub-step limit every move
-/// obeys, the cell list it updates, and the counters it feeds.
-#[derive(bevy_ecs::system::SystemParam)]
-pub struct MoveContext<'w> {
-    /// `r_p`, for the band's half-width.
-    pub droplet: bevy_ecs::prelude::Res<'w, crate::model::resources::Droplet>,
-    /// `R_f` of the tick.
-    pub fixing: bevy_ecs::prelude::Res<'w, crate::model::resources::FixingRadius>,
-    /// Longest sub-step.
-    pub limits: bevy_ecs::prelude::Res<'w, crate::model::resources::MoveLimits>,
-    /// The grid and mirrors.
-    pub cells: bevy_ecs::prelude::ResMut<'w, crate::model::cell_list::CellList>,
-    /// What the numerics had to do.
-    pub counters: bevy_ecs::prelude::ResMut<'w, crate::model::resources::NumericsCounters>,
-    /// Changes of the tick, for the fixed-point stop.
-    pub activity: bevy_ecs::prelude::ResMut<'w, crate::model::resources::TickActivity>,
+use bevy_ecs::prelude::*;
+use bevy_ecs::system::SystemParam;
+
+use crate::model::clearance::Clearances;
+use crate::model::components::{ColourState, Position};
+use crate::model::domains::Domains;
+use crate::model::grid::CellGrid;
+use crate::model::resources::{Droplet, FixingRadius, MoveLimits, NumericsCounters, TickActivity};
+use crate::systems::sweep::{DomainTask, SweepView, finish_sweep, sweep_domains};
+
+/// The positions and states of the particles, read and written as columns.
+pub type ParticleColumns<'w, 's> = Query<'w, 's, (&'static mut Position, &'static mut ColourState)>;
+
+/// Runs `f` on the particle columns (all particles are in one table: they are
+/// spawned in one batch and never change archetype); does nothing in a world
+/// without particles.
+pub fn with_columns(
+    particles: &mut ParticleColumns,
+    f: impl FnOnce(&mut [Position], &mut [ColourState]),
+) {
+    let mut tables = particles
+        .contiguous_iter_mut()
+        .expect("particle components are table components");
+    if let Some((mut positions, mut states)) = tables.next() {
+        f(
+            positions.bypass_change_detection(),
+            states.bypass_change_detection(),
+        );
+    }
+    assert!(tables.next().is_none(), "particles span several tables");
 }
 
-/// The query every moving system sweeps.
-pub type ParticleQuery<'w, 's> = bevy_ecs::prelude::Query<
-    'w,
-    's,
-    (
-        &'static crate::model::components::ParticleIndex,
-        &'static mut crate::model::components::Position,
-        &'static mut crate::model::components::ColourState,
-    ),
->;
+/// What the moving systems share: the band and sub-step limit every move
+/// obeys, the grid, the domains, the certificates, and the counters.
+#[derive(SystemParam)]
+pub struct MoveContext<'w> {
+    /// `R`, `r_p`, `t_max`.
+    pub droplet: Res<'w, Droplet>,
+    /// `R_f` of the tick.
+    pub fixing: Res<'w, FixingRadius>,
+    /// Longest sub-step.
+    pub limits: Res<'w, MoveLimits>,
+    /// Which particle occupies which cell.
+    pub grid: ResMut<'w, CellGrid>,
+    /// The decomposition and its tallies.
+    pub domains: ResMut<'w, Domains>,
+    /// Clearance certificates (with diffusion or advection only).
+    pub clearances: Option<ResMut<'w, Clearances>>,
+    /// What the numerics had to do.
+    pub counters: ResMut<'w, NumericsCounters>,
+    /// Changes of the tick, for the fixed-point stop.
+    pub activity: ResMut<'w, TickActivity>,
+}
+
+impl MoveContext<'_> {
+    /// One sweep of `visit` over every domain (see [`sweep`]); `halo_um` is
+    /// how far an update may reach, `extras` one value per domain. The
+    /// sweep's longest move counts in the certificates' drift when
+    /// `counts_in_drift` (diffusion, advection; a capillary jump clears the
+    /// certificates near its landing point instead).
+    pub fn sweep<E: Send>(
+        &mut self,
+        particles: &mut ParticleColumns,
+        halo_um: f64,
+        extras: &mut [E],
+        counts_in_drift: bool,
+        visit: impl Fn(&mut DomainTask, &mut E) + Sync,
+    ) {
+        let context = &mut *self;
+        with_columns(particles, |positions, states| {
+            let clearances = context.clearances.as_deref_mut();
+            let drift_um = clearances.as_ref().map_or(0.0, |c| c.drift_um());
+            let view = SweepView::new(positions, states, &mut context.grid, clearances);
+            sweep_domains(
+                &mut context.domains,
+                &view,
+                drift_um,
+                halo_um,
+                extras,
+                visit,
+            );
+        });
+        let clearances = if counts_in_drift {
+            self.clearances.as_deref_mut()
+        } else {
+            None
+        };
+        finish_sweep(
+            &mut self.domains,
+            &mut self.counters,
+            &mut self.activity,
+            clearances,
+        );
+    }
+}
 
 #[cfg(test)]
 pub(crate) mod test_support {
@@ -66,8 +140,8 @@ pub(crate) mod test_support {
     use bevy_ecs::prelude::*;
     use glam::DVec2;
 
-    use crate::model::cell_list::CellList;
-    use crate::model::components::{ColourState, ParticleIndex, Position};
+    use crate::model::components::{ColourState, ParticleId, Position};
+    use crate::model::grid::CellGrid;
     use crate::model::resources::*;
     use crate::scene::{Scene, parse_scene};
     use crate::sim::setup::build_world_with;
@@ -80,7 +154,8 @@ pub(crate) mod test_support {
     pub const THETA0_DEG: f64 = 30.0;
 
     /// The test droplet: `R` = 20 um, 30 degrees, `t_max` = 1 s, `dt` = 1e-3 s,
-    /// `r_p` = 0.5 um, every effect on.
+    /// `r_p` = 0.5 um, every effect on. It is one domain, so the rows keep the
+    /// order the particles are given in.
     pub fn test_scene(count: usize) -> Scene {
         let text = format!(
             "Scene(name: \"unit\", droplet: (contact_radius_um: {R}, contact_angle_deg: {THETA0_DEG}, drying_time_s: 1.0), \
@@ -101,30 +176,78 @@ pub(crate) mod test_support {
         let states: Vec<ColourState> = particles.iter().map(|&(_, _, s)| s).collect();
         let mut world = build_world_with(&test_scene(particles.len()), &positions, &states, 1)
             .expect("test particles overlap");
+        assert_eq!(
+            world.resource::<crate::model::domains::Domains>().count(),
+            1,
+            "test worlds are one domain"
+        );
         world.resource_mut::<Clock>().tick = 1;
         world.resource_mut::<FixingRadius>().radius_um = fixing_radius_um;
         world
     }
 
-    /// Positions and states of all particles, by index.
+    /// Positions and states of all particles, by particle id, after checking
+    /// that the grid agrees with the columns.
     pub fn particles(world: &mut World) -> Vec<(DVec2, ColourState)> {
-        let mut q = world.query::<(&ParticleIndex, &Position, &ColourState)>();
-        let mut all: Vec<_> = q.iter(world).map(|(i, p, s)| (i.0, p.0, *s)).collect();
-        all.sort_by_key(|(i, _, _)| *i);
-        let cells = world.resource::<CellList>();
-        assert_eq!(cells.consistency_error(), None);
-        for &(i, p, s) in &all {
-            assert_eq!(
-                cells.position(i),
-                p,
-                "cell-list mirror out of date for particle {i}"
+        let mut q = world.query::<(&ParticleId, &Position, &ColourState)>();
+        let rows: Vec<_> = q.iter(world).map(|(i, p, s)| (i.0, *p, *s)).collect();
+        let positions: Vec<Position> = rows.iter().map(|r| r.1).collect();
+        assert_eq!(
+            world.resource::<CellGrid>().consistency_error(&positions),
+            None
+        );
+        let mut by_id = rows;
+        by_id.sort_by_key(|(i, _, _)| *i);
+        by_id.into_iter().map(|(_, p, s)| (p.0, s)).collect()
+    }
+
+    /// Runs `f` on the one domain's task of a test world (as a moving system's
+    /// sweep would), then adds its tally to the world's counters.
+    pub fn with_task<R: Send>(
+        world: &mut World,
+        f: impl FnOnce(&mut crate::systems::sweep::DomainTask) -> R + Send,
+    ) -> R {
+        use crate::model::clearance::Clearances;
+        use crate::model::domains::Domains;
+        use crate::systems::sweep::{SweepView, finish_sweep, sweep_domains};
+        let mut grid = world.remove_resource::<CellGrid>().unwrap();
+        let mut domains = world.remove_resource::<Domains>().unwrap();
+        let mut clearances = world.remove_resource::<Clearances>();
+        let f = std::sync::Mutex::new(Some(f));
+        let out = std::sync::Mutex::new(None);
+        let mut query = world.query::<(&mut Position, &mut ColourState)>();
+        for (mut p, mut s) in query.contiguous_iter_mut(world).unwrap() {
+            let drift = clearances.as_ref().map_or(0.0, |c| c.drift_um());
+            let view = SweepView::new(
+                p.bypass_change_detection(),
+                s.bypass_change_detection(),
+                &mut grid,
+                clearances.as_mut(),
             );
-            assert_eq!(
-                cells.state(i),
-                s,
-                "cell-list state mirror out of date for particle {i}"
-            );
+            let mut units = vec![(); domains.count()];
+            sweep_domains(&mut domains, &view, drift, 0.0, &mut units, |task, _| {
+                if let Some(f) = f.lock().unwrap().take() {
+                    *out.lock().unwrap() = Some(f(task));
+                }
+            });
         }
-        all.into_iter().map(|(_, p, s)| (p, s)).collect()
+        let mut counters = *world.resource::<NumericsCounters>();
+        let mut activity = *world.resource::<TickActivity>();
+        finish_sweep(
+            &mut domains,
+            &mut counters,
+            &mut activity,
+            clearances.as_mut(),
+        );
+        world.insert_resource(counters);
+        world.insert_resource(activity);
+        world.insert_resource(grid);
+        world.insert_resource(domains);
+        if let Some(c) = clearances {
+            world.insert_resource(c);
+        }
+        out.into_inner()
+            .unwrap()
+            .expect("the test world has one domain")
     }
 }

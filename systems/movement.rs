@@ -17,11 +17,11 @@
 //! sub-step changes `r` by at most `r_p / 2`, a quarter of the band's width
 //! `2 r_p`, so no sub-step can cross the band.
 
-use bevy_ecs::change_detection::DetectChangesMut;
 use glam::DVec2;
 
-use crate::model::cell_list::{Blocker, CellList};
-use crate::model::resources::NumericsCounters;
+use crate::model::components::ColourState;
+use crate::model::grid::Blocker;
+use crate::systems::sweep::DomainTask;
 
 /// The annulus `|r - R_f| <= r_p` of the current tick, as squared radii.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -58,71 +58,81 @@ pub struct MoveResult {
     pub blocked_by: Option<Blocker>,
 }
 
-/// Moves particle `index` from `from` by `displacement` (um) in collision-checked
-/// sub-steps no longer than `max_substep_um`, updating the cell list and the
-/// counters; the caller writes the returned end into the ECS component.
+/// Moves particle `row` (of the task's domain) from `from` by `displacement`
+/// (um) in collision-checked sub-steps no longer than `max_substep_um`,
+/// updating the columns, the grid and the task's tally.
 #[inline]
 pub fn displace(
-    cells: &mut CellList,
-    counters: &mut NumericsCounters,
+    task: &mut DomainTask,
     band: FixingBand,
     max_substep_um: f64,
-    index: u32,
+    row: usize,
     from: DVec2,
     displacement: DVec2,
 ) -> MoveResult {
     let length_squared = displacement.length_squared();
-    if length_squared > counters.largest_displacement_squared_um2 {
-        counters.largest_displacement_squared_um2 = length_squared;
+    let tally = &mut task.tally;
+    if length_squared > tally.largest_displacement_squared_um2 {
+        tally.largest_displacement_squared_um2 = length_squared;
     }
+    let length = length_squared.sqrt();
     if length_squared <= max_substep_um * max_substep_um {
-        return displace_in_one_step(cells, index, from + displacement, length_squared.sqrt());
+        return displace_in_one_step(task, row, from, from + displacement, length);
     }
-    counters.substepped_moves += 1;
+    task.tally.substepped_moves += 1;
     let (end, blocked_by, band_stop) =
-        substepped_end(cells, band, max_substep_um, index, from, displacement);
+        substepped_end(task, band, max_substep_um, row, from, displacement);
     if band_stop {
-        counters.band_stops += 1;
+        task.tally.band_stops += 1;
     }
     if end != from {
-        cells.move_particle(index, end);
+        task.move_to(row, from, end, (end - from).length());
     }
     // No certificate after a long move; it counts in everybody's drift.
-    cells.note_scanned_move(index, length_squared.sqrt(), 0.0);
+    task.certify(row, 0.0);
     MoveResult { end, blocked_by }
 }
 
-/// The paper's accept-or-reject move to `trial`, `length` um away; a scan is
+/// The paper's accept-or-reject move to `trial`, `length` um away; the scan is
 /// skipped when the particle's clearance certificate covers the move, and a
 /// scan that accepts certifies a new clearance.
 #[inline]
-fn displace_in_one_step(cells: &mut CellList, index: u32, trial: DVec2, length: f64) -> MoveResult {
+fn displace_in_one_step(
+    task: &mut DomainTask,
+    row: usize,
+    from: DVec2,
+    trial: DVec2,
+    length: f64,
+) -> MoveResult {
     // A certified particle cannot reach anyone: no scan needed.
-    if cells.certified_free(index, length) {
+    if task.certified(row, length) {
         debug_assert_eq!(
-            cells.blocker(index, index, trial),
+            task.grid()
+                .blocker(task.neighbours(), row as u32, row as u32, trial),
             None,
-            "certificate wrong for {index}"
+            "certificate wrong for row {row}"
         );
-        cells.move_particle(index, trial);
-        cells.note_certified_move(index, length);
+        task.move_to(row, from, trial, length);
+        task.spend_certificate(row, length);
         return MoveResult {
             end: trial,
             blocked_by: None,
         };
     }
-    match cells.blocker_or_clearance(index, trial) {
+    match task
+        .grid()
+        .blocker_or_clearance(task.neighbours(), row as u32, trial)
+    {
         Err(blocker) => {
-            let from = cells.position(index);
-            cells.note_scanned_move(index, 0.0, 0.0);
+            task.certify(row, 0.0);
             MoveResult {
                 end: from,
                 blocked_by: Some(blocker),
             }
         }
         Ok(clearance) => {
-            cells.move_particle(index, trial);
-            cells.note_scanned_move(index, length, clearance);
+            task.move_to(row, from, trial, length);
+            task.certify(row, clearance);
             MoveResult {
                 end: trial,
                 blocked_by: None,
@@ -135,10 +145,10 @@ fn displace_in_one_step(cells: &mut CellList, index: u32, trial: DVec2, length: 
 /// tested for overlap; returns the last free end, the blocker of the first
 /// rejected sub-step, and whether the walk stopped early on entering the band.
 fn substepped_end(
-    cells: &CellList,
+    task: &DomainTask,
     band: FixingBand,
     max_substep_um: f64,
-    index: u32,
+    row: usize,
     from: DVec2,
     displacement: DVec2,
 ) -> (DVec2, Option<Blocker>, bool) {
@@ -147,7 +157,10 @@ fn substepped_end(
     for k in 1..=(substeps as u64) {
         // From the start each time, so that rounding does not accumulate.
         let trial = from + displacement * (k as f64 / substeps);
-        if let Some(blocker) = cells.blocker(index, index, trial) {
+        if let Some(blocker) = task
+            .grid()
+            .blocker(task.neighbours(), row as u32, row as u32, trial)
+        {
             return (end, Some(blocker), false);
         }
         end = trial;
@@ -158,104 +171,89 @@ fn substepped_end(
     (end, None, false)
 }
 
-/// Records a move's outcome in the ECS components and the cell list's state
-/// mirror: the new centre, and green turning yellow when a black or red disc
-/// blocked it (MODEL.md "Particle states"). Returns the number of changes
-/// (moved, recoloured) for the fixed-point stop.
+/// Records a move's outcome in the tally and the state: green turns yellow
+/// when a black or red disc blocked it (MODEL.md "Particle states"). Counts a
+/// change for the move and one for the recolouring (the fixed-point stop).
 #[inline]
-pub fn apply_move(
-    result: MoveResult,
-    index: u32,
-    position: &mut bevy_ecs::change_detection::Mut<crate::model::components::Position>,
-    state: &mut bevy_ecs::change_detection::Mut<crate::model::components::ColourState>,
-    cells: &mut CellList,
-) -> u64 {
-    use crate::model::components::ColourState;
-    let mut changes = 0;
-    if result.end != position.0 {
-        position.bypass_change_detection().0 = result.end;
-        changes += 1;
+pub fn apply_move(task: &mut DomainTask, row: usize, from: DVec2, result: MoveResult) {
+    if result.end != from {
+        task.tally.changes += 1;
     }
-    if result.blocked_by == Some(Blocker::Pinned) && **state == ColourState::Green {
-        *state.bypass_change_detection() = ColourState::Yellow;
-        cells.set_state(index, ColourState::Yellow);
-        changes += 1;
+    if result.blocked_by == Some(Blocker::Pinned) && task.state(row) == ColourState::Green {
+        task.set_state(row, ColourState::Yellow);
+        task.tally.changes += 1;
     }
-    changes
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::components::ColourState;
+    use crate::systems::test_support::*;
 
-    fn single(at: DVec2) -> CellList {
-        let mut cells = CellList::new(20.0, 0.5, 2);
-        assert!(cells.push(at, ColourState::Green));
-        cells
+    /// Runs one `displace` of particle 0 in a world of the given discs (band
+    /// around `fixing_um`, sub-steps of 0.25 um) and returns the result, the
+    /// particle's position afterwards and the tally.
+    fn displace_first(
+        discs: &[(f64, f64, ColourState)],
+        fixing_um: f64,
+        displacement: DVec2,
+    ) -> (
+        MoveResult,
+        Vec<(DVec2, ColourState)>,
+        crate::model::domains::DomainTally,
+    ) {
+        let mut world = world_with(fixing_um, discs);
+        let band = FixingBand::new(fixing_um, RP);
+        let from = DVec2::new(discs[0].0, discs[0].1);
+        let (result, tally) = with_task(&mut world, |task| {
+            let r = displace(task, band, 0.25, 0, from, displacement);
+            (r, *task.tally)
+        });
+        (result, particles(&mut world), tally)
     }
 
     #[test]
     fn long_move_is_stopped_before_a_disc_it_would_jump_over() {
-        let mut cells = single(DVec2::ZERO);
-        assert!(cells.push(DVec2::new(3.0, 0.0), ColourState::Red));
-        let mut counters = NumericsCounters::default();
-        let band = FixingBand::new(15.0, 0.5);
         // A 6 um jump would land beyond the red disc at x = 3 without overlapping it.
-        let result = displace(
-            &mut cells,
-            &mut counters,
-            band,
-            0.25,
-            0,
-            DVec2::ZERO,
+        let (result, after, tally) = displace_first(
+            &[(0.0, 0.0, ColourState::Green), (3.0, 0.0, ColourState::Red)],
+            15.0,
             DVec2::new(6.0, 0.0),
         );
         assert_eq!(result.blocked_by, Some(Blocker::Pinned));
         // Sub-steps of 0.25 um: the 8th ends at x = 2.0, touching the red disc
         // (centres 1.0 = 2 r_p apart); the 9th would overlap it.
         assert_eq!(result.end, DVec2::new(2.0, 0.0));
-        assert_eq!(cells.position(0), result.end, "the grid follows the move");
-        assert_eq!(cells.consistency_error(), None);
-        assert_eq!(counters.substepped_moves, 1);
-        assert_eq!(counters.largest_displacement_um(), 6.0);
+        assert_eq!(
+            after[0].0, result.end,
+            "the columns and grid follow the move"
+        );
+        assert_eq!(tally.substepped_moves, 1);
+        assert_eq!(tally.largest_displacement_squared_um2, 36.0);
     }
 
     #[test]
     fn long_move_ends_in_the_fixing_band() {
-        let mut cells = single(DVec2::new(10.0, 0.0));
-        let mut counters = NumericsCounters::default();
-        let band = FixingBand::new(14.0, 0.5);
-        let result = displace(
-            &mut cells,
-            &mut counters,
-            band,
-            0.25,
-            0,
-            DVec2::new(10.0, 0.0),
+        let (result, after, tally) = displace_first(
+            &[(10.0, 0.0, ColourState::Green)],
+            14.0,
             DVec2::new(8.0, 0.0),
         );
-        assert!(band.contains(result.end));
+        assert!(FixingBand::new(14.0, RP).contains(result.end));
         assert_eq!(result.end, DVec2::new(13.5, 0.0));
-        assert_eq!(counters.band_stops, 1);
-        assert_eq!(counters.substepped_moves, 1);
-        assert_eq!(cells.position(0), result.end, "the grid follows the move");
-        assert_eq!(cells.consistency_error(), None);
+        assert_eq!((tally.band_stops, tally.substepped_moves), (1, 1));
+        assert_eq!(
+            after[0].0, result.end,
+            "the columns and grid follow the move"
+        );
     }
 
     #[test]
     fn a_free_long_move_goes_all_the_way_and_is_no_band_stop() {
-        let mut cells = single(DVec2::ZERO);
-        let mut counters = NumericsCounters::default();
         // The band's inner edge (13.5) is reached by the last sub-step only.
-        let band = FixingBand::new(14.0, 0.5);
-        let result = displace(
-            &mut cells,
-            &mut counters,
-            band,
-            0.25,
-            0,
-            DVec2::new(10.0, 0.0),
+        let (result, _, tally) = displace_first(
+            &[(10.0, 0.0, ColourState::Green)],
+            14.0,
             DVec2::new(3.5, 0.0),
         );
         assert_eq!(
@@ -265,22 +263,17 @@ mod tests {
                 blocked_by: None
             }
         );
-        assert_eq!((counters.substepped_moves, counters.band_stops), (1, 0));
+        assert_eq!((tally.substepped_moves, tally.band_stops), (1, 0));
     }
 
     #[test]
     fn short_move_is_all_or_nothing() {
-        let mut cells = single(DVec2::ZERO);
-        assert!(cells.push(DVec2::new(1.05, 0.0), ColourState::Green));
-        let mut counters = NumericsCounters::default();
-        let band = FixingBand::new(15.0, 0.5);
-        let result = displace(
-            &mut cells,
-            &mut counters,
-            band,
-            0.25,
-            0,
-            DVec2::ZERO,
+        let (result, after, tally) = displace_first(
+            &[
+                (0.0, 0.0, ColourState::Green),
+                (1.05, 0.0, ColourState::Green),
+            ],
+            15.0,
             DVec2::new(0.1, 0.0),
         );
         assert_eq!(
@@ -290,6 +283,40 @@ mod tests {
                 blocked_by: Some(Blocker::Free)
             }
         );
-        assert_eq!(counters.substepped_moves, 0);
+        assert_eq!(after[0].0, DVec2::ZERO);
+        assert_eq!(tally.substepped_moves, 0);
+    }
+
+    #[test]
+    fn a_scan_certifies_and_certified_moves_skip_scans_until_spent() {
+        // A neighbour 1.3 um away (contact 1.0): the first move's scan certifies
+        // about 0.3 - 0.01 um of clearance; moves of 0.01 um then fit until
+        // it is spent, each landing exactly where a scan would have let it.
+        let mut world = world_with(
+            15.0,
+            &[
+                (0.0, 0.0, ColourState::Green),
+                (1.3, 0.0, ColourState::Green),
+            ],
+        );
+        let band = FixingBand::new(15.0, RP);
+        with_task(&mut world, |task| {
+            let step = DVec2::new(-0.01, 0.0);
+            let mut from = DVec2::ZERO;
+            assert!(
+                !task.certified(0, 0.01),
+                "no certificate before the first scan"
+            );
+            let mut certified = 0;
+            for _ in 0..40 {
+                if task.certified(0, 0.01) {
+                    certified += 1;
+                }
+                let r = displace(task, band, 0.25, 0, from, step);
+                assert_eq!(r.end, from + step);
+                from = r.end;
+            }
+            assert!(certified >= 20, "only {certified} moves were certified");
+        });
     }
 }

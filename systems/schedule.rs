@@ -1,5 +1,6 @@
 //! The tick schedule, built from the scene's effects: the systems in the
-//! paper's order (MODEL.md "One tick"), a disabled effect's system absent.
+//! paper's order (MODEL.md "One tick") after the rows' bookkeeping, a disabled
+//! effect's system absent.
 
 use bevy_ecs::prelude::*;
 use bevy_ecs::schedule::{LogLevel, ScheduleBuildSettings, SingleThreadedExecutor};
@@ -10,6 +11,9 @@ use crate::systems;
 /// The steps of one tick, in order.
 #[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum TickSystems {
+    /// 0. Rows regrouped by domain when a particle strayed from its home:
+    /// bookkeeping of the sweep order, no rule of the model.
+    SortRows,
     /// 1. `theta(t)` and `R_f(t)`.
     FixingRadius,
     /// 2. Colour-state transitions.
@@ -26,10 +30,10 @@ pub enum TickSystems {
 #[derive(bevy_ecs::schedule::ScheduleLabel, Debug, Clone, PartialEq, Eq, Hash)]
 pub struct Tick;
 
-/// One tick's schedule for the given effects: single-threaded (each system is a
-/// sequential sweep and they all share the cell list), with ambiguity detection
-/// as an error so that two systems touching the same data without an order
-/// cannot slip in.
+/// One tick's schedule for the given effects: single-threaded (the systems run
+/// one after another, each using every core inside its own sweep, and they all
+/// share the grid), with ambiguity detection as an error so that two systems
+/// touching the same data without an order cannot slip in.
 pub fn build_schedule(effects: &Effects) -> Schedule {
     let mut schedule = Schedule::new(Tick);
     schedule.set_executor(SingleThreadedExecutor::new());
@@ -39,6 +43,7 @@ pub fn build_schedule(effects: &Effects) -> Schedule {
     });
     schedule.configure_sets(
         (
+            TickSystems::SortRows,
             TickSystems::FixingRadius,
             TickSystems::Transitions,
             TickSystems::Diffusion,
@@ -47,6 +52,7 @@ pub fn build_schedule(effects: &Effects) -> Schedule {
         )
             .chain(),
     );
+    schedule.add_systems(systems::sort_rows_by_domain.in_set(TickSystems::SortRows));
     schedule.add_systems(systems::update_fixing_radius.in_set(TickSystems::FixingRadius));
     schedule.add_systems(systems::apply_transitions.in_set(TickSystems::Transitions));
     if effects.diffusion {

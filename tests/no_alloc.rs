@@ -1,5 +1,6 @@
 //! The tick loop allocates nothing: after a warm-up, running the full schedule
-//! (all effects) for many ticks performs zero heap allocations.
+//! (every effect combination, on one and on two threads, as runs do inside
+//! their thread pool) for many ticks performs zero heap allocations.
 
 mod common;
 
@@ -11,16 +12,28 @@ static ALLOCATOR: CountingAllocator = CountingAllocator;
 
 #[test]
 fn ticks_do_not_allocate() {
-    for effects in ["adc", "a", "dc"] {
-        let scene = common::small_scene(20.0, 700, 1.0, 1e-4, effects).scene;
-        let mut sim = Simulation::new(&scene, 3).unwrap();
-        sim.step_to(10);
-        let before = allocations();
-        sim.step_to(2010);
-        let during = allocations() - before;
-        assert_eq!(
-            during, 0,
-            "effects {effects}: {during} allocations in 2000 ticks"
-        );
+    for threads in [1, 2] {
+        // A fresh pool: its scheduler's one-off growth falls in the warm-up.
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            // One domain (R = 20 um) and nine (R = 60 um).
+            for (radius, count) in [(20.0, 700), (60.0, 3000)] {
+                for effects in ["adc", "a", "dc"] {
+                    let scene = common::small_scene(radius, count, 1.0, 1e-4, effects).scene;
+                    let mut sim = Simulation::new(&scene, 3).unwrap();
+                    sim.step_to(100);
+                    let before = allocations();
+                    sim.step_to(2100);
+                    let during = allocations() - before;
+                    assert_eq!(
+                        during, 0,
+                        "{threads} threads, R = {radius} um, effects {effects}: {during} allocations in 2000 ticks"
+                    );
+                }
+            }
+        });
     }
 }

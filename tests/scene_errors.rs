@@ -102,7 +102,18 @@ fn impossible_values_name_field_line_and_valid_range() {
         (
             "radius_um: 0.35",
             "radius_um: 3.0",
-            &["particles.radius_um", "too thin", "R_f(0)"],
+            &["particles.radius_um", "too thin", "R_f(0)", "not real"],
+        ),
+        (
+            // R_f(0) real (2.03 um) but below 2 r_p = 5.23 um.
+            "radius_um: 0.35",
+            "radius_um: 2.615",
+            &[
+                "particles.radius_um",
+                "too thin",
+                "is 2.029",
+                "below 2 r_p = 5.23",
+            ],
         ),
         (
             "time_step_s: 1e-4",

@@ -3,7 +3,8 @@
 
 mod common;
 
-use deposit::model::resources::{CapillaryReach, DiffusionStep, SimRng};
+use deposit::model::clearance::Clearances;
+use deposit::model::resources::{CapillaryReach, DiffusionStep, DomainStreams};
 use deposit::sim::setup::build_world;
 use deposit::systems::schedule::{build_schedule, system_names};
 
@@ -14,7 +15,11 @@ fn schedule_has_exactly_the_enabled_systems_in_paper_order() {
         let mut schedule = build_schedule(&loaded.scene.effects);
         let mut world = build_world(&loaded.scene, 1).unwrap();
         schedule.initialize(&mut world).unwrap();
-        let mut expected = vec!["update_fixing_radius", "apply_transitions"];
+        let mut expected = vec![
+            "sort_rows_by_domain",
+            "update_fixing_radius",
+            "apply_transitions",
+        ];
         if effects.contains('d') {
             expected.push("diffuse");
         }
@@ -31,9 +36,14 @@ fn schedule_has_exactly_the_enabled_systems_in_paper_order() {
             "{effects:?}"
         );
         assert_eq!(
-            world.contains_resource::<SimRng>(),
+            world.contains_resource::<DomainStreams>(),
             effects.contains('d'),
-            "{effects:?}: RNG only for diffusion"
+            "{effects:?}: random streams only for diffusion"
+        );
+        assert_eq!(
+            world.contains_resource::<Clearances>(),
+            effects.contains('d') || effects.contains('a'),
+            "{effects:?}: certificates only for diffusion and advection"
         );
         assert_eq!(
             world.contains_resource::<CapillaryReach>(),

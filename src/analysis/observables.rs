@@ -5,7 +5,10 @@
 
 use crate::analysis::observe;
 use crate::analysis::repeat::FrontSample;
-use crate::model::cell_list::CellList;
+use glam::DVec2;
+
+use crate::model::components::{ColourState, Position};
+use crate::model::grid::{CellGrid, GridView};
 use crate::model::resources::Droplet;
 
 /// Final peak density below this multiple of the centre density means "no ring".
@@ -19,8 +22,12 @@ pub struct MeasureContext<'a> {
     pub droplet: &'a Droplet,
     /// Number of particles.
     pub count: f64,
-    /// The final configuration.
-    pub cells: &'a CellList,
+    /// The final positions (in row order), um.
+    pub positions: &'a [DVec2],
+    /// The grid over the final configuration.
+    pub grid: &'a CellGrid,
+    /// The grid with the final columns, for neighbour queries.
+    pub view: GridView<'a>,
     /// The final density profile.
     pub profile: &'a [f64],
     /// The front samples of the run.
@@ -77,7 +84,7 @@ pub const OBSERVABLES: [ObservableInfo; 9] = [
         compute: |c| {
             let rp = c.droplet.particle_radius_um;
             c.has_ring
-                .then(|| observe::ring_packing_fraction(c.cells.positions(), rp, c.inner_front_um))
+                .then(|| observe::ring_packing_fraction(c.positions, rp, c.inner_front_um))
                 .flatten()
         },
     },
@@ -87,7 +94,16 @@ pub const OBSERVABLES: [ObservableInfo; 9] = [
         compute: |c| {
             let rp = c.droplet.particle_radius_um;
             c.has_ring
-                .then(|| observe::mean_ring_hexatic_order(c.cells, rp, c.inner_front_um))
+                .then(|| {
+                    let grid = c.grid.geometry();
+                    observe::mean_ring_hexatic_order(
+                        grid,
+                        &c.view,
+                        c.positions,
+                        rp,
+                        c.inner_front_um,
+                    )
+                })
                 .flatten()
         },
     },
@@ -162,11 +178,12 @@ fn critical<'a>(c: &MeasureContext<'a>) -> Option<&'a FrontSample> {
         .find(|f| f.inner_front_um < rf0 && f.fixing_radius_um <= f.inner_front_um)
 }
 
-/// The observables of one repeat from its final configuration, final profile
-/// and front samples.
+/// The observables of one repeat from its final configuration (the columns
+/// and the grid over them), final profile and front samples.
 pub fn measure(
     droplet: &Droplet,
-    cells: &CellList,
+    grid: &CellGrid,
+    (positions, states): (&[Position], &[ColourState]),
     profile: &[f64],
     front: &[FrontSample],
 ) -> Observables {
@@ -180,8 +197,10 @@ pub fn measure(
     let centre_density = centre.iter().sum::<f64>() / centre.len().max(1) as f64;
     let context = MeasureContext {
         droplet,
-        count: cells.len() as f64,
-        cells,
+        count: positions.len() as f64,
+        positions: Position::points(positions),
+        grid,
+        view: grid.view(positions, states),
         profile,
         front,
         peak_density,
@@ -195,7 +214,7 @@ pub fn measure(
     Observables {
         values: OBSERVABLES.map(|o| (o.compute)(&context)),
         has_ring: context.has_ring,
-        final_counts: observe::state_counts(cells.states()),
+        final_counts: observe::state_counts(states),
     }
 }
 

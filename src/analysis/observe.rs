@@ -3,8 +3,8 @@
 
 use glam::DVec2;
 
-use crate::model::cell_list::CellList;
 use crate::model::components::ColourState;
+use crate::model::grid::{GridGeometry, Occupancy};
 
 /// Radial density profile: particles per unit area in `bins` equal-width
 /// annuli of `rt = r / R` on [0, 1], normalised by `N_p / R^2`. A uniform
@@ -104,19 +104,21 @@ pub fn ring_packing_fraction(
 /// `|(1/n) sum_j exp(6 i theta_j)|` over its `n >= 1` neighbours within
 /// `1.4 d_p`; particles without neighbours are left out. `None` if none counts.
 pub fn mean_ring_hexatic_order(
-    cells: &CellList,
+    grid: &GridGeometry,
+    neighbours: &impl Occupancy,
+    positions: &[DVec2],
     particle_radius_um: f64,
     inner_front_um: f64,
 ) -> Option<f64> {
     let reach = 1.4 * 2.0 * particle_radius_um;
     let mut total = 0.0;
     let mut counted = 0usize;
-    for (i, p) in cells.positions().iter().enumerate() {
+    for (i, p) in positions.iter().enumerate() {
         if p.length() < inner_front_um {
             continue;
         }
         let (mut re, mut im, mut n) = (0.0, 0.0, 0u32);
-        cells.for_each_within(i as u32, *p, reach, |_, offset| {
+        grid.for_each_within(neighbours, i as u32, *p, reach, |_, offset| {
             let u = offset / offset.length();
             // (cos t + i sin t)^6 by repeated multiplication: exp(6 i t) without trig.
             let (c, s) = (u.x, u.y);
@@ -146,6 +148,7 @@ pub fn state_counts(states: &[ColourState]) -> [u64; 4] {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::components::Position;
 
     #[test]
     fn uniform_points_give_one_over_pi() {
@@ -176,7 +179,7 @@ mod tests {
     #[test]
     fn hexagonal_lattice_has_unit_order_and_dense_ring_is_found() {
         let rp = 0.5;
-        let mut cells = CellList::new(30.0, rp, 4000);
+        let mut grid = crate::model::grid::CellGrid::new(30.0, rp);
         let mut positions = Vec::new();
         for i in -30i32..=30 {
             for j in -30i32..=30 {
@@ -185,14 +188,17 @@ mod tests {
                     j as f64 * 3f64.sqrt() / 2.0,
                 );
                 if p.length() < 20.0 {
-                    assert!(cells.push(p, ColourState::Red));
+                    assert!(grid.insert(positions.len() as u32, p));
                     positions.push(p);
                 }
             }
         }
-        let interior = mean_ring_hexatic_order(&cells, rp, 0.0).unwrap();
-        assert!(interior > 0.9, "{interior}");
         let states = vec![ColourState::Red; positions.len()];
+        let column: Vec<Position> = positions.iter().map(|p| Position(*p)).collect();
+        let view = grid.view(&column, &states);
+        let interior =
+            mean_ring_hexatic_order(grid.geometry(), &view, &positions, rp, 0.0).unwrap();
+        assert!(interior > 0.9, "{interior}");
         let mut scratch = Vec::new();
         // A dense deposit out to r = 20 = R_f(0): the front reaches the axis.
         let front = inner_front(&positions, &states, 20.0, rp, &mut scratch);

@@ -24,7 +24,7 @@ use anyhow::{Context, Result};
 use glam::DVec2;
 use hoomd_gsd::hoomd::{Dimensions, HoomdGsdFile};
 
-use crate::model::components::ColourState;
+use crate::model::components::{ColourState, ParticleId, Position};
 use crate::scene::{TrajectoryFormat, TrajectorySpec};
 
 /// Open trajectory files of one repeat.
@@ -35,6 +35,38 @@ pub struct TrajectoryWriter {
     diameter_um: f64,
     every_ticks: u64,
     total_ticks: u64,
+    /// The frame in particle-id order (reused).
+    frame: Frame,
+}
+
+/// One frame's columns in particle-id order.
+#[derive(Default)]
+struct Frame {
+    positions: Vec<DVec2>,
+    states: Vec<ColourState>,
+    capture_ticks: Vec<u32>,
+}
+
+impl Frame {
+    /// Scatters rows into id order.
+    fn fill(
+        &mut self,
+        ids: &[ParticleId],
+        positions: &[Position],
+        states: &[ColourState],
+        capture: &[u32],
+    ) {
+        let n = ids.len();
+        self.positions.resize(n, DVec2::ZERO);
+        self.states.resize(n, ColourState::Green);
+        self.capture_ticks.resize(n, u32::MAX);
+        for (row, id) in ids.iter().enumerate() {
+            let k = id.0 as usize;
+            self.positions[k] = positions[row].0;
+            self.states[k] = states[row];
+            self.capture_ticks[k] = capture[row];
+        }
+    }
 }
 
 impl TrajectoryWriter {
@@ -71,6 +103,7 @@ impl TrajectoryWriter {
             diameter_um: 2.0 * particle_radius_um,
             every_ticks: spec.every_ticks,
             total_ticks,
+            frame: Frame::default(),
         })
     }
 
@@ -79,15 +112,26 @@ impl TrajectoryWriter {
         tick.is_multiple_of(self.every_ticks) || tick == self.total_ticks
     }
 
-    /// Appends one frame.
+    /// Appends one frame of the particle columns (rows in any order: the frame
+    /// lists the particles by id), with each row's capture tick.
     pub fn write_frame(
         &mut self,
         tick: u64,
         time_s: f64,
-        positions: &[DVec2],
-        states: &[ColourState],
-        capture_ticks: &[u32],
+        (ids, positions, states): (&[ParticleId], &[Position], &[ColourState]),
+        capture_by_row: &[u32],
     ) -> Result<()> {
+        let mut frame = std::mem::take(&mut self.frame);
+        frame.fill(ids, positions, states, capture_by_row);
+        let written = self.write_ordered(tick, time_s, &frame);
+        self.frame = frame;
+        written
+    }
+
+    /// Appends one frame already in id order.
+    fn write_ordered(&mut self, tick: u64, time_s: f64, frame: &Frame) -> Result<()> {
+        let (positions, states, capture_ticks) =
+            (&frame.positions, &frame.states, &frame.capture_ticks);
         let l = self.box_side_um;
         if let Some(out) = &mut self.xyz {
             writeln!(out, "{}", positions.len())?;

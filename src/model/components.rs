@@ -1,26 +1,44 @@
-//! Components of a particle entity: where it is, what state (colour) it is in,
-//! and its fixed index in the sweep order.
+//! Components of a particle entity: who it is, where it is, and what state
+//! (colour) it is in.
+//!
+//! All particles live in one table whose rows are the sweep order (grouped by
+//! domain, see [`crate::model::domains`]); a renumbering moves a particle's
+//! three components to another row together, so its [`ParticleId`] names it
+//! for good while its row may change.
 
 use bevy_ecs::prelude::Component;
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
 /// Disc centre in the substrate plane, um, origin on the droplet axis.
-#[derive(Component, Debug, Clone, Copy, PartialEq)]
+/// `repr(transparent)`, so that a column of positions is a slice of points.
+#[derive(Component, Debug, Clone, Copy, PartialEq, Default)]
+#[repr(transparent)]
 pub struct Position(pub DVec2);
 
-/// Index of the particle in the fixed sweep order (0-based), and its slot in the
-/// [`CellList`](crate::model::cell_list::CellList) mirror arrays.
-#[derive(Component, Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
-pub struct ParticleIndex(pub u32);
+impl Position {
+    /// A column of positions as plain points.
+    pub fn points(column: &[Position]) -> &[DVec2] {
+        // SAFETY: `Position` is `repr(transparent)` over `DVec2`, so the two
+        // slices have the same layout.
+        unsafe { std::slice::from_raw_parts(column.as_ptr().cast::<DVec2>(), column.len()) }
+    }
+}
+
+/// The particle's permanent identity (0-based, the order of initial
+/// placement): the row of the outputs and trajectories, whatever its row in
+/// the sweep order.
+#[derive(Component, Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Default)]
+pub struct ParticleId(pub u32);
 
 /// The paper's colour of a particle: which mechanisms can move it
 /// (MODEL.md "Particle states"). Kept as one enum component so that a state
 /// change is a byte write, never an archetype move.
-#[derive(Component, Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Component, Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
 #[repr(u8)]
 pub enum ColourState {
     /// Free in the bulk liquid: moved by diffusion and advection.
+    #[default]
     Green = 0,
     /// Blocked by the deposit: the flow no longer moves it, diffusion still does.
     Yellow = 1,

@@ -1,8 +1,11 @@
 //! The model's data: the components of a particle entity, the resources of a
-//! world, the closed-form formulas, and the spatial grid the systems share.
-//! Nothing here runs a tick; `systems/` does.
+//! world, the closed-form formulas, the spatial grid, the domain
+//! decomposition and the clearance certificates the systems share. Nothing
+//! here runs a tick; `systems/` does.
 
-pub mod cell_list;
+pub mod clearance;
 pub mod components;
+pub mod domains;
+pub mod grid;
 pub mod physics;
 pub mod resources;

@@ -134,6 +134,15 @@ pub fn volume_fraction(
     particles / cap
 }
 
+/// The SplitMix64 finaliser: a bijection of `u64` that scatters nearby
+/// inputs, used to derive the seeds of repeats and of domain streams.
+pub fn split_mix(mut z: u64) -> u64 {
+    z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -51,14 +51,36 @@ pub struct FixingRadius {
     pub clamped: bool,
 }
 
-/// The run's Mersenne Twister stream (boxed: 2.5 KB of state).
-#[derive(Resource)]
+/// The Mersenne Twister stream of the initial placement (boxed: 2.5 KB of
+/// state); used while a world is built, then dropped.
 pub struct SimRng(pub Box<Mt64>);
 
 impl SimRng {
     /// A stream seeded with `seed`.
     pub fn seeded(seed: u64) -> Self {
         Self(Box::new(Mt64::new(seed)))
+    }
+}
+
+/// One Mersenne Twister stream per domain, seeded from the repeat's seed and
+/// the domain's index (MODEL.md "Random numbers"); present only when
+/// diffusion draws from them.
+#[derive(Resource, Clone)]
+pub struct DomainStreams(pub Vec<Mt64>);
+
+impl DomainStreams {
+    /// The streams of `domains` domains for the repeat seeded `seed`: domain
+    /// `d`'s seed is the SplitMix64 mix of `seed` and `d`.
+    pub fn seeded(seed: u64, domains: usize) -> Self {
+        Self(
+            (0..domains as u64)
+                .map(|d| {
+                    Mt64::new(crate::model::physics::split_mix(
+                        seed ^ d.wrapping_mul(0xD1B5_4A32_D192_ED03),
+                    ))
+                })
+                .collect(),
+        )
     }
 }
 

@@ -262,10 +262,9 @@ fn default_repeats() -> u32 {
 /// Seed of repeat `repeat` (0-based): SplitMix64 of `seed + repeat * golden`,
 /// so neighbouring repeats get unrelated Mersenne Twister states.
 pub fn repeat_seed(seed: u64, repeat: u32) -> u64 {
-    let mut z = seed.wrapping_add((repeat as u64 + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15));
-    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-    z ^ (z >> 31)
+    crate::model::physics::split_mix(
+        seed.wrapping_add((repeat as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)),
+    )
 }
 
 #[cfg(test)]

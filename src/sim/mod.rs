@@ -9,4 +9,4 @@ pub mod run;
 pub mod setup;
 mod simulation;
 
-pub use simulation::Simulation;
+pub use simulation::{Particles, Simulation};

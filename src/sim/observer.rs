@@ -4,10 +4,10 @@
 
 use crate::analysis::observe;
 use crate::analysis::repeat::{FrontSample, Snapshot};
-use crate::model::cell_list::CellList;
 use crate::model::physics;
 use crate::model::resources::Droplet;
 use crate::scene::Scene;
+use crate::sim::Particles;
 
 /// Ticks after which observations are due: profile times and front samples.
 pub(super) struct SamplePlan {
@@ -79,31 +79,31 @@ impl<'a> Observer<'a> {
     }
 
     /// Records whatever is due after tick `tick` from the cell list's mirror.
-    pub(super) fn observe(&mut self, tick: u64, time_step_s: f64, cells: &CellList) {
+    pub(super) fn observe(&mut self, tick: u64, time_step_s: f64, particles: &Particles) {
         for k in 0..self.plan.profile_ticks.len() {
             if self.plan.profile_ticks[k] == tick {
-                self.profile(k, cells);
+                self.profile(k, particles);
             }
         }
         if self.animation_ticks.binary_search(&tick).is_ok() {
             self.animation.push(Snapshot {
                 time_fraction: tick as f64 / self.plan.total_ticks as f64,
-                positions: cells.positions().to_vec(),
-                states: cells.states().to_vec(),
+                positions: particles.points().to_vec(),
+                states: particles.states.to_vec(),
             });
         }
         while self.next_front < self.plan.front_ticks.len()
             && self.plan.front_ticks[self.next_front] == tick
         {
-            self.front_sample(tick as f64 * time_step_s, cells);
+            self.front_sample(tick as f64 * time_step_s, particles);
             self.next_front += 1;
         }
     }
 
     /// The density profile of the `k`-th requested time (and its snapshot).
-    fn profile(&mut self, k: usize, cells: &CellList) {
+    fn profile(&mut self, k: usize, particles: &Particles) {
         observe::radial_profile(
-            cells.positions(),
+            particles.points(),
             self.droplet.contact_radius_um,
             self.scene.outputs.profile_bins as usize,
             &mut self.profiles[k],
@@ -111,14 +111,14 @@ impl<'a> Observer<'a> {
         if self.keep_snapshots {
             self.snapshots.push(Snapshot {
                 time_fraction: self.scene.outputs.profile_times[k],
-                positions: cells.positions().to_vec(),
-                states: cells.states().to_vec(),
+                positions: particles.points().to_vec(),
+                states: particles.states.to_vec(),
             });
         }
     }
 
     /// `R_f(t)` from the formula and the measured inner front at `time_s`.
-    fn front_sample(&mut self, time_s: f64, cells: &CellList) {
+    fn front_sample(&mut self, time_s: f64, particles: &Particles) {
         let angle = physics::contact_angle_rad(
             self.droplet.initial_contact_angle_rad,
             time_s,
@@ -130,8 +130,8 @@ impl<'a> Observer<'a> {
             angle,
         );
         let front = observe::inner_front(
-            cells.positions(),
-            cells.states(),
+            particles.points(),
+            particles.states,
             self.droplet.initial_fixing_radius_um,
             self.droplet.particle_radius_um,
             &mut self.scratch,

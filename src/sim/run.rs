@@ -9,8 +9,8 @@ use crate::analysis::observables::measure;
 use crate::analysis::observe;
 use crate::analysis::repeat::RepeatOutput;
 use crate::io::trajectory::TrajectoryWriter;
-use crate::model::cell_list::CellList;
 use crate::model::components::ColourState;
+use crate::model::grid::CellGrid;
 use crate::model::resources::{CaptureTicks, FixingRadius, NumericsCounters, TickActivity};
 use crate::scene::{Derived, Scene, derive, repeat_seed};
 use crate::sim::Simulation;
@@ -76,17 +76,12 @@ impl<'a> RepeatRun<'a> {
     /// configuration.
     fn record(&mut self, tick: u64) -> anyhow::Result<()> {
         let dt = self.scene.time_step_s;
-        let cells = self.sim.resource::<CellList>();
-        self.observer.observe(tick, dt, cells);
+        let (particles, world) = self.sim.particles_and_world();
+        self.observer.observe(tick, dt, &particles);
         if let Some(writer) = self.trajectory.as_mut().filter(|w| w.due(tick)) {
-            let capture = &self.sim.resource::<CaptureTicks>().0;
-            writer.write_frame(
-                tick,
-                tick as f64 * dt,
-                cells.positions(),
-                cells.states(),
-                capture,
-            )?;
+            let capture = &world.resource::<CaptureTicks>().0;
+            let columns = (particles.ids, particles.positions, particles.states);
+            writer.write_frame(tick, tick as f64 * dt, columns, capture)?;
         }
         Ok(())
     }
@@ -124,20 +119,35 @@ impl<'a> RepeatRun<'a> {
     }
 
     /// Closes the trajectory and measures the final configuration.
-    fn finish(self, repeat: u32, seed: u64, ticks_stepped: u64) -> anyhow::Result<RepeatOutput> {
+    fn finish(
+        mut self,
+        repeat: u32,
+        seed: u64,
+        ticks_stepped: u64,
+    ) -> anyhow::Result<RepeatOutput> {
         if let Some(writer) = self.trajectory {
             writer.finish()?;
         }
-        let cells = self.sim.resource::<CellList>();
+        let counters = *self.sim.resource::<NumericsCounters>();
+        let (particles, world) = self.sim.particles_and_world();
         let droplet = self.derived.droplet;
         let mut final_profile = Vec::new();
         observe::radial_profile(
-            cells.positions(),
+            particles.points(),
             droplet.contact_radius_um,
             self.scene.outputs.profile_bins as usize,
             &mut final_profile,
         );
-        let observables = measure(&droplet, cells, &final_profile, &self.observer.front);
+        let columns = (particles.positions, particles.states);
+        let grid = world.resource::<CellGrid>();
+        let observables = measure(
+            &droplet,
+            grid,
+            columns,
+            &final_profile,
+            &self.observer.front,
+        );
+        let (final_positions, final_states) = particles.by_id();
         Ok(RepeatOutput {
             repeat,
             seed,
@@ -146,9 +156,9 @@ impl<'a> RepeatRun<'a> {
             snapshots: self.observer.snapshots,
             animation: self.observer.animation,
             front: self.observer.front,
-            final_positions: cells.positions().to_vec(),
-            final_states: cells.states().to_vec(),
-            counters: *self.sim.resource::<NumericsCounters>(),
+            final_positions,
+            final_states,
+            counters,
             ticks_stepped,
             total_ticks: self.derived.total_ticks,
             observables,

@@ -8,8 +8,12 @@ use bevy_ecs::prelude::*;
 use glam::DVec2;
 use rand::RngExt;
 
-use crate::model::cell_list::CellList;
-use crate::model::components::{ColourState, ParticleIndex, Position};
+use bevy_ecs::system::RunSystemOnce;
+
+use crate::model::clearance::Clearances;
+use crate::model::components::{ColourState, ParticleId, Position};
+use crate::model::domains::Domains;
+use crate::model::grid::CellGrid;
 use crate::model::physics;
 use crate::model::resources::*;
 use crate::scene::{Derived, Scene, derive};
@@ -50,123 +54,56 @@ impl fmt::Display for SetupError {
 
 impl std::error::Error for SetupError {}
 
-/// Stores particles with the given positions and states, in index order, in
-/// `cells`. Fails with the index of the first particle that does not fit
-/// (overlap), leaving `cells` partly filled.
-fn store_particles(
-    cells: &mut CellList,
-    positions: &[DVec2],
-    states: &[ColourState],
-) -> Result<(), usize> {
-    for (k, (&p, &s)) in positions.iter().zip(states).enumerate() {
-        if cells.blocker(u32::MAX, u32::MAX, p).is_some() || !cells.push(p, s) {
-            return Err(k);
+/// How far an update of this scene may reach from the particle it moves,
+/// whatever the tick, um: the capillary reach plus the landing's neighbourhood
+/// (its certificates are cleared), or one step plus the contact distance. The
+/// domains are sized for it (advection's reach depends on the tick and is
+/// checked at each sweep).
+fn static_halo_um(scene: &Scene, derived: &Derived) -> f64 {
+    let contact = 2.0 * scene.particles.radius_um;
+    let capillary = match (scene.effects.capillary_attraction, scene.capillary) {
+        (true, Some(c)) => {
+            c.reach_um + crate::systems::attract_capillary::CERTIFICATE_REACH_CONTACTS * contact
         }
-    }
-    Ok(())
-}
-
-/// Spawns the particle entities, in index order, in one batch (one table, rows
-/// in index order: the sweep order of every system).
-fn spawn_entities(world: &mut World, positions: &[DVec2], states: &[ColourState]) {
-    world.spawn_batch(
-        positions
-            .iter()
-            .zip(states)
-            .enumerate()
-            .map(|(k, (&p, &s))| (ParticleIndex(k as u32), Position(p), s)),
-    );
-}
-
-/// Places `count` green discs by random sequential addition with centres
-/// uniform in the disc `r <= placement_radius`, into `cells`, using `rng`.
-/// Fails with the number placed when placement jams.
-pub fn place_particles(
-    rng: &mut SimRng,
-    cells: &mut CellList,
-    count: u32,
-    placement_radius_um: f64,
-) -> Result<(), u64> {
-    let mut rejections = 0u64;
-    let rc = placement_radius_um;
-    while cells.len() < count as usize {
-        let x: f64 = rng.0.random_range(-rc..rc);
-        let y: f64 = rng.0.random_range(-rc..rc);
-        let p = DVec2::new(x, y);
-        if p.length_squared() > rc * rc {
-            continue;
-        }
-        if cells.blocker(u32::MAX, u32::MAX, p).is_some() {
-            rejections += 1;
-            if rejections >= MAX_CONSECUTIVE_REJECTIONS {
-                return Err(cells.len() as u64);
-            }
-            continue;
-        }
-        rejections = 0;
-        cells.push(p, ColourState::Green);
-    }
-    Ok(())
-}
-
-/// An empty grid for the scene: every centre stays within `R_f(0) + r_p`
-/// (MODEL.md), so the grid covers that disc with a margin, not the whole
-/// contact disc.
-fn empty_grid(derived: &Derived, capacity_particles: usize) -> CellList {
-    let droplet = derived.droplet;
-    CellList::new(
-        droplet.initial_fixing_radius_um + 2.0 * droplet.particle_radius_um,
-        droplet.particle_radius_um,
-        capacity_particles,
-    )
-}
-
-/// The world of one repeat, seeded with `seed`: resources for the enabled
-/// effects only, and `N_p` green particles placed by random sequential addition.
-pub fn build_world(scene: &Scene, seed: u64) -> Result<World, SetupError> {
-    let derived = derive(scene);
-    let count = scene.particles.count;
-    let too_many = |fit| SetupError::TooManyParticles {
-        requested: count,
-        fit,
-        placement_radius_um: derived.placement_radius_um,
+        _ => 0.0,
     };
-    if count as u64 > derived.rsa_capacity {
-        return Err(too_many(derived.rsa_capacity));
-    }
-    let mut rng = SimRng::seeded(seed);
-    let mut cells = empty_grid(&derived, count as usize);
-    place_particles(&mut rng, &mut cells, count, derived.placement_radius_um).map_err(too_many)?;
-    // The stream continues from where placement left it.
-    Ok(finish_world(scene, &derived, cells, rng))
+    capillary
+        .max(derived.diffusion_step_um + contact)
+        .max(2.0 * contact)
 }
 
-/// A world of the scene with particles placed by hand (unit tests, tracers):
-/// the same resources as [`build_world`], the random stream seeded with
-/// `seed`. Fails with the index of the first particle that overlaps another.
-pub fn build_world_with(
-    scene: &Scene,
-    positions: &[DVec2],
-    states: &[ColourState],
-    seed: u64,
-) -> Result<World, usize> {
-    let derived = derive(scene);
-    let mut cells = empty_grid(&derived, positions.len());
-    store_particles(&mut cells, positions, states)?;
-    Ok(finish_world(scene, &derived, cells, SimRng::seeded(seed)))
-}
-
-/// Spawns the particles stored in `cells` and inserts the resources: the core
-/// ones always, each effect's only when the effect is on.
-fn finish_world(scene: &Scene, derived: &Derived, cells: CellList, rng: SimRng) -> World {
+/// A world with every resource of the scene (the core ones always, each
+/// effect's only when the effect is on) and `count` particles spawned with
+/// ids `0..count`, all green at the origin, ready to be placed. Resources go in
+/// first: inserting one after a large spawn grows the entity table again.
+fn empty_world(scene: &Scene, derived: &Derived, count: usize, seed: u64) -> World {
     let droplet = derived.droplet;
     let mut world = World::new();
-    spawn_entities(&mut world, cells.positions(), cells.states());
-    let mut counts = [0u64; 4];
-    for s in cells.states() {
-        counts[*s as usize] += 1;
+    // Every centre stays within R_f(0) + r_p (MODEL.md); the grid covers that
+    // disc with a margin, not the whole contact disc.
+    let grid = CellGrid::new(
+        droplet.initial_fixing_radius_um + 2.0 * droplet.particle_radius_um,
+        droplet.particle_radius_um,
+    );
+    let domains = Domains::new(grid.geometry(), static_halo_um(scene, derived), count);
+    if scene.effects.diffusion {
+        world.insert_resource(DiffusionStep {
+            length_um: derived.diffusion_step_um,
+        });
+        world.insert_resource(DomainStreams::seeded(seed, domains.count()));
     }
-    world.insert_resource(cells);
+    if scene.effects.diffusion || scene.effects.advection {
+        world.insert_resource(Clearances::new(count));
+    }
+    if scene.effects.capillary_attraction {
+        let reach = scene
+            .capillary
+            .expect("validated: capillary section present")
+            .reach_um;
+        world.insert_resource(CapillaryReach { reach_um: reach });
+    }
+    world.insert_resource(grid);
+    world.insert_resource(domains);
     world.insert_resource(droplet);
     world.insert_resource(Clock {
         time_step_s: scene.time_step_s,
@@ -186,19 +123,130 @@ fn finish_world(scene: &Scene, derived: &Derived, cells: CellList, rng: SimRng) 
         max_substep_um: scene.numerics.max_substep_rp * droplet.particle_radius_um,
     });
     world.insert_resource(NumericsCounters::default());
-    world.insert_resource(TickActivity { counts, changes: 0 });
-    if scene.effects.diffusion {
-        world.insert_resource(DiffusionStep {
-            length_um: derived.diffusion_step_um,
-        });
-        world.insert_resource(rng);
-    }
-    if scene.effects.capillary_attraction {
-        let reach = scene
-            .capillary
-            .expect("validated: capillary section present")
-            .reach_um;
-        world.insert_resource(CapillaryReach { reach_um: reach });
-    }
+    world.insert_resource(TickActivity {
+        counts: [count as u64, 0, 0, 0],
+        changes: 0,
+    });
+    world.spawn_batch(
+        (0..count as u32).map(|k| (ParticleId(k), Position::default(), ColourState::Green)),
+    );
     world
+}
+
+/// Runs `fill(grid, positions, states)` on the particle columns and the grid
+/// of a fresh world, counts the states, then sorts the rows by domain (the
+/// first sweep order).
+fn fill_world<E>(
+    world: &mut World,
+    fill: impl FnOnce(&mut CellGrid, &mut [Position], &mut [ColourState]) -> Result<(), E>,
+) -> Result<(), E> {
+    let mut grid = world
+        .remove_resource::<CellGrid>()
+        .expect("inserted by empty_world");
+    let mut query = world.query::<(&mut Position, &mut ColourState)>();
+    let mut counts = [0u64; 4];
+    let mut tables = query
+        .contiguous_iter_mut(world)
+        .expect("particle components are table components");
+    let result = match tables.next() {
+        Some((mut positions, mut states)) => {
+            let states = states.bypass_change_detection();
+            let result = fill(&mut grid, positions.bypass_change_detection(), states);
+            for s in states.iter() {
+                counts[*s as usize] += 1;
+            }
+            result
+        }
+        None => fill(&mut grid, &mut [], &mut []),
+    };
+
+    world.insert_resource(grid);
+    result?;
+    world.resource_mut::<TickActivity>().counts = counts;
+    world
+        .run_system_once(crate::systems::sort_rows_by_domain)
+        .expect("the sort system runs on any world");
+    Ok(())
+}
+
+/// Places green discs by random sequential addition with centres uniform in
+/// the disc `r <= placement_radius`, one per row of `positions`, into `grid`,
+/// using `rng`. Fails with the number placed when placement jams.
+pub fn place_particles(
+    rng: &mut SimRng,
+    grid: &mut CellGrid,
+    positions: &mut [Position],
+    placement_radius_um: f64,
+) -> Result<(), u64> {
+    let rc = placement_radius_um;
+    for row in 0..positions.len() {
+        let mut rejections = 0u64;
+        let p = loop {
+            let x: f64 = rng.0.random_range(-rc..rc);
+            let y: f64 = rng.0.random_range(-rc..rc);
+            let p = DVec2::new(x, y);
+            if p.length_squared() > rc * rc {
+                continue;
+            }
+            if grid.overlaps_placed(&positions[..row], p) {
+                rejections += 1;
+                if rejections >= MAX_CONSECUTIVE_REJECTIONS {
+                    return Err(row as u64);
+                }
+                continue;
+            }
+            break p;
+        };
+        positions[row] = Position(p);
+        assert!(grid.insert(row as u32, p), "a free position's cell is free");
+    }
+    Ok(())
+}
+
+/// The world of one repeat, seeded with `seed`: resources for the enabled
+/// effects only, and `N_p` green particles placed by random sequential
+/// addition, their rows sorted by domain.
+pub fn build_world(scene: &Scene, seed: u64) -> Result<World, SetupError> {
+    let derived = derive(scene);
+    let count = scene.particles.count;
+    let too_many = |fit| SetupError::TooManyParticles {
+        requested: count,
+        fit,
+        placement_radius_um: derived.placement_radius_um,
+    };
+    if count as u64 > derived.rsa_capacity {
+        return Err(too_many(derived.rsa_capacity));
+    }
+    let mut world = empty_world(scene, &derived, count as usize, seed);
+    let mut rng = SimRng::seeded(seed);
+    fill_world(&mut world, |grid, positions, _| {
+        place_particles(&mut rng, grid, positions, derived.placement_radius_um)
+    })
+    .map_err(too_many)?;
+    Ok(world)
+}
+
+/// A world of the scene with particles placed by hand (unit tests, tracers):
+/// the same resources as [`build_world`]. Particle `k` of the lists gets id
+/// `k`; rows are sorted by domain, keeping the given order within a domain.
+/// Fails with the index of the first particle that overlaps another.
+pub fn build_world_with(
+    scene: &Scene,
+    positions: &[DVec2],
+    states: &[ColourState],
+    seed: u64,
+) -> Result<World, usize> {
+    let derived = derive(scene);
+    let mut world = empty_world(scene, &derived, positions.len(), seed);
+    fill_world(&mut world, |grid, column, state_column| {
+        for (k, (&p, &s)) in positions.iter().zip(states).enumerate() {
+            if grid.overlaps_placed(&column[..k], p) || !grid.insert(k as u32, p) {
+                return Err(k);
+            }
+            column[k] = Position(p);
+            state_column[k] = s;
+        }
+        Ok(())
+    })?;
+    Ok(world)
 }

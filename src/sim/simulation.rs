@@ -3,7 +3,10 @@
 //! Avian, whose schedule runner advances physics time, not its users).
 
 use bevy_ecs::prelude::*;
+use glam::DVec2;
 
+use crate::model::components::{ColourState, ParticleId, Position};
+use crate::model::grid::{CellGrid, GridView};
 use crate::model::resources::{Clock, TickActivity};
 use crate::scene::Scene;
 use crate::sim::setup::{SetupError, build_world};
@@ -13,6 +16,41 @@ use crate::systems::schedule::build_schedule;
 pub struct Simulation {
     world: World,
     schedule: Schedule,
+    columns: QueryState<(&'static ParticleId, &'static Position, &'static ColourState)>,
+}
+
+/// The particle columns of a world, row by row (the sweep order).
+#[derive(Clone, Copy)]
+pub struct Particles<'a> {
+    /// Each row's particle id.
+    pub ids: &'a [ParticleId],
+    /// Each row's position.
+    pub positions: &'a [Position],
+    /// Each row's state.
+    pub states: &'a [ColourState],
+}
+
+impl<'a> Particles<'a> {
+    /// The positions as points, in row order.
+    pub fn points(&self) -> &'a [DVec2] {
+        Position::points(self.positions)
+    }
+
+    /// Positions and states in id order (the order of the outputs).
+    pub fn by_id(&self) -> (Vec<DVec2>, Vec<ColourState>) {
+        let mut positions = vec![DVec2::ZERO; self.ids.len()];
+        let mut states = vec![ColourState::Green; self.ids.len()];
+        for ((id, p), s) in self.ids.iter().zip(self.positions).zip(self.states) {
+            positions[id.0 as usize] = p.0;
+            states[id.0 as usize] = *s;
+        }
+        (positions, states)
+    }
+
+    /// The grid over these columns, for neighbour queries.
+    pub fn view(&self, grid: &'a CellGrid) -> GridView<'a> {
+        grid.view(self.positions, self.states)
+    }
 }
 
 impl Simulation {
@@ -27,8 +65,44 @@ impl Simulation {
 
     /// A simulation of a world built by [`crate::sim::setup`] and a schedule
     /// (a study may run only some systems, e.g. advection alone for tracers).
-    pub fn from_parts(world: World, schedule: Schedule) -> Self {
-        Self { world, schedule }
+    pub fn from_parts(mut world: World, schedule: Schedule) -> Self {
+        let columns = world.query();
+        Self {
+            world,
+            schedule,
+            columns,
+        }
+    }
+
+    /// The particle columns (empty in a world without particles).
+    pub fn particles(&mut self) -> Particles<'_> {
+        let mut tables = self
+            .columns
+            .contiguous_iter(&self.world)
+            .expect("particle components are table components");
+        let (ids, positions, states) = tables.next().unwrap_or((&[], &[], &[]));
+        Particles {
+            ids,
+            positions,
+            states,
+        }
+    }
+
+    /// The particle columns and the world (to read resources beside them).
+    pub fn particles_and_world(&mut self) -> (Particles<'_>, &World) {
+        let mut tables = self
+            .columns
+            .contiguous_iter(&self.world)
+            .expect("particle components are table components");
+        let (ids, positions, states) = tables.next().unwrap_or((&[], &[], &[]));
+        (
+            Particles {
+                ids,
+                positions,
+                states,
+            },
+            &self.world,
+        )
     }
 
     /// Runs the next tick: advances the clock to it, clears the tick's change

@@ -157,7 +157,7 @@ mod tests {
         .unwrap();
         let text = report(&loaded).unwrap();
         assert!(text.contains(
-            "schedule, in order: update_fixing_radius -> apply_transitions -> diffuse -> advect -> attract_capillary"
+            "schedule, in order: sort_rows_by_domain -> update_fixing_radius -> apply_transitions -> diffuse -> advect -> attract_capillary"
         ));
         assert!(text.contains("R_f(0)                      55.8"), "{text}");
         assert!(text.contains("ticks                       10000 (dt = 0.0001 s)"));

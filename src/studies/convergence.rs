@@ -27,7 +27,6 @@ use glam::DVec2;
 use crate::analysis::ensemble::Stat;
 use crate::analysis::repeat::RepeatOutput;
 use crate::io::plot::{ErrorSeries, write_error_vs_cost_png};
-use crate::model::cell_list::CellList;
 use crate::model::components::ColourState;
 use crate::model::resources::FixingRadius;
 use crate::scene::{Scene, derive};
@@ -96,7 +95,7 @@ pub fn advection_error(scene: &Scene, time_step_s: f64) -> f64 {
             if reference > 0.9 {
                 continue;
             }
-            let simulated = sim.resource::<CellList>().position(0).length() / r;
+            let simulated = sim.particles().points()[0].length() / r;
             worst = worst.max((simulated - reference).abs() / reference);
         }
     }
@@ -118,13 +117,13 @@ pub fn diffusion_error(scene: &Scene, time_step_s: f64) -> Option<(f64, f64)> {
     dilute.time_step_s = time_step_s;
     let ticks = (0.1 * scene.droplet.drying_time_s / time_step_s).round() as u64;
     let mut sim = Simulation::new(&dilute, 7).ok()?;
-    let start: Vec<DVec2> = sim.resource::<CellList>().positions().to_vec();
+    let (start, _) = sim.particles().by_id();
     sim.step_to(ticks);
-    let cells = sim.resource::<CellList>();
+    let (end, states) = sim.particles().by_id();
     let squares: Vec<f64> = start
         .iter()
-        .zip(cells.positions())
-        .zip(cells.states())
+        .zip(&end)
+        .zip(&states)
         .filter(|((a, _), s)| a.length() < 380.0 && **s == ColourState::Green)
         .map(|((a, b), _)| (*b - *a).length_squared())
         .collect();

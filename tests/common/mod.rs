@@ -2,8 +2,8 @@
 #![allow(dead_code)]
 
 use bevy_ecs::prelude::*;
-use deposit::model::cell_list::OVERLAP_TOLERANCE;
-use deposit::model::components::{ColourState, ParticleIndex, Position};
+use deposit::model::components::{ColourState, ParticleId, Position};
+use deposit::model::grid::OVERLAP_TOLERANCE;
 use deposit::scene::derive;
 use deposit::scene::{LoadedScene, parse_scene};
 use deposit::sim::Simulation;
@@ -35,7 +35,7 @@ pub fn small_scene(
 
 /// Positions and states by particle index, read from the ECS components.
 pub fn snapshot(world: &mut World) -> (Vec<DVec2>, Vec<ColourState>) {
-    let mut q = world.query::<(&ParticleIndex, &Position, &ColourState)>();
+    let mut q = world.query::<(&ParticleId, &Position, &ColourState)>();
     let mut all: Vec<_> = q.iter(world).map(|(i, p, s)| (i.0, p.0, *s)).collect();
     all.sort_by_key(|x| x.0);
     for (k, x) in all.iter().enumerate() {

@@ -1,0 +1,113 @@
+//! Clearance certificates: most diffusion and advection steps are 1-2% of a
+//! particle radius long and cannot reach any neighbour, yet each would cost an
+//! overlap scan. So a scan that accepts a move also certifies a clearance `c`:
+//! every other centre is at least the contact distance plus `c` away (within
+//! the scanned block, and the block reaches at least that far). Later moves of
+//! that particle skip the scan while its own travel since the certificate,
+//! plus the trial step, plus the drift of everybody else stays below `c`.
+//!
+//! The drift bound is the sum, over the diffusion and advection sweeps since
+//! the certificate, of the longest move in each: an upper bound for any one
+//! particle, which moves at most once a sweep. Within the current sweep it is
+//! the longest move so far of the particle's own domain and of the domains of
+//! the colours already swept (see [`crate::model::domains`]): nobody else
+//! near it has moved yet. A capillary jump, which can land anywhere, clears
+//! the certificates around its landing point. A skipped scan is one that would
+//! have found no overlap, so the results are those of scanning every move,
+//! bit for bit (a `debug_assert` re-checks every skip in the checked builds).
+//!
+//! One number per row keeps all of it: the *budget* `c + D0 - travel`, with
+//! `D0` the drift of the sweeps completed when the certificate was made. A
+//! move of length `l` may skip the scan when `l + D + d < budget`, with `D`
+//! the completed sweeps' drift now and `d` the current sweep's bound; a
+//! certified move spends `l` of the budget.
+
+use bevy_ecs::prelude::Resource;
+
+/// No certificate.
+pub const NO_CERTIFICATE: f64 = f64::NEG_INFINITY;
+
+/// Per-row certificate budgets and the drift of the completed sweeps;
+/// present only when diffusion or advection moves particles.
+#[derive(Resource, Debug, Clone)]
+pub struct Clearances {
+    budget_um: Vec<f64>,
+    drift_um: f64,
+}
+
+impl Clearances {
+    /// No certificates yet, for `count` rows.
+    pub fn new(count: usize) -> Self {
+        Self {
+            budget_um: vec![NO_CERTIFICATE; count],
+            drift_um: 0.0,
+        }
+    }
+
+    /// Drift bound of the completed sweeps, um.
+    pub fn drift_um(&self) -> f64 {
+        self.drift_um
+    }
+
+    /// Ends a diffusion or advection sweep whose longest move was `longest_um`.
+    pub fn end_sweep(&mut self, longest_um: f64) {
+        self.drift_um += longest_um;
+    }
+
+    /// Drops every certificate (after the rows were renumbered).
+    pub fn clear_all(&mut self) {
+        self.budget_um.fill(NO_CERTIFICATE);
+    }
+
+    /// The budgets by row, for the shared view of a sweep.
+    pub fn budgets_mut(&mut self) -> &mut [f64] {
+        &mut self.budget_um
+    }
+
+    /// Heap bytes held.
+    pub fn heap_bytes(&self) -> usize {
+        self.budget_um.capacity() * 8
+    }
+}
+
+/// Whether a move of `length_um` may skip its scan under `budget_um`, with
+/// `drift_um` everybody's drift bound since the completed sweeps began counting.
+#[inline]
+pub fn covers(budget_um: f64, length_um: f64, drift_um: f64) -> bool {
+    length_um + drift_um < budget_um
+}
+
+/// The budget of a fresh certificate of clearance `clearance_um`, made when the
+/// completed sweeps' drift is `completed_drift_um`.
+#[inline]
+pub fn budget(clearance_um: f64, completed_drift_um: f64) -> f64 {
+    if clearance_um > 0.0 {
+        clearance_um + completed_drift_um
+    } else {
+        NO_CERTIFICATE
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_certificate_covers_moves_until_its_clearance_is_spent() {
+        // Clearance 0.1 um made after 2 um of completed drift.
+        let mut b = budget(0.1, 2.0);
+        // Moves of 0.03 with no further drift: three fit (0.09 < 0.1), a fourth does not.
+        for k in 0..3 {
+            assert!(covers(b, 0.03, 2.0), "move {k}");
+            b -= 0.03;
+        }
+        assert!(!covers(b, 0.03, 2.0));
+        // Everybody else's drift counts too.
+        let b = budget(0.1, 2.0);
+        assert!(covers(b, 0.03, 2.06));
+        assert!(!covers(b, 0.03, 2.07 + 1e-12));
+        // A rejected scan certifies nothing.
+        assert!(!covers(budget(0.0, 2.0), 1e-9, 0.0));
+        assert!(!covers(NO_CERTIFICATE, 0.0, f64::MIN));
+    }
+}

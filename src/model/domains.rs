@@ -1,0 +1,337 @@
+//! The domain decomposition that lets one repeat use every core, with the
+//! same results on any number of threads (MODEL.md "Sweep order").
+//!
+//! The droplet is cut into square domains of side `L`, aligned with the grid's
+//! cells, and coloured like a 2 x 2 checkerboard: colour `(ix mod 2) + 2 (iy
+//! mod 2)`. Domains are numbered colour by colour, and the particles' rows
+//! are grouped by domain in that order, so **the sweep order is the row
+//! order**: colour 0's domains, then colour 1's, and so on, each domain's rows
+//! in turn.
+//!
+//! Two domains of one colour are at least `L` apart. Every particle stays
+//! within the *allowance* `a = L / 4` of its home domain (further, and the rows
+//! are renumbered before the next tick), and no update reads or writes
+//! farther than `a` from the particle it moves (the halo: a step plus the
+//! contact distance, or the capillary reach plus the landing's neighbourhood).
+//! So the region one domain's updates touch lies within `2 a` of it, and two
+//! domains of one colour never touch the same particle, cell or certificate:
+//! they can run concurrently, and running them concurrently gives exactly the
+//! sequential result. When a sweep's halo is larger than the allowance, the
+//! sweep runs sequentially, in the same order: the results never depend on the
+//! thread count, only the speed does.
+
+use std::ops::Range;
+
+use bevy_ecs::prelude::Resource;
+use glam::DVec2;
+
+use crate::model::grid::GridGeometry;
+
+/// The smallest domain side, um: a domain then holds about a thousand
+/// particles at the paper's area fraction, enough work per task.
+pub const MIN_DOMAIN_SIDE_UM: f64 = 32.0;
+
+/// What one domain's updates did during the current sweep (summed over
+/// domains after the sweep: sums and maxima, so the order does not matter).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct DomainTally {
+    /// Accepted moves plus state changes.
+    pub changes: u64,
+    /// Moves split into sub-steps.
+    pub substepped_moves: u64,
+    /// Sub-stepped moves that stopped early in the fixing band.
+    pub band_stops: u64,
+    /// Accepted capillary jumps.
+    pub capillary_jumps: u64,
+    /// Square of the largest displacement asked for, um^2.
+    pub largest_displacement_squared_um2: f64,
+    /// Longest accepted move of the sweep, um (for the clearance certificates).
+    pub longest_move_um: f64,
+    /// A particle ended a move beyond its home domain's allowance.
+    pub left_home: bool,
+}
+
+/// The decomposition, the rows of each domain, and the per-domain tallies.
+#[derive(Resource, Debug, Clone)]
+pub struct Domains {
+    grid: GridGeometry,
+    cells_per_domain: usize,
+    per_side: usize,
+    allowance_um: f64,
+    /// Colour-major index of the domain at `(ix, iy)`, at `iy * per_side + ix`.
+    index_of: Vec<u32>,
+    /// `(ix, iy)` of each domain index.
+    position_of: Vec<(u32, u32)>,
+    /// Domain indices of each colour.
+    colour_ranges: [Range<usize>; 4],
+    /// First row of each domain, then the number of rows.
+    row_starts: Vec<u32>,
+    /// Per-domain tallies of the current sweep.
+    pub tallies: Vec<DomainTally>,
+    /// Set when a particle has left its home domain's allowance: the rows are
+    /// renumbered at the start of the next tick.
+    pub renumber_due: bool,
+    /// Scratch of the renumbering (kept: no allocation in a tick).
+    permutation: Vec<u32>,
+}
+
+impl Domains {
+    /// The decomposition of `grid` for updates that reach at most `halo_um`
+    /// (the allowance is at least that, and at least a quarter of
+    /// [`MIN_DOMAIN_SIDE_UM`]), for `count` particles, all rows in domain 0
+    /// until the first [`renumber`](Self::renumber).
+    pub fn new(grid: &GridGeometry, halo_um: f64, count: usize) -> Self {
+        // As many domains per side as fit at the smallest side, then equal
+        // domains tiling the grid (each at least that side).
+        let side = (4.0 * halo_um).max(MIN_DOMAIN_SIDE_UM);
+        let smallest = (side / grid.side_um()).ceil() as usize;
+        let per_side = (grid.cells_per_side() / smallest).max(1);
+        let cells_per_domain = grid.cells_per_side().div_ceil(per_side);
+        let mut position_of = Vec::with_capacity(per_side * per_side);
+        let mut colour_ranges: [Range<usize>; 4] = Default::default();
+        for (colour, range) in colour_ranges.iter_mut().enumerate() {
+            let start = position_of.len();
+            for iy in 0..per_side {
+                for ix in 0..per_side {
+                    if (ix & 1) | ((iy & 1) << 1) == colour {
+                        position_of.push((ix as u32, iy as u32));
+                    }
+                }
+            }
+            *range = start..position_of.len();
+        }
+        let mut index_of = vec![0u32; per_side * per_side];
+        for (d, &(ix, iy)) in position_of.iter().enumerate() {
+            index_of[iy as usize * per_side + ix as usize] = d as u32;
+        }
+        let domains = position_of.len();
+        let mut row_starts = vec![count as u32; domains + 1];
+        row_starts[0] = 0;
+        Self {
+            grid: *grid,
+            cells_per_domain,
+            per_side,
+            allowance_um: cells_per_domain as f64 * grid.side_um() / 4.0,
+            index_of,
+            position_of,
+            colour_ranges,
+            row_starts,
+            tallies: vec![DomainTally::default(); domains],
+            renumber_due: true,
+            permutation: Vec::with_capacity(count),
+        }
+    }
+
+    /// Number of domains.
+    pub fn count(&self) -> usize {
+        self.position_of.len()
+    }
+
+    /// Side of a domain, um.
+    pub fn side_um(&self) -> f64 {
+        self.cells_per_domain as f64 * self.grid.side_um()
+    }
+
+    /// How far a particle may stray from its home domain, and how far an
+    /// update may reach, for domains of one colour to run concurrently, um.
+    pub fn allowance_um(&self) -> f64 {
+        self.allowance_um
+    }
+
+    /// Domain indices of colour `colour` (0..4).
+    pub fn colour(&self, colour: usize) -> Range<usize> {
+        self.colour_ranges[colour].clone()
+    }
+
+    /// Rows of domain `d`.
+    pub fn rows(&self, d: usize) -> Range<usize> {
+        self.row_starts[d] as usize..self.row_starts[d + 1] as usize
+    }
+
+    /// The square of domain `d`, `(low corner, high corner)`, um.
+    pub fn home(&self, d: usize) -> (DVec2, DVec2) {
+        let (ix, iy) = self.position_of[d];
+        let side = self.side_um();
+        let lo = self.grid.origin_um() + DVec2::new(ix as f64, iy as f64) * side;
+        (lo, lo + DVec2::splat(side))
+    }
+
+    /// Index of the domain holding `p`.
+    #[inline]
+    pub fn domain_of(&self, p: DVec2) -> usize {
+        let (cx, cy) = self.grid.coords(p);
+        let (ix, iy) = (cx / self.cells_per_domain, cy / self.cells_per_domain);
+        self.index_of[iy * self.per_side + ix] as usize
+    }
+
+    /// Heap bytes held.
+    pub fn heap_bytes(&self) -> usize {
+        self.index_of.capacity() * 4
+            + self.position_of.capacity() * 8
+            + self.row_starts.capacity() * 4
+            + self.tallies.capacity() * std::mem::size_of::<DomainTally>()
+            + self.permutation.capacity() * 4
+    }
+
+    /// Renumbers the rows so that each domain's particles are contiguous, in
+    /// domain order, keeping the previous order within a domain (a stable
+    /// counting sort by the domain of each position): plans the new order from
+    /// `positions`, then moves every column through `rows`. The caller
+    /// rebuilds the grid afterwards.
+    pub fn renumber(&mut self, positions: &[DVec2], rows: &mut impl RowMover) {
+        self.plan_renumbering(positions);
+        self.apply_renumbering(rows);
+    }
+
+    /// The first half of [`renumber`](Self::renumber): the new row ranges and
+    /// the permutation, from the rows' positions.
+    pub fn plan_renumbering(&mut self, positions: &[DVec2]) {
+        let domains = self.count();
+        self.row_starts.clear();
+        self.row_starts.resize(domains + 1, 0);
+        for p in positions {
+            let d = self.domain_of(*p);
+            self.row_starts[d + 1] += 1;
+        }
+        for d in 0..domains {
+            self.row_starts[d + 1] += self.row_starts[d];
+        }
+        // `permutation[new] = old`, filled with cursors that start at each
+        // domain's first row; the cursors end at the next domain's first row.
+        self.permutation.clear();
+        self.permutation.resize(positions.len(), 0);
+        let mut cursor: Vec<u32> = Vec::new();
+        std::mem::swap(&mut cursor, &mut self.row_starts);
+        for (old, p) in positions.iter().enumerate() {
+            let d = self.domain_of(*p);
+            self.permutation[cursor[d] as usize] = old as u32;
+            cursor[d] += 1;
+        }
+        // Each cursor now points at the next domain's start: shift back.
+        for d in (1..=domains).rev() {
+            cursor[d] = cursor[d - 1];
+        }
+        cursor[0] = 0;
+        self.row_starts = cursor;
+    }
+
+    /// The second half of [`renumber`](Self::renumber): moves the rows.
+    pub fn apply_renumbering(&mut self, rows: &mut impl RowMover) {
+        permute_in_place(&mut self.permutation, rows);
+        self.renumber_due = false;
+    }
+}
+
+/// Moves particle rows around: the columns of a renumbering.
+pub trait RowMover {
+    /// Remembers row `row` (the start of a cycle).
+    fn save(&mut self, row: usize);
+    /// Copies row `src` to row `dst`.
+    fn copy(&mut self, dst: usize, src: usize);
+    /// Writes the remembered row to `dst`.
+    fn restore(&mut self, dst: usize);
+}
+
+/// Applies `permutation` (`new[i] = old[permutation[i]]`) to the rows in
+/// place, cycle by cycle, marking visited entries with the top bit (rows are
+/// below `2^31`) and clearing the marks afterwards.
+fn permute_in_place(permutation: &mut [u32], rows: &mut impl RowMover) {
+    const VISITED: u32 = 1 << 31;
+    for start in 0..permutation.len() {
+        if permutation[start] & VISITED != 0 {
+            continue;
+        }
+        if permutation[start] as usize == start {
+            permutation[start] |= VISITED;
+            continue;
+        }
+        rows.save(start);
+        let mut dst = start;
+        loop {
+            let src = permutation[dst] as usize;
+            permutation[dst] |= VISITED;
+            if src == start {
+                rows.restore(dst);
+                break;
+            }
+            rows.copy(dst, src);
+            dst = src;
+        }
+    }
+    for entry in permutation.iter_mut() {
+        *entry &= !VISITED;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    struct Labels(Vec<u32>, u32);
+
+    impl RowMover for Labels {
+        fn save(&mut self, row: usize) {
+            self.1 = self.0[row];
+        }
+        fn copy(&mut self, dst: usize, src: usize) {
+            self.0[dst] = self.0[src];
+        }
+        fn restore(&mut self, dst: usize) {
+            self.0[dst] = self.1;
+        }
+    }
+
+    #[test]
+    fn colours_alternate_and_same_colour_domains_are_a_side_apart() {
+        let grid = GridGeometry::new(100.0, 0.35);
+        let domains = Domains::new(&grid, 7.7, 0);
+        assert!(domains.side_um() >= 4.0 * 7.7 && domains.allowance_um() >= 7.7);
+        for c in 0..4 {
+            let members: Vec<_> = domains.colour(c).map(|d| domains.position_of[d]).collect();
+            for (k, a) in members.iter().enumerate() {
+                for b in &members[k + 1..] {
+                    let gap = (a.0 as i64 - b.0 as i64)
+                        .abs()
+                        .max((a.1 as i64 - b.1 as i64).abs());
+                    assert!(gap >= 2, "colour {c}: {a:?} and {b:?} are neighbours");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn renumbering_groups_rows_by_domain_stably() {
+        let grid = GridGeometry::new(100.0, 0.35);
+        let mut domains = Domains::new(&grid, 7.7, 6);
+        let points = [
+            DVec2::new(90.0, 90.0),
+            DVec2::new(-90.0, -90.0),
+            DVec2::new(91.0, 90.0),
+            DVec2::new(-91.0, -90.0),
+            DVec2::new(0.0, 0.0),
+            DVec2::new(-92.0, -90.0),
+        ];
+        let mut labels = Labels((0..6).collect(), 0);
+        domains.renumber(&points, &mut labels);
+        // Rows are grouped by domain in domain order; within a domain, in the old order.
+        let order: Vec<usize> = labels
+            .0
+            .iter()
+            .map(|&old| domains.domain_of(points[old as usize]))
+            .collect();
+        assert!(order.windows(2).all(|w| w[0] <= w[1]), "{order:?}");
+        let corner: Vec<u32> = labels
+            .0
+            .iter()
+            .copied()
+            .filter(|&o| points[o as usize].x < -50.0)
+            .collect();
+        assert_eq!(corner, vec![1, 3, 5]);
+        for d in 0..domains.count() {
+            for row in domains.rows(d) {
+                assert_eq!(domains.domain_of(points[labels.0[row] as usize]), d);
+            }
+        }
+        assert_eq!(domains.rows(domains.count() - 1).end, 6);
+    }
+}

@@ -1,0 +1,555 @@
+//! The spatial grid, the one acceleration structure of the simulation: which
+//! particle (by row) occupies which small square cell.
+//!
+//! **One particle per cell.** Cells are squares of side `s = sqrt(2) r_p (1 -
+//! 1e-6)`: two centres in one cell would be closer than its diagonal `s
+//! sqrt(2) < 2 r_p (1 - 1e-9)`, the overlap threshold, so a cell of a valid
+//! configuration holds at most one particle. A cell is one `u32` (the row plus
+//! one, 0 when empty): at the paper's area fraction about 18 bytes per
+//! particle, no slots to keep in order, and a move is two stores.
+//!
+//! **Neighbourhoods.** Every centre within the contact distance `2 r_p` of a
+//! point lies in the 5 x 5 block of cells around the point's cell (a cell three
+//! away is more than `2 s > 2 r_p` away), so the overlap test scans 25 cells,
+//! five contiguous words per grid row. The capillary search walks square rings
+//! of cells outwards and stops as soon as no unvisited cell can hold anything
+//! closer. Two cells of empty margin surround the covered square, so a block
+//! never leaves the grid.
+//!
+//! The grid stores rows only: positions and states are read from the particle
+//! columns of the ECS, through the [`Occupancy`] trait (a plain borrow in
+//! observers, a shared view of the columns in the systems' sweeps).
+
+use bevy_ecs::prelude::Resource;
+use glam::DVec2;
+
+use crate::model::components::{ColourState, Position};
+
+/// An empty cell.
+pub const EMPTY: u32 = 0;
+
+/// Relative tolerance of the overlap test: discs overlap when their centres are
+/// closer than `2 r_p (1 - OVERLAP_TOLERANCE)`, so touching discs are allowed.
+pub const OVERLAP_TOLERANCE: f64 = 1e-9;
+
+/// Cells of empty margin on each side of the covered square (the 5 x 5 block
+/// reaches two cells out).
+const MARGIN_CELLS: usize = 2;
+
+/// Margin kept off every clearance for rounding, um (distances are exact to
+/// about 1e-14 um; steps are 1e-3 um and more).
+pub const CLEARANCE_SAFETY_UM: f64 = 1e-9;
+
+/// What stops a trial position.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Blocker {
+    /// Only green or yellow discs overlap it.
+    Free,
+    /// At least one black or red disc overlaps it.
+    Pinned,
+}
+
+/// Read access to the grid and the particle columns it indexes.
+pub trait Occupancy {
+    /// The occupant of cell `cell`: its row plus one, or [`EMPTY`].
+    fn occupant(&self, cell: usize) -> u32;
+    /// Centre of the particle in `row`, um.
+    fn position(&self, row: u32) -> DVec2;
+    /// State of the particle in `row`.
+    fn state(&self, row: u32) -> ColourState;
+}
+
+/// Where the cells are: the pure geometry of the grid.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GridGeometry {
+    origin_um: DVec2,
+    side_um: f64,
+    inverse_side: f64,
+    cells_per_side: usize,
+    contact_um: f64,
+    contact_squared: f64,
+}
+
+impl GridGeometry {
+    /// Cells covering the square `[-half_width_um, half_width_um]^2`, plus the
+    /// margin, for discs of radius `particle_radius_um`.
+    pub fn new(half_width_um: f64, particle_radius_um: f64) -> Self {
+        let side_um = std::f64::consts::SQRT_2 * particle_radius_um * (1.0 - 1e-6);
+        let cells_per_side = (2.0 * half_width_um / side_um).ceil() as usize + 2 * MARGIN_CELLS;
+        let contact_um = 2.0 * particle_radius_um * (1.0 - OVERLAP_TOLERANCE);
+        Self {
+            origin_um: DVec2::splat(-half_width_um - MARGIN_CELLS as f64 * side_um),
+            side_um,
+            inverse_side: 1.0 / side_um,
+            cells_per_side,
+            contact_um,
+            contact_squared: contact_um * contact_um,
+        }
+    }
+
+    /// Number of cells along one side.
+    pub fn cells_per_side(&self) -> usize {
+        self.cells_per_side
+    }
+
+    /// Side of one cell, um.
+    pub fn side_um(&self) -> f64 {
+        self.side_um
+    }
+
+    /// Corner of cell (0, 0), um.
+    pub fn origin_um(&self) -> DVec2 {
+        self.origin_um
+    }
+
+    /// The smallest centre distance that is not an overlap, um.
+    pub fn contact_um(&self) -> f64 {
+        self.contact_um
+    }
+
+    /// Cell coordinates of a point, clamped to the grid.
+    #[inline]
+    pub fn coords(&self, p: DVec2) -> (usize, usize) {
+        let max = (self.cells_per_side - 1) as f64;
+        let c = (p - self.origin_um) * self.inverse_side;
+        (c.x.clamp(0.0, max) as usize, c.y.clamp(0.0, max) as usize)
+    }
+
+    /// Cell coordinates clamped two cells inside the border, so that the 5 x 5
+    /// block around them always exists. The border cells are the empty margin,
+    /// so the block still covers every disc that can overlap the point.
+    #[inline]
+    fn inner_coords(&self, p: DVec2) -> (usize, usize) {
+        let lo = MARGIN_CELLS as f64;
+        let hi = (self.cells_per_side - 1 - MARGIN_CELLS) as f64;
+        let c = (p - self.origin_um) * self.inverse_side;
+        (c.x.clamp(lo, hi) as usize, c.y.clamp(lo, hi) as usize)
+    }
+
+    /// Index of the cell holding `p`.
+    #[inline]
+    pub fn cell_of(&self, p: DVec2) -> usize {
+        let (cx, cy) = self.coords(p);
+        cy * self.cells_per_side + cx
+    }
+
+    /// Scans the 5 x 5 block around `trial` for discs (other than the rows
+    /// `own` and `ignored`) closer than the contact distance. Returns the worst
+    /// blocker (stopping at the first black or red one) and, when `NEAREST`,
+    /// the squared distance of the nearest other centre in the block. The one
+    /// overlap scan of the model.
+    #[inline]
+    fn scan_block<const NEAREST: bool>(
+        &self,
+        o: &impl Occupancy,
+        own: u32,
+        ignored: u32,
+        trial: DVec2,
+    ) -> (Option<Blocker>, f64) {
+        let (cx, cy) = self.inner_coords(trial);
+        let n = self.cells_per_side;
+        let (own, ignored) = (own.wrapping_add(1), ignored.wrapping_add(1));
+        let mut found = None;
+        let mut nearest_squared = f64::INFINITY;
+        for y in cy - 2..=cy + 2 {
+            let first = y * n + cx - 2;
+            for cell in first..first + 5 {
+                let slot = o.occupant(cell);
+                if slot == EMPTY || slot == own || slot == ignored {
+                    continue;
+                }
+                let d2 = (o.position(slot - 1) - trial).length_squared();
+                if d2 < self.contact_squared {
+                    if o.state(slot - 1).is_pinned() {
+                        return (Some(Blocker::Pinned), 0.0);
+                    }
+                    found = Some(Blocker::Free);
+                }
+                if NEAREST {
+                    nearest_squared = nearest_squared.min(d2);
+                }
+            }
+        }
+        (found, nearest_squared)
+    }
+
+    /// Whether a disc of row `row` at `trial` would overlap another disc (other
+    /// than `row` and `ignore`; pass `u32::MAX` to ignore none), and if so
+    /// whether any overlapping disc is black or red.
+    #[inline]
+    pub fn blocker(
+        &self,
+        o: &impl Occupancy,
+        row: u32,
+        ignore: u32,
+        trial: DVec2,
+    ) -> Option<Blocker> {
+        self.scan_block::<false>(o, row, ignore, trial).0
+    }
+
+    /// Like [`blocker`](Self::blocker) for row `row` at `trial`, but on no
+    /// overlap also returns the clearance it certifies there: the smaller of
+    /// the nearest other centre's distance and the distance to the scanned
+    /// block's edge, minus the contact distance (0 if not positive).
+    #[inline]
+    pub fn blocker_or_clearance(
+        &self,
+        o: &impl Occupancy,
+        row: u32,
+        trial: DVec2,
+    ) -> Result<f64, Blocker> {
+        let (found, nearest_squared) = self.scan_block::<true>(o, row, row, trial);
+        if let Some(blocker) = found {
+            return Err(blocker);
+        }
+        let (cx, cy) = self.inner_coords(trial);
+        let lo = self.origin_um + DVec2::new((cx - 2) as f64, (cy - 2) as f64) * self.side_um;
+        let hi = lo + DVec2::splat(5.0 * self.side_um);
+        let to_edge = (trial - lo).min(hi - trial).min_element();
+        let reach = nearest_squared.sqrt().min(to_edge);
+        Ok((reach - self.contact_um - CLEARANCE_SAFETY_UM).max(0.0))
+    }
+
+    /// The particle nearest to `centre` (excluding row `row`) among those for
+    /// which `accept(state)` holds, with centre distance at most `reach_um`;
+    /// returns its row and distance. Walks square rings of cells outwards and
+    /// stops as soon as no unvisited cell can hold anything closer. Ties go to
+    /// the lower row.
+    pub fn nearest_within(
+        &self,
+        o: &impl Occupancy,
+        row: u32,
+        centre: DVec2,
+        reach_um: f64,
+        accept: impl Fn(ColourState) -> bool,
+    ) -> Option<(u32, f64)> {
+        let (cx, cy) = self.coords(centre);
+        let n = self.cells_per_side as isize;
+        let (cx, cy) = (cx as isize, cy as isize);
+        let max_ring = (reach_um * self.inverse_side).ceil() as isize + 1;
+        let reach_squared = reach_um * reach_um;
+        let mut best: Option<(u32, f64)> = None;
+        let visit = |x: isize, y: isize, best: &mut Option<(u32, f64)>| {
+            if x < 0 || y < 0 || x >= n || y >= n {
+                return;
+            }
+            let slot = o.occupant((y * n + x) as usize);
+            if slot == EMPTY || slot - 1 == row || !accept(o.state(slot - 1)) {
+                return;
+            }
+            let other = slot - 1;
+            let d2 = (o.position(other) - centre).length_squared();
+            let better = d2 <= reach_squared
+                && match *best {
+                    None => true,
+                    Some((b, bd2)) => d2 < bd2 || (d2 == bd2 && other < b),
+                };
+            if better {
+                *best = Some((other, d2));
+            }
+        };
+        for ring in 0..=max_ring {
+            // Any point of a cell in ring k is more than (k - 1) cell sides away.
+            if let Some((_, d2)) = best {
+                let bound = (ring - 1).max(0) as f64 * self.side_um;
+                if d2 <= bound * bound {
+                    break;
+                }
+            }
+            if ring == 0 {
+                visit(cx, cy, &mut best);
+                continue;
+            }
+            for dx in -ring..=ring {
+                visit(cx + dx, cy - ring, &mut best);
+                visit(cx + dx, cy + ring, &mut best);
+            }
+            for dy in (-ring + 1)..ring {
+                visit(cx - ring, cy + dy, &mut best);
+                visit(cx + ring, cy + dy, &mut best);
+            }
+        }
+        best.map(|(i, d2)| (i, d2.sqrt()))
+    }
+
+    /// Calls `f(other_row, offset)` for every particle other than row `row`
+    /// whose centre lies within `radius_um` of `centre` (`offset = other - centre`).
+    pub fn for_each_within(
+        &self,
+        o: &impl Occupancy,
+        row: u32,
+        centre: DVec2,
+        radius_um: f64,
+        mut f: impl FnMut(u32, DVec2),
+    ) {
+        let (cx, cy) = self.coords(centre);
+        let n = self.cells_per_side;
+        let reach = (radius_um * self.inverse_side).ceil() as usize;
+        let r2 = radius_um * radius_um;
+        for y in cy.saturating_sub(reach)..=(cy + reach).min(n - 1) {
+            for x in cx.saturating_sub(reach)..=(cx + reach).min(n - 1) {
+                let slot = o.occupant(y * n + x);
+                if slot == EMPTY || slot - 1 == row {
+                    continue;
+                }
+                let d = o.position(slot - 1) - centre;
+                if d.length_squared() <= r2 {
+                    f(slot - 1, d);
+                }
+            }
+        }
+    }
+}
+
+/// The grid resource: its geometry and one word per cell.
+#[derive(Resource, Debug, Clone)]
+pub struct CellGrid {
+    geometry: GridGeometry,
+    cells: Vec<u32>,
+}
+
+impl CellGrid {
+    /// An empty grid covering `[-half_width_um, half_width_um]^2` plus the margin.
+    pub fn new(half_width_um: f64, particle_radius_um: f64) -> Self {
+        let geometry = GridGeometry::new(half_width_um, particle_radius_um);
+        let n = geometry.cells_per_side;
+        Self {
+            geometry,
+            cells: vec![EMPTY; n * n],
+        }
+    }
+
+    /// Cells a grid of that size would hold (for the pre-flight estimate).
+    pub fn cells_for(half_width_um: f64, particle_radius_um: f64) -> f64 {
+        let side = std::f64::consts::SQRT_2 * particle_radius_um * (1.0 - 1e-6);
+        let n = (2.0 * half_width_um / side).ceil() + 2.0 * MARGIN_CELLS as f64;
+        n * n
+    }
+
+    /// The geometry.
+    pub fn geometry(&self) -> &GridGeometry {
+        &self.geometry
+    }
+
+    /// The cells, for the shared view of a sweep.
+    pub fn cells_mut(&mut self) -> &mut [u32] {
+        &mut self.cells
+    }
+
+    /// Heap bytes held.
+    pub fn heap_bytes(&self) -> usize {
+        self.cells.capacity() * std::mem::size_of::<u32>()
+    }
+
+    /// Stores row `row` at `p`; `false` (and nothing stored) if the cell is
+    /// taken, which only an overlapping configuration can cause.
+    pub fn insert(&mut self, row: u32, p: DVec2) -> bool {
+        let cell = self.geometry.cell_of(p);
+        if self.cells[cell] != EMPTY {
+            return false;
+        }
+        self.cells[cell] = row + 1;
+        true
+    }
+
+    /// Empties every cell.
+    pub fn clear(&mut self) {
+        self.cells.fill(EMPTY);
+    }
+
+    /// Whether a disc at `trial` would overlap one of the particles placed so
+    /// far (the rows of `placed`, all in the grid), whatever their states.
+    pub fn overlaps_placed(&self, placed: &[Position], trial: DVec2) -> bool {
+        let view = Placed {
+            cells: &self.cells,
+            positions: placed,
+        };
+        self.geometry
+            .blocker(&view, u32::MAX, u32::MAX, trial)
+            .is_some()
+    }
+
+    /// A read view of the grid over the particle columns.
+    pub fn view<'a>(
+        &'a self,
+        positions: &'a [Position],
+        states: &'a [ColourState],
+    ) -> GridView<'a> {
+        GridView {
+            cells: &self.cells,
+            positions,
+            states,
+        }
+    }
+
+    /// `None` when the grid agrees with the columns: every row sits in the
+    /// cell of its position, and no cell names a row that is not there.
+    /// Otherwise what is wrong (for tests and debug checks; it walks the whole grid).
+    pub fn consistency_error(&self, positions: &[Position]) -> Option<String> {
+        for (row, p) in positions.iter().enumerate() {
+            let cell = self.geometry.cell_of(p.0);
+            if self.cells[cell] != row as u32 + 1 {
+                return Some(format!(
+                    "row {row} at {:?} is not in its cell {cell} (which holds {})",
+                    p.0, self.cells[cell]
+                ));
+            }
+        }
+        let occupied = self.cells.iter().filter(|c| **c != EMPTY).count();
+        (occupied != positions.len()).then(|| {
+            format!(
+                "{occupied} cells occupied for {} particles: a slot was left behind",
+                positions.len()
+            )
+        })
+    }
+}
+
+/// The grid with the columns it indexes, for reading (observers, tests).
+#[derive(Clone, Copy)]
+pub struct GridView<'a> {
+    cells: &'a [u32],
+    positions: &'a [Position],
+    states: &'a [ColourState],
+}
+
+impl Occupancy for GridView<'_> {
+    #[inline]
+    fn occupant(&self, cell: usize) -> u32 {
+        self.cells[cell]
+    }
+    #[inline]
+    fn position(&self, row: u32) -> DVec2 {
+        self.positions[row as usize].0
+    }
+    #[inline]
+    fn state(&self, row: u32) -> ColourState {
+        self.states[row as usize]
+    }
+}
+
+/// The grid over the positions placed so far (states do not matter there).
+struct Placed<'a> {
+    cells: &'a [u32],
+    positions: &'a [Position],
+}
+
+impl Occupancy for Placed<'_> {
+    fn occupant(&self, cell: usize) -> u32 {
+        self.cells[cell]
+    }
+    fn position(&self, row: u32) -> DVec2 {
+        self.positions[row as usize].0
+    }
+    fn state(&self, _row: u32) -> ColourState {
+        ColourState::Green
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn grid_with(
+        points: &[(f64, f64, ColourState)],
+    ) -> (CellGrid, Vec<Position>, Vec<ColourState>) {
+        let mut grid = CellGrid::new(10.0, 0.5);
+        let positions: Vec<Position> = points
+            .iter()
+            .map(|&(x, y, _)| Position(DVec2::new(x, y)))
+            .collect();
+        let states: Vec<ColourState> = points.iter().map(|p| p.2).collect();
+        for (row, p) in positions.iter().enumerate() {
+            assert!(grid.insert(row as u32, p.0));
+        }
+        (grid, positions, states)
+    }
+
+    #[test]
+    fn touching_is_allowed_overlap_is_not() {
+        let (grid, p, s) = grid_with(&[(0.0, 0.0, ColourState::Green)]);
+        let (g, v) = (grid.geometry(), grid.view(&p, &s));
+        assert_eq!(g.blocker(&v, 99, 99, DVec2::new(1.0, 0.0)), None);
+        assert_eq!(
+            g.blocker(&v, 99, 99, DVec2::new(0.999, 0.0)),
+            Some(Blocker::Free)
+        );
+        assert_eq!(
+            g.blocker(&v, 0, 0, DVec2::new(0.5, 0.0)),
+            None,
+            "never blocks itself"
+        );
+        // At every angle: the 5 x 5 block sees a disc just inside contact.
+        for k in 0..64 {
+            let a = k as f64 * std::f64::consts::TAU / 64.0;
+            let trial = DVec2::new(a.cos(), a.sin()) * 0.999_999;
+            assert_eq!(
+                g.blocker(&v, 99, 99, trial),
+                Some(Blocker::Free),
+                "angle {a}"
+            );
+        }
+    }
+
+    #[test]
+    fn pinned_blocker_wins_over_free_one() {
+        let (grid, p, s) =
+            grid_with(&[(0.0, 0.0, ColourState::Green), (1.6, 0.0, ColourState::Red)]);
+        let (g, v) = (grid.geometry(), grid.view(&p, &s));
+        assert_eq!(
+            g.blocker(&v, 99, 99, DVec2::new(0.8, 0.0)),
+            Some(Blocker::Pinned)
+        );
+    }
+
+    #[test]
+    fn a_cell_holds_one_particle_and_overlaps_are_refused() {
+        let mut grid = CellGrid::new(10.0, 0.5);
+        assert!(grid.insert(0, DVec2::new(0.1, 0.1)));
+        // Closer than contact, in the same cell: refused.
+        assert!(!grid.insert(1, DVec2::new(0.2, 0.15)));
+    }
+
+    #[test]
+    fn clearance_is_the_free_margin_to_the_nearest_centre() {
+        let (grid, p, s) = grid_with(&[
+            (0.0, 0.0, ColourState::Green),
+            (1.3, 0.0, ColourState::Green),
+        ]);
+        let (g, v) = (grid.geometry(), grid.view(&p, &s));
+        let c = g.blocker_or_clearance(&v, 0, DVec2::ZERO).unwrap();
+        // Nearest centre 1.3 away, contact 1.0: clearance 0.3 (the block reaches farther).
+        assert!((c - 0.3).abs() < 1e-8, "{c}");
+    }
+
+    #[test]
+    fn nearest_within_respects_reach_filter_and_ties() {
+        let (grid, p, s) = grid_with(&[
+            (0.0, 0.0, ColourState::Black),
+            (3.0, 0.0, ColourState::Green),
+            (0.0, 4.0, ColourState::Red),
+            (0.0, -4.0, ColourState::Red),
+        ]);
+        let (g, v) = (grid.geometry(), grid.view(&p, &s));
+        let pinned = |s: ColourState| s.is_pinned();
+        assert_eq!(
+            g.nearest_within(&v, 0, DVec2::ZERO, 5.0, pinned),
+            Some((2, 4.0))
+        );
+        assert_eq!(g.nearest_within(&v, 0, DVec2::ZERO, 3.9, pinned), None);
+        assert_eq!(
+            g.nearest_within(&v, 0, DVec2::ZERO, 5.0, |_| true),
+            Some((1, 3.0))
+        );
+    }
+
+    #[test]
+    fn consistency_catches_a_slot_left_behind() {
+        let (mut grid, mut p, _) = grid_with(&[(0.0, 0.0, ColourState::Green)]);
+        assert_eq!(grid.consistency_error(&p), None);
+        // Move the particle but only write its new cell.
+        p[0].0 = DVec2::new(5.0, -3.0);
+        assert!(grid.insert(0, p[0].0));
+        assert!(grid.consistency_error(&p).unwrap().contains("left behind"));
+    }
+}

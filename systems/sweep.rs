@@ -1,0 +1,337 @@
+//! The sweep of a moving system (diffusion, advection, capillary attraction)
+//! over the domains: colour by colour, the domains of one colour in parallel
+//! when the decomposition keeps them apart, each domain's rows in order (see
+//! `src/model/domains.rs` for why that is exactly the sequential result).
+//!
+//! During a sweep every update goes through a [`DomainTask`]: it reads the
+//! particle columns and the grid anywhere, and writes only its own rows, the
+//! cells they leave and enter, and the certificates around them. Concurrent
+//! tasks share the columns through [`SweepView`], whose raw accesses are sound
+//! because of the decomposition: two tasks running at once belong to domains
+//! of one colour, whose touched regions are disjoint. Checked builds assert it
+//! on every write.
+
+use std::marker::PhantomData;
+use std::ops::Range;
+
+use glam::DVec2;
+use rayon::prelude::*;
+
+use crate::model::clearance::{self, Clearances, NO_CERTIFICATE};
+use crate::model::components::{ColourState, Position};
+use crate::model::domains::{DomainTally, Domains};
+use crate::model::grid::{CellGrid, EMPTY, GridGeometry, Occupancy};
+use crate::model::resources::{NumericsCounters, TickActivity};
+
+/// The particle columns, the grid cells and the certificate budgets of one
+/// sweep, shared by the tasks that run concurrently.
+pub struct SweepView<'a> {
+    positions: *mut Position,
+    states: *mut ColourState,
+    rows: usize,
+    cells: *mut u32,
+    cell_count: usize,
+    budgets: *mut f64,
+    grid: GridGeometry,
+    _borrows: PhantomData<&'a mut ()>,
+}
+
+// SAFETY: the view is shared only by the tasks of one colour of one sweep,
+// which touch disjoint rows, cells and budgets (module docs); reads of rows
+// another task could write never happen for the same reason.
+unsafe impl Sync for SweepView<'_> {}
+
+impl<'a> SweepView<'a> {
+    /// The view over exclusive borrows of everything a sweep touches.
+    pub fn new(
+        positions: &'a mut [Position],
+        states: &'a mut [ColourState],
+        grid: &'a mut CellGrid,
+        clearances: Option<&'a mut Clearances>,
+    ) -> Self {
+        assert_eq!(positions.len(), states.len());
+        let geometry = *grid.geometry();
+        let cells = grid.cells_mut();
+        let budgets = match clearances {
+            Some(c) => {
+                assert_eq!(c.budgets_mut().len(), positions.len());
+                c.budgets_mut().as_mut_ptr()
+            }
+            None => std::ptr::null_mut(),
+        };
+        Self {
+            rows: positions.len(),
+            positions: positions.as_mut_ptr(),
+            states: states.as_mut_ptr(),
+            cell_count: cells.len(),
+            cells: cells.as_mut_ptr(),
+            budgets,
+            grid: geometry,
+            _borrows: PhantomData,
+        }
+    }
+
+    /// The grid's geometry.
+    pub fn grid(&self) -> &GridGeometry {
+        &self.grid
+    }
+}
+
+impl Occupancy for SweepView<'_> {
+    #[inline]
+    fn occupant(&self, cell: usize) -> u32 {
+        assert!(cell < self.cell_count);
+        // SAFETY: in bounds; no concurrent writer (module docs).
+        unsafe { *self.cells.add(cell) }
+    }
+    #[inline]
+    fn position(&self, row: u32) -> DVec2 {
+        assert!((row as usize) < self.rows);
+        // SAFETY: as above.
+        unsafe { (*self.positions.add(row as usize)).0 }
+    }
+    #[inline]
+    fn state(&self, row: u32) -> ColourState {
+        assert!((row as usize) < self.rows);
+        // SAFETY: as above.
+        unsafe { *self.states.add(row as usize) }
+    }
+}
+
+/// One domain's share of a sweep.
+pub struct DomainTask<'v, 'a> {
+    view: &'v SweepView<'a>,
+    rows: Range<usize>,
+    /// What this domain's updates did.
+    pub tally: &'v mut DomainTally,
+    /// The home square widened by the allowance.
+    home: (DVec2, DVec2),
+    /// Longest move of the colours already swept in this sweep, um.
+    earlier_longest_um: f64,
+    /// Drift bound of the completed sweeps, um.
+    completed_drift_um: f64,
+}
+
+impl DomainTask<'_, '_> {
+    /// The rows of the domain, in sweep order.
+    pub fn rows(&self) -> Range<usize> {
+        self.rows.clone()
+    }
+
+    /// Read access to the grid and every particle.
+    pub fn neighbours(&self) -> &SweepView<'_> {
+        self.view
+    }
+
+    /// The grid's geometry.
+    pub fn grid(&self) -> &GridGeometry {
+        &self.view.grid
+    }
+
+    /// Centre of the particle in `row`, um.
+    #[inline]
+    pub fn position(&self, row: usize) -> DVec2 {
+        self.view.position(row as u32)
+    }
+
+    /// State of the particle in `row`.
+    #[inline]
+    pub fn state(&self, row: usize) -> ColourState {
+        self.view.state(row as u32)
+    }
+
+    #[inline]
+    fn own(&self, row: usize) {
+        assert!(self.rows.contains(&row), "row {row} is not this domain's");
+    }
+
+    /// Sets the state of this domain's particle `row`.
+    #[inline]
+    pub fn set_state(&mut self, row: usize, state: ColourState) {
+        self.own(row);
+        // SAFETY: an own row (checked); no other task touches it.
+        unsafe { *self.view.states.add(row) = state };
+    }
+
+    /// Moves this domain's particle `row` from `from` (its position) to `to`,
+    /// `length_um` away, in the columns and the grid, and records the move.
+    #[inline]
+    pub fn move_to(&mut self, row: usize, from: DVec2, to: DVec2, length_um: f64) {
+        self.own(row);
+        let (old, new) = (self.view.grid.cell_of(from), self.view.grid.cell_of(to));
+        if old != new {
+            assert!(new < self.view.cell_count);
+            // SAFETY: the cells of an own particle's old and new positions lie
+            // in this domain's region; no other task touches them.
+            unsafe {
+                debug_assert_eq!(*self.view.cells.add(old), row as u32 + 1);
+                debug_assert_eq!(*self.view.cells.add(new), EMPTY, "cell taken: overlap");
+                *self.view.cells.add(old) = EMPTY;
+                *self.view.cells.add(new) = row as u32 + 1;
+            }
+        }
+        // SAFETY: an own row (checked above).
+        unsafe { (*self.view.positions.add(row)).0 = to };
+        self.tally.longest_move_um = self.tally.longest_move_um.max(length_um);
+        let (lo, hi) = self.home;
+        if !(to.cmpge(lo).all() && to.cmplt(hi).all()) {
+            self.tally.left_home = true;
+        }
+    }
+
+    /// Everybody's drift bound for a move of this domain now, um.
+    #[inline]
+    fn drift_now(&self) -> f64 {
+        self.completed_drift_um + self.earlier_longest_um.max(self.tally.longest_move_um)
+    }
+
+    #[inline]
+    fn budget(&self, row: usize) -> f64 {
+        if self.view.budgets.is_null() {
+            return NO_CERTIFICATE;
+        }
+        assert!(row < self.view.rows);
+        // SAFETY: in bounds; budgets are written only for rows in this
+        // domain's region.
+        unsafe { *self.view.budgets.add(row) }
+    }
+
+    #[inline]
+    fn set_budget(&mut self, row: usize, value: f64) {
+        if !self.view.budgets.is_null() {
+            assert!(row < self.view.rows);
+            // SAFETY: an own row, or a neighbour within this domain's region.
+            unsafe { *self.view.budgets.add(row) = value };
+        }
+    }
+
+    /// Whether particle `row` may move `length_um` without a scan.
+    #[inline]
+    pub fn certified(&self, row: usize, length_um: f64) -> bool {
+        clearance::covers(self.budget(row), length_um, self.drift_now())
+    }
+
+    /// Spends `length_um` of particle `row`'s certificate on a certified move.
+    #[inline]
+    pub fn spend_certificate(&mut self, row: usize, length_um: f64) {
+        let b = self.budget(row) - length_um;
+        self.set_budget(row, b);
+    }
+
+    /// Gives particle `row` a fresh certificate of `clearance_um` after a scan
+    /// (none when it is 0).
+    #[inline]
+    pub fn certify(&mut self, row: usize, clearance_um: f64) {
+        // The whole current sweep counts as "since the certificate": others may
+        // still move in it, which the completed sweeps' drift does not hold yet.
+        self.set_budget(
+            row,
+            clearance::budget(clearance_um, self.completed_drift_um),
+        );
+    }
+
+    /// Drops the certificates of every particle within `radius_um` of
+    /// `centre` (a capillary landing point), and of `row` itself.
+    pub fn clear_certificates_near(&mut self, row: usize, centre: DVec2, radius_um: f64) {
+        if self.view.budgets.is_null() {
+            return;
+        }
+        self.set_budget(row, NO_CERTIFICATE);
+        let view = self.view;
+        let budgets = view.budgets;
+        view.grid
+            .for_each_within(view, row as u32, centre, radius_um, |other, _| {
+                // SAFETY: a neighbour within the landing's reach, in this
+                // domain's region (the capillary halo includes it).
+                unsafe { *budgets.add(other as usize) = NO_CERTIFICATE };
+            });
+    }
+}
+
+/// Runs `visit` on every domain, colour by colour; the domains of one colour
+/// concurrently when updates reach at most `halo_um` (within the allowance)
+/// and no particle has strayed from its home, otherwise one after another in
+/// the same order. `extras` holds one value per domain (its random stream).
+pub fn sweep_domains<E: Send>(
+    domains: &mut Domains,
+    view: &SweepView,
+    completed_drift_um: f64,
+    halo_um: f64,
+    extras: &mut [E],
+    visit: impl Fn(&mut DomainTask, &mut E) + Sync,
+) {
+    assert_eq!(extras.len(), domains.count());
+    let parallel = rayon::current_num_threads() > 1
+        && halo_um <= domains.allowance_um()
+        && !domains.renumber_due;
+    let allowance = DVec2::splat(domains.allowance_um());
+    // The tallies are lent to the tasks; the geometry stays shared.
+    let mut tallies = std::mem::take(&mut domains.tallies);
+    let geometry: &Domains = domains;
+    let mut earlier_longest_um: f64 = 0.0;
+    for colour in 0..4 {
+        let range = geometry.colour(colour);
+        let run = |d: usize, tally: &mut DomainTally, extra: &mut E| {
+            let (lo, hi) = geometry.home(d);
+            let mut task = DomainTask {
+                view,
+                rows: geometry.rows(d),
+                tally,
+                home: (lo - allowance, hi + allowance),
+                earlier_longest_um,
+                completed_drift_um,
+            };
+            visit(&mut task, extra);
+        };
+        let tallies_of_colour = &mut tallies[range.clone()];
+        let extras_of_colour = &mut extras[range.clone()];
+        if parallel {
+            tallies_of_colour
+                .par_iter_mut()
+                .zip(extras_of_colour.par_iter_mut())
+                .enumerate()
+                .for_each(|(k, (tally, extra))| run(range.start + k, tally, extra));
+        } else {
+            for (k, (tally, extra)) in tallies_of_colour
+                .iter_mut()
+                .zip(extras_of_colour.iter_mut())
+                .enumerate()
+            {
+                run(range.start + k, tally, extra);
+            }
+        }
+        for tally in tallies_of_colour.iter() {
+            earlier_longest_um = earlier_longest_um.max(tally.longest_move_um);
+        }
+    }
+    domains.tallies = tallies;
+}
+
+/// Adds the tallies of a finished sweep to the run's counters, the tick's
+/// changes and the certificates' drift, marks a renumbering due if a particle
+/// left its home, and clears the tallies.
+pub fn finish_sweep(
+    domains: &mut Domains,
+    counters: &mut NumericsCounters,
+    activity: &mut TickActivity,
+    clearances: Option<&mut Clearances>,
+) {
+    let mut longest: f64 = 0.0;
+    for tally in domains.tallies.iter_mut() {
+        counters.substepped_moves += tally.substepped_moves;
+        counters.band_stops += tally.band_stops;
+        counters.capillary_jumps += tally.capillary_jumps;
+        counters.largest_displacement_squared_um2 = counters
+            .largest_displacement_squared_um2
+            .max(tally.largest_displacement_squared_um2);
+        activity.changes += tally.changes;
+        longest = longest.max(tally.longest_move_um);
+        if tally.left_home {
+            domains.renumber_due = true;
+        }
+        *tally = DomainTally::default();
+    }
+    if let Some(c) = clearances {
+        c.end_sweep(longest);
+    }
+}
