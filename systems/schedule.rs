@@ -11,8 +11,8 @@ use crate::systems;
 /// The steps of one tick, in order.
 #[derive(SystemSet, Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum TickSystems {
-    /// 0. Rows regrouped by domain when a particle strayed from its home:
-    /// bookkeeping of the sweep order, no rule of the model.
+    /// Step 0: rows regrouped by domain when a particle strayed from its
+    /// home (bookkeeping of the sweep order, no rule of the model).
     SortRows,
     /// 1. `theta(t)` and `R_f(t)`.
     FixingRadius,
