@@ -92,3 +92,93 @@ pub fn sort_rows_by_domain(
         c.clear_all();
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use bevy_ecs::system::RunSystemOnce;
+    use glam::DVec2;
+
+    use super::*;
+    use crate::scene::parse_scene;
+    use crate::sim::setup::build_world_with;
+
+    /// A 60 um droplet (nine domains) with discs on a coarse lattice.
+    fn world() -> (World, Vec<DVec2>) {
+        let text = "Scene(name: \"sort\", droplet: (contact_radius_um: 60.0, contact_angle_deg: 10.0, drying_time_s: 1.0), \
+             particles: (count: 100, radius_um: 0.35), effects: (diffusion: true, advection: true, capillary_attraction: true), \
+             diffusion: (diffusivity_um2_per_s: 0.2), capillary: (reach_um: 7.0), time_step_s: 1e-4, seed: 1)";
+        let scene = parse_scene(text, "sort").unwrap().scene;
+        let points: Vec<DVec2> = (0..100)
+            .map(|k| DVec2::new((k % 10) as f64 * 9.0 - 40.0, (k / 10) as f64 * 9.0 - 40.0))
+            .collect();
+        let states = vec![ColourState::Green; points.len()];
+        let world = build_world_with(&scene, &points, &states, 1).unwrap();
+        (world, points)
+    }
+
+    /// `(id, position, capture tick)` by row, and whether rows are grouped by domain.
+    fn rows(world: &mut World) -> (Vec<(u32, DVec2, u32)>, bool) {
+        let capture = world.get_resource::<CaptureTicks>().map(|c| c.0.clone());
+        let mut q = world.query::<(&ParticleId, &Position)>();
+        let rows: Vec<(u32, DVec2, u32)> = q
+            .iter(world)
+            .enumerate()
+            .map(|(row, (id, p))| (id.0, p.0, capture.as_ref().map_or(0, |c| c[row])))
+            .collect();
+        let domains = world.resource::<Domains>();
+        let grouped = (0..domains.count())
+            .all(|d| domains.rows(d).all(|row| domains.domain_of(rows[row].1) == d));
+        (rows, grouped)
+    }
+
+    #[test]
+    fn setup_groups_rows_by_domain_and_keeps_ids() {
+        let (mut world, points) = world();
+        assert!(world.resource::<Domains>().count() > 1);
+        let (rows, grouped) = rows(&mut world);
+        assert!(grouped);
+        for (id, p, _) in &rows {
+            assert_eq!(points[*id as usize], *p, "id {id} kept its particle");
+        }
+    }
+
+    #[test]
+    fn a_strayed_particle_is_regrouped_with_its_columns() {
+        let (mut world, _) = world();
+        let count = 100;
+        world.insert_resource(CaptureTicks((0..count).map(|k| 1000 + k).collect()));
+        // Move row 0's particle across the droplet, by hand, grid included.
+        let (before, _) = rows(&mut world);
+        let far = DVec2::new(-before[0].1.x + 4.5, -before[0].1.y);
+        let mut q = world.query::<&mut Position>();
+        q.iter_mut(&mut world).next().unwrap().0 = far;
+        let mut grid = world.resource_mut::<CellGrid>();
+        grid.clear();
+        let positions: Vec<DVec2> = std::iter::once(far)
+            .chain(before[1..].iter().map(|r| r.1))
+            .collect();
+        for (row, p) in positions.iter().enumerate() {
+            assert!(grid.insert(row as u32, *p));
+        }
+        world.resource_mut::<Domains>().renumber_due = true;
+        world.run_system_once(sort_rows_by_domain).unwrap();
+        let (after, grouped) = rows(&mut world);
+        assert!(grouped, "rows regrouped");
+        assert!(!world.resource::<Domains>().renumber_due);
+        // Every particle is still there with its own capture tick.
+        let mut ids: Vec<(u32, u32)> = after.iter().map(|r| (r.0, r.2)).collect();
+        ids.sort();
+        // The capture ticks were set by row before: each travels with its particle.
+        let mut expected: Vec<(u32, u32)> = before
+            .iter()
+            .enumerate()
+            .map(|(row, r)| (r.0, 1000 + row as u32))
+            .collect();
+        expected.sort();
+        assert_eq!(ids, expected);
+        let moved = after.iter().find(|r| r.0 == before[0].0).unwrap();
+        assert_eq!(moved.1, far);
+        let columns: Vec<Position> = after.iter().map(|r| Position(r.1)).collect();
+        assert_eq!(world.resource::<CellGrid>().consistency_error(&columns), None);
+    }
+}
