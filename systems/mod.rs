@@ -106,17 +106,15 @@ impl MoveContext<'_> {
     ) {
         let context = &mut *self;
         with_columns(particles, |positions, states| {
-            let clearances = context.clearances.as_deref_mut();
-            let drift_um = clearances.as_ref().map_or(0.0, |c| c.drift_um());
-            let view = SweepView::new(positions, states, &mut context.grid, clearances);
-            sweep_domains(
-                &mut context.domains,
-                &view,
-                drift_um,
-                halo_um,
-                extras,
-                visit,
-            );
+            let (drift_um, budgets) = match context.clearances.as_deref_mut() {
+                Some(c) => {
+                    let (drift, budgets) = c.parts_mut();
+                    (drift, Some(budgets))
+                }
+                None => (&[][..], None),
+            };
+            let view = SweepView::new(positions, states, &mut context.grid, budgets);
+            sweep_domains(&mut context.domains, &view, drift_um, halo_um, extras, visit);
         });
         let clearances = if counts_in_drift {
             self.clearances.as_deref_mut()
@@ -217,12 +215,18 @@ pub(crate) mod test_support {
         let out = std::sync::Mutex::new(None);
         let mut query = world.query::<(&mut Position, &mut ColourState)>();
         for (mut p, mut s) in query.contiguous_iter_mut(world).unwrap() {
-            let drift = clearances.as_ref().map_or(0.0, |c| c.drift_um());
+            let (drift, budgets) = match clearances.as_mut() {
+                Some(c) => {
+                    let (drift, budgets) = c.parts_mut();
+                    (drift, Some(budgets))
+                }
+                None => (&[][..], None),
+            };
             let view = SweepView::new(
                 p.bypass_change_detection(),
                 s.bypass_change_detection(),
                 &mut grid,
-                clearances.as_mut(),
+                budgets,
             );
             let mut units = vec![(); domains.count()];
             sweep_domains(&mut domains, &view, drift, 0.0, &mut units, |task, _| {

@@ -47,15 +47,15 @@ impl<'a> SweepView<'a> {
         positions: &'a mut [Position],
         states: &'a mut [ColourState],
         grid: &'a mut CellGrid,
-        clearances: Option<&'a mut Clearances>,
+        budgets: Option<&'a mut [f64]>,
     ) -> Self {
         assert_eq!(positions.len(), states.len());
         let geometry = *grid.geometry();
         let cells = grid.cells_mut();
-        let budgets = match clearances {
-            Some(c) => {
-                assert_eq!(c.budgets_mut().len(), positions.len());
-                c.budgets_mut().as_mut_ptr()
+        let budgets = match budgets {
+            Some(b) => {
+                assert_eq!(b.len(), positions.len());
+                b.as_mut_ptr()
             }
             None => std::ptr::null_mut(),
         };
@@ -255,7 +255,7 @@ impl DomainTask<'_, '_> {
 pub fn sweep_domains<E: Send>(
     domains: &mut Domains,
     view: &SweepView,
-    completed_drift_um: f64,
+    completed_drift_um: &[f64],
     halo_um: f64,
     extras: &mut [E],
     visit: impl Fn(&mut DomainTask, &mut E) + Sync,
@@ -268,22 +268,30 @@ pub fn sweep_domains<E: Send>(
     // The tallies are lent to the tasks; the geometry stays shared.
     let mut tallies = std::mem::take(&mut domains.tallies);
     let geometry: &Domains = domains;
-    let mut earlier_longest_um: f64 = 0.0;
     for colour in 0..4 {
         let range = geometry.colour(colour);
+        let (earlier, this_and_later) = tallies.split_at_mut(range.start);
+        // The neighbours already swept in this sweep are of earlier colours,
+        // whose indices come before this colour's.
+        let earlier: &[DomainTally] = earlier;
         let run = |d: usize, tally: &mut DomainTally, extra: &mut E| {
             let (lo, hi) = geometry.home(d);
+            let earlier_longest_um = geometry
+                .neighbourhood(d)
+                .filter(|&k| k < range.start)
+                .map(|k| earlier[k].longest_move_um)
+                .fold(0.0, f64::max);
             let mut task = DomainTask {
                 view,
                 rows: geometry.rows(d),
                 tally,
                 home: (lo - allowance, hi + allowance),
                 earlier_longest_um,
-                completed_drift_um,
+                completed_drift_um: completed_drift_um.get(d).copied().unwrap_or(0.0),
             };
             visit(&mut task, extra);
         };
-        let tallies_of_colour = &mut tallies[range.clone()];
+        let tallies_of_colour = &mut this_and_later[..range.len()];
         let extras_of_colour = &mut extras[range.clone()];
         if parallel {
             tallies_of_colour
@@ -300,9 +308,6 @@ pub fn sweep_domains<E: Send>(
                 run(range.start + k, tally, extra);
             }
         }
-        for tally in tallies_of_colour.iter() {
-            earlier_longest_um = earlier_longest_um.max(tally.longest_move_um);
-        }
     }
     domains.tallies = tallies;
 }
@@ -316,7 +321,15 @@ pub fn finish_sweep(
     activity: &mut TickActivity,
     clearances: Option<&mut Clearances>,
 ) {
-    let mut longest: f64 = 0.0;
+    if let Some(c) = clearances {
+        let tallies = &domains.tallies;
+        c.end_sweep(|d| {
+            domains
+                .neighbourhood(d)
+                .map(|k| tallies[k].longest_move_um)
+                .fold(0.0, f64::max)
+        });
+    }
     for tally in domains.tallies.iter_mut() {
         counters.substepped_moves += tally.substepped_moves;
         counters.band_stops += tally.band_stops;
@@ -325,13 +338,9 @@ pub fn finish_sweep(
             .largest_displacement_squared_um2
             .max(tally.largest_displacement_squared_um2);
         activity.changes += tally.changes;
-        longest = longest.max(tally.longest_move_um);
         if tally.left_home {
             domains.renumber_due = true;
         }
         *tally = DomainTally::default();
-    }
-    if let Some(c) = clearances {
-        c.end_sweep(longest);
     }
 }

@@ -6,12 +6,17 @@
 //! that particle skip the scan while its own travel since the certificate,
 //! plus the trial step, plus the drift of everybody else stays below `c`.
 //!
-//! The drift bound is the sum, over the diffusion and advection sweeps since
-//! the certificate, of the longest move in each: an upper bound for any one
-//! particle, which moves at most once a sweep. Within the current sweep it is
-//! the longest move so far of the particle's own domain and of the domains of
-//! the colours already swept (see [`crate::model::domains`]): nobody else
-//! near it has moved yet. A capillary jump, which can land anywhere, clears
+//! The drift bound is kept per domain: the sum, over the diffusion and
+//! advection sweeps since the certificate, of the longest move among the
+//! domain and its eight neighbours in each sweep. It bounds the travel of any
+//! particle that can come near one of the domain's particles (the two are
+//! within the allowance of their homes and a particle diameter of each other,
+//! so their homes are neighbours), which moves at most once a sweep. Within
+//! the current sweep it is the longest move so far of the particle's own
+//! domain and of its neighbours of the colours already swept (see
+//! [`crate::model::domains`]): nobody else near it has moved yet. Far from the
+//! fast flow at the contact line, the bound is the small local steps, and a
+//! certificate lasts many ticks. A capillary jump, which can land anywhere, clears
 //! the certificates around its landing point. A skipped scan is one that would
 //! have found no overlap, so the results are those of scanning every move,
 //! bit for bit (a `debug_assert` re-checks every skip in the checked builds).
@@ -27,31 +32,34 @@ use bevy_ecs::prelude::Resource;
 /// No certificate.
 pub const NO_CERTIFICATE: f64 = f64::NEG_INFINITY;
 
-/// Per-row certificate budgets and the drift of the completed sweeps;
-/// present only when diffusion or advection moves particles.
+/// Per-row certificate budgets and each domain's drift bound of the
+/// completed sweeps; present only when diffusion or advection moves particles.
 #[derive(Resource, Debug, Clone)]
 pub struct Clearances {
     budget_um: Vec<f64>,
-    drift_um: f64,
+    drift_um: Vec<f64>,
 }
 
 impl Clearances {
-    /// No certificates yet, for `count` rows.
-    pub fn new(count: usize) -> Self {
+    /// No certificates yet, for `count` rows in `domains` domains.
+    pub fn new(count: usize, domains: usize) -> Self {
         Self {
             budget_um: vec![NO_CERTIFICATE; count],
-            drift_um: 0.0,
+            drift_um: vec![0.0; domains],
         }
     }
 
-    /// Drift bound of the completed sweeps, um.
-    pub fn drift_um(&self) -> f64 {
-        self.drift_um
+    /// Each domain's drift bound of the completed sweeps, um.
+    pub fn drift_um(&self) -> &[f64] {
+        &self.drift_um
     }
 
-    /// Ends a diffusion or advection sweep whose longest move was `longest_um`.
-    pub fn end_sweep(&mut self, longest_um: f64) {
-        self.drift_um += longest_um;
+    /// Ends a diffusion or advection sweep: each domain's drift grows by the
+    /// longest move of its neighbourhood, `neighbourhood_longest_um(d)`.
+    pub fn end_sweep(&mut self, neighbourhood_longest_um: impl Fn(usize) -> f64) {
+        for (d, drift) in self.drift_um.iter_mut().enumerate() {
+            *drift += neighbourhood_longest_um(d);
+        }
     }
 
     /// Drops every certificate (after the rows were renumbered).
@@ -59,14 +67,15 @@ impl Clearances {
         self.budget_um.fill(NO_CERTIFICATE);
     }
 
-    /// The budgets by row, for the shared view of a sweep.
-    pub fn budgets_mut(&mut self) -> &mut [f64] {
-        &mut self.budget_um
+    /// The drift bounds (read) and the budgets by row (for the shared view
+    /// of a sweep).
+    pub fn parts_mut(&mut self) -> (&[f64], &mut [f64]) {
+        (&self.drift_um, &mut self.budget_um)
     }
 
     /// Heap bytes held.
     pub fn heap_bytes(&self) -> usize {
-        self.budget_um.capacity() * 8
+        (self.budget_um.capacity() + self.drift_um.capacity()) * 8
     }
 }
 

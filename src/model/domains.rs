@@ -156,6 +156,22 @@ impl Domains {
         (lo, lo + DVec2::splat(side))
     }
 
+    /// Domain `d` and the domains around it (up to nine), by index.
+    pub fn neighbourhood(&self, d: usize) -> impl Iterator<Item = usize> + '_ {
+        let (ix, iy) = self.position_of[d];
+        let n = self.per_side as i64;
+        (-1i64..=1)
+            .flat_map(move |dy| (-1i64..=1).map(move |dx| (ix as i64 + dx, iy as i64 + dy)))
+            .filter(move |&(x, y)| x >= 0 && y >= 0 && x < n && y < n)
+            .map(move |(x, y)| self.index_of[(y * n + x) as usize] as usize)
+    }
+
+    /// Colour of domain `d` (0..4).
+    pub fn colour_of(&self, d: usize) -> usize {
+        let (ix, iy) = self.position_of[d];
+        (ix as usize & 1) | ((iy as usize & 1) << 1)
+    }
+
     /// Index of the domain holding `p`.
     #[inline]
     pub fn domain_of(&self, p: DVec2) -> usize {

@@ -93,7 +93,7 @@ fn empty_world(scene: &Scene, derived: &Derived, count: usize, seed: u64) -> Wor
         world.insert_resource(DomainStreams::seeded(seed, domains.count()));
     }
     if scene.effects.diffusion || scene.effects.advection {
-        world.insert_resource(Clearances::new(count));
+        world.insert_resource(Clearances::new(count, domains.count()));
     }
     if scene.effects.capillary_attraction {
         let reach = scene
