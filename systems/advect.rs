@@ -27,8 +27,8 @@ pub fn advect(
     let time_s = clock.tick_time_s();
     let dt = clock.time_step_s;
     let inverse_radius_squared = 1.0 / (droplet.contact_radius_um * droplet.contact_radius_um);
-    let halo_um = longest_step_um(&droplet, &context.fixing, diffusion.as_deref(), time_s, dt)
-        + 2.0 * droplet.particle_radius_um;
+    let longest_um = longest_step_um(&droplet, &context.fixing, diffusion.as_deref(), time_s, dt);
+    let halo_um = longest_um + context.grid.geometry().block_reach_um();
     let mut units = vec![(); context.domains.count()];
     context.sweep(&mut particles, halo_um, &mut units, true, |task, _| {
         for row in task.rows() {
@@ -46,7 +46,7 @@ pub fn advect(
                 continue;
             }
             debug_assert!(
-                displacement.length() <= halo_um,
+                displacement.length() <= longest_um * (1.0 + 1e-12),
                 "advection step beyond its bound"
             );
             let result = displace(task, band, max_substep_um, row, from, displacement);

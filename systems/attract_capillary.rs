@@ -19,6 +19,19 @@ use crate::systems::{MoveContext, ParticleColumns};
 /// keeps a margin.
 pub const CERTIFICATE_REACH_CONTACTS: f64 = 2.25;
 
+/// How far (along each axis) a capillary jump reads or writes from the
+/// particle it moves, um: the reach, plus the landing's block or the
+/// certificates cleared around it, whichever reaches farther.
+pub fn capillary_halo_um(
+    reach_um: f64,
+    contact_um: f64,
+    grid: &crate::model::grid::GridGeometry,
+) -> f64 {
+    reach_um
+        + (CERTIFICATE_REACH_CONTACTS * contact_um + grid.side_um()).max(grid.block_reach_um())
+        + grid.side_um()
+}
+
 /// For each black particle `i`, finds the nearest other black or red particle
 /// `j` with centre distance `<= R_n`. If there is one and they do not already
 /// touch, the trial position is `p_j + 2 r_p unit(p_i - p_j)` (touching `j` on
@@ -32,8 +45,9 @@ pub fn attract_capillary(
     let contact_um = 2.0 * context.droplet.particle_radius_um;
     let touching_um = contact_um * (1.0 + OVERLAP_TOLERANCE);
     let clear_um = CERTIFICATE_REACH_CONTACTS * contact_um;
-    // A jump reads within R_n, and clears certificates around its landing.
-    let halo_um = reach_um + clear_um;
+    // A jump reads within R_n (the ring walk one cell beyond), checks its
+    // landing's block and clears certificates around it.
+    let halo_um = capillary_halo_um(reach_um, contact_um, context.grid.geometry());
     let mut units = vec![(); context.domains.count()];
     context.sweep(&mut particles, halo_um, &mut units, false, |task, _| {
         for row in task.rows() {

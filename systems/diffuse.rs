@@ -44,7 +44,7 @@ pub fn diffuse(
     let band = FixingBand::new(context.fixing.radius_um, context.droplet.particle_radius_um);
     let max_substep_um = context.limits.max_substep_um;
     let length = step.length_um;
-    let halo_um = length + 2.0 * context.droplet.particle_radius_um;
+    let halo_um = length + context.grid.geometry().block_reach_um();
     context.sweep(
         &mut particles,
         halo_um,

@@ -106,15 +106,22 @@ impl MoveContext<'_> {
     ) {
         let context = &mut *self;
         with_columns(particles, |positions, states| {
-            let (drift_um, budgets) = match context.clearances.as_deref_mut() {
+            let (drift_um, certificates) = match context.clearances.as_deref_mut() {
                 Some(c) => {
-                    let (drift, budgets) = c.parts_mut();
-                    (drift, Some(budgets))
+                    let (drift, certificates) = c.parts_mut();
+                    (drift, Some(certificates))
                 }
                 None => (&[][..], None),
             };
-            let view = SweepView::new(positions, states, &mut context.grid, budgets);
-            sweep_domains(&mut context.domains, &view, drift_um, halo_um, extras, visit);
+            let view = SweepView::new(positions, states, &mut context.grid, certificates);
+            sweep_domains(
+                &mut context.domains,
+                &view,
+                drift_um,
+                halo_um,
+                extras,
+                visit,
+            );
         });
         let clearances = if counts_in_drift {
             self.clearances.as_deref_mut()
@@ -215,10 +222,10 @@ pub(crate) mod test_support {
         let out = std::sync::Mutex::new(None);
         let mut query = world.query::<(&mut Position, &mut ColourState)>();
         for (mut p, mut s) in query.contiguous_iter_mut(world).unwrap() {
-            let (drift, budgets) = match clearances.as_mut() {
+            let (drift, certificates) = match clearances.as_mut() {
                 Some(c) => {
-                    let (drift, budgets) = c.parts_mut();
-                    (drift, Some(budgets))
+                    let (drift, certificates) = c.parts_mut();
+                    (drift, Some(certificates))
                 }
                 None => (&[][..], None),
             };
@@ -226,7 +233,7 @@ pub(crate) mod test_support {
                 p.bypass_change_detection(),
                 s.bypass_change_detection(),
                 &mut grid,
-                budgets,
+                certificates,
             );
             let mut units = vec![(); domains.count()];
             sweep_domains(&mut domains, &view, drift, 0.0, &mut units, |task, _| {

@@ -89,13 +89,13 @@ pub fn displace(
         task.move_to(row, from, end, (end - from).length());
     }
     // No certificate after a long move; it counts in everybody's drift.
-    task.certify(row, 0.0);
+    task.uncertify(row);
     MoveResult { end, blocked_by }
 }
 
-/// The paper's accept-or-reject move to `trial`, `length` um away; the scan is
-/// skipped when the particle's clearance certificate covers the move, and a
-/// scan that accepts certifies a new clearance.
+/// The paper's accept-or-reject move to `trial`, `length` um away. When the
+/// particle's certificate covers the move, it decides it (no scan); otherwise
+/// a scan decides it and certifies the particle afresh.
 #[inline]
 fn displace_in_one_step(
     task: &mut DomainTask,
@@ -104,41 +104,40 @@ fn displace_in_one_step(
     trial: DVec2,
     length: f64,
 ) -> MoveResult {
-    // A certified particle cannot reach anyone: no scan needed.
-    if task.certified(row, length) {
+    let accepted = MoveResult {
+        end: trial,
+        blocked_by: None,
+    };
+    if let Some(blocked_by) = task.certified_outcome(row, trial, length) {
         debug_assert_eq!(
             task.grid()
                 .blocker(task.neighbours(), row as u32, row as u32, trial),
-            None,
+            blocked_by,
             "certificate wrong for row {row}"
         );
+        if blocked_by.is_some() {
+            return MoveResult {
+                end: from,
+                blocked_by,
+            };
+        }
         task.move_to(row, from, trial, length);
         task.spend_certificate(row, length);
+        return accepted;
+    }
+    let cap = task.grid().certificate_cap_um();
+    let scan = task.grid().scan(task.neighbours(), row as u32, trial, cap);
+    if scan.blocker.is_some() {
+        // Certified around the trial point, `length` from the particle.
+        task.certify(row, &scan, length);
         return MoveResult {
-            end: trial,
-            blocked_by: None,
+            end: from,
+            blocked_by: scan.blocker,
         };
     }
-    match task
-        .grid()
-        .blocker_or_clearance(task.neighbours(), row as u32, trial)
-    {
-        Err(blocker) => {
-            task.certify(row, 0.0);
-            MoveResult {
-                end: from,
-                blocked_by: Some(blocker),
-            }
-        }
-        Ok(clearance) => {
-            task.move_to(row, from, trial, length);
-            task.certify(row, clearance);
-            MoveResult {
-                end: trial,
-                blocked_by: None,
-            }
-        }
-    }
+    task.move_to(row, from, trial, length);
+    task.certify(row, &scan, 0.0);
+    accepted
 }
 
 /// Walks a long move in `ceil(|d| / max_substep)` equal sub-steps, each end

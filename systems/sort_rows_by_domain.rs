@@ -126,8 +126,11 @@ mod tests {
             .map(|(row, (id, p))| (id.0, p.0, capture.as_ref().map_or(0, |c| c[row])))
             .collect();
         let domains = world.resource::<Domains>();
-        let grouped = (0..domains.count())
-            .all(|d| domains.rows(d).all(|row| domains.domain_of(rows[row].1) == d));
+        let grouped = (0..domains.count()).all(|d| {
+            domains
+                .rows(d)
+                .all(|row| domains.domain_of(rows[row].1) == d)
+        });
         (rows, grouped)
     }
 
@@ -179,6 +182,9 @@ mod tests {
         let moved = after.iter().find(|r| r.0 == before[0].0).unwrap();
         assert_eq!(moved.1, far);
         let columns: Vec<Position> = after.iter().map(|r| Position(r.1)).collect();
-        assert_eq!(world.resource::<CellGrid>().consistency_error(&columns), None);
+        assert_eq!(
+            world.resource::<CellGrid>().consistency_error(&columns),
+            None
+        );
     }
 }

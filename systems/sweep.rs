@@ -8,19 +8,22 @@
 //! cells they leave and enter, and the certificates around them. Concurrent
 //! tasks share the columns through [`SweepView`], whose raw accesses are sound
 //! because of the decomposition: two tasks running at once belong to domains
-//! of one colour, whose touched regions are disjoint. Checked builds assert it
-//! on every write.
+//! of one colour, whose touched regions (every cell, row and certificate they
+//! read or write) are disjoint. The one exception is the occupancy bitmap,
+//! whose 64-cell words may straddle two regions: its bits are set and cleared
+//! atomically.
 
 use std::marker::PhantomData;
 use std::ops::Range;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 use glam::DVec2;
 use rayon::prelude::*;
 
-use crate::model::clearance::{self, Clearances, NO_CERTIFICATE};
+use crate::model::clearance::{self, Certificates, Clearances, NO_CERTIFICATE, NO_PARTNER};
 use crate::model::components::{ColourState, Position};
 use crate::model::domains::{DomainTally, Domains};
-use crate::model::grid::{CellGrid, EMPTY, GridGeometry, Occupancy};
+use crate::model::grid::{Blocker, CellGrid, EMPTY, GridGeometry, Occupancy, Scan};
 use crate::model::resources::{NumericsCounters, TickActivity};
 
 /// The particle columns, the grid cells and the certificate budgets of one
@@ -31,7 +34,10 @@ pub struct SweepView<'a> {
     rows: usize,
     cells: *mut u32,
     cell_count: usize,
+    bits: *const AtomicU64,
+    bit_words: usize,
     budgets: *mut f64,
+    partners: *mut u32,
     grid: GridGeometry,
     _borrows: PhantomData<&'a mut ()>,
 }
@@ -47,17 +53,18 @@ impl<'a> SweepView<'a> {
         positions: &'a mut [Position],
         states: &'a mut [ColourState],
         grid: &'a mut CellGrid,
-        budgets: Option<&'a mut [f64]>,
+        certificates: Option<Certificates<'a>>,
     ) -> Self {
         assert_eq!(positions.len(), states.len());
         let geometry = *grid.geometry();
-        let cells = grid.cells_mut();
-        let budgets = match budgets {
-            Some(b) => {
-                assert_eq!(b.len(), positions.len());
-                b.as_mut_ptr()
+        let (cells, bits) = grid.cells_mut();
+        let (budgets, partners) = match certificates {
+            Some(c) => {
+                assert_eq!(c.budget_um.len(), positions.len());
+                assert_eq!(c.partner.len(), positions.len());
+                (c.budget_um.as_mut_ptr(), c.partner.as_mut_ptr())
             }
-            None => std::ptr::null_mut(),
+            None => (std::ptr::null_mut(), std::ptr::null_mut()),
         };
         Self {
             rows: positions.len(),
@@ -65,7 +72,13 @@ impl<'a> SweepView<'a> {
             states: states.as_mut_ptr(),
             cell_count: cells.len(),
             cells: cells.as_mut_ptr(),
+            bit_words: bits.len(),
+            // `AtomicU64` has the layout of `u64`: one word of the bitmap can
+            // hold cells of two concurrent tasks' regions, so it is updated
+            // with atomic bit operations.
+            bits: bits.as_mut_ptr().cast::<AtomicU64>(),
             budgets,
+            partners,
             grid: geometry,
             _borrows: PhantomData,
         }
@@ -83,6 +96,21 @@ impl Occupancy for SweepView<'_> {
         assert!(cell < self.cell_count);
         // SAFETY: in bounds; no concurrent writer (module docs).
         unsafe { *self.cells.add(cell) }
+    }
+    #[inline]
+    fn five_bits(&self, first: usize) -> u32 {
+        let (word, offset) = (first / 64, first % 64);
+        assert!(word + 1 < self.bit_words);
+        // SAFETY: in bounds; atomic loads (another task may set or clear
+        // other bits of the same word, never these).
+        let (lo, hi) = unsafe {
+            (
+                (*self.bits.add(word)).load(Ordering::Relaxed),
+                (*self.bits.add(word + 1)).load(Ordering::Relaxed),
+            )
+        };
+        let pair = lo as u128 | (hi as u128) << 64;
+        ((pair >> offset) & 0x1f) as u32
     }
     #[inline]
     fn position(&self, row: u32) -> DVec2 {
@@ -168,6 +196,8 @@ impl DomainTask<'_, '_> {
                 debug_assert_eq!(*self.view.cells.add(new), EMPTY, "cell taken: overlap");
                 *self.view.cells.add(old) = EMPTY;
                 *self.view.cells.add(new) = row as u32 + 1;
+                (*self.view.bits.add(old / 64)).fetch_and(!(1u64 << (old % 64)), Ordering::Relaxed);
+                (*self.view.bits.add(new / 64)).fetch_or(1u64 << (new % 64), Ordering::Relaxed);
             }
         }
         // SAFETY: an own row (checked above).
@@ -197,37 +227,69 @@ impl DomainTask<'_, '_> {
     }
 
     #[inline]
-    fn set_budget(&mut self, row: usize, value: f64) {
+    fn set_certificate(&mut self, row: usize, budget: f64, partner: u32) {
         if !self.view.budgets.is_null() {
             assert!(row < self.view.rows);
-            // SAFETY: an own row, or a neighbour within this domain's region.
-            unsafe { *self.view.budgets.add(row) = value };
+            // SAFETY: an own row.
+            unsafe {
+                *self.view.budgets.add(row) = budget;
+                *self.view.partners.add(row) = partner;
+            }
         }
     }
 
-    /// Whether particle `row` may move `length_um` without a scan.
+    /// What particle `row`'s certificate says of a move to `trial`,
+    /// `length_um` away: `None` when it does not cover the move (scan),
+    /// otherwise the exact outcome, what blocks it (`Some(None)`: free).
     #[inline]
-    pub fn certified(&self, row: usize, length_um: f64) -> bool {
-        clearance::covers(self.budget(row), length_um, self.drift_now())
+    pub fn certified_outcome(
+        &self,
+        row: usize,
+        trial: DVec2,
+        length_um: f64,
+    ) -> Option<Option<Blocker>> {
+        if !clearance::covers(self.budget(row), length_um, self.drift_now()) {
+            return None;
+        }
+        // SAFETY: in bounds (budgets exist, so partners do).
+        let partner = unsafe { *self.view.partners.add(row) };
+        if partner == NO_PARTNER {
+            return Some(None);
+        }
+        let d2 = (self.view.position(partner) - trial).length_squared();
+        let contact = self.view.grid.contact_um();
+        Some((d2 < contact * contact).then(|| {
+            if self.view.state(partner).is_pinned() {
+                Blocker::Pinned
+            } else {
+                Blocker::Free
+            }
+        }))
     }
 
     /// Spends `length_um` of particle `row`'s certificate on a certified move.
     #[inline]
     pub fn spend_certificate(&mut self, row: usize, length_um: f64) {
         let b = self.budget(row) - length_um;
-        self.set_budget(row, b);
+        // SAFETY: in bounds (a certificate exists).
+        let partner = unsafe { *self.view.partners.add(row) };
+        self.set_certificate(row, b, partner);
     }
 
-    /// Gives particle `row` a fresh certificate of `clearance_um` after a scan
-    /// (none when it is 0).
+    /// Gives particle `row` the certificate of a scan of a trial position
+    /// `shift_um` from where the particle now is (0 when it moved there).
     #[inline]
-    pub fn certify(&mut self, row: usize, clearance_um: f64) {
+    pub fn certify(&mut self, row: usize, scan: &Scan, shift_um: f64) {
         // The whole current sweep counts as "since the certificate": others may
         // still move in it, which the completed sweeps' drift does not hold yet.
-        self.set_budget(
-            row,
-            clearance::budget(clearance_um, self.completed_drift_um),
-        );
+        let budget = clearance::budget(scan.margin_um, shift_um, self.completed_drift_um);
+        self.set_certificate(row, budget, scan.nearest.unwrap_or(NO_PARTNER));
+    }
+
+    /// Drops particle `row`'s certificate (after a move no scan certified).
+    #[inline]
+    pub fn uncertify(&mut self, row: usize) {
+        self.set_certificate(row, NO_CERTIFICATE, NO_PARTNER);
     }
 
     /// Drops the certificates of every particle within `radius_um` of
@@ -236,7 +298,7 @@ impl DomainTask<'_, '_> {
         if self.view.budgets.is_null() {
             return;
         }
-        self.set_budget(row, NO_CERTIFICATE);
+        self.uncertify(row);
         let view = self.view;
         let budgets = view.budgets;
         view.grid

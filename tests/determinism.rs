@@ -68,17 +68,20 @@ fn same_seed_same_bytes_whatever_the_thread_count() {
 
 #[test]
 fn one_repeat_over_many_domains_gives_the_same_bytes_on_one_and_two_threads() {
-    // R = 60 um: nine domains, so a single repeat sweeps them concurrently on
+    // R = 120 um: 25 domains, so a single repeat sweeps them concurrently on
     // two threads; the capillary halo fits the allowance, so every sweep that
     // can run in parallel does.
     let tmp = std::env::temp_dir().join(format!("deposit-domains-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&tmp);
-    let mut scene = common::small_scene(60.0, 4000, 0.4, 2e-4, "adc").scene;
+    let mut scene = common::small_scene(120.0, 5000, 0.4, 2e-4, "adc").scene;
     scene.repeats = 1;
     let one = run(&scene, 1, &tmp.join("one"));
     let two = run(&scene, 2, &tmp.join("two"));
     for (name, bytes) in &one {
-        assert!(bytes == &two[name], "{name} differs between 1 and 2 threads");
+        assert!(
+            bytes == &two[name],
+            "{name} differs between 1 and 2 threads"
+        );
     }
     std::fs::remove_dir_all(&tmp).unwrap();
 }

@@ -21,22 +21,37 @@
 //! have found no overlap, so the results are those of scanning every move,
 //! bit for bit (a `debug_assert` re-checks every skip in the checked builds).
 //!
-//! One number per row keeps all of it: the *budget* `c + D0 - travel`, with
-//! `D0` the drift of the sweeps completed when the certificate was made. A
-//! move of length `l` may skip the scan when `l + D + d < budget`, with `D`
-//! the completed sweeps' drift now and `d` the current sweep's bound; a
-//! certified move spends `l` of the budget.
+//! **One partner.** In a dense deposit the nearest neighbour is often almost
+//! touching, and a particle pressed against another tries, and fails, the
+//! same move tick after tick. So a certificate may leave out one disc, the
+//! nearest (its *partner*), and certify the margin of all the others: while
+//! it holds, only the partner can overlap a trial position, and one distance
+//! to it decides the move exactly, accepted or rejected (and by a black or
+//! red disc or not, from the partner's state). A rejected scan certifies too,
+//! around the particle's unchanged position.
+//!
+//! Two numbers per row keep all of it: the partner's row, and the *budget*
+//! `c + D0 - travel`, with `D0` the drift of the sweeps completed when the
+//! certificate was made. A move of length `l` may skip the scan when
+//! `l + D + d < budget`, with `D` the completed sweeps' drift now and `d` the
+//! current sweep's bound; a certified move spends `l` of the budget. The
+//! margin is capped at `r_p`, so a capillary landing can only break the
+//! certificates of particles within `2 r_p + 2 r_p` of it, which it clears.
 
 use bevy_ecs::prelude::Resource;
 
 /// No certificate.
 pub const NO_CERTIFICATE: f64 = f64::NEG_INFINITY;
 
+/// No partner: the certificate covers every other disc.
+pub const NO_PARTNER: u32 = u32::MAX;
+
 /// Per-row certificate budgets and each domain's drift bound of the
 /// completed sweeps; present only when diffusion or advection moves particles.
 #[derive(Resource, Debug, Clone)]
 pub struct Clearances {
     budget_um: Vec<f64>,
+    partner: Vec<u32>,
     drift_um: Vec<f64>,
 }
 
@@ -45,6 +60,7 @@ impl Clearances {
     pub fn new(count: usize, domains: usize) -> Self {
         Self {
             budget_um: vec![NO_CERTIFICATE; count],
+            partner: vec![NO_PARTNER; count],
             drift_um: vec![0.0; domains],
         }
     }
@@ -67,16 +83,30 @@ impl Clearances {
         self.budget_um.fill(NO_CERTIFICATE);
     }
 
-    /// The drift bounds (read) and the budgets by row (for the shared view
-    /// of a sweep).
-    pub fn parts_mut(&mut self) -> (&[f64], &mut [f64]) {
-        (&self.drift_um, &mut self.budget_um)
+    /// The drift bounds (read), and the budgets and partners by row (for the
+    /// shared view of a sweep).
+    pub fn parts_mut(&mut self) -> (&[f64], Certificates<'_>) {
+        (
+            &self.drift_um,
+            Certificates {
+                budget_um: &mut self.budget_um,
+                partner: &mut self.partner,
+            },
+        )
     }
 
     /// Heap bytes held.
     pub fn heap_bytes(&self) -> usize {
-        (self.budget_um.capacity() + self.drift_um.capacity()) * 8
+        (self.budget_um.capacity() + self.drift_um.capacity()) * 8 + self.partner.capacity() * 4
     }
+}
+
+/// The per-row columns of the certificates.
+pub struct Certificates<'a> {
+    /// Budget of each row, um.
+    pub budget_um: &'a mut [f64],
+    /// Partner of each row.
+    pub partner: &'a mut [u32],
 }
 
 /// Whether a move of `length_um` may skip its scan under `budget_um`, with
@@ -86,12 +116,14 @@ pub fn covers(budget_um: f64, length_um: f64, drift_um: f64) -> bool {
     length_um + drift_um < budget_um
 }
 
-/// The budget of a fresh certificate of clearance `clearance_um`, made when the
-/// completed sweeps' drift is `completed_drift_um`.
+/// The budget of a fresh certificate of margin `margin_um` around a point
+/// `shift_um` from the particle (0 after an accepted move, the trial step
+/// after a rejected one), made when the completed sweeps' drift is
+/// `completed_drift_um`.
 #[inline]
-pub fn budget(clearance_um: f64, completed_drift_um: f64) -> f64 {
-    if clearance_um > 0.0 {
-        clearance_um + completed_drift_um
+pub fn budget(margin_um: f64, shift_um: f64, completed_drift_um: f64) -> f64 {
+    if margin_um > shift_um {
+        margin_um - shift_um + completed_drift_um
     } else {
         NO_CERTIFICATE
     }
@@ -104,7 +136,7 @@ mod tests {
     #[test]
     fn a_certificate_covers_moves_until_its_clearance_is_spent() {
         // Clearance 0.1 um made after 2 um of completed drift.
-        let mut b = budget(0.1, 2.0);
+        let mut b = budget(0.1, 0.0, 2.0);
         // Moves of 0.03 with no further drift: three fit (0.09 < 0.1), a fourth does not.
         for k in 0..3 {
             assert!(covers(b, 0.03, 2.0), "move {k}");
@@ -112,11 +144,14 @@ mod tests {
         }
         assert!(!covers(b, 0.03, 2.0));
         // Everybody else's drift counts too.
-        let b = budget(0.1, 2.0);
+        let b = budget(0.1, 0.0, 2.0);
         assert!(covers(b, 0.03, 2.06));
         assert!(!covers(b, 0.03, 2.07 + 1e-12));
-        // A rejected scan certifies nothing.
-        assert!(!covers(budget(0.0, 2.0), 1e-9, 0.0));
+        // Around a rejected trial 0.03 from the particle, 0.03 less remains.
+        assert!(covers(budget(0.1, 0.03, 2.0), 0.03, 2.039));
+        assert!(!covers(budget(0.1, 0.03, 2.0), 0.03, 2.041));
+        // No margin, no certificate.
+        assert!(!covers(budget(0.0, 0.0, 2.0), 1e-9, 0.0));
         assert!(!covers(NO_CERTIFICATE, 0.0, f64::MIN));
     }
 }

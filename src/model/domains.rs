@@ -9,14 +9,15 @@
 //! in turn.
 //!
 //! Two domains of one colour are at least `L` apart. Every particle stays
-//! within the *allowance* `a = L / 4` of its home domain (further, and the rows
-//! are renumbered before the next tick), and no update reads or writes
-//! farther than `a` from the particle it moves (the halo: a step plus the
-//! contact distance, or the capillary reach plus the landing's neighbourhood).
-//! So the region one domain's updates touch lies within `2 a` of it, and two
-//! domains of one colour never touch the same particle, cell or certificate:
-//! they can run concurrently, and running them concurrently gives exactly the
-//! sequential result. When a sweep's halo is larger than the allowance, the
+//! within the *allowance* `a = L / 4 - s` (`s` a cell's side) of its home
+//! domain (further, and the rows are renumbered before the next tick), and no
+//! update reads or writes farther than `a` from the particle it moves (the
+//! halo: a step plus the reach of the overlap scan's block, or the capillary
+//! reach plus the landing's neighbourhood). So the region one domain's updates
+//! touch lies within `2 a` of it, two cells short of the next domain of its
+//! colour's, and two domains of one colour never touch the same particle,
+//! cell or certificate: they can run concurrently, and running them
+//! concurrently gives exactly the sequential result. When a sweep's halo is larger than the allowance, the
 //! sweep runs sequentially, in the same order: the results never depend on the
 //! thread count, only the speed does.
 
@@ -83,7 +84,7 @@ impl Domains {
     pub fn new(grid: &GridGeometry, halo_um: f64, count: usize) -> Self {
         // As many domains per side as fit at the smallest side, then equal
         // domains tiling the grid (each at least that side).
-        let side = (4.0 * halo_um).max(MIN_DOMAIN_SIDE_UM);
+        let side = (4.0 * (halo_um + grid.side_um())).max(MIN_DOMAIN_SIDE_UM);
         let smallest = (side / grid.side_um()).ceil() as usize;
         let per_side = (grid.cells_per_side() / smallest).max(1);
         let cells_per_domain = grid.cells_per_side().div_ceil(per_side);
@@ -111,7 +112,9 @@ impl Domains {
             grid: *grid,
             cells_per_domain,
             per_side,
-            allowance_um: cells_per_domain as f64 * grid.side_um() / 4.0,
+            // A quarter of the side, less a cell: two domains of one colour
+            // then keep two cells between their regions on every side.
+            allowance_um: (cells_per_domain as f64 / 4.0 - 1.0) * grid.side_um(),
             index_of,
             position_of,
             colour_ranges,

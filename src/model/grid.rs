@@ -14,7 +14,9 @@
 //! five contiguous words per grid row. The capillary search walks square rings
 //! of cells outwards and stops as soon as no unvisited cell can hold anything
 //! closer. Two cells of empty margin surround the covered square, so a block
-//! never leaves the grid.
+//! never leaves the grid. A bitmap of the occupied cells beside them lets a
+//! scan visit only the occupied ones (about five of the 25), without a branch
+//! per cell.
 //!
 //! The grid stores rows only: positions and states are read from the particle
 //! columns of the ECS, through the [`Occupancy`] trait (a plain borrow in
@@ -49,20 +51,50 @@ pub enum Blocker {
     Pinned,
 }
 
+/// What a full scan of the block around a trial position found.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Scan {
+    /// What overlaps the trial position, if anything.
+    pub blocker: Option<Blocker>,
+    /// The row of the nearest other disc in the block, if any.
+    pub nearest: Option<u32>,
+    /// How far beyond the contact distance every other disc but `nearest`
+    /// keeps from the trial position, um (0 when two overlap it).
+    pub margin_um: f64,
+}
+
 /// Read access to the grid and the particle columns it indexes.
 pub trait Occupancy {
     /// The occupant of cell `cell`: its row plus one, or [`EMPTY`].
     fn occupant(&self, cell: usize) -> u32;
+    /// Which of the five cells `first..first + 5` are occupied, as the low
+    /// five bits (bit `k` for cell `first + k`).
+    fn five_bits(&self, first: usize) -> u32;
     /// Centre of the particle in `row`, um.
     fn position(&self, row: u32) -> DVec2;
     /// State of the particle in `row`.
     fn state(&self, row: u32) -> ColourState;
 }
 
+/// Bits `bit..bit + 5` of a bitmap of `u64` words (one spare word at the end,
+/// so the word after the last is always there).
+#[inline]
+pub fn five_bits_of(words: &[u64], bit: usize) -> u32 {
+    let (word, offset) = (bit / 64, bit % 64);
+    let pair = words[word] as u128 | (words[word + 1] as u128) << 64;
+    ((pair >> offset) & 0x1f) as u32
+}
+
+/// Words of the occupancy bitmap of `cells` cells.
+fn bitmap_words(cells: usize) -> usize {
+    cells.div_ceil(64) + 1
+}
+
 /// Where the cells are: the pure geometry of the grid.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GridGeometry {
     origin_um: DVec2,
+    particle_radius_um: f64,
     side_um: f64,
     inverse_side: f64,
     cells_per_side: usize,
@@ -79,6 +111,7 @@ impl GridGeometry {
         let contact_um = 2.0 * particle_radius_um * (1.0 - OVERLAP_TOLERANCE);
         Self {
             origin_um: DVec2::splat(-half_width_um - MARGIN_CELLS as f64 * side_um),
+            particle_radius_um,
             side_um,
             inverse_side: 1.0 / side_um,
             cells_per_side,
@@ -100,6 +133,18 @@ impl GridGeometry {
     /// Corner of cell (0, 0), um.
     pub fn origin_um(&self) -> DVec2 {
         self.origin_um
+    }
+
+    /// How far (along each axis) the overlap scan of a trial position reads,
+    /// um: its 5 x 5 block lies within three cells of the point.
+    pub fn block_reach_um(&self) -> f64 {
+        3.0 * self.side_um
+    }
+
+    /// The largest margin a certificate may promise, um: `r_p`, so that a
+    /// capillary landing can break only certificates within `4 r_p` of it.
+    pub fn certificate_cap_um(&self) -> f64 {
+        self.particle_radius_um
     }
 
     /// The smallest centre distance that is not an overlap, um.
@@ -133,81 +178,101 @@ impl GridGeometry {
         cy * self.cells_per_side + cx
     }
 
-    /// Scans the 5 x 5 block around `trial` for discs (other than the rows
-    /// `own` and `ignored`) closer than the contact distance. Returns the worst
-    /// blocker (stopping at the first black or red one) and, when `NEAREST`,
-    /// the squared distance of the nearest other centre in the block. The one
-    /// overlap scan of the model.
+    /// The 5 x 5 block around `trial`: the index of its first (lowest, left)
+    /// cell, and which of its cells are occupied, as bits `5 dy + dx`.
     #[inline]
-    fn scan_block<const NEAREST: bool>(
+    fn block(&self, o: &impl Occupancy, trial: DVec2) -> (usize, u32, (usize, usize)) {
+        let (cx, cy) = self.inner_coords(trial);
+        let n = self.cells_per_side;
+        let first = (cy - 2) * n + cx - 2;
+        let mut mask = 0u32;
+        for dy in 0..5 {
+            mask |= o.five_bits(first + dy * n) << (5 * dy);
+        }
+        (first, mask, (cx, cy))
+    }
+
+    /// The cell of bit `bit` of a block whose first cell is `first`.
+    #[inline]
+    fn block_cell(&self, first: usize, bit: u32) -> usize {
+        first + (bit / 5) as usize * self.cells_per_side + (bit % 5) as usize
+    }
+
+    /// Whether a disc of row `own` at `trial` would overlap another disc
+    /// (other than `own` and `ignored`; pass `u32::MAX` to ignore none), and
+    /// if so whether any overlapping disc is black or red: visits the occupied
+    /// cells of the 5 x 5 block, stopping at the first black or red overlap.
+    #[inline]
+    pub fn blocker(
         &self,
         o: &impl Occupancy,
         own: u32,
         ignored: u32,
         trial: DVec2,
-    ) -> (Option<Blocker>, f64) {
-        let (cx, cy) = self.inner_coords(trial);
-        let n = self.cells_per_side;
+    ) -> Option<Blocker> {
+        let (first, mut mask, _) = self.block(o, trial);
         let (own, ignored) = (own.wrapping_add(1), ignored.wrapping_add(1));
         let mut found = None;
-        let mut nearest_squared = f64::INFINITY;
-        for y in cy - 2..=cy + 2 {
-            let first = y * n + cx - 2;
-            for cell in first..first + 5 {
-                let slot = o.occupant(cell);
-                if slot == EMPTY || slot == own || slot == ignored {
-                    continue;
+        while mask != 0 {
+            let bit = mask.trailing_zeros();
+            mask &= mask - 1;
+            let slot = o.occupant(self.block_cell(first, bit));
+            if slot == own || slot == ignored {
+                continue;
+            }
+            let d2 = (o.position(slot - 1) - trial).length_squared();
+            if d2 < self.contact_squared {
+                if o.state(slot - 1).is_pinned() {
+                    return Some(Blocker::Pinned);
                 }
-                let d2 = (o.position(slot - 1) - trial).length_squared();
-                if d2 < self.contact_squared {
-                    if o.state(slot - 1).is_pinned() {
-                        return (Some(Blocker::Pinned), 0.0);
-                    }
-                    found = Some(Blocker::Free);
-                }
-                if NEAREST {
-                    nearest_squared = nearest_squared.min(d2);
-                }
+                found = Some(Blocker::Free);
             }
         }
-        (found, nearest_squared)
+        found
     }
 
-    /// Whether a disc of row `row` at `trial` would overlap another disc (other
-    /// than `row` and `ignore`; pass `u32::MAX` to ignore none), and if so
-    /// whether any overlapping disc is black or red.
+    /// The full scan of the 5 x 5 block around `trial` for row `row`: what
+    /// blocks it, the nearest other disc, and the free margin that every
+    /// other disc but that nearest one keeps beyond the contact distance
+    /// (limited by the block's reach, and at most `cap_um`), for a
+    /// certificate (see `crate::model::clearance`).
     #[inline]
-    pub fn blocker(
-        &self,
-        o: &impl Occupancy,
-        row: u32,
-        ignore: u32,
-        trial: DVec2,
-    ) -> Option<Blocker> {
-        self.scan_block::<false>(o, row, ignore, trial).0
-    }
-
-    /// Like [`blocker`](Self::blocker) for row `row` at `trial`, but on no
-    /// overlap also returns the clearance it certifies there: the smaller of
-    /// the nearest other centre's distance and the distance to the scanned
-    /// block's edge, minus the contact distance (0 if not positive).
-    #[inline]
-    pub fn blocker_or_clearance(
-        &self,
-        o: &impl Occupancy,
-        row: u32,
-        trial: DVec2,
-    ) -> Result<f64, Blocker> {
-        let (found, nearest_squared) = self.scan_block::<true>(o, row, row, trial);
-        if let Some(blocker) = found {
-            return Err(blocker);
+    pub fn scan(&self, o: &impl Occupancy, row: u32, trial: DVec2, cap_um: f64) -> Scan {
+        let (first, mut mask, (cx, cy)) = self.block(o, trial);
+        let own = row.wrapping_add(1);
+        let mut blocker = None;
+        let (mut nearest, mut nearest_squared, mut second_squared) =
+            (EMPTY, f64::INFINITY, f64::INFINITY);
+        while mask != 0 {
+            let bit = mask.trailing_zeros();
+            mask &= mask - 1;
+            let slot = o.occupant(self.block_cell(first, bit));
+            if slot == own {
+                continue;
+            }
+            let d2 = (o.position(slot - 1) - trial).length_squared();
+            if d2 < self.contact_squared && blocker != Some(Blocker::Pinned) {
+                blocker = Some(if o.state(slot - 1).is_pinned() {
+                    Blocker::Pinned
+                } else {
+                    Blocker::Free
+                });
+            }
+            // Branch-free: the two smallest distances and the nearest's slot.
+            second_squared = second_squared.min(nearest_squared.max(d2));
+            let closer = d2 < nearest_squared;
+            nearest = if closer { slot } else { nearest };
+            nearest_squared = nearest_squared.min(d2);
         }
-        let (cx, cy) = self.inner_coords(trial);
         let lo = self.origin_um + DVec2::new((cx - 2) as f64, (cy - 2) as f64) * self.side_um;
         let hi = lo + DVec2::splat(5.0 * self.side_um);
         let to_edge = (trial - lo).min(hi - trial).min_element();
-        let reach = nearest_squared.sqrt().min(to_edge);
-        Ok((reach - self.contact_um - CLEARANCE_SAFETY_UM).max(0.0))
+        let reach = second_squared.sqrt().min(to_edge);
+        Scan {
+            blocker,
+            nearest: (nearest != EMPTY).then(|| nearest - 1),
+            margin_um: (reach - self.contact_um - CLEARANCE_SAFETY_UM).clamp(0.0, cap_um),
+        }
     }
 
     /// The particle nearest to `centre` (excluding row `row`) among those for
@@ -306,6 +371,8 @@ impl GridGeometry {
 pub struct CellGrid {
     geometry: GridGeometry,
     cells: Vec<u32>,
+    /// One bit per cell, set when occupied (so scans visit occupied cells only).
+    bits: Vec<u64>,
 }
 
 impl CellGrid {
@@ -316,6 +383,7 @@ impl CellGrid {
         Self {
             geometry,
             cells: vec![EMPTY; n * n],
+            bits: vec![0; bitmap_words(n * n)],
         }
     }
 
@@ -331,14 +399,14 @@ impl CellGrid {
         &self.geometry
     }
 
-    /// The cells, for the shared view of a sweep.
-    pub fn cells_mut(&mut self) -> &mut [u32] {
-        &mut self.cells
+    /// The cells and the occupancy bitmap, for the shared view of a sweep.
+    pub fn cells_mut(&mut self) -> (&mut [u32], &mut [u64]) {
+        (&mut self.cells, &mut self.bits)
     }
 
     /// Heap bytes held.
     pub fn heap_bytes(&self) -> usize {
-        self.cells.capacity() * std::mem::size_of::<u32>()
+        self.cells.capacity() * std::mem::size_of::<u32>() + self.bits.capacity() * 8
     }
 
     /// Stores row `row` at `p`; `false` (and nothing stored) if the cell is
@@ -349,12 +417,14 @@ impl CellGrid {
             return false;
         }
         self.cells[cell] = row + 1;
+        self.bits[cell / 64] |= 1 << (cell % 64);
         true
     }
 
     /// Empties every cell.
     pub fn clear(&mut self) {
         self.cells.fill(EMPTY);
+        self.bits.fill(0);
     }
 
     /// Whether a disc at `trial` would overlap one of the particles placed so
@@ -362,6 +432,7 @@ impl CellGrid {
     pub fn overlaps_placed(&self, placed: &[Position], trial: DVec2) -> bool {
         let view = Placed {
             cells: &self.cells,
+            bits: &self.bits,
             positions: placed,
         };
         self.geometry
@@ -377,6 +448,7 @@ impl CellGrid {
     ) -> GridView<'a> {
         GridView {
             cells: &self.cells,
+            bits: &self.bits,
             positions,
             states,
         }
@@ -395,6 +467,12 @@ impl CellGrid {
                 ));
             }
         }
+        for (cell, &slot) in self.cells.iter().enumerate() {
+            let bit = self.bits[cell / 64] >> (cell % 64) & 1 == 1;
+            if bit != (slot != EMPTY) {
+                return Some(format!("cell {cell}: occupancy bit {bit} but slot {slot}"));
+            }
+        }
         let occupied = self.cells.iter().filter(|c| **c != EMPTY).count();
         (occupied != positions.len()).then(|| {
             format!(
@@ -409,6 +487,7 @@ impl CellGrid {
 #[derive(Clone, Copy)]
 pub struct GridView<'a> {
     cells: &'a [u32],
+    bits: &'a [u64],
     positions: &'a [Position],
     states: &'a [ColourState],
 }
@@ -417,6 +496,10 @@ impl Occupancy for GridView<'_> {
     #[inline]
     fn occupant(&self, cell: usize) -> u32 {
         self.cells[cell]
+    }
+    #[inline]
+    fn five_bits(&self, first: usize) -> u32 {
+        five_bits_of(self.bits, first)
     }
     #[inline]
     fn position(&self, row: u32) -> DVec2 {
@@ -431,12 +514,16 @@ impl Occupancy for GridView<'_> {
 /// The grid over the positions placed so far (states do not matter there).
 struct Placed<'a> {
     cells: &'a [u32],
+    bits: &'a [u64],
     positions: &'a [Position],
 }
 
 impl Occupancy for Placed<'_> {
     fn occupant(&self, cell: usize) -> u32 {
         self.cells[cell]
+    }
+    fn five_bits(&self, first: usize) -> u32 {
+        five_bits_of(self.bits, first)
     }
     fn position(&self, row: u32) -> DVec2 {
         self.positions[row as usize].0
@@ -508,18 +595,6 @@ mod tests {
         assert!(grid.insert(0, DVec2::new(0.1, 0.1)));
         // Closer than contact, in the same cell: refused.
         assert!(!grid.insert(1, DVec2::new(0.2, 0.15)));
-    }
-
-    #[test]
-    fn clearance_is_the_free_margin_to_the_nearest_centre() {
-        let (grid, p, s) = grid_with(&[
-            (0.0, 0.0, ColourState::Green),
-            (1.3, 0.0, ColourState::Green),
-        ]);
-        let (g, v) = (grid.geometry(), grid.view(&p, &s));
-        let c = g.blocker_or_clearance(&v, 0, DVec2::ZERO).unwrap();
-        // Nearest centre 1.3 away, contact 1.0: clearance 0.3 (the block reaches farther).
-        assert!((c - 0.3).abs() < 1e-8, "{c}");
     }
 
     #[test]

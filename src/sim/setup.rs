@@ -13,7 +13,7 @@ use bevy_ecs::system::RunSystemOnce;
 use crate::model::clearance::Clearances;
 use crate::model::components::{ColourState, ParticleId, Position};
 use crate::model::domains::Domains;
-use crate::model::grid::CellGrid;
+use crate::model::grid::{CellGrid, GridGeometry};
 use crate::model::physics;
 use crate::model::resources::*;
 use crate::scene::{Derived, Scene, derive};
@@ -55,21 +55,18 @@ impl fmt::Display for SetupError {
 impl std::error::Error for SetupError {}
 
 /// How far an update of this scene may reach from the particle it moves,
-/// whatever the tick, um: the capillary reach plus the landing's neighbourhood
-/// (its certificates are cleared), or one step plus the contact distance. The
-/// domains are sized for it (advection's reach depends on the tick and is
-/// checked at each sweep).
-fn static_halo_um(scene: &Scene, derived: &Derived) -> f64 {
+/// whatever the tick, um: a capillary jump's reach and landing, or one
+/// diffusion step plus the overlap scan's block. The domains are sized for
+/// it (advection's reach depends on the tick and is checked at each sweep).
+fn static_halo_um(scene: &Scene, derived: &Derived, grid: &GridGeometry) -> f64 {
     let contact = 2.0 * scene.particles.radius_um;
     let capillary = match (scene.effects.capillary_attraction, scene.capillary) {
         (true, Some(c)) => {
-            c.reach_um + crate::systems::attract_capillary::CERTIFICATE_REACH_CONTACTS * contact
+            crate::systems::attract_capillary::capillary_halo_um(c.reach_um, contact, grid)
         }
         _ => 0.0,
     };
-    capillary
-        .max(derived.diffusion_step_um + contact)
-        .max(2.0 * contact)
+    capillary.max(derived.diffusion_step_um + grid.block_reach_um())
 }
 
 /// A world with every resource of the scene (the core ones always, each
@@ -85,7 +82,8 @@ fn empty_world(scene: &Scene, derived: &Derived, count: usize, seed: u64) -> Wor
         droplet.initial_fixing_radius_um + 2.0 * droplet.particle_radius_um,
         droplet.particle_radius_um,
     );
-    let domains = Domains::new(grid.geometry(), static_halo_um(scene, derived), count);
+    let halo_um = static_halo_um(scene, derived, grid.geometry());
+    let domains = Domains::new(grid.geometry(), halo_um, count);
     if scene.effects.diffusion {
         world.insert_resource(DiffusionStep {
             length_um: derived.diffusion_step_um,
