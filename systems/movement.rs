@@ -75,9 +75,8 @@ pub fn displace(
     if length_squared > tally.largest_displacement_squared_um2 {
         tally.largest_displacement_squared_um2 = length_squared;
     }
-    let length = length_squared.sqrt();
     if length_squared <= max_substep_um * max_substep_um {
-        return displace_in_one_step(task, row, from, from + displacement, length);
+        return displace_in_one_step(task, row, from, from + displacement, length_squared);
     }
     task.tally.substepped_moves += 1;
     let (end, blocked_by, band_stop) =
@@ -93,22 +92,23 @@ pub fn displace(
     MoveResult { end, blocked_by }
 }
 
-/// The paper's accept-or-reject move to `trial`, `length` um away. When the
-/// particle's certificate covers the move, it decides it (no scan); otherwise
-/// a scan decides it and certifies the particle afresh.
+/// The paper's accept-or-reject move to `trial`, at squared distance
+/// `length_squared`. When the particle's certificate covers the move, it
+/// decides it (no scan); otherwise a scan decides it and certifies the
+/// particle afresh.
 #[inline]
 fn displace_in_one_step(
     task: &mut DomainTask,
     row: usize,
     from: DVec2,
     trial: DVec2,
-    length: f64,
+    length_squared: f64,
 ) -> MoveResult {
     let accepted = MoveResult {
         end: trial,
         blocked_by: None,
     };
-    if let Some(blocked_by) = task.certified_outcome(row, trial, length) {
+    if let Some(blocked_by) = task.certified_outcome(row, trial, length_squared) {
         debug_assert_eq!(
             task.grid()
                 .blocker(task.neighbours(), row as u32, row as u32, trial),
@@ -121,10 +121,12 @@ fn displace_in_one_step(
                 blocked_by,
             };
         }
+        let length = length_squared.sqrt();
         task.move_to(row, from, trial, length);
         task.spend_certificate(row, length);
         return accepted;
     }
+    let length = length_squared.sqrt();
     let cap = task.grid().certificate_cap_um();
     let scan = task.grid().scan(task.neighbours(), row as u32, trial, cap);
     if scan.blocker.is_some() {

@@ -238,17 +238,17 @@ impl DomainTask<'_, '_> {
         }
     }
 
-    /// What particle `row`'s certificate says of a move to `trial`,
-    /// `length_um` away: `None` when it does not cover the move (scan),
+    /// What particle `row`'s certificate says of a move to `trial`, at
+    /// squared distance `length_squared_um2`: `None` when it does not cover the move (scan),
     /// otherwise the exact outcome, what blocks it (`Some(None)`: free).
     #[inline]
     pub fn certified_outcome(
         &self,
         row: usize,
         trial: DVec2,
-        length_um: f64,
+        length_squared_um2: f64,
     ) -> Option<Option<Blocker>> {
-        if !clearance::covers(self.budget(row), length_um, self.drift_now()) {
+        if !clearance::covers_squared(self.budget(row), length_squared_um2, self.drift_now()) {
             return None;
         }
         // SAFETY: in bounds (budgets exist, so partners do).

@@ -116,6 +116,14 @@ pub fn covers(budget_um: f64, length_um: f64, drift_um: f64) -> bool {
     length_um + drift_um < budget_um
 }
 
+/// [`covers`] for a move given by its squared length (no square root on the
+/// hot path): `l < b - d` with both sides positive.
+#[inline]
+pub fn covers_squared(budget_um: f64, length_squared_um2: f64, drift_um: f64) -> bool {
+    let room = budget_um - drift_um;
+    room > 0.0 && length_squared_um2 < room * room
+}
+
 /// The budget of a fresh certificate of margin `margin_um` around a point
 /// `shift_um` from the particle (0 after an accepted move, the trial step
 /// after a rejected one), made when the completed sweeps' drift is
@@ -153,5 +161,9 @@ mod tests {
         // No margin, no certificate.
         assert!(!covers(budget(0.0, 0.0, 2.0), 1e-9, 0.0));
         assert!(!covers(NO_CERTIFICATE, 0.0, f64::MIN));
+        // The squared form agrees.
+        for (b, l, d) in [(0.1, 0.03, 0.05), (0.1, 0.06, 0.05), (0.1, 0.0, 0.2), (NO_CERTIFICATE, 0.0, 0.0)] {
+            assert_eq!(covers_squared(b, l * l, d), covers(b, l, d), "{b} {l} {d}");
+        }
     }
 }

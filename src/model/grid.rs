@@ -258,11 +258,14 @@ impl GridGeometry {
                     Blocker::Free
                 });
             }
-            // Branch-free: the two smallest distances and the nearest's slot.
-            second_squared = second_squared.min(nearest_squared.max(d2));
+            // Branch-free: the two smallest distances and the nearest's slot
+            // (plain selects: no distance is NaN, so `f64::min`'s NaN rule
+            // would only cost instructions).
+            let larger = if d2 > nearest_squared { d2 } else { nearest_squared };
+            second_squared = if larger < second_squared { larger } else { second_squared };
             let closer = d2 < nearest_squared;
             nearest = if closer { slot } else { nearest };
-            nearest_squared = nearest_squared.min(d2);
+            nearest_squared = if closer { d2 } else { nearest_squared };
         }
         let lo = self.origin_um + DVec2::new((cx - 2) as f64, (cy - 2) as f64) * self.side_um;
         let hi = lo + DVec2::splat(5.0 * self.side_um);
