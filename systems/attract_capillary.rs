@@ -55,6 +55,15 @@ pub fn attract_capillary(
                 continue;
             }
             let p = task.position(row);
+            // Touching a black or red disc, the particle cannot jump: its
+            // nearest black or red neighbour is at most that far. The disc it
+            // touched last tick (pinned for good) usually still does.
+            if let Some(w) = task.witness(row) {
+                let d2 = (task.position(w as usize) - p).length_squared();
+                if task.state(w as usize).is_pinned() && d2 <= touching_um * touching_um {
+                    continue;
+                }
+            }
             let neighbours = task.neighbours();
             let Some((partner, distance)) = task.grid().nearest_within(
                 neighbours,
@@ -66,6 +75,7 @@ pub fn attract_capillary(
                 continue;
             };
             if distance <= touching_um {
+                task.set_witness(row, partner);
                 continue;
             }
             let anchor = task.position(partner as usize);
@@ -77,6 +87,7 @@ pub fn attract_capillary(
             {
                 task.move_to(row, p, target, distance - contact_um);
                 task.clear_certificates_near(row, target, clear_um);
+                task.set_witness(row, partner);
                 task.tally.capillary_jumps += 1;
                 task.tally.changes += 1;
             }

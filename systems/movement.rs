@@ -290,27 +290,31 @@ mod tests {
 
     #[test]
     fn a_scan_certifies_and_certified_moves_skip_scans_until_spent() {
-        // A neighbour 1.3 um away (contact 1.0): the first move's scan certifies
-        // about 0.3 - 0.01 um of clearance; moves of 0.01 um then fit until
-        // it is spent, each landing exactly where a scan would have let it.
+        // Neighbours 1.1 um (the partner) and 1.3 um away (contact 1.0): the
+        // first move's scan certifies the margin of all but the partner; moves
+        // of 0.01 um away from both then need no scan until it is spent, each
+        // landing exactly where a scan would have let it.
         let mut world = world_with(
             15.0,
             &[
                 (0.0, 0.0, ColourState::Green),
-                (1.3, 0.0, ColourState::Green),
+                (1.1, 0.0, ColourState::Green),
+                (0.0, 1.3, ColourState::Green),
             ],
         );
         let band = FixingBand::new(15.0, RP);
         with_task(&mut world, |task| {
             let step = DVec2::new(-0.01, 0.0);
             let mut from = DVec2::ZERO;
-            assert!(
-                !task.certified(0, 0.01),
-                "no certificate before the first scan"
+            let squared = step.length_squared();
+            assert_eq!(
+                task.certified_outcome(0, from + step, squared),
+                None,
+                "no certificate yet"
             );
             let mut certified = 0;
             for _ in 0..40 {
-                if task.certified(0, 0.01) {
+                if task.certified_outcome(0, from + step, squared).is_some() {
                     certified += 1;
                 }
                 let r = displace(task, band, 0.25, 0, from, step);
@@ -318,6 +322,40 @@ mod tests {
                 from = r.end;
             }
             assert!(certified >= 20, "only {certified} moves were certified");
+        });
+    }
+
+    #[test]
+    fn a_certificate_decides_moves_into_its_partner_exactly() {
+        // A green disc pressed against a red partner, a free margin elsewhere:
+        // after one scan, a step into the partner is rejected as pinned without
+        // a scan and a step away is accepted, as a scan would decide.
+        let mut world = world_with(
+            15.0,
+            &[
+                (0.0, 0.0, ColourState::Green),
+                (1.0 + 1e-7, 0.0, ColourState::Red),
+            ],
+        );
+        let band = FixingBand::new(15.0, RP);
+        with_task(&mut world, |task| {
+            let into = DVec2::new(0.01, 0.0);
+            let r = displace(task, band, 0.25, 0, DVec2::ZERO, into);
+            assert_eq!(r.blocked_by, Some(Blocker::Pinned), "the scan rejects it");
+            assert_eq!(
+                task.certified_outcome(0, into, 1e-4),
+                Some(Some(Blocker::Pinned))
+            );
+            let away = DVec2::new(-0.01, 0.0);
+            assert_eq!(task.certified_outcome(0, away, 1e-4), Some(None));
+            let r = displace(task, band, 0.25, 0, DVec2::ZERO, away);
+            assert_eq!(
+                r,
+                MoveResult {
+                    end: away,
+                    blocked_by: None
+                }
+            );
         });
     }
 }

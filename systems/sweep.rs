@@ -103,14 +103,15 @@ impl Occupancy for SweepView<'_> {
         assert!(word + 1 < self.bit_words);
         // SAFETY: in bounds; atomic loads (another task may set or clear
         // other bits of the same word, never these).
-        let (lo, hi) = unsafe {
-            (
-                (*self.bits.add(word)).load(Ordering::Relaxed),
-                (*self.bits.add(word + 1)).load(Ordering::Relaxed),
-            )
+        let low = unsafe { (*self.bits.add(word)).load(Ordering::Relaxed) } >> offset;
+        // The five bits straddle two words only for the last four offsets.
+        let bits = if offset > 59 {
+            // SAFETY: as above (`word + 1` is in bounds).
+            low | unsafe { (*self.bits.add(word + 1)).load(Ordering::Relaxed) } << (64 - offset)
+        } else {
+            low
         };
-        let pair = lo as u128 | (hi as u128) << 64;
-        ((pair >> offset) & 0x1f) as u32
+        (bits & 0x1f) as u32
     }
     #[inline]
     fn position(&self, row: u32) -> DVec2 {
@@ -284,6 +285,26 @@ impl DomainTask<'_, '_> {
         // still move in it, which the completed sweeps' drift does not hold yet.
         let budget = clearance::budget(scan.margin_um, shift_um, self.completed_drift_um);
         self.set_certificate(row, budget, scan.nearest.unwrap_or(NO_PARTNER));
+    }
+
+    /// The disc a black particle `row` was last seen touching (kept in the
+    /// certificate's partner column, which black particles do not use), if
+    /// the world keeps certificates.
+    #[inline]
+    pub fn witness(&self, row: usize) -> Option<u32> {
+        if self.view.partners.is_null() {
+            return None;
+        }
+        assert!(row < self.view.rows);
+        // SAFETY: in bounds; an own row.
+        let w = unsafe { *self.view.partners.add(row) };
+        (w != NO_PARTNER && (w as usize) < self.view.rows).then_some(w)
+    }
+
+    /// Records that black particle `row` touches `partner`.
+    #[inline]
+    pub fn set_witness(&mut self, row: usize, partner: u32) {
+        self.set_certificate(row, NO_CERTIFICATE, partner);
     }
 
     /// Drops particle `row`'s certificate (after a move no scan certified).

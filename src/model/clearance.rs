@@ -162,7 +162,12 @@ mod tests {
         assert!(!covers(budget(0.0, 0.0, 2.0), 1e-9, 0.0));
         assert!(!covers(NO_CERTIFICATE, 0.0, f64::MIN));
         // The squared form agrees.
-        for (b, l, d) in [(0.1, 0.03, 0.05), (0.1, 0.06, 0.05), (0.1, 0.0, 0.2), (NO_CERTIFICATE, 0.0, 0.0)] {
+        for (b, l, d) in [
+            (0.1, 0.03, 0.05),
+            (0.1, 0.06, 0.05),
+            (0.1, 0.0, 0.2),
+            (NO_CERTIFICATE, 0.0, 0.0),
+        ] {
             assert_eq!(covers_squared(b, l * l, d), covers(b, l, d), "{b} {l} {d}");
         }
     }

@@ -81,8 +81,14 @@ pub trait Occupancy {
 #[inline]
 pub fn five_bits_of(words: &[u64], bit: usize) -> u32 {
     let (word, offset) = (bit / 64, bit % 64);
-    let pair = words[word] as u128 | (words[word + 1] as u128) << 64;
-    ((pair >> offset) & 0x1f) as u32
+    let low = words[word] >> offset;
+    // The five bits straddle two words only for the last four offsets.
+    let bits = if offset > 59 {
+        low | words[word + 1] << (64 - offset)
+    } else {
+        low
+    };
+    (bits & 0x1f) as u32
 }
 
 /// Words of the occupancy bitmap of `cells` cells.
@@ -261,8 +267,16 @@ impl GridGeometry {
             // Branch-free: the two smallest distances and the nearest's slot
             // (plain selects: no distance is NaN, so `f64::min`'s NaN rule
             // would only cost instructions).
-            let larger = if d2 > nearest_squared { d2 } else { nearest_squared };
-            second_squared = if larger < second_squared { larger } else { second_squared };
+            let larger = if d2 > nearest_squared {
+                d2
+            } else {
+                nearest_squared
+            };
+            second_squared = if larger < second_squared {
+                larger
+            } else {
+                second_squared
+            };
             let closer = d2 < nearest_squared;
             nearest = if closer { slot } else { nearest };
             nearest_squared = if closer { d2 } else { nearest_squared };
