@@ -42,7 +42,14 @@ fn main() {
     println!(
         "  of which the grid {grid:.1}, the domains {domains:.1}, the certificates {clearances:.1} B/particle; the rest is the ECS (and the domains' random streams)"
     );
-    sim.step_to(10);
+    for tick in 1..=10 {
+        let before = live_bytes();
+        sim.step();
+        let grew = live_bytes() as f64 - before as f64;
+        if grew != 0.0 {
+            println!("  tick {tick}: live heap grew by {:.1} B/particle", grew / n);
+        }
+    }
     println!(
         "after 10 ticks: live {:.0} B/particle, peak {:.0}",
         (live_bytes() - base) as f64 / n,

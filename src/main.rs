@@ -71,14 +71,30 @@ enum Command {
     },
     /// Rerun a scene at a ladder of time steps: error against run time.
     Convergence(ConvergenceArgs),
+    /// Compare two runs (or two folders of runs, matched by name) observable by
+    /// observable, in units of the combined standard error (prints Markdown).
+    Compare {
+        /// First run folder, or folder of run folders.
+        first: PathBuf,
+        /// Second run folder, or folder of run folders.
+        second: PathBuf,
+        /// Also write the table to this file.
+        #[arg(long)]
+        write: Option<PathBuf>,
+    },
     /// Measure throughput, scaling, memory and parallel speed-up (prints Markdown).
     Bench {
         /// Shorten every part (a smoke test, not a measurement).
         #[arg(long)]
         quick: bool,
-        /// Largest system of the scaling series (9000, 90000 or 900000).
-        #[arg(long, default_value_t = 900_000)]
+        /// Largest system of the scaling series and the large scenes (9000,
+        /// 90000, 900000 or 9000000).
+        #[arg(long, default_value_t = 9_000_000)]
         max_particles: u32,
+        /// Run the large scenes of scenes/large/ to the end (the 9M one takes
+        /// about an hour) instead of their first ticks.
+        #[arg(long)]
+        full_large: bool,
         /// Also write the report to this file (e.g. BENCHMARKS.md's results section).
         #[arg(long)]
         write: Option<PathBuf>,
@@ -208,11 +224,24 @@ fn main() -> ExitCode {
             })
         }
         Command::Convergence(args) => convergence(args),
+        Command::Compare {
+            first,
+            second,
+            write,
+        } => compare(&first, &second, write),
         Command::Bench {
             quick,
             max_particles,
+            full_large,
             write,
-        } => bench(quick, max_particles, write),
+        } => bench(
+            deposit::studies::bench::BenchOptions {
+                quick,
+                max_particles,
+                full_large,
+            },
+            write,
+        ),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -233,8 +262,23 @@ fn load(path: Option<&PathBuf>) -> Result<LoadedScene> {
     Ok(load_scene(path.map(|p| p.as_path()))?)
 }
 
-fn bench(quick: bool, max_particles: u32, write: Option<PathBuf>) -> Result<()> {
-    let report = deposit::studies::bench::run(quick, max_particles)?;
+fn compare(first: &std::path::Path, second: &std::path::Path, write: Option<PathBuf>) -> Result<()> {
+    use deposit::studies::compare::{compare_runs, pairs, report};
+    let mut rows = Vec::new();
+    for (scene, a, b) in pairs(first, second)? {
+        rows.extend(compare_runs(&scene, &a, &b)?);
+    }
+    let (table, all_pass) = report(&rows, &first.display().to_string(), &second.display().to_string());
+    emit(&table);
+    if let Some(path) = write {
+        std::fs::write(&path, &table).with_context(|| format!("cannot write {}", path.display()))?;
+    }
+    anyhow::ensure!(all_pass, "some observables differ by 3 standard errors or more (FAIL rows above)");
+    Ok(())
+}
+
+fn bench(options: deposit::studies::bench::BenchOptions, write: Option<PathBuf>) -> Result<()> {
+    let report = deposit::studies::bench::run(options)?;
     emit(&report);
     if let Some(path) = write {
         deposit::studies::bench::write_into_document(&path, &report)?;

@@ -76,6 +76,9 @@ fn static_halo_um(scene: &Scene, derived: &Derived, grid: &GridGeometry) -> f64 
 fn empty_world(scene: &Scene, derived: &Derived, count: usize, seed: u64) -> World {
     let droplet = derived.droplet;
     let mut world = World::new();
+    // Bevy inserts this one itself at the first run of a schedule: before the
+    // particles, it does not grow a table indexed by entity.
+    world.init_resource::<bevy_ecs::schedule::Schedules>();
     // Every centre stays within R_f(0) + r_p (MODEL.md); the grid covers that
     // disc with a margin, not the whole contact disc.
     let grid = CellGrid::new(

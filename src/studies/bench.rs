@@ -1,21 +1,37 @@
 //! `deposit bench`: single-threaded throughput of the paper's scenes, cost
-//! against system size, memory per particle and the parallel speed-up of
-//! repeats. It measures and prints; nothing here fails on a time.
+//! per particle-step against system size (9 thousand to 9 million
+//! particles), memory per particle, the parallel speed-up of repeats and of
+//! one large repeat, and the large scenes of `scenes/large/`. It measures and
+//! prints; nothing here fails on a time.
 //!
 //! Heap figures need the counting allocator, which only the bench build
 //! installs (`cargo run --release --features heap-profile -- bench`); the
 //! shipped binary uses the system allocator and reports them as absent.
 
+use std::collections::BTreeMap;
 use std::fmt::Write as _;
+use std::path::Path;
 use std::time::Instant;
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 
 use crate::model::physics;
-use crate::scene::{Scene, parse_scene};
+use crate::scene::{Scene, load_scene, parse_scene};
 use crate::sim::Simulation;
 use crate::sim::run::run_repeat;
 use crate::studies::alloc_counter;
+
+/// What to measure.
+#[derive(Debug, Clone, Copy)]
+pub struct BenchOptions {
+    /// Shorten every part (a smoke test, not a measurement).
+    pub quick: bool,
+    /// Largest system of the cost-against-size series.
+    pub max_particles: u32,
+    /// Run the large scenes to the end (minutes to an hour) instead of their
+    /// first ticks.
+    pub full_large: bool,
+}
 
 /// One paper scene at `t_max = 1 s` with the paper's parameters.
 fn paper_scene(effects: &str, count: u32, contact_radius_um: f64) -> Scene {
@@ -46,47 +62,49 @@ pub fn scaled_radius(count: u32) -> f64 {
     )
 }
 
-/// Wall seconds of `ticks` ticks of repeat seed `seed`'s world, after building it.
-fn time_ticks(scene: &Scene, ticks: u64, seed: u64) -> f64 {
-    let mut sim = Simulation::new(scene, seed).expect("benchmark scenes fit");
-    let started = Instant::now();
-    sim.step_to(ticks);
-    started.elapsed().as_secs_f64()
-}
-
-/// What the parts measured, for the targets table.
-struct Measured {
-    rates: std::collections::BTreeMap<&'static str, f64>,
-    worst_cost_ratio: f64,
-    worst_heap_bytes: Option<f64>,
-    repeat_speedup: f64,
-}
-
-/// Runs the benchmark; returns the Markdown report. `quick` shortens every
-/// part (for a smoke test), `max_particles` caps the scaling series.
-pub fn run(quick: bool, max_particles: u32) -> Result<String> {
-    let mut md = String::new();
-    machine(&mut md)?;
-    let ticks = if quick { 20 } else { 300 };
-    let rates = paper_scenes(&mut md, quick)?;
-    let (worst_cost_ratio, worst_heap_bytes) = cost_against_size(&mut md, ticks, max_particles)?;
-    let repeat_speedup = parallel_repeats(&mut md, ticks)?;
-    targets(
-        &mut md,
-        &Measured {
-            rates,
-            worst_cost_ratio,
-            worst_heap_bytes,
-            repeat_speedup,
-        },
-    )?;
-    Ok(md)
+/// Wall seconds of `ticks` ticks of the world of `seed`, after building it,
+/// on a pool of `threads` threads.
+fn time_ticks(scene: &Scene, ticks: u64, seed: u64, threads: usize) -> Result<f64> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()?;
+    pool.install(|| {
+        let mut sim = Simulation::new(scene, seed)?;
+        let started = Instant::now();
+        sim.step_to(ticks);
+        Ok(started.elapsed().as_secs_f64())
+    })
 }
 
 fn cores() -> usize {
     std::thread::available_parallelism()
         .map(|n| n.get())
         .unwrap_or(1)
+}
+
+/// What the parts measured, for the targets table.
+#[derive(Default)]
+struct Measured {
+    rates: BTreeMap<&'static str, f64>,
+    /// `(N_p, ns per particle-step, heap bytes per particle)`.
+    sizes: Vec<(u32, f64, Option<f64>)>,
+    repeat_speedup: f64,
+    large_speedup: f64,
+    large_runs: Vec<(String, f64)>,
+}
+
+/// Runs the benchmark; returns the Markdown report.
+pub fn run(options: BenchOptions) -> Result<String> {
+    let mut md = String::new();
+    let mut m = Measured::default();
+    machine(&mut md)?;
+    let ticks = if options.quick { 20 } else { 300 };
+    paper_scenes(&mut md, options.quick, &mut m)?;
+    cost_against_size(&mut md, ticks, options.max_particles, &mut m)?;
+    parallel(&mut md, ticks, options.max_particles, &mut m)?;
+    large_scenes(&mut md, options, &mut m)?;
+    targets(&mut md, &m)?;
+    Ok(md)
 }
 
 fn machine(md: &mut String) -> Result<()> {
@@ -106,11 +124,8 @@ fn machine(md: &mut String) -> Result<()> {
     Ok(())
 }
 
-/// One full repeat of each paper scene at 1 s on one thread; returns the rates.
-fn paper_scenes(
-    md: &mut String,
-    quick: bool,
-) -> Result<std::collections::BTreeMap<&'static str, f64>> {
+/// One full repeat of each paper scene at 1 s on one thread.
+fn paper_scenes(md: &mut String, quick: bool, m: &mut Measured) -> Result<()> {
     writeln!(md, "## Paper scenes, t_max = 1 s, one thread\n")?;
     writeln!(
         md,
@@ -119,7 +134,6 @@ fn paper_scenes(
     writeln!(md, "| scene | wall s | ticks stepped | particle-steps/s |")?;
     writeln!(md, "| --- | ---: | ---: | ---: |")?;
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build()?;
-    let mut rates = std::collections::BTreeMap::new();
     for effects in ["a", "dc", "ad", "adc"] {
         let mut scene = paper_scene(effects, 9000, 60.0);
         if quick {
@@ -127,7 +141,7 @@ fn paper_scenes(
         }
         let out = pool.install(|| run_repeat(&scene, 0, None, &|_| {}))?;
         let steps = scene.particles.count as f64 * out.total_ticks as f64;
-        rates.insert(effects, steps / out.wall_s);
+        m.rates.insert(effects, steps / out.wall_s);
         writeln!(
             md,
             "| {} | {:.2} | {} | {:.3e} |",
@@ -137,16 +151,12 @@ fn paper_scenes(
             steps / out.wall_s
         )?;
     }
-    Ok(rates)
+    Ok(())
 }
 
-/// ADC at 9k, 90k and 900k particles, first `ticks` ticks; returns the worst
-/// cost ratio to 9k and the worst heap bytes per particle (if measured).
-fn cost_against_size(
-    md: &mut String,
-    ticks: u64,
-    max_particles: u32,
-) -> Result<(f64, Option<f64>)> {
+/// ADC at 9k, 90k, 900k and 9M particles (up to `max_particles`), first
+/// `ticks` ticks on one thread.
+fn cost_against_size(md: &mut String, ticks: u64, max_particles: u32, m: &mut Measured) -> Result<()> {
     writeln!(
         md,
         "\n## Cost against size (ADC, first {ticks} ticks, one thread)\n"
@@ -161,33 +171,26 @@ fn cost_against_size(
     )?;
     writeln!(md, "| ---: | ---: | ---: | ---: | ---: |")?;
     let counting = alloc_counter::installed();
-    let mut base_ns = None;
-    let mut worst_ratio: f64 = 1.0;
-    let mut worst_bytes: f64 = 0.0;
-    for count in [9_000u32, 90_000, 900_000]
+    for count in [9_000u32, 90_000, 900_000, 9_000_000]
         .into_iter()
         .filter(|c| *c <= max_particles)
     {
         let scene = paper_scene("adc", count, scaled_radius(count));
         alloc_counter::reset_peak();
         let before = alloc_counter::live_bytes();
-        let wall = time_ticks(&scene, ticks, 1);
+        let wall = time_ticks(&scene, ticks, 1, 1)?;
         let peak = alloc_counter::peak_bytes().saturating_sub(before);
-        let rate = count as f64 * ticks as f64 / wall;
-        let ns = 1e9 / rate;
-        let base = *base_ns.get_or_insert(ns);
-        worst_ratio = worst_ratio.max(ns / base);
-        worst_bytes = worst_bytes.max(peak as f64 / count as f64);
-        let heap = if counting {
-            format!("{:.0}", peak as f64 / count as f64)
-        } else {
-            "n/a".into()
-        };
+        let ns = 1e9 * wall / (count as f64 * ticks as f64);
+        let heap = counting.then(|| peak as f64 / count as f64);
+        let base = m.sizes.first().map_or(ns, |s| s.1);
+        m.sizes.push((count, ns, heap));
         writeln!(
             md,
-            "| {count} | {:.1} | {rate:.3e} | {ns:.1} ({:.2}x of 9k) | {heap} |",
+            "| {count} | {:.1} | {:.3e} | {ns:.1} ({:.2}x of 9k) | {} |",
             scene.droplet.contact_radius_um,
+            1e9 / ns,
             ns / base,
+            heap.map_or("n/a".into(), |h| format!("{h:.0}"))
         )?;
     }
     if !counting {
@@ -196,12 +199,12 @@ fn cost_against_size(
             "\nHeap not measured: build with `--features heap-profile` for the counting allocator."
         )?;
     }
-    Ok((worst_ratio, counting.then_some(worst_bytes)))
+    Ok(())
 }
 
-/// 10 repeats of ADC 9k x `ticks` ticks on one thread, then on all cores;
-/// returns the speed-up.
-fn parallel_repeats(md: &mut String, ticks: u64) -> Result<f64> {
+/// Repeats in parallel (ADC 9k, 10 repeats), and one repeat of the largest
+/// size up to 900k on one thread and on all cores.
+fn parallel(md: &mut String, ticks: u64, max_particles: u32, m: &mut Measured) -> Result<()> {
     let repeats = 10u32;
     writeln!(
         md,
@@ -215,66 +218,125 @@ fn parallel_repeats(md: &mut String, ticks: u64) -> Result<f64> {
         let started = Instant::now();
         pool.install(|| {
             use rayon::prelude::*;
-            (0..repeats).into_par_iter().for_each(|k| {
-                time_ticks(&scene, ticks, k as u64);
-            })
-        });
+            (0..repeats)
+                .into_par_iter()
+                .try_for_each(|k| time_ticks(&scene, ticks, k as u64, 1).map(|_| ()))
+        })?;
         Ok(started.elapsed().as_secs_f64())
     };
-    let one = timed(1)?;
-    let all = timed(cores())?;
-    writeln!(md, "| threads | wall s | speed-up |")?;
-    writeln!(md, "| ---: | ---: | ---: |")?;
-    writeln!(md, "| 1 | {one:.2} | 1.00 |")?;
-    writeln!(md, "| {} | {all:.2} | {:.2} |", cores(), one / all)?;
-    Ok(one / all)
+    let (one, all) = (timed(1)?, timed(cores())?);
+    m.repeat_speedup = one / all;
+    writeln!(md, "| threads | wall s | speed-up |\n| ---: | ---: | ---: |")?;
+    writeln!(md, "| 1 | {one:.2} | 1.00 |\n| {} | {all:.2} | {:.2} |", cores(), one / all)?;
+    let count = max_particles.min(900_000);
+    writeln!(
+        md,
+        "\n## One repeat on every core (ADC {count} particles, first {ticks} ticks)\n"
+    )?;
+    writeln!(
+        md,
+        "The same sequence of moves on any number of threads (domains of one colour swept concurrently).\n"
+    )?;
+    let scene = paper_scene("adc", count, scaled_radius(count));
+    let one = time_ticks(&scene, ticks, 1, 1)?;
+    let all = time_ticks(&scene, ticks, 1, cores())?;
+    m.large_speedup = one / all;
+    writeln!(md, "| threads | wall s | speed-up |\n| ---: | ---: | ---: |")?;
+    writeln!(md, "| 1 | {one:.2} | 1.00 |\n| {} | {all:.2} | {:.2} |", cores(), one / all)?;
+    Ok(())
+}
+
+/// The scenes of `scenes/large/` on every core: their first ticks, or whole
+/// runs with `full_large`.
+fn large_scenes(md: &mut String, options: BenchOptions, m: &mut Measured) -> Result<()> {
+    let ticks = if options.quick { 20 } else { 300 };
+    let what = if options.full_large {
+        "whole runs".to_string()
+    } else {
+        format!("first {ticks} ticks (`--full-large` runs them to the end)")
+    };
+    writeln!(md, "\n## Large scenes (`scenes/large/`, all cores, {what})\n")?;
+    writeln!(md, "| scene | N_p | wall s | particle-steps/s |\n| --- | ---: | ---: | ---: |")?;
+    for name in ["adc-900k-1s", "adc-9m-1s"] {
+        let path = Path::new("scenes/large").join(format!("{name}.ron"));
+        let mut scene = load_scene(Some(&path))
+            .with_context(|| "run the bench from the project folder (it reads scenes/large/)")?
+            .scene;
+        if scene.particles.count > options.max_particles {
+            continue;
+        }
+        scene.outputs.picture = false;
+        scene.outputs.final_positions = false;
+        let count = scene.particles.count as f64;
+        let (wall, steps) = if options.full_large {
+            let pool = rayon::ThreadPoolBuilder::new().num_threads(cores()).build()?;
+            let out = pool.install(|| run_repeat(&scene, 0, None, &|_| {}))?;
+            m.large_runs.push((name.to_string(), out.wall_s));
+            (out.wall_s, count * out.total_ticks as f64)
+        } else {
+            (time_ticks(&scene, ticks, 1, cores())?, count * ticks as f64)
+        };
+        writeln!(md, "| {name} | {count:.0} | {wall:.1} | {:.3e} |", steps / wall)?;
+    }
+    Ok(())
 }
 
 fn targets(md: &mut String, m: &Measured) -> Result<()> {
     let mark = |ok: bool| if ok { "met" } else { "missed" };
     writeln!(md, "\n## Targets\n")?;
-    writeln!(md, "| target | measured | |")?;
-    writeln!(md, "| --- | ---: | --- |")?;
-    writeln!(
-        md,
-        "| ADC 1 s >= 1.2e7 particle-steps/s | {:.3e} | {} |",
-        m.rates["adc"],
-        mark(m.rates["adc"] >= 1.2e7)
-    )?;
-    writeln!(
-        md,
-        "| A 1 s >= 2.0e7 particle-steps/s | {:.3e} | {} |",
-        m.rates["a"],
-        mark(m.rates["a"] >= 2.0e7)
-    )?;
-    writeln!(
-        md,
-        "| cost per particle-step at the largest N within 1.5x of 9k | {:.2}x | {} |",
-        m.worst_cost_ratio,
-        mark(m.worst_cost_ratio <= 1.5)
-    )?;
-    match m.worst_heap_bytes {
-        Some(bytes) => writeln!(
+    writeln!(md, "| target | measured | |\n| --- | ---: | --- |")?;
+    for (scene, target) in [("adc", 1.6e7), ("a", 3.0e7)] {
+        let rate = m.rates[scene];
+        writeln!(
             md,
-            "| heap under 200 bytes per particle | {bytes:.0} | {} |",
-            mark(bytes < 200.0)
-        )?,
-        None => writeln!(md, "| heap under 200 bytes per particle | not measured | |")?,
+            "| {} 1 s, one thread, >= {target:.1e} particle-steps/s | {rate:.3e} | {} |",
+            scene.to_uppercase(),
+            mark(rate >= target)
+        )?;
     }
+    let base = m.sizes.first().map_or(1.0, |s| s.1);
+    for &(count, ns, heap) in m.sizes.iter().filter(|s| s.0 >= 900_000) {
+        writeln!(
+            md,
+            "| cost per particle-step at {count} within 1.3x of 9k | {:.2}x | {} |",
+            ns / base,
+            mark(ns / base <= 1.3)
+        )?;
+        match heap {
+            Some(h) => writeln!(
+                md,
+                "| heap at {count} at most 150 bytes per particle | {h:.0} | {} |",
+                mark(h <= 150.0)
+            )?,
+            None => writeln!(md, "| heap at {count} at most 150 bytes per particle | not measured | |")?,
+        }
+    }
+    writeln!(
+        md,
+        "| one large repeat on all cores >= 1.75x one thread | {:.2}x | {} |",
+        m.large_speedup,
+        mark(m.large_speedup >= 1.75)
+    )?;
     writeln!(
         md,
         "| 10 repeats on all cores >= 1.8x one thread | {:.2}x | {} |",
         m.repeat_speedup,
         mark(m.repeat_speedup >= 1.8)
     )?;
+    for (name, wall) in m.large_runs.iter().filter(|r| r.0 == "adc-900k-1s") {
+        writeln!(
+            md,
+            "| {name} in at most 10 minutes | {wall:.0} s | {} |",
+            mark(*wall <= 600.0)
+        )?;
+    }
     Ok(())
 }
 
 /// Replaces the generated block (between `<!-- bench:start -->` and
 /// `<!-- bench:end -->`) of the document at `path` with `report`, keeping the
 /// rest; appends the block when there is none.
-pub fn write_into_document(path: &std::path::Path, report: &str) -> Result<()> {
-    use anyhow::Context;
+pub fn write_into_document(path: &Path, report: &str) -> Result<()> {
     const START: &str = "<!-- bench:start -->";
     const END: &str = "<!-- bench:end -->";
     let old = match std::fs::read_to_string(path) {

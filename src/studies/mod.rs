@@ -6,6 +6,7 @@
 pub mod alloc_counter;
 pub mod bench;
 pub mod check;
+pub mod compare;
 pub mod convergence;
 pub mod reference;
 pub mod sweep;

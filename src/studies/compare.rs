@@ -1,0 +1,236 @@
+//! `deposit compare A B`: are two runs of the same scene statistically the
+//! same? For every headline observable of the two `summary.json` files, the
+//! difference of the ensemble means in units of their combined standard error,
+//! `z = (m_a - m_b) / sqrt(sd_a^2 / n_a + sd_b^2 / n_b)`; `|z| < 3` passes.
+//!
+//! `t_cri` and `r_cri` are quantised by the rings of width `d_p` that define
+//! the inner front (their spread within an ensemble is often exactly 0), so
+//! they pass when the means differ by at most one ring: `d_p / R` for
+//! `r_cri / R`, and for `t_cri / t_max` the time the fixing radius takes to
+//! cross one ring there, `d_p / |dR_f/dt|`.
+//!
+//! Each argument is a run folder, or a folder of run folders (matched by
+//! name): the second form compares a whole set of scenes at once.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use serde_json::Value;
+
+use crate::analysis::observables::OBSERVABLES;
+use crate::model::physics;
+use crate::scene::{derive, load_scene};
+
+/// The comparison of one observable.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Comparison {
+    /// Scene (folder) name.
+    pub scene: String,
+    /// Observable name.
+    pub observable: String,
+    /// `(mean, sd, n)` of the first and second run; `None` where absent.
+    pub first: Option<(f64, f64, usize)>,
+    /// See `first`.
+    pub second: Option<(f64, f64, usize)>,
+    /// The difference in combined standard errors, where both exist and the
+    /// spread is not zero.
+    pub z: Option<f64>,
+    /// The tolerance of a quantised observable (one ring), where it applies.
+    pub ring: Option<f64>,
+    /// Whether the two agree.
+    pub pass: bool,
+}
+
+fn stat(summary: &Value, name: &str) -> Option<(f64, f64, usize)> {
+    let s = &summary["observables"][name];
+    Some((
+        s["mean"].as_f64()?,
+        s["sd"].as_f64().unwrap_or(0.0),
+        s["n"].as_u64()? as usize,
+    ))
+}
+
+fn read_summary(dir: &Path) -> Result<Value> {
+    let path = dir.join("summary.json");
+    let text =
+        std::fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))?;
+    let value: Value = serde_json::from_str(&text)
+        .with_context(|| format!("{} is not JSON", path.display()))?;
+    if !value["observables"].is_object() {
+        bail!(
+            "{} is not a summary.json of deposit (no `observables`)",
+            path.display()
+        );
+    }
+    Ok(value)
+}
+
+/// One ring of the inner front in the units of `observable`, for the scene
+/// run in `dir` (from its `scene.ron`), where the observable is quantised.
+fn ring_width(dir: &Path, observable: &str, mean_time_fraction: f64) -> Result<Option<f64>> {
+    if !matches!(observable, "critical_time_fraction" | "critical_radius_over_r") {
+        return Ok(None);
+    }
+    let scene = load_scene(Some(&dir.join("scene.ron")))?.scene;
+    let d = derive(&scene).droplet;
+    let dp = 2.0 * d.particle_radius_um;
+    if observable == "critical_radius_over_r" {
+        return Ok(Some(dp / d.contact_radius_um));
+    }
+    // |dR_f/dt| at t_cri, by a central difference of the formula.
+    let rf = |fraction: f64| {
+        let angle = physics::contact_angle_rad(
+            d.initial_contact_angle_rad,
+            fraction * d.drying_time_s,
+            d.drying_time_s,
+        );
+        physics::fixing_radius(d.contact_radius_um, d.particle_radius_um, angle).radius_um
+    };
+    let h = 1e-4;
+    let slope = (rf(mean_time_fraction + h) - rf(mean_time_fraction - h)).abs() / (2.0 * h);
+    Ok((slope > 0.0).then(|| dp / slope))
+}
+
+/// Compares the summaries of two run folders of one scene.
+pub fn compare_runs(scene: &str, a: &Path, b: &Path) -> Result<Vec<Comparison>> {
+    let (sa, sb) = (read_summary(a)?, read_summary(b)?);
+    let mut rows = Vec::new();
+    for o in &OBSERVABLES {
+        let (first, second) = (stat(&sa, o.name), stat(&sb, o.name));
+        let (z, ring, pass) = match (first, second) {
+            (Some((ma, sda, na)), Some((mb, sdb, nb))) => {
+                let se = (sda * sda / na as f64 + sdb * sdb / nb as f64).sqrt();
+                let z = (se > 0.0).then(|| (ma - mb) / se);
+                let ring = ring_width(a, o.name, 0.5 * (ma + mb))?;
+                let within_ring = ring.is_some_and(|w| (ma - mb).abs() <= w * (1.0 + 1e-9));
+                let pass = within_ring || z.map_or(ma == mb, |z| z.abs() < 3.0);
+                (z, ring, pass)
+            }
+            // Absent in both (no ring in either): agree.
+            (None, None) => (None, None, true),
+            _ => (None, None, false),
+        };
+        rows.push(Comparison {
+            scene: scene.to_string(),
+            observable: o.name.to_string(),
+            first,
+            second,
+            z,
+            ring,
+            pass,
+        });
+    }
+    Ok(rows)
+}
+
+/// The run folders to compare: the two folders themselves, or the run
+/// folders (with a `summary.json`) found in both, matched by name.
+pub fn pairs(a: &Path, b: &Path) -> Result<Vec<(String, PathBuf, PathBuf)>> {
+    if a.join("summary.json").is_file() {
+        let name = a
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        return Ok(vec![(name, a.to_path_buf(), b.to_path_buf())]);
+    }
+    let mut names: Vec<String> = std::fs::read_dir(a)
+        .with_context(|| format!("cannot read {}", a.display()))?
+        .flatten()
+        .filter(|e| e.path().join("summary.json").is_file())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| b.join(n).join("summary.json").is_file())
+        .collect();
+    names.sort();
+    if names.is_empty() {
+        bail!(
+            "no run folder (with a summary.json) in both {} and {}",
+            a.display(),
+            b.display()
+        );
+    }
+    Ok(names
+        .into_iter()
+        .map(|n| (n.clone(), a.join(&n), b.join(&n)))
+        .collect())
+}
+
+fn show(stat: Option<(f64, f64, usize)>) -> String {
+    stat.map_or("absent".into(), |(m, sd, n)| format!("{m:.4} ± {sd:.4} ({n})"))
+}
+
+/// The comparison table, in Markdown, and whether everything passed.
+pub fn report(rows: &[Comparison], first: &str, second: &str) -> (String, bool) {
+    let mut md = String::new();
+    let _ = writeln!(
+        md,
+        "| scene | observable | {first} | {second} | z | verdict |\n| --- | --- | --- | --- | ---: | --- |"
+    );
+    for r in rows {
+        let z = match (r.z, r.ring) {
+            (Some(z), Some(w)) => format!("{z:.2} (ring {w:.4})"),
+            (Some(z), None) => format!("{z:.2}"),
+            (None, Some(w)) => format!("- (ring {w:.4})"),
+            (None, None) => "-".into(),
+        };
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {} | {z} | {} |",
+            r.scene,
+            r.observable,
+            show(r.first),
+            show(r.second),
+            if r.pass { "pass" } else { "FAIL" }
+        );
+    }
+    let failed = rows.iter().filter(|r| !r.pass).count();
+    let worst = rows
+        .iter()
+        .filter_map(|r| r.z.filter(|_| r.ring.is_none()).map(f64::abs))
+        .fold(0.0, f64::max);
+    let _ = writeln!(
+        md,
+        "\n{} comparisons, {failed} failed; largest |z| outside the quantised observables {worst:.2}.",
+        rows.len()
+    );
+    (md, failed == 0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn summary(dir: &Path, mean: f64, sd: f64) {
+        std::fs::create_dir_all(dir).unwrap();
+        let mut observables = serde_json::Map::new();
+        for o in &OBSERVABLES {
+            observables.insert(o.name.into(), serde_json::json!({"mean": mean, "sd": sd, "n": 10}));
+        }
+        let v = serde_json::json!({"observables": observables});
+        std::fs::write(dir.join("summary.json"), v.to_string()).unwrap();
+        std::fs::write(
+            dir.join("scene.ron"),
+            crate::scene::to_ron(&crate::scene::load_scene(None).unwrap().scene),
+        )
+        .unwrap();
+    }
+
+    #[test]
+    fn z_is_the_difference_in_combined_standard_errors() {
+        let root = std::env::temp_dir().join(format!("deposit-compare-{}", std::process::id()));
+        summary(&root.join("a/s"), 1.0, 0.1);
+        summary(&root.join("b/s"), 1.1, 0.1);
+        let pairs = pairs(&root.join("a"), &root.join("b")).unwrap();
+        assert_eq!(pairs.len(), 1);
+        let rows = compare_runs("s", &pairs[0].1, &pairs[0].2).unwrap();
+        let peak = rows.iter().find(|r| r.observable == "peak_density").unwrap();
+        // se = sqrt(2 * 0.01 / 10) = 0.0447; z = -0.1 / 0.0447 = -2.24.
+        assert!((peak.z.unwrap() + 2.236).abs() < 1e-3, "{peak:?}");
+        assert!(peak.pass);
+        summary(&root.join("b/s"), 1.2, 0.1);
+        let rows = compare_runs("s", &pairs[0].1, &pairs[0].2).unwrap();
+        let peak = rows.iter().find(|r| r.observable == "peak_density").unwrap();
+        assert!(!peak.pass, "z = -4.5 fails");
+        std::fs::remove_dir_all(root).unwrap();
+    }
+}
