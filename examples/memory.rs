@@ -47,7 +47,10 @@ fn main() {
         sim.step();
         let grew = live_bytes() as f64 - before as f64;
         if grew != 0.0 {
-            println!("  tick {tick}: live heap grew by {:.1} B/particle", grew / n);
+            println!(
+                "  tick {tick}: live heap grew by {:.1} B/particle",
+                grew / n
+            );
         }
     }
     println!(

@@ -262,18 +262,30 @@ fn load(path: Option<&PathBuf>) -> Result<LoadedScene> {
     Ok(load_scene(path.map(|p| p.as_path()))?)
 }
 
-fn compare(first: &std::path::Path, second: &std::path::Path, write: Option<PathBuf>) -> Result<()> {
+fn compare(
+    first: &std::path::Path,
+    second: &std::path::Path,
+    write: Option<PathBuf>,
+) -> Result<()> {
     use deposit::studies::compare::{compare_runs, pairs, report};
     let mut rows = Vec::new();
     for (scene, a, b) in pairs(first, second)? {
         rows.extend(compare_runs(&scene, &a, &b)?);
     }
-    let (table, all_pass) = report(&rows, &first.display().to_string(), &second.display().to_string());
+    let (table, all_pass) = report(
+        &rows,
+        &first.display().to_string(),
+        &second.display().to_string(),
+    );
     emit(&table);
     if let Some(path) = write {
-        std::fs::write(&path, &table).with_context(|| format!("cannot write {}", path.display()))?;
+        std::fs::write(&path, &table)
+            .with_context(|| format!("cannot write {}", path.display()))?;
     }
-    anyhow::ensure!(all_pass, "some observables differ by 3 standard errors or more (FAIL rows above)");
+    anyhow::ensure!(
+        all_pass,
+        "some observables differ by 3 standard errors or more (FAIL rows above)"
+    );
     Ok(())
 }
 

@@ -54,15 +54,46 @@ impl RowMover for ParticleRows<'_> {
     }
 }
 
-/// When [`Domains::renumber_due`], renumbers the rows by domain (stably),
-/// moving every particle column and the capture ticks with them, rebuilds
-/// the grid and drops the clearance certificates (they are kept by row).
-pub fn sort_rows_by_domain(
-    mut domains: ResMut<Domains>,
-    mut grid: ResMut<CellGrid>,
-    clearances: Option<ResMut<Clearances>>,
-    mut capture: Option<ResMut<CaptureTicks>>,
-    mut particles: Query<(&mut ParticleId, &mut Position, &mut ColourState)>,
+/// How the rows of one domain are ordered when they are grouped.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RowOrder {
+    /// Cell by cell through the grid (row-major within the domain): neighbours
+    /// in space are neighbours in memory. What the runs use.
+    Spatial,
+    /// The previous order within each domain (hand-built worlds keep the
+    /// order their particles were given in).
+    Kept,
+}
+
+/// The resources and columns a renumbering touches.
+pub type RenumberParams<'w, 's> = (
+    ResMut<'w, Domains>,
+    ResMut<'w, CellGrid>,
+    Option<ResMut<'w, Clearances>>,
+    Option<ResMut<'w, CaptureTicks>>,
+    Query<
+        'w,
+        's,
+        (
+            &'static mut ParticleId,
+            &'static mut Position,
+            &'static mut ColourState,
+        ),
+    >,
+);
+
+/// When [`Domains::renumber_due`], renumbers the rows by domain, in grid
+/// order within each domain, moving every particle column and the capture
+/// ticks with them, rebuilds the grid and drops the clearance certificates
+/// (they are kept by row).
+pub fn sort_rows_by_domain(params: RenumberParams) {
+    renumber(params, RowOrder::Spatial);
+}
+
+/// Renumbers the rows by domain (when due), ordered within a domain as `order` says.
+pub fn renumber(
+    (mut domains, mut grid, clearances, mut capture, mut particles): RenumberParams,
+    order: RowOrder,
 ) {
     if !domains.renumber_due {
         return;
@@ -72,7 +103,10 @@ pub fn sort_rows_by_domain(
         .expect("particle components are table components");
     if let Some((mut ids, mut positions, mut states)) = tables.next() {
         let positions = positions.bypass_change_detection();
-        domains.plan_renumbering(Position::points(positions));
+        match order {
+            RowOrder::Spatial => domains.plan_spatial_renumbering(|cell| grid.occupant(cell)),
+            RowOrder::Kept => domains.plan_renumbering(Position::points(positions)),
+        }
         let mut rows = ParticleRows {
             ids: ids.bypass_change_detection(),
             positions,

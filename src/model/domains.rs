@@ -20,6 +20,11 @@
 //! concurrently gives exactly the sequential result. When a sweep's halo is larger than the allowance, the
 //! sweep runs sequentially, in the same order: the results never depend on the
 //! thread count, only the speed does.
+//!
+//! Within a domain, the rows follow the grid cell by cell when they are
+//! grouped, so that consecutive rows are neighbours in space and a domain's
+//! sweep reads a compact patch of memory (flat cost per particle-step however
+//! large the droplet).
 
 use std::ops::Range;
 
@@ -200,6 +205,31 @@ impl Domains {
     pub fn renumber(&mut self, positions: &[DVec2], rows: &mut impl RowMover) {
         self.plan_renumbering(positions);
         self.apply_renumbering(rows);
+    }
+
+    /// Plans the order that groups the rows by domain and, within a domain,
+    /// follows the grid cell by cell (row-major), so that consecutive rows
+    /// are neighbours in space: a walk over the grid's `occupant`s (row plus
+    /// one, 0 when empty) in that order. Then [`apply_renumbering`](Self::apply_renumbering).
+    pub fn plan_spatial_renumbering(&mut self, occupant: impl Fn(usize) -> u32) {
+        let n = self.grid.cells_per_side();
+        let k = self.cells_per_domain;
+        self.permutation.clear();
+        self.row_starts.clear();
+        for d in 0..self.count() {
+            self.row_starts.push(self.permutation.len() as u32);
+            let (ix, iy) = self.position_of[d];
+            let (x0, y0) = (ix as usize * k, iy as usize * k);
+            for y in y0..(y0 + k).min(n) {
+                for x in x0..(x0 + k).min(n) {
+                    let slot = occupant(y * n + x);
+                    if slot != 0 {
+                        self.permutation.push(slot - 1);
+                    }
+                }
+            }
+        }
+        self.row_starts.push(self.permutation.len() as u32);
     }
 
     /// The first half of [`renumber`](Self::renumber): the new row ranges and

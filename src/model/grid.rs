@@ -438,6 +438,11 @@ impl CellGrid {
         true
     }
 
+    /// The occupant of cell `cell`: its row plus one, or [`EMPTY`].
+    pub fn occupant(&self, cell: usize) -> u32 {
+        self.cells[cell]
+    }
+
     /// Empties every cell.
     pub fn clear(&mut self) {
         self.cells.fill(EMPTY);

@@ -10,6 +10,8 @@ use rand::RngExt;
 
 use bevy_ecs::system::RunSystemOnce;
 
+use crate::systems::sort_rows_by_domain::{RenumberParams, RowOrder, renumber};
+
 use crate::model::clearance::Clearances;
 use crate::model::components::{ColourState, ParticleId, Position};
 use crate::model::domains::Domains;
@@ -135,10 +137,11 @@ fn empty_world(scene: &Scene, derived: &Derived, count: usize, seed: u64) -> Wor
 }
 
 /// Runs `fill(grid, positions, states)` on the particle columns and the grid
-/// of a fresh world, counts the states, then sorts the rows by domain (the
-/// first sweep order).
+/// of a fresh world, counts the states, then groups the rows by domain (the
+/// first sweep order), ordered within a domain as `order` says.
 fn fill_world<E>(
     world: &mut World,
+    order: RowOrder,
     fill: impl FnOnce(&mut CellGrid, &mut [Position], &mut [ColourState]) -> Result<(), E>,
 ) -> Result<(), E> {
     let mut grid = world
@@ -165,8 +168,8 @@ fn fill_world<E>(
     result?;
     world.resource_mut::<TickActivity>().counts = counts;
     world
-        .run_system_once(crate::systems::sort_rows_by_domain)
-        .expect("the sort system runs on any world");
+        .run_system_once(move |params: RenumberParams| renumber(params, order))
+        .expect("the renumbering runs on any world");
     Ok(())
 }
 
@@ -220,7 +223,7 @@ pub fn build_world(scene: &Scene, seed: u64) -> Result<World, SetupError> {
     }
     let mut world = empty_world(scene, &derived, count as usize, seed);
     let mut rng = SimRng::seeded(seed);
-    fill_world(&mut world, |grid, positions, _| {
+    fill_world(&mut world, RowOrder::Spatial, |grid, positions, _| {
         place_particles(&mut rng, grid, positions, derived.placement_radius_um)
     })
     .map_err(too_many)?;
@@ -239,7 +242,7 @@ pub fn build_world_with(
 ) -> Result<World, usize> {
     let derived = derive(scene);
     let mut world = empty_world(scene, &derived, positions.len(), seed);
-    fill_world(&mut world, |grid, column, state_column| {
+    fill_world(&mut world, RowOrder::Kept, |grid, column, state_column| {
         for (k, (&p, &s)) in positions.iter().zip(states).enumerate() {
             if grid.overlaps_placed(&column[..k], p) || !grid.insert(k as u32, p) {
                 return Err(k);

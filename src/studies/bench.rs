@@ -156,7 +156,12 @@ fn paper_scenes(md: &mut String, quick: bool, m: &mut Measured) -> Result<()> {
 
 /// ADC at 9k, 90k, 900k and 9M particles (up to `max_particles`), first
 /// `ticks` ticks on one thread.
-fn cost_against_size(md: &mut String, ticks: u64, max_particles: u32, m: &mut Measured) -> Result<()> {
+fn cost_against_size(
+    md: &mut String,
+    ticks: u64,
+    max_particles: u32,
+    m: &mut Measured,
+) -> Result<()> {
     writeln!(
         md,
         "\n## Cost against size (ADC, first {ticks} ticks, one thread)\n"
@@ -226,8 +231,16 @@ fn parallel(md: &mut String, ticks: u64, max_particles: u32, m: &mut Measured) -
     };
     let (one, all) = (timed(1)?, timed(cores())?);
     m.repeat_speedup = one / all;
-    writeln!(md, "| threads | wall s | speed-up |\n| ---: | ---: | ---: |")?;
-    writeln!(md, "| 1 | {one:.2} | 1.00 |\n| {} | {all:.2} | {:.2} |", cores(), one / all)?;
+    writeln!(
+        md,
+        "| threads | wall s | speed-up |\n| ---: | ---: | ---: |"
+    )?;
+    writeln!(
+        md,
+        "| 1 | {one:.2} | 1.00 |\n| {} | {all:.2} | {:.2} |",
+        cores(),
+        one / all
+    )?;
     let count = max_particles.min(900_000);
     writeln!(
         md,
@@ -241,8 +254,16 @@ fn parallel(md: &mut String, ticks: u64, max_particles: u32, m: &mut Measured) -
     let one = time_ticks(&scene, ticks, 1, 1)?;
     let all = time_ticks(&scene, ticks, 1, cores())?;
     m.large_speedup = one / all;
-    writeln!(md, "| threads | wall s | speed-up |\n| ---: | ---: | ---: |")?;
-    writeln!(md, "| 1 | {one:.2} | 1.00 |\n| {} | {all:.2} | {:.2} |", cores(), one / all)?;
+    writeln!(
+        md,
+        "| threads | wall s | speed-up |\n| ---: | ---: | ---: |"
+    )?;
+    writeln!(
+        md,
+        "| 1 | {one:.2} | 1.00 |\n| {} | {all:.2} | {:.2} |",
+        cores(),
+        one / all
+    )?;
     Ok(())
 }
 
@@ -255,8 +276,14 @@ fn large_scenes(md: &mut String, options: BenchOptions, m: &mut Measured) -> Res
     } else {
         format!("first {ticks} ticks (`--full-large` runs them to the end)")
     };
-    writeln!(md, "\n## Large scenes (`scenes/large/`, all cores, {what})\n")?;
-    writeln!(md, "| scene | N_p | wall s | particle-steps/s |\n| --- | ---: | ---: | ---: |")?;
+    writeln!(
+        md,
+        "\n## Large scenes (`scenes/large/`, all cores, {what})\n"
+    )?;
+    writeln!(
+        md,
+        "| scene | N_p | wall s | particle-steps/s |\n| --- | ---: | ---: | ---: |"
+    )?;
     for name in ["adc-900k-1s", "adc-9m-1s"] {
         let path = Path::new("scenes/large").join(format!("{name}.ron"));
         let mut scene = load_scene(Some(&path))
@@ -269,14 +296,20 @@ fn large_scenes(md: &mut String, options: BenchOptions, m: &mut Measured) -> Res
         scene.outputs.final_positions = false;
         let count = scene.particles.count as f64;
         let (wall, steps) = if options.full_large {
-            let pool = rayon::ThreadPoolBuilder::new().num_threads(cores()).build()?;
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(cores())
+                .build()?;
             let out = pool.install(|| run_repeat(&scene, 0, None, &|_| {}))?;
             m.large_runs.push((name.to_string(), out.wall_s));
             (out.wall_s, count * out.total_ticks as f64)
         } else {
             (time_ticks(&scene, ticks, 1, cores())?, count * ticks as f64)
         };
-        writeln!(md, "| {name} | {count:.0} | {wall:.1} | {:.3e} |", steps / wall)?;
+        writeln!(
+            md,
+            "| {name} | {count:.0} | {wall:.1} | {:.3e} |",
+            steps / wall
+        )?;
     }
     Ok(())
 }
@@ -308,7 +341,10 @@ fn targets(md: &mut String, m: &Measured) -> Result<()> {
                 "| heap at {count} at most 150 bytes per particle | {h:.0} | {} |",
                 mark(h <= 150.0)
             )?,
-            None => writeln!(md, "| heap at {count} at most 150 bytes per particle | not measured | |")?,
+            None => writeln!(
+                md,
+                "| heap at {count} at most 150 bytes per particle | not measured | |"
+            )?,
         }
     }
     writeln!(

@@ -53,10 +53,10 @@ fn stat(summary: &Value, name: &str) -> Option<(f64, f64, usize)> {
 
 fn read_summary(dir: &Path) -> Result<Value> {
     let path = dir.join("summary.json");
-    let text =
-        std::fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))?;
-    let value: Value = serde_json::from_str(&text)
-        .with_context(|| format!("{} is not JSON", path.display()))?;
+    let text = std::fs::read_to_string(&path)
+        .with_context(|| format!("cannot read {}", path.display()))?;
+    let value: Value =
+        serde_json::from_str(&text).with_context(|| format!("{} is not JSON", path.display()))?;
     if !value["observables"].is_object() {
         bail!(
             "{} is not a summary.json of deposit (no `observables`)",
@@ -69,7 +69,10 @@ fn read_summary(dir: &Path) -> Result<Value> {
 /// One ring of the inner front in the units of `observable`, for the scene
 /// run in `dir` (from its `scene.ron`), where the observable is quantised.
 fn ring_width(dir: &Path, observable: &str, mean_time_fraction: f64) -> Result<Option<f64>> {
-    if !matches!(observable, "critical_time_fraction" | "critical_radius_over_r") {
+    if !matches!(
+        observable,
+        "critical_time_fraction" | "critical_radius_over_r"
+    ) {
         return Ok(None);
     }
     let scene = load_scene(Some(&dir.join("scene.ron")))?.scene;
@@ -156,7 +159,9 @@ pub fn pairs(a: &Path, b: &Path) -> Result<Vec<(String, PathBuf, PathBuf)>> {
 }
 
 fn show(stat: Option<(f64, f64, usize)>) -> String {
-    stat.map_or("absent".into(), |(m, sd, n)| format!("{m:.4} ± {sd:.4} ({n})"))
+    stat.map_or("absent".into(), |(m, sd, n)| {
+        format!("{m:.4} ± {sd:.4} ({n})")
+    })
 }
 
 /// The comparison table, in Markdown, and whether everything passed.
@@ -204,7 +209,10 @@ mod tests {
         std::fs::create_dir_all(dir).unwrap();
         let mut observables = serde_json::Map::new();
         for o in &OBSERVABLES {
-            observables.insert(o.name.into(), serde_json::json!({"mean": mean, "sd": sd, "n": 10}));
+            observables.insert(
+                o.name.into(),
+                serde_json::json!({"mean": mean, "sd": sd, "n": 10}),
+            );
         }
         let v = serde_json::json!({"observables": observables});
         std::fs::write(dir.join("summary.json"), v.to_string()).unwrap();
@@ -223,13 +231,19 @@ mod tests {
         let pairs = pairs(&root.join("a"), &root.join("b")).unwrap();
         assert_eq!(pairs.len(), 1);
         let rows = compare_runs("s", &pairs[0].1, &pairs[0].2).unwrap();
-        let peak = rows.iter().find(|r| r.observable == "peak_density").unwrap();
+        let peak = rows
+            .iter()
+            .find(|r| r.observable == "peak_density")
+            .unwrap();
         // se = sqrt(2 * 0.01 / 10) = 0.0447; z = -0.1 / 0.0447 = -2.24.
         assert!((peak.z.unwrap() + 2.236).abs() < 1e-3, "{peak:?}");
         assert!(peak.pass);
         summary(&root.join("b/s"), 1.2, 0.1);
         let rows = compare_runs("s", &pairs[0].1, &pairs[0].2).unwrap();
-        let peak = rows.iter().find(|r| r.observable == "peak_density").unwrap();
+        let peak = rows
+            .iter()
+            .find(|r| r.observable == "peak_density")
+            .unwrap();
         assert!(!peak.pass, "z = -4.5 fails");
         std::fs::remove_dir_all(root).unwrap();
     }
