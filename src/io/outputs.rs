@@ -172,7 +172,10 @@ fn write_pictures(
         pixels_per_contact_radius: 1200.0,
     };
     structure.write_png(&folder.file("final.png"))?;
-    structure.write_svg(&folder.file("final.svg"))?;
+    // A density map (millions of discs) has no vector form worth writing.
+    if structure.resolves_discs() {
+        structure.write_svg(&folder.file("final.svg"))?;
+    }
     if !scene.outputs.profile_times.is_empty() {
         plot::write_profile_png(
             &folder.file("profile.png"),

@@ -1,5 +1,12 @@
 //! The structure picture: every disc to scale, coloured by state, with the
 //! contact line, a legend and a scale bar (PNG, SVG, panels and GIF frames).
+//!
+//! When the picture cannot resolve the discs (a disc would be smaller than
+//! about 1.5 pixels: a million particles and more), it is a density map
+//! instead: each pixel's colour is the mix of its particles' state colours,
+//! its depth their area fraction. `final.png` then adds two zoomed insets with
+//! every disc to scale, one at the ring's outer edge and one where the ring's
+//! inner front gives way to the chains, both marked on the map.
 
 use std::path::Path;
 
@@ -27,10 +34,27 @@ pub struct Structure<'a> {
     pub pixels_per_contact_radius: f64,
 }
 
+/// Disc radius in pixels below which a picture is a density map.
+const SMALLEST_DISC_PX: f64 = 1.5;
+
+/// Side of a density map's drawing area, pixels (at most).
+const MAP_SIDE_PX: f64 = 1600.0;
+
 impl Structure<'_> {
+    /// Whether the picture draws every disc (else a density map).
+    pub fn resolves_discs(&self) -> bool {
+        self.pixels_per_contact_radius * self.particle_radius_um / self.contact_radius_um
+            >= SMALLEST_DISC_PX
+    }
+
     /// Pixels per um: a disc radius of a whole number of pixels (at least 1)
-    /// so that discs keep their size relations.
+    /// so that discs keep their size relations; for a density map, its side
+    /// over the droplet's diameter.
     fn scale(&self) -> f64 {
+        if !self.resolves_discs() {
+            let side = (2.0 * self.pixels_per_contact_radius).min(MAP_SIDE_PX);
+            return side / (2.0 * self.contact_radius_um);
+        }
         let pixels = (self.pixels_per_contact_radius * self.particle_radius_um
             / self.contact_radius_um)
             .round()
@@ -67,10 +91,14 @@ impl Structure<'_> {
             ShapeStyle::from(&RGBColor(150, 150, 150)).stroke_width(2),
         ))
         .map_err(plot_error)?;
-        let radius = (self.particle_radius_um * scale).round() as i32;
-        for (p, s) in self.positions.iter().zip(self.states) {
-            root.draw(&Circle::new(to_px(*p), radius, state_colour(*s).filled()))
-                .map_err(plot_error)?;
+        if self.resolves_discs() {
+            let radius = (self.particle_radius_um * scale).round() as i32;
+            for (p, s) in self.positions.iter().zip(self.states) {
+                root.draw(&Circle::new(to_px(*p), radius, state_colour(*s).filled()))
+                    .map_err(plot_error)?;
+            }
+        } else {
+            self.draw_density(root, centre, scale)?;
         }
         // Legend and scale bar.
         let mut x = 20;
@@ -100,6 +128,48 @@ impl Structure<'_> {
             ("sans-serif", 18).into_font(),
         ))
         .map_err(plot_error)?;
+        Ok(())
+    }
+
+    /// The density map: per pixel, the particles' state colours mixed by
+    /// count, shaded from white by their area fraction (full at 0.7).
+    fn draw_density<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        centre: (f64, f64),
+        scale: f64,
+    ) -> anyhow::Result<()> {
+        let n = (2.0 * self.contact_radius_um * scale).ceil() as usize;
+        let mut counts = vec![[0u32; 4]; n * n];
+        for (p, s) in self.positions.iter().zip(self.states) {
+            let x = ((p.x + self.contact_radius_um) * scale) as usize;
+            let y = ((self.contact_radius_um - p.y) * scale) as usize;
+            if x < n && y < n {
+                counts[y * n + x][*s as usize] += 1;
+            }
+        }
+        let disc_area_px = std::f64::consts::PI * (self.particle_radius_um * scale).powi(2);
+        let x0 = (centre.0 - n as f64 / 2.0) as i32;
+        let y0 = (centre.1 - n as f64 / 2.0) as i32;
+        for (k, c) in counts.iter().enumerate() {
+            let total: u32 = c.iter().sum();
+            if total == 0 {
+                continue;
+            }
+            let shade = (total as f64 * disc_area_px / 0.7).min(1.0);
+            let mut rgb = [0.0f64; 3];
+            for (state, count) in ColourState::ALL.iter().zip(c) {
+                let RGBColor(r, g, b) = state_colour(*state);
+                let w = *count as f64 / total as f64;
+                rgb[0] += w * r as f64;
+                rgb[1] += w * g as f64;
+                rgb[2] += w * b as f64;
+            }
+            let mix = |v: f64| (255.0 * (1.0 - shade) + v * shade).round() as u8;
+            let colour = RGBColor(mix(rgb[0]), mix(rgb[1]), mix(rgb[2]));
+            let (x, y) = ((k % n) as i32 + x0, (k / n) as i32 + y0);
+            root.draw_pixel((x, y), &colour).map_err(plot_error)?;
+        }
         Ok(())
     }
 
@@ -139,12 +209,113 @@ impl Structure<'_> {
         Ok(())
     }
 
-    /// Writes the picture as PNG.
+    /// Writes the picture as PNG (a density map with zoomed insets when
+    /// the discs cannot be resolved).
     pub fn write_png(&self, path: &Path) -> anyhow::Result<()> {
         register_font();
+        if !self.resolves_discs() {
+            return self.write_map_with_insets(path);
+        }
         let root = BitMapBackend::new(path, self.size()).into_drawing_area();
         self.draw(&root)?;
         root.present().map_err(plot_error)?;
+        Ok(())
+    }
+
+    /// The density map, and beside it two windows of 50 um with every disc
+    /// to scale: at the ring's outer edge, and at its inner front.
+    fn write_map_with_insets(&self, path: &Path) -> anyhow::Result<()> {
+        let (w, h) = self.size();
+        let inset = h / 2;
+        let root = BitMapBackend::new(path, (w + inset, h)).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_error)?;
+        let (map, right) = root.split_horizontally(w);
+        self.draw(&map)?;
+        let (top, bottom) = right.split_vertically(inset);
+        let window_um = 50.0;
+        let windows = self.inset_centres(window_um);
+        let scale = self.scale();
+        let centre = (w as f64 / 2.0, w as f64 / 2.0 + 40.0);
+        for ((area, c), label) in [top, bottom].iter().zip(windows).zip(["ring edge", "inner front"]) {
+            // The window's outline on the map.
+            let corner = |dx: f64, dy: f64| {
+                (
+                    (centre.0 + (c.x + dx) * scale).round() as i32,
+                    (centre.1 - (c.y + dy) * scale).round() as i32,
+                )
+            };
+            let half = window_um / 2.0;
+            map.draw(&Rectangle::new(
+                [corner(-half, half), corner(half, -half)],
+                BLUE.stroke_width(2),
+            ))
+            .map_err(plot_error)?;
+            self.draw_window(area, c, window_um, &format!("{label}: {window_um} um around ({:.0}, {:.0}) um", c.x, c.y))?;
+        }
+        root.present().map_err(plot_error)?;
+        Ok(())
+    }
+
+    /// Centres of the two inset windows, on the +x axis: half a window inside
+    /// the outermost disc, and at the ring's inner front (scanning inwards
+    /// from the densest 5-um ring of black and red particles to the first
+    /// below 30% of it).
+    fn inset_centres(&self, window_um: f64) -> [DVec2; 2] {
+        let outer = self.positions.iter().map(|p| p.length()).fold(0.0, f64::max);
+        let bins = (outer / 5.0).ceil() as usize + 1;
+        let mut pinned = vec![0usize; bins];
+        for (p, s) in self.positions.iter().zip(self.states) {
+            if s.is_pinned() {
+                pinned[(p.length() / 5.0) as usize] += 1;
+            }
+        }
+        // Per unit area: a ring of radius r holds 2 pi r dr.
+        let density: Vec<f64> = pinned
+            .iter()
+            .enumerate()
+            .map(|(k, &c)| c as f64 / (k as f64 + 0.5))
+            .collect();
+        let peak = (0..bins).max_by(|&a, &b| density[a].total_cmp(&density[b])).unwrap_or(0);
+        let front = (0..=peak)
+            .rev()
+            .find(|&k| density[k] < 0.3 * density[peak])
+            .unwrap_or(0);
+        [
+            DVec2::new(outer - window_um / 2.0, 0.0),
+            DVec2::new((front as f64 * 5.0).max(window_um / 2.0), 0.0),
+        ]
+    }
+
+    /// Every disc within the square window of side `window_um` around
+    /// `centre`, to scale, with a caption.
+    fn draw_window<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        centre: DVec2,
+        window_um: f64,
+        caption: &str,
+    ) -> anyhow::Result<()> {
+        let (w, h) = area.dim_in_pixel();
+        let side = w.min(h.saturating_sub(40)) as f64 - 20.0;
+        let scale = side / window_um;
+        let origin = (10.0 + side / 2.0, 40.0 + side / 2.0);
+        area.draw(&Text::new(caption.to_string(), (10, 10), ("sans-serif", 18).into_font()))
+            .map_err(plot_error)?;
+        let radius = (self.particle_radius_um * scale).round().max(1.0) as i32;
+        let half = window_um / 2.0 + self.particle_radius_um;
+        for (p, s) in self.positions.iter().zip(self.states) {
+            let d = *p - centre;
+            if d.x.abs() > half || d.y.abs() > half {
+                continue;
+            }
+            let px = ((origin.0 + d.x * scale).round() as i32, (origin.1 - d.y * scale).round() as i32);
+            area.draw(&Circle::new(px, radius, state_colour(*s).filled()))
+                .map_err(plot_error)?;
+        }
+        let lo = ((origin.0 - side / 2.0) as i32, (origin.1 - side / 2.0) as i32);
+        let hi = ((origin.0 + side / 2.0) as i32, (origin.1 + side / 2.0) as i32);
+        area.draw(&Rectangle::new([lo, hi], BLUE.stroke_width(2)))
+            .map_err(plot_error)?;
         Ok(())
     }
 
