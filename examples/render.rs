@@ -5,9 +5,24 @@ fn main() {
     let (mut p, mut s) = (Vec::new(), Vec::new());
     for line in text.lines().skip(1) {
         let f: Vec<&str> = line.split(',').collect();
-        p.push(glam::DVec2::new(f[0].parse().unwrap(), f[1].parse().unwrap()));
-        s.push(match f[2] { "green" => deposit::model::components::ColourState::Green, "yellow" => deposit::model::components::ColourState::Yellow, "black" => deposit::model::components::ColourState::Black, _ => deposit::model::components::ColourState::Red });
+        p.push(glam::DVec2::new(
+            f[0].parse().unwrap(),
+            f[1].parse().unwrap(),
+        ));
+        s.push(match f[2] {
+            "green" => deposit::model::components::ColourState::Green,
+            "yellow" => deposit::model::components::ColourState::Yellow,
+            "black" => deposit::model::components::ColourState::Black,
+            _ => deposit::model::components::ColourState::Red,
+        });
     }
-    let st = deposit::io::plot::Structure { positions: &p, states: &s, contact_radius_um: a[2].parse().unwrap(), particle_radius_um: a[3].parse().unwrap(), title: "test".into(), pixels_per_contact_radius: 1200.0 };
+    let st = deposit::io::plot::Structure {
+        positions: &p,
+        states: &s,
+        contact_radius_um: a[2].parse().unwrap(),
+        particle_radius_um: a[3].parse().unwrap(),
+        title: "test".into(),
+        pixels_per_contact_radius: 1200.0,
+    };
     st.write_png(std::path::Path::new(&a[4])).unwrap();
 }

@@ -154,14 +154,32 @@ fn substepped_end(
     displacement: DVec2,
 ) -> (DVec2, Option<Blocker>, bool) {
     let substeps = (displacement.length() / max_substep_um).ceil();
+    // The discs near the whole path, gathered once (the grid does not change
+    // while the particle walks); a very long path scans at every sub-step.
+    let mut near = [(DVec2::ZERO, false); 48];
+    let gathered = task.grid().gather_along(
+        task.neighbours(),
+        row as u32,
+        (from, from + displacement),
+        &mut near,
+    );
     let mut end = from;
     for k in 1..=(substeps as u64) {
         // From the start each time, so that rounding does not accumulate.
         let trial = from + displacement * (k as f64 / substeps);
-        if let Some(blocker) = task
-            .grid()
-            .blocker(task.neighbours(), row as u32, row as u32, trial)
-        {
+        let blocker = match gathered {
+            Some(count) => task.grid().blocker_among(&near[..count], trial),
+            None => task
+                .grid()
+                .blocker(task.neighbours(), row as u32, row as u32, trial),
+        };
+        debug_assert_eq!(
+            blocker,
+            task.grid()
+                .blocker(task.neighbours(), row as u32, row as u32, trial),
+            "the gathered discs miss one"
+        );
+        if let Some(blocker) = blocker {
             return (end, Some(blocker), false);
         }
         end = trial;

@@ -292,6 +292,70 @@ impl GridGeometry {
         }
     }
 
+    /// The discs (other than row `own`) that could overlap a disc anywhere on
+    /// the segment from `from` to `to`: those in the cells of the segment's
+    /// bounding box widened by the contact distance, written into `out` as
+    /// `(position, pinned)`. Returns how many, or `None` when the box is too
+    /// wide for one word of the bitmap or they do not fit in `out` (then test
+    /// each point with [`blocker`](Self::blocker)).
+    pub fn gather_along(
+        &self,
+        o: &impl Occupancy,
+        own: u32,
+        (from, to): (DVec2, DVec2),
+        out: &mut [(DVec2, bool)],
+    ) -> Option<usize> {
+        let widen = DVec2::splat(self.contact_um);
+        let (lo_x, lo_y) = self.coords(from.min(to) - widen);
+        let (hi_x, hi_y) = self.coords(from.max(to) + widen);
+        let width = hi_x - lo_x + 1;
+        if width > 57 {
+            return None;
+        }
+        let n = self.cells_per_side;
+        let mut count = 0;
+        for y in lo_y..=hi_y {
+            let first = y * n + lo_x;
+            // Up to 57 bits as twelve five-bit reads would cost more: read the
+            // row segment five cells at a time.
+            let mut x = 0;
+            while x < width {
+                let mut bits = o.five_bits(first + x) & ((1u32 << (width - x).min(5)) - 1);
+                while bits != 0 {
+                    let b = bits.trailing_zeros() as usize;
+                    bits &= bits - 1;
+                    let slot = o.occupant(first + x + b);
+                    if slot == own.wrapping_add(1) {
+                        continue;
+                    }
+                    if count == out.len() {
+                        return None;
+                    }
+                    out[count] = (o.position(slot - 1), o.state(slot - 1).is_pinned());
+                    count += 1;
+                }
+                x += 5;
+            }
+        }
+        Some(count)
+    }
+
+    /// What of `candidates` (from [`gather_along`](Self::gather_along))
+    /// overlaps a disc at `trial`: like [`blocker`](Self::blocker).
+    #[inline]
+    pub fn blocker_among(&self, candidates: &[(DVec2, bool)], trial: DVec2) -> Option<Blocker> {
+        let mut found = None;
+        for &(p, pinned) in candidates {
+            if (p - trial).length_squared() < self.contact_squared {
+                if pinned {
+                    return Some(Blocker::Pinned);
+                }
+                found = Some(Blocker::Free);
+            }
+        }
+        found
+    }
+
     /// The particle nearest to `centre` (excluding row `row`) among those for
     /// which `accept(state)` holds, with centre distance at most `reach_um`;
     /// returns its row and distance. Walks square rings of cells outwards and

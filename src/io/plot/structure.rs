@@ -236,7 +236,11 @@ impl Structure<'_> {
         let windows = self.inset_centres(window_um);
         let scale = self.scale();
         let centre = (w as f64 / 2.0, w as f64 / 2.0 + 40.0);
-        for ((area, c), label) in [top, bottom].iter().zip(windows).zip(["ring edge", "inner front"]) {
+        for ((area, c), label) in [top, bottom]
+            .iter()
+            .zip(windows)
+            .zip(["ring edge", "inner front"])
+        {
             // The window's outline on the map.
             let corner = |dx: f64, dy: f64| {
                 (
@@ -250,7 +254,12 @@ impl Structure<'_> {
                 BLUE.stroke_width(2),
             ))
             .map_err(plot_error)?;
-            self.draw_window(area, c, window_um, &format!("{label}: {window_um} um around ({:.0}, {:.0}) um", c.x, c.y))?;
+            self.draw_window(
+                area,
+                c,
+                window_um,
+                &format!("{label}: {window_um} um around ({:.0}, {:.0}) um", c.x, c.y),
+            )?;
         }
         root.present().map_err(plot_error)?;
         Ok(())
@@ -261,7 +270,11 @@ impl Structure<'_> {
     /// from the densest 5-um ring of black and red particles to the first
     /// below 30% of it).
     fn inset_centres(&self, window_um: f64) -> [DVec2; 2] {
-        let outer = self.positions.iter().map(|p| p.length()).fold(0.0, f64::max);
+        let outer = self
+            .positions
+            .iter()
+            .map(|p| p.length())
+            .fold(0.0, f64::max);
         let bins = (outer / 5.0).ceil() as usize + 1;
         let mut pinned = vec![0usize; bins];
         for (p, s) in self.positions.iter().zip(self.states) {
@@ -275,7 +288,9 @@ impl Structure<'_> {
             .enumerate()
             .map(|(k, &c)| c as f64 / (k as f64 + 0.5))
             .collect();
-        let peak = (0..bins).max_by(|&a, &b| density[a].total_cmp(&density[b])).unwrap_or(0);
+        let peak = (0..bins)
+            .max_by(|&a, &b| density[a].total_cmp(&density[b]))
+            .unwrap_or(0);
         let front = (0..=peak)
             .rev()
             .find(|&k| density[k] < 0.3 * density[peak])
@@ -299,8 +314,12 @@ impl Structure<'_> {
         let side = w.min(h.saturating_sub(40)) as f64 - 20.0;
         let scale = side / window_um;
         let origin = (10.0 + side / 2.0, 40.0 + side / 2.0);
-        area.draw(&Text::new(caption.to_string(), (10, 10), ("sans-serif", 18).into_font()))
-            .map_err(plot_error)?;
+        area.draw(&Text::new(
+            caption.to_string(),
+            (10, 10),
+            ("sans-serif", 18).into_font(),
+        ))
+        .map_err(plot_error)?;
         let radius = (self.particle_radius_um * scale).round().max(1.0) as i32;
         let half = window_um / 2.0 + self.particle_radius_um;
         for (p, s) in self.positions.iter().zip(self.states) {
@@ -308,12 +327,21 @@ impl Structure<'_> {
             if d.x.abs() > half || d.y.abs() > half {
                 continue;
             }
-            let px = ((origin.0 + d.x * scale).round() as i32, (origin.1 - d.y * scale).round() as i32);
+            let px = (
+                (origin.0 + d.x * scale).round() as i32,
+                (origin.1 - d.y * scale).round() as i32,
+            );
             area.draw(&Circle::new(px, radius, state_colour(*s).filled()))
                 .map_err(plot_error)?;
         }
-        let lo = ((origin.0 - side / 2.0) as i32, (origin.1 - side / 2.0) as i32);
-        let hi = ((origin.0 + side / 2.0) as i32, (origin.1 + side / 2.0) as i32);
+        let lo = (
+            (origin.0 - side / 2.0) as i32,
+            (origin.1 - side / 2.0) as i32,
+        );
+        let hi = (
+            (origin.0 + side / 2.0) as i32,
+            (origin.1 + side / 2.0) as i32,
+        );
         area.draw(&Rectangle::new([lo, hi], BLUE.stroke_width(2)))
             .map_err(plot_error)?;
         Ok(())
