@@ -22,14 +22,9 @@ pub const CERTIFICATE_REACH_CONTACTS: f64 = 2.25;
 /// How far (along each axis) a capillary jump reads or writes from the
 /// particle it moves, um: the reach, plus the landing's block or the
 /// certificates cleared around it, whichever reaches farther.
-pub fn capillary_halo_um(
-    reach_um: f64,
-    contact_um: f64,
-    grid: &crate::model::grid::GridGeometry,
-) -> f64 {
-    reach_um
-        + (CERTIFICATE_REACH_CONTACTS * contact_um + grid.side_um()).max(grid.block_reach_um())
-        + grid.side_um()
+pub fn capillary_halo_um(reach_um: f64, contact_um: f64, cell_um: f64) -> f64 {
+    let block = crate::model::grid::GridGeometry::block_reach_for(cell_um);
+    reach_um + (CERTIFICATE_REACH_CONTACTS * contact_um + cell_um).max(block) + cell_um
 }
 
 /// For each black particle `i`, finds the nearest other black or red particle
@@ -47,7 +42,7 @@ pub fn attract_capillary(
     let clear_um = CERTIFICATE_REACH_CONTACTS * contact_um;
     // A jump reads within R_n (the ring walk one cell beyond), checks its
     // landing's block and clears certificates around it.
-    let halo_um = capillary_halo_um(reach_um, contact_um, context.grid.geometry());
+    let halo_um = capillary_halo_um(reach_um, contact_um, context.grid.geometry().side_um());
     let mut units = vec![(); context.domains.count()];
     context.sweep(&mut particles, halo_um, &mut units, false, |task, _| {
         for row in task.rows() {

@@ -7,7 +7,6 @@ use common::*;
 use deposit::model::components::ColourState;
 use deposit::scene::derive;
 use deposit::scene::parse_scene;
-use deposit::sim::setup::build_world;
 use proptest::prelude::*;
 
 fn scene_text(
@@ -94,14 +93,16 @@ fn near_close_packed_start_runs_and_beyond_is_refused_with_how_many_fit() {
     assert!(pinned_at_end(&states));
     let crowded = parse_scene(
         &scene_text(20.0, 10.0, 1200, 0.35, 0.3, 2e-4, "adc"),
-        "crowded",
+        "crowded.ron",
     )
-    .unwrap();
-    let e = build_world(&crowded.scene, 1).unwrap_err().to_string();
-    let fit = derive(&crowded.scene).rsa_capacity;
+    .unwrap_err()
+    .to_string();
+    let fit = derive(&loaded.scene).rsa_capacity;
     assert!(
-        e.contains("1200 particles do not fit") && e.contains(&format!("at most about {fit}")),
-        "{e}"
+        crowded.contains("crowded.ron")
+            && crowded.contains("particles.count")
+            && crowded.contains(&format!("at most about {fit}")),
+        "{crowded}"
     );
 }
 
@@ -146,15 +147,26 @@ fn a_particle_too_large_for_the_film_is_refused() {
 }
 
 #[test]
-fn dt_not_dividing_t_max_rounds_to_the_nearest_tick_count() {
-    let loaded = parse_scene(
+fn dt_must_divide_t_max_into_whole_ticks() {
+    // 0.1 / 3e-4 = 333.33 ticks: the last tick would not end at t_max.
+    let e = parse_scene(
         &scene_text(12.0, 10.0, 100, 0.35, 0.1, 3e-4, "adc"),
-        "round",
+        "round.ron",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("round.ron") && e.contains("time_step_s") && e.contains("333 ticks"),
+        "{e}"
+    );
+    // Within 1% of a whole tick count is accepted and rounded.
+    let near = parse_scene(
+        &scene_text(12.0, 10.0, 100, 0.35, 0.1, 1.0001e-3, "adc"),
+        "near",
     )
     .unwrap();
-    // 0.1 / 3e-4 = 333.33 ticks -> 333.
-    assert_eq!(derive(&loaded.scene).total_ticks, 333);
-    assert!(pinned_at_end(&run_checked(&loaded, 10)));
+    assert_eq!(derive(&near.scene).total_ticks, 100);
+    assert!(pinned_at_end(&run_checked(&near, 10)));
     let e = parse_scene(
         &scene_text(12.0, 10.0, 100, 0.35, 0.1, 0.1, "adc"),
         "long-dt.ron",

@@ -165,15 +165,13 @@ fn impossible_values_name_field_line_and_valid_range() {
 #[test]
 fn too_many_particles_says_how_many_fit() {
     let text = GOOD.replacen("count: 100", "count: 40000", 1);
-    let scene = parse_scene(&text, "crowded.ron").unwrap().scene;
-    let Err(e) = deposit::sim::setup::build_world(&scene, 1) else {
-        panic!("40000 discs cannot fit")
-    };
-    let e = e.to_string();
+    let e = parse_scene(&text, "crowded.ron").unwrap_err().to_string();
+    assert!(e.starts_with("crowded.ron"), "{e}");
     assert_mentions(
         &e,
         &[
-            "40000 particles do not fit",
+            "particles.count",
+            "is 40000",
             "at most about",
             "lower particles.count",
         ],

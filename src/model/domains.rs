@@ -87,11 +87,8 @@ impl Domains {
     /// [`MIN_DOMAIN_SIDE_UM`]), for `count` particles, all rows in domain 0
     /// until the first [`renumber`](Self::renumber).
     pub fn new(grid: &GridGeometry, halo_um: f64, count: usize) -> Self {
-        // As many domains per side as fit at the smallest side, then equal
-        // domains tiling the grid (each at least that side).
-        let side = (4.0 * (halo_um + grid.side_um())).max(MIN_DOMAIN_SIDE_UM);
-        let smallest = (side / grid.side_um()).ceil() as usize;
-        let per_side = (grid.cells_per_side() / smallest).max(1);
+        let per_side =
+            Self::per_side_for(grid.cells_per_side() as f64, grid.side_um(), halo_um) as usize;
         let cells_per_domain = grid.cells_per_side().div_ceil(per_side);
         let mut position_of = Vec::with_capacity(per_side * per_side);
         let mut colour_ranges: [Range<usize>; 4] = Default::default();
@@ -128,6 +125,17 @@ impl Domains {
             renumber_due: true,
             permutation: Vec::with_capacity(count),
         }
+    }
+
+    /// Domains per side of a grid of `cells_per_side` cells of side
+    /// `cell_um`, for updates that reach `halo_um`: as many as fit at the
+    /// smallest side (at least [`MIN_DOMAIN_SIDE_UM`], at least four times the
+    /// halo plus a cell), then equal domains tiling the grid. In `f64`, for the
+    /// pre-flight estimate of grids too large to build.
+    pub fn per_side_for(cells_per_side: f64, cell_um: f64, halo_um: f64) -> f64 {
+        let side = (4.0 * (halo_um + cell_um)).max(MIN_DOMAIN_SIDE_UM);
+        let smallest = (side / cell_um).ceil();
+        (cells_per_side / smallest).floor().max(1.0)
     }
 
     /// Number of domains.

@@ -112,7 +112,7 @@ impl GridGeometry {
     /// Cells covering the square `[-half_width_um, half_width_um]^2`, plus the
     /// margin, for discs of radius `particle_radius_um`.
     pub fn new(half_width_um: f64, particle_radius_um: f64) -> Self {
-        let side_um = std::f64::consts::SQRT_2 * particle_radius_um * (1.0 - 1e-6);
+        let side_um = Self::cell_side_for(particle_radius_um);
         let cells_per_side = (2.0 * half_width_um / side_um).ceil() as usize + 2 * MARGIN_CELLS;
         let contact_um = 2.0 * particle_radius_um * (1.0 - OVERLAP_TOLERANCE);
         Self {
@@ -124,6 +124,18 @@ impl GridGeometry {
             contact_um,
             contact_squared: contact_um * contact_um,
         }
+    }
+
+    /// The side of a cell for discs of radius `particle_radius_um`, um: just
+    /// under `sqrt(2) r_p`, so a cell holds at most one disc.
+    pub fn cell_side_for(particle_radius_um: f64) -> f64 {
+        std::f64::consts::SQRT_2 * particle_radius_um * (1.0 - 1e-6)
+    }
+
+    /// How far (along each axis) the overlap scan of a trial position reads
+    /// for cells of side `side_um`: three cells.
+    pub fn block_reach_for(side_um: f64) -> f64 {
+        3.0 * side_um
     }
 
     /// Number of cells along one side.
@@ -144,7 +156,7 @@ impl GridGeometry {
     /// How far (along each axis) the overlap scan of a trial position reads,
     /// um: its 5 x 5 block lies within three cells of the point.
     pub fn block_reach_um(&self) -> f64 {
-        3.0 * self.side_um
+        Self::block_reach_for(self.side_um)
     }
 
     /// The largest margin a certificate may promise, um: `r_p`, so that a
@@ -466,13 +478,6 @@ impl CellGrid {
             cells: vec![EMPTY; n * n],
             bits: vec![0; bitmap_words(n * n)],
         }
-    }
-
-    /// Cells a grid of that size would hold (for the pre-flight estimate).
-    pub fn cells_for(half_width_um: f64, particle_radius_um: f64) -> f64 {
-        let side = std::f64::consts::SQRT_2 * particle_radius_um * (1.0 - 1e-6);
-        let n = (2.0 * half_width_um / side).ceil() + 2.0 * MARGIN_CELLS as f64;
-        n * n
     }
 
     /// The geometry.

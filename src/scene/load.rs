@@ -4,7 +4,8 @@
 use std::fmt;
 use std::path::Path;
 
-use super::schema::Scene;
+use super::schema::{Scene, expected_value};
+use super::text::{field_path_at, read_text_file, sanitize};
 use super::validate::validate;
 
 /// The built-in default scene (also `scenes/default.ron`).
@@ -75,12 +76,10 @@ pub(crate) fn ron_options() -> ron::Options {
 
 /// Parses and validates scene text; `origin` names it in errors.
 pub fn parse_scene(source: &str, origin: &str) -> Result<LoadedScene, SceneError> {
-    let scene: Scene = ron_options().from_str(source).map_err(|e| SceneError {
-        file: origin.to_string(),
-        field: None,
-        location: Some((e.span.start.line, e.span.start.col)),
-        message: describe_ron_error(&e.code),
-    })?;
+    let source = source.strip_prefix('\u{feff}').unwrap_or(source);
+    let scene: Scene = ron_options()
+        .from_str(source)
+        .map_err(|e| parse_error(origin, source, &e))?;
     validate(&scene, origin, source)?;
     Ok(LoadedScene {
         scene,
@@ -95,11 +94,11 @@ pub fn load_scene(path: Option<&Path>) -> Result<LoadedScene, SceneError> {
         None => parse_scene(DEFAULT_SCENE, DEFAULT_SCENE_NAME),
         Some(path) => {
             let origin = path.display().to_string();
-            let source = std::fs::read_to_string(path).map_err(|e| SceneError {
+            let source = read_text_file(path).map_err(|message| SceneError {
                 file: origin.clone(),
                 field: None,
                 location: None,
-                message: format!("cannot read the scene file: {e}"),
+                message: format!("cannot read the scene file: {message}"),
             })?;
             parse_scene(&source, &origin)
         }
@@ -116,14 +115,29 @@ pub fn to_ron(scene: &Scene) -> String {
         .expect("a Scene always serialises: it holds only numbers, strings and booleans")
 }
 
-fn describe_ron_error(code: &ron::Error) -> String {
+/// A located error for RON that does not parse as a scene: the field at the
+/// error's position, what is wrong, and what that field accepts.
+pub(crate) fn parse_error(origin: &str, source: &str, e: &ron::error::SpannedError) -> SceneError {
+    let (line, col) = (e.span.start.line, e.span.start.col);
+    let field = field_path_at(source, line, col);
+    SceneError {
+        file: origin.to_string(),
+        location: Some((line, col)),
+        message: describe_ron_error(&e.code, field.as_deref()),
+        field,
+    }
+}
+
+fn describe_ron_error(code: &ron::Error, field: Option<&str>) -> String {
+    let hint = field.and_then(expected_value);
     match code {
         ron::Error::NoSuchStructField {
             expected,
             found,
             outer,
         } => format!(
-            "unknown field `{found}`{}; valid fields are: {}",
+            "unknown field `{}`{}; valid fields are: {}",
+            sanitize(found, 40),
             outer
                 .as_ref()
                 .map(|o| format!(" in `{o}`"))
@@ -137,7 +151,15 @@ fn describe_ron_error(code: &ron::Error) -> String {
                 .map(|o| format!(" in `{o}`"))
                 .unwrap_or_default()
         ),
-        other => format!("{other} (see scenes/default.ron for a complete, commented scene)"),
+        other => {
+            let what = sanitize(&other.to_string(), 120);
+            match hint {
+                Some(hint) => format!("{what}: the value must be {hint}"),
+                None => format!(
+                    "{what} (is this a scene? see scenes/default.ron for a complete, commented one)"
+                ),
+            }
+        }
     }
 }
 

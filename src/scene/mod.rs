@@ -14,6 +14,7 @@ pub mod derived;
 pub mod load;
 pub mod overrides;
 pub mod schema;
+pub mod text;
 mod validate;
 
 pub use derived::{Derived, derive};

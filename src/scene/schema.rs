@@ -267,6 +267,42 @@ pub fn repeat_seed(seed: u64, repeat: u32) -> u64 {
     )
 }
 
+/// What a field accepts, for parse errors located at it (the validators
+/// say it again for values that parse but are out of range).
+pub fn expected_value(field: &str) -> Option<&'static str> {
+    Some(match field {
+        "name" => "a short name in quotes, one path component: \"adc-1s\"",
+        "particles.count" => {
+            "a whole number of particles, from 1 to 2147483647 (no sign, no decimal point)"
+        }
+        "seed" => "a whole number from 0 to 18446744073709551615",
+        "repeats" => "a whole number of repeats, from 1 to 1000000",
+        "outputs.profile_bins" => "a whole number of bins, from 1 to 100000",
+        "outputs.front_samples" => "a whole number of samples, from 100 to 1000000",
+        "outputs.animation_frames" => "a whole number of frames, from 2 to 1000",
+        "outputs.trajectory.every_ticks" => "a whole number of ticks, at least 1",
+        "outputs.profile_times" => "a list of fractions of t_max in [0, 1]: [0.5, 1.0]",
+        "outputs.trajectory.formats" => "a list of Xyz and Gsd: [Xyz, Gsd]",
+        "diffusion.step" => "Paper or Planar",
+        "effects.diffusion"
+        | "effects.advection"
+        | "effects.capillary_attraction"
+        | "outputs.picture"
+        | "outputs.final_positions"
+        | "numerics.stop_when_frozen" => "true or false",
+        f if f.ends_with("_um")
+            || f.ends_with("_s")
+            || f.ends_with("_deg")
+            || f.ends_with("_rp")
+            || f.starts_with("materials.")
+            || f.ends_with("_per_s") =>
+        {
+            "a number, like 60.0 or 1e-4"
+        }
+        _ => return None,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -4,6 +4,7 @@
 
 use super::load::{SceneError, field_error};
 use super::schema::*;
+use super::text::{sanitize, show_number};
 use crate::model::physics;
 
 /// Where a scene came from, to build located errors.
@@ -26,7 +27,22 @@ impl Checker<'_> {
         } else {
             self.fail(
                 field,
-                format!("is {value}; must be a positive, finite number of {unit}"),
+                format!(
+                    "is {}; must be a positive, finite number of {unit}",
+                    show_number(value)
+                ),
+            )
+        }
+    }
+
+    /// A whole number `value` must lie in `lo..=hi`.
+    fn count_in(&self, field: &str, value: u64, (lo, hi): (u64, u64), what: &str) -> Checked {
+        if (lo..=hi).contains(&value) {
+            Ok(())
+        } else {
+            self.fail(
+                field,
+                format!("is {value}; must be from {lo} to {hi} {what}"),
             )
         }
     }
@@ -42,7 +58,10 @@ impl Checker<'_> {
         if valid(value) {
             Ok(())
         } else {
-            self.fail(field, format!("is {value}; must lie {range_text}"))
+            self.fail(
+                field,
+                format!("is {}; must lie {range_text}", show_number(value)),
+            )
         }
     }
 }
@@ -50,6 +69,7 @@ impl Checker<'_> {
 /// Checks every value against what the model can run.
 pub(super) fn validate(scene: &Scene, origin: &str, source: &str) -> Checked {
     let c = Checker { origin, source };
+    name(&c, &scene.name)?;
     droplet(&c, &scene.droplet)?;
     particles(&c, &scene.particles)?;
     time_step(&c, scene)?;
@@ -58,14 +78,68 @@ pub(super) fn validate(scene: &Scene, origin: &str, source: &str) -> Checked {
     if scene.repeats == 0 {
         return c.fail("repeats", "is 0; must be at least 1".into());
     }
+    c.count_in("repeats", scene.repeats as u64, (1, MAX_REPEATS), "repeats")?;
     outputs(&c, &scene.outputs)?;
     numerics(&c, &scene.numerics)?;
     materials(&c, &scene.materials)?;
-    fixing_radius(&c, scene)
+    fixing_radius(&c, scene)?;
+    fits_by_placement(&c, scene)
+}
+
+/// Random sequential addition jams at an area fraction of about 0.547: no
+/// more particles than that can be placed.
+fn fits_by_placement(c: &Checker, scene: &Scene) -> Checked {
+    let d = super::derived::derive(scene);
+    if scene.particles.count as u64 <= d.rsa_capacity {
+        return Ok(());
+    }
+    c.fail(
+        "particles.count",
+        format!(
+            "is {}; random sequential addition places at most about {} non-overlapping discs with \
+             centres in r <= R_f(0) - r_p = {} um: lower particles.count to {} or fewer, or enlarge the droplet",
+            scene.particles.count,
+            d.rsa_capacity,
+            show_number((d.placement_radius_um * 1e3).round() / 1e3),
+            d.rsa_capacity
+        ),
+    )
+}
+
+/// The most repeats of one run (each keeps its summary until the end).
+pub const MAX_REPEATS: u64 = 1_000_000;
+/// The most particles of one run (rows are 31-bit).
+pub const MAX_PARTICLES: u64 = (1 << 31) - 1;
+
+/// A name is one path component (the default output folder `runs/<name>`):
+/// letters, digits, `-`, `_`, `.`, `+`, `=`, `,`, not starting with a dot.
+fn name(c: &Checker, name: &str) -> Checked {
+    let allowed = |ch: char| ch.is_alphanumeric() || "-_.+=,".contains(ch);
+    let valid = !name.is_empty()
+        && name.chars().count() <= 100
+        && !name.starts_with('.')
+        && name.chars().all(allowed);
+    if valid {
+        return Ok(());
+    }
+    c.fail(
+        "name",
+        format!(
+            "is \"{}\"; must be one folder name of at most 100 letters, digits and - _ . + = , \
+             (no slash, not starting with a dot), such as \"adc-1s\"",
+            sanitize(name, 60)
+        ),
+    )
 }
 
 fn droplet(c: &Checker, d: &DropletSpec) -> Checked {
     c.positive("droplet.contact_radius_um", d.contact_radius_um, "um")?;
+    c.in_range(
+        "droplet.contact_radius_um",
+        d.contact_radius_um,
+        |v| v <= 1e6,
+        "at most 1e6 um (a metre: the model is of droplets)",
+    )?;
     c.in_range(
         "droplet.contact_angle_deg",
         d.contact_angle_deg,
@@ -82,7 +156,19 @@ fn particles(c: &Checker, p: &ParticleSpec) -> Checked {
             "is 0; a scene needs at least 1 particle".into(),
         );
     }
-    c.positive("particles.radius_um", p.radius_um, "um")
+    c.count_in(
+        "particles.count",
+        p.count as u64,
+        (1, MAX_PARTICLES),
+        "particles",
+    )?;
+    c.positive("particles.radius_um", p.radius_um, "um")?;
+    c.in_range(
+        "particles.radius_um",
+        p.radius_um,
+        |v| (1e-4..=1e4).contains(&v),
+        "in [1e-4, 1e4] um (colloids: paper 0.35)",
+    )
 }
 
 fn time_step(c: &Checker, scene: &Scene) -> Checked {
@@ -97,11 +183,26 @@ fn time_step(c: &Checker, scene: &Scene) -> Checked {
             ),
         );
     }
-    let ticks = (t_max / scene.time_step_s).round();
+    let ratio = t_max / scene.time_step_s;
+    let ticks = ratio.round();
     if ticks > 1e12 {
         return c.fail(
             "time_step_s",
             format!("gives {ticks:e} ticks; at most 1e12 are supported"),
+        );
+    }
+    // The run has round(t_max / dt) ticks; the last must end at t_max.
+    if (ratio - ticks).abs() > 0.01 {
+        return c.fail(
+            "time_step_s",
+            format!(
+                "is {} s, which does not divide droplet.drying_time_s = {} s into whole ticks \
+                 ({} of them); use {} s ({ticks} ticks)",
+                show_number(scene.time_step_s),
+                show_number(t_max),
+                show_number(ratio),
+                show_number(t_max / ticks)
+            ),
         );
     }
     Ok(())
@@ -111,17 +212,29 @@ fn diffusion(c: &Checker, scene: &Scene) -> Checked {
     if !scene.effects.diffusion {
         return Ok(());
     }
-    match &scene.diffusion {
-        None => c.fail(
+    let Some(spec) = &scene.diffusion else {
+        return c.fail(
             "effects.diffusion",
             "is true but the scene has no `diffusion: (diffusivity_um2_per_s: ..)` section".into(),
-        ),
-        Some(spec) => c.positive(
-            "diffusion.diffusivity_um2_per_s",
-            spec.diffusivity_um2_per_s,
-            "um^2/s",
-        ),
+        );
+    };
+    let field = "diffusion.diffusivity_um2_per_s";
+    c.positive(field, spec.diffusivity_um2_per_s, "um^2/s")?;
+    // One step must stay a step: no longer than the droplet.
+    let step = (spec.step.msd_factor() * spec.diffusivity_um2_per_s * scene.time_step_s).sqrt();
+    if step.is_finite() && step <= scene.droplet.contact_radius_um {
+        return Ok(());
     }
+    c.fail(
+        field,
+        format!(
+            "is {} um^2/s: one diffusion step sqrt({} D dt) = {} um is longer than the droplet's radius; \
+             lower it or time_step_s (paper: 0.2 um^2/s)",
+            show_number(spec.diffusivity_um2_per_s),
+            spec.step.msd_factor(),
+            show_number(step)
+        ),
+    )
 }
 
 fn capillary(c: &Checker, scene: &Scene) -> Checked {
@@ -160,6 +273,12 @@ fn outputs(c: &Checker, o: &OutputSpec) -> Checked {
             "is 0; must be at least 1 (paper: 20)".into(),
         );
     }
+    c.count_in(
+        "outputs.profile_bins",
+        o.profile_bins as u64,
+        (1, 100_000),
+        "bins",
+    )?;
     if o.front_samples < 100 {
         return c.fail(
             "outputs.front_samples",
@@ -167,6 +286,18 @@ fn outputs(c: &Checker, o: &OutputSpec) -> Checked {
                 "is {}; must be at least 100 (one sample per 1% of t_max)",
                 o.front_samples
             ),
+        );
+    }
+    c.count_in(
+        "outputs.front_samples",
+        o.front_samples as u64,
+        (100, 1_000_000),
+        "samples",
+    )?;
+    if o.profile_times.len() > 1000 {
+        return c.fail(
+            "outputs.profile_times",
+            format!("lists {} times; at most 1000", o.profile_times.len()),
         );
     }
     if let Some(frames) = o.animation_frames.filter(|f| !(2..=1000).contains(f)) {
@@ -192,8 +323,8 @@ fn numerics(c: &Checker, n: &NumericsSpec) -> Checked {
     c.in_range(
         "numerics.max_substep_rp",
         n.max_substep_rp,
-        |v| v > 0.0 && v <= 1.0,
-        "in (0, 1] (default 0.5)",
+        |v| (0.01..=1.0).contains(&v),
+        "in [0.01, 1] (default 0.5)",
     )
 }
 
@@ -238,7 +369,7 @@ fn fixing_radius(c: &Checker, scene: &Scene) -> Checked {
         return Ok(());
     }
     let shown = value
-        .map(|v| format!("{v:.4} um"))
+        .map(|v| format!("{} um", show_number((v * 1e4).round() / 1e4)))
         .unwrap_or_else(|| "not real".into());
     c.fail(
         "particles.radius_um",

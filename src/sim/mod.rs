@@ -4,6 +4,7 @@
 //! repeats of a scene in parallel ([`repeats`]).
 
 mod observer;
+pub mod preflight;
 pub mod repeats;
 pub mod run;
 pub mod setup;

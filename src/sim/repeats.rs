@@ -11,6 +11,7 @@ use crate::analysis::repeat::RepeatOutput;
 use crate::io::outputs::write_outputs;
 use crate::io::run_folder::{FolderKind, RunFolder};
 use crate::scene::{Scene, derive};
+use crate::sim::preflight::{Preflight, available_memory_bytes};
 use crate::sim::run::run_repeat;
 
 /// Runs every repeat of `scene` on a pool of `threads` threads. Returns the
@@ -54,6 +55,14 @@ pub fn run_to_folder(
     force: bool,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<(PathBuf, Ensemble)> {
+    // Refuse what cannot fit before touching anything.
+    let preflight = Preflight::of(scene);
+    let threads = preflight.threads(threads);
+    if let Some(available) = available_memory_bytes() {
+        preflight
+            .fits(threads, available)
+            .map_err(|e| anyhow::anyhow!("scene `{}`: {e}", scene.name))?;
+    }
     // The folder is created first so that trajectories can stream into it; it
     // only gets its final name once everything is written.
     let folder = RunFolder::create(target, force, FolderKind::Run)?;

@@ -60,15 +60,15 @@ impl std::error::Error for SetupError {}
 /// whatever the tick, um: a capillary jump's reach and landing, or one
 /// diffusion step plus the overlap scan's block. The domains are sized for
 /// it (advection's reach depends on the tick and is checked at each sweep).
-fn static_halo_um(scene: &Scene, derived: &Derived, grid: &GridGeometry) -> f64 {
+pub(crate) fn static_halo_um(scene: &Scene, derived: &Derived, cell_um: f64) -> f64 {
     let contact = 2.0 * scene.particles.radius_um;
     let capillary = match (scene.effects.capillary_attraction, scene.capillary) {
         (true, Some(c)) => {
-            crate::systems::attract_capillary::capillary_halo_um(c.reach_um, contact, grid)
+            crate::systems::attract_capillary::capillary_halo_um(c.reach_um, contact, cell_um)
         }
         _ => 0.0,
     };
-    capillary.max(derived.diffusion_step_um + grid.block_reach_um())
+    capillary.max(derived.diffusion_step_um + GridGeometry::block_reach_for(cell_um))
 }
 
 /// A world with every resource of the scene (the core ones always, each
@@ -87,7 +87,7 @@ fn empty_world(scene: &Scene, derived: &Derived, count: usize, seed: u64) -> Wor
         droplet.initial_fixing_radius_um + 2.0 * droplet.particle_radius_um,
         droplet.particle_radius_um,
     );
-    let halo_um = static_halo_um(scene, derived, grid.geometry());
+    let halo_um = static_halo_um(scene, derived, grid.geometry().side_um());
     let domains = Domains::new(grid.geometry(), halo_um, count);
     if scene.effects.diffusion {
         world.insert_resource(DiffusionStep {

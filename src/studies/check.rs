@@ -38,6 +38,7 @@ pub fn report(loaded: &LoadedScene) -> anyhow::Result<String> {
     geometry(&mut out, scene, &d);
     movement(&mut out, scene, &d);
     cost(&mut out, scene, &d);
+    needs(&mut out, scene);
     assessment(&mut out, scene);
     Ok(out)
 }
@@ -126,6 +127,36 @@ fn cost(out: &mut String, scene: &Scene, d: &Derived) {
         steps * scene.repeats as f64,
         scene.repeats
     );
+}
+
+/// The pre-flight estimate: memory, threads, time.
+fn needs(out: &mut String, scene: &Scene) {
+    use crate::sim::preflight::{Preflight, available_memory_bytes, bytes};
+    let p = Preflight::of(scene);
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let threads = p.threads(cores);
+    say!(
+        out,
+        "  grid                        {:.3e} cells ({} per world)",
+        p.cells,
+        bytes(p.world_bytes)
+    );
+    say!(
+        out,
+        "  memory                      about {} on {threads} threads ({})",
+        bytes(p.peak_bytes(threads)),
+        available_memory_bytes().map_or("available memory unknown".into(), |a| {
+            format!("{} available", bytes(a))
+        })
+    );
+    say!(
+        out,
+        "  run time                    about {:.0} s on {threads} threads (at 1e7 particle-steps/s per thread)",
+        p.estimated_seconds(threads)
+    );
+    if let Some(Err(e)) = available_memory_bytes().map(|a| p.fits(threads, a)) {
+        say!(out, "  WARNING: `deposit run` would refuse it: {e}");
+    }
 }
 
 /// The numerical warnings and validity estimates.

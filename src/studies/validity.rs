@@ -246,7 +246,7 @@ mod tests {
     fn paper(t_max: &str, dt: &str, radius: &str) -> Scene {
         let text = format!(
             "Scene(name: \"p\", droplet: (contact_radius_um: 60.0, contact_angle_deg: 10.0, drying_time_s: {t_max}), \
-             particles: (count: 9000, radius_um: {radius}), effects: (diffusion: true, advection: true, capillary_attraction: true), \
+             particles: (count: 1000, radius_um: {radius}), effects: (diffusion: true, advection: true, capillary_attraction: true), \
              diffusion: (diffusivity_um2_per_s: 0.2), capillary: (reach_um: 7.0), time_step_s: {dt}, seed: 1)"
         );
         parse_scene(&text, "p").unwrap().scene

@@ -1,0 +1,204 @@
+//! The pre-flight estimate of a run, before anything is allocated: the grid,
+//! the memory of the worlds in flight and of what each finished repeat keeps,
+//! the ticks and particle-steps, the threads worth using and the time it
+//! should take. `deposit check` prints it; `deposit run` refuses a scene that
+//! would not fit in the machine's available memory, naming the field to change.
+
+use crate::model::domains::Domains;
+use crate::model::grid::GridGeometry;
+use crate::scene::{Scene, derive};
+use crate::sim::setup::static_halo_um;
+
+/// Heap bytes of one particle in a world (measured, `BENCHMARKS.md`: 139 at
+/// 900k; a margin for the smaller worlds' fixed share).
+const WORLD_BYTES_PER_PARTICLE: f64 = 150.0;
+/// Bytes per grid cell: one word and one bit of the occupancy bitmap.
+const BYTES_PER_CELL: f64 = 4.0 + 1.0 / 8.0;
+/// Bytes per domain: its random stream and bookkeeping.
+const BYTES_PER_DOMAIN: f64 = 2600.0;
+/// Bytes per particle of a kept configuration (position and state, by id).
+const BYTES_PER_KEPT_PARTICLE: f64 = 17.0;
+/// Particle-steps per second of one thread, for the time estimate (the paper's
+/// ADC scene runs at 1.7e7, larger drops at about 6e6: `BENCHMARKS.md`).
+const STEPS_PER_SECOND_PER_THREAD: f64 = 1.0e7;
+/// The most threads a run starts, whatever is asked.
+pub const MAX_THREADS: usize = 256;
+
+/// What a run of a scene will need.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Preflight {
+    /// Cells of the grid.
+    pub cells: f64,
+    /// Domains of the most numerous colour: the parallelism of one repeat.
+    pub domains_per_colour: f64,
+    /// Heap bytes of one repeat's world.
+    pub world_bytes: f64,
+    /// Heap bytes a finished repeat keeps until the outputs are written.
+    pub record_bytes: f64,
+    /// Heap bytes of repeat 0's snapshots and animation frames.
+    pub pictures_bytes: f64,
+    /// Ticks of one repeat.
+    pub ticks: u64,
+    /// Particle-steps of the whole run.
+    pub particle_steps: f64,
+    /// Repeats.
+    pub repeats: usize,
+}
+
+impl Preflight {
+    /// The estimate for `scene` (a validated one).
+    pub fn of(scene: &Scene) -> Self {
+        let derived = derive(scene);
+        let d = derived.droplet;
+        let half_width = d.initial_fixing_radius_um + 2.0 * d.particle_radius_um;
+        let side = GridGeometry::cell_side_for(d.particle_radius_um);
+        let cells_per_side = (2.0 * half_width / side).ceil() + 4.0;
+        let cells = cells_per_side * cells_per_side;
+        let halo = static_halo_um(scene, &derived, side);
+        let per_side = Domains::per_side_for(cells_per_side, side, halo);
+        let n = scene.particles.count as f64;
+        let o = &scene.outputs;
+        let kept = n * BYTES_PER_KEPT_PARTICLE;
+        let frames = o.animation_frames.unwrap_or(0) as f64
+            + if o.picture {
+                o.profile_times.len() as f64
+            } else {
+                0.0
+            };
+        Self {
+            cells,
+            domains_per_colour: (per_side / 2.0).ceil().powi(2),
+            world_bytes: n * WORLD_BYTES_PER_PARTICLE
+                + cells * BYTES_PER_CELL
+                + per_side * per_side * BYTES_PER_DOMAIN,
+            record_bytes: kept
+                + (o.profile_times.len() as f64 + 1.0) * o.profile_bins as f64 * 8.0
+                + (o.front_samples as f64 + 1.0) * 24.0,
+            pictures_bytes: frames * kept,
+            ticks: derived.total_ticks,
+            particle_steps: n * derived.total_ticks as f64 * scene.repeats as f64,
+            repeats: scene.repeats as usize,
+        }
+    }
+
+    /// The threads worth starting for `requested`: no more than the repeats
+    /// times the parallelism of one repeat, nor than [`MAX_THREADS`].
+    pub fn threads(&self, requested: usize) -> usize {
+        let work = self.repeats as f64 * self.domains_per_colour.max(1.0);
+        requested
+            .clamp(1, MAX_THREADS)
+            .min(work.min(MAX_THREADS as f64) as usize)
+    }
+
+    /// Peak heap bytes of a run on `threads` threads: the worlds in flight,
+    /// every repeat's record, and repeat 0's pictures.
+    pub fn peak_bytes(&self, threads: usize) -> f64 {
+        let in_flight = threads.min(self.repeats).max(1) as f64;
+        in_flight * self.world_bytes + self.repeats as f64 * self.record_bytes + self.pictures_bytes
+    }
+
+    /// About how long the run takes on `threads` threads, s.
+    pub fn estimated_seconds(&self, threads: usize) -> f64 {
+        self.particle_steps / (STEPS_PER_SECOND_PER_THREAD * threads.max(1) as f64)
+    }
+
+    /// `Err` with the numbers and the field to change when the run would
+    /// need more than `available_bytes`.
+    pub fn fits(&self, threads: usize, available_bytes: f64) -> Result<(), String> {
+        let need = self.peak_bytes(threads);
+        if need <= available_bytes {
+            return Ok(());
+        }
+        let in_flight = threads.min(self.repeats).max(1) as f64;
+        let parts = [
+            (
+                in_flight * self.cells * BYTES_PER_CELL,
+                "the grid covers the droplet in cells of about r_p: lower droplet.contact_radius_um or raise particles.radius_um",
+            ),
+            (
+                in_flight * (self.world_bytes - self.cells * BYTES_PER_CELL),
+                "lower particles.count, or run fewer repeats at once (--threads)",
+            ),
+            (
+                self.repeats as f64 * self.record_bytes,
+                "each repeat keeps its final configuration, profiles and front until the end: lower repeats, outputs.front_samples or outputs.profile_bins",
+            ),
+            (
+                self.pictures_bytes,
+                "repeat 0 keeps a configuration per picture: lower outputs.animation_frames or the number of outputs.profile_times",
+            ),
+        ];
+        let (_, advice) = parts
+            .iter()
+            .max_by(|a, b| a.0.total_cmp(&b.0))
+            .expect("four parts");
+        Err(format!(
+            "this run needs about {} of memory ({:.3e} grid cells, {} per world, {} per repeat kept) but {} are available; {advice}",
+            bytes(need),
+            self.cells,
+            bytes(self.world_bytes),
+            bytes(self.record_bytes),
+            bytes(available_bytes)
+        ))
+    }
+}
+
+/// A byte count with a unit.
+pub fn bytes(b: f64) -> String {
+    let units = ["B", "kB", "MB", "GB", "TB", "PB"];
+    let mut v = b;
+    let mut k = 0;
+    while v >= 1000.0 && k + 1 < units.len() {
+        v /= 1000.0;
+        k += 1;
+    }
+    format!("{v:.3} {}", units[k])
+}
+
+/// The machine's available memory, bytes (`MemAvailable` of `/proc/meminfo`),
+/// if known.
+pub fn available_memory_bytes() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::{apply_overrides, load_scene};
+
+    fn scene_with(sets: &[&str]) -> Scene {
+        let mut loaded = load_scene(None).unwrap();
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        apply_overrides(&mut loaded, &sets).unwrap();
+        loaded.scene
+    }
+
+    #[test]
+    fn a_huge_sparse_droplet_is_refused_for_its_grid() {
+        let p = Preflight::of(&scene_with(&[
+            "droplet.contact_radius_um=10000",
+            "particles.count=10",
+            "repeats=1",
+        ]));
+        // (2 R / (sqrt 2 r_p))^2 ~ 8e8 cells, about 3.3 GB.
+        assert!(p.cells > 7e8, "{}", p.cells);
+        let e = p.fits(1, 2e9).unwrap_err();
+        assert!(e.contains("droplet.contact_radius_um"), "{e}");
+        assert!(
+            Preflight::of(&load_scene(None).unwrap().scene)
+                .fits(2, 2e9)
+                .is_ok()
+        );
+    }
+
+    #[test]
+    fn threads_are_capped_at_the_work() {
+        let p = Preflight::of(&load_scene(None).unwrap().scene);
+        // The default scene: 2 repeats of one domain per colour.
+        assert_eq!(p.threads(100_000), 2);
+        assert_eq!(p.threads(0), 1);
+    }
+}
