@@ -22,6 +22,8 @@ fn set_overrides_fields_and_is_validated_like_the_file() {
             "droplet.drying_time_s=2.5".into(),
             "diffusion.step=Planar".into(),
             "outputs.profile_bins=7".into(),
+            // An optional section left out of the scene is created.
+            "outputs.trajectory.every_ticks=5".into(),
         ],
     )
     .unwrap();
@@ -31,11 +33,19 @@ fn set_overrides_fields_and_is_validated_like_the_file() {
         deposit::scene::StepConvention::Planar
     );
     assert_eq!(loaded.scene.outputs.profile_bins, 7);
+    assert_eq!(loaded.scene.outputs.trajectory.unwrap().every_ticks, 5);
     for (bad, expect) in [
         ("droplet.contact_angle_deg=95", "between 0 and 90"),
         ("droplet.colour=1", "unknown field `colour`"),
         ("droplet.drying_time_s=abc", "expected f64"),
-        ("nosuch.field=1", "no section `nosuch`"),
+        ("nosuch.field=1", "unknown field `nosuch`"),
+        // Regressions: a non-finite number became `null` ("invalid type:
+        // null"), and RON with a syntax error was silently taken as a string.
+        ("time_step_s=-inf", "not a finite number"),
+        ("time_step_s=NaN", "not a finite number"),
+        ("time_step_s=1e999", "not a finite number"),
+        ("outputs.profile_times=[0.5, inf]", "not a finite number"),
+        ("time_step_s=(1", "not a valid RON value"),
         ("seed", "path.to.field=value"),
     ] {
         let mut loaded = load_scene(None).unwrap();

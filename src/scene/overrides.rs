@@ -39,8 +39,9 @@ pub fn apply_overrides(loaded: &mut LoadedScene, overrides: &[String]) -> Result
             ));
         };
         let path = path.trim();
-        set_path(&mut tree, path, override_value(text.trim()))
-            .map_err(|message| fail(Some(path), message))?;
+        let value = override_value(text.trim())
+            .map_err(|message| fail(Some(path), format!("--set {item}: {message}")))?;
+        set_path(&mut tree, path, value).map_err(|message| fail(Some(path), message))?;
         // Check the key at once, so that a typo names itself.
         serde_json::from_value::<Scene>(tree.clone())
             .map_err(|e| fail(Some(path), format!("--set {item}: {e}")))?;
@@ -52,17 +53,39 @@ pub fn apply_overrides(loaded: &mut LoadedScene, overrides: &[String]) -> Result
 }
 
 /// The value of one override: an enum variant or name given as a bare word
-/// (`Planar`) is a string to serde; anything else is read as RON.
-fn override_value(text: &str) -> Value {
+/// (`Planar`) is a string to serde; anything else must be valid RON. A number
+/// that is not finite (`inf`, `NaN`, `1e999`) is refused here, because the
+/// JSON tree the overrides edit would silently turn it into `null`.
+fn override_value(text: &str) -> Result<Value, String> {
+    const NOT_FINITE: &str = "is not a finite number; give a finite value such as 1.5 or 2e-3";
     let bare_word = text.chars().next().is_some_and(|c| c.is_ascii_alphabetic())
         && text.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
         && !matches!(text, "true" | "false");
     if bare_word {
-        Value::String(text.to_string())
-    } else {
-        ron_options()
-            .from_str(text)
-            .unwrap_or_else(|_| Value::String(text.to_string()))
+        if matches!(text.to_ascii_lowercase().as_str(), "inf" | "infinity" | "nan") {
+            return Err(format!("`{text}` {NOT_FINITE}"));
+        }
+        return Ok(Value::String(text.to_string()));
+    }
+    let parsed: ron::Value = ron_options()
+        .from_str(text)
+        .map_err(|e| format!("`{text}` is not a valid RON value ({e}); quote text as \"...\""))?;
+    if !all_numbers_finite(&parsed) {
+        return Err(format!("`{text}` {NOT_FINITE}"));
+    }
+    ron_options()
+        .from_str(text)
+        .map_err(|e| format!("`{text}` is not a valid RON value ({e})"))
+}
+
+/// Whether every number inside a parsed RON value is finite.
+fn all_numbers_finite(value: &ron::Value) -> bool {
+    match value {
+        ron::Value::Number(number) => number.into_f64().is_finite(),
+        ron::Value::Seq(items) => items.iter().all(all_numbers_finite),
+        ron::Value::Map(map) => map.iter().all(|(k, v)| all_numbers_finite(k) && all_numbers_finite(v)),
+        ron::Value::Option(Some(inner)) => all_numbers_finite(inner),
+        _ => true,
     }
 }
 
@@ -82,14 +105,12 @@ fn set_path(tree: &mut Value, path: &str, value: Value) -> Result<(), String> {
             object.insert(part.to_string(), value);
             return Ok(());
         }
-        if !object.contains_key(*part) {
-            let valid: Vec<&str> = object.keys().map(|s| s.as_str()).collect();
-            return Err(format!(
-                "no section `{part}`; valid here: {}",
-                valid.join(", ")
-            ));
-        }
-        node = object.get_mut(*part).expect("checked above");
+        // An absent key may be an optional section left out (`trajectory`):
+        // create it, and let the schema check that follows name a typo and
+        // the fields that are valid there.
+        node = object
+            .entry(part.to_string())
+            .or_insert_with(|| Value::Object(Default::default()));
     }
     Ok(())
 }
