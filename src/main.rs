@@ -14,7 +14,8 @@ use deposit::scene::{
     Effect, LoadedScene, TrajectoryFormat, TrajectorySpec, apply_overrides, describe, disable,
     load_scene,
 };
-use deposit::sim::repeats::run_to_folder;
+use deposit::sim::control::{EXIT_INTERRUPTED, Interrupted, RunControl};
+use deposit::sim::repeats::{resume_folder, run_in_folder};
 
 /// The bench build counts heap bytes (`--features heap-profile`); the shipped
 /// binary uses the system allocator untouched.
@@ -39,6 +40,18 @@ struct Cli {
 enum Command {
     /// Run a scene (default: the built-in default scene) and write its outputs.
     Run(RunArgs),
+    /// Take up a run that stopped early (signal, --walltime) or crashed, from
+    /// the temporary folder it left (`.<name>.partial-<pid>`); its outputs go
+    /// where the run was to put them, exactly as if it had never stopped.
+    Resume {
+        /// The folder the stopped run left.
+        dir: PathBuf,
+        #[command(flatten)]
+        limits: LimitArgs,
+        /// Worker threads (default: all cores). Results do not depend on it.
+        #[arg(long)]
+        threads: Option<usize>,
+    },
     /// Validate a scene and print the schedule and derived quantities, without running it.
     Check {
         /// Scene file (RON); the built-in default scene when omitted.
@@ -152,6 +165,39 @@ impl OutputArgs {
     }
 }
 
+/// When a long run stops on its own and how often it saves itself.
+#[derive(clap::Args, Default)]
+struct LimitArgs {
+    /// Stop cleanly with a checkpoint after this much wall time (HH:MM:SS,
+    /// MM:SS or seconds), exiting with code 75; give a few minutes less than
+    /// the batch job's limit. `deposit resume` goes on.
+    #[arg(long, value_name = "HH:MM:SS", value_parser = deposit::sim::control::parse_wall_time)]
+    walltime: Option<std::time::Duration>,
+    /// Checkpoint every repeat in progress this often (HH:MM:SS, MM:SS or
+    /// seconds of wall time), so that a crash loses at most this much.
+    #[arg(long, value_name = "HH:MM:SS", default_value = "10:00", value_parser = deposit::sim::control::parse_wall_time)]
+    checkpoint_every: std::time::Duration,
+}
+
+impl LimitArgs {
+    /// The run control: these limits, and a stop on SIGINT or SIGTERM (a
+    /// second one ends the process at once).
+    fn control(&self) -> Result<RunControl> {
+        let control = RunControl {
+            deadline: self.walltime.map(|w| std::time::Instant::now() + w),
+            checkpoint_every: Some(self.checkpoint_every),
+            ..RunControl::default()
+        };
+        for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+            signal_hook::flag::register_conditional_shutdown(signal, 130, control.stop_requested.clone())
+                .context("cannot install the signal handler")?;
+            signal_hook::flag::register(signal, control.stop_requested.clone())
+                .context("cannot install the signal handler")?;
+        }
+        Ok(control)
+    }
+}
+
 /// An effect, as named by `--without`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 enum EffectArg {
@@ -179,6 +225,8 @@ struct RunArgs {
     scene: Option<PathBuf>,
     #[command(flatten)]
     output: OutputArgs,
+    #[command(flatten)]
+    limits: LimitArgs,
     /// Number of repeats (overrides the scene).
     #[arg(long)]
     repeats: Option<u32>,
@@ -207,6 +255,11 @@ fn main() -> ExitCode {
     {
         Command::Run(args) => run(args),
         Command::Check { scene, set } => check(scene, &set),
+        Command::Resume {
+            dir,
+            limits,
+            threads,
+        } => resume(&dir, &limits, threads),
         Command::Scenes => scenes(),
         Command::Sweep {
             sweep,
@@ -245,6 +298,10 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e) if e.downcast_ref::<Interrupted>().is_some() => {
+            eprintln!("{e:#}");
+            ExitCode::from(EXIT_INTERRUPTED as u8)
+        }
         Err(e) => {
             eprintln!("error: {e:#}");
             ExitCode::FAILURE
@@ -417,13 +474,42 @@ fn run(args: RunArgs) -> Result<()> {
         let now = done.fetch_add(ticks, Ordering::Relaxed) + ticks;
         bar.set_position(now);
     };
-    let (dir, ensemble) = run_to_folder(scene, threads, &target, args.output.force, &progress)
-        .with_context(|| format!("scene {}", loaded.origin))?;
+    let control = args.limits.control()?;
+    let (dir, ensemble) =
+        run_in_folder(scene, threads, &target, args.output.force, &control, &progress).map_err(
+            |e| match e.downcast_ref::<Interrupted>() {
+                Some(_) => e,
+                None => e.context(format!("scene {}", loaded.origin)),
+            },
+        )?;
     bar.finish_and_clear();
     emit(&deposit::io::report::run_summary(
         &loaded.origin,
         &ensemble.summary,
         &dir,
+    ));
+    Ok(())
+}
+
+fn resume(dir: &std::path::Path, limits: &LimitArgs, threads: Option<usize>) -> Result<()> {
+    let threads = OutputArgs {
+        threads,
+        ..OutputArgs::default()
+    }
+    .threads();
+    let control = limits.control()?;
+    let bar = progress_bar(0, format!("resuming {}", dir.display()));
+    let done = AtomicU64::new(0);
+    let progress = |ticks: u64| {
+        let now = done.fetch_add(ticks, Ordering::Relaxed) + ticks;
+        bar.set_position(now);
+    };
+    let (out, ensemble) = resume_folder(dir, threads, &control, &progress)?;
+    bar.finish_and_clear();
+    emit(&deposit::io::report::run_summary(
+        &dir.display().to_string(),
+        &ensemble.summary,
+        &out,
     ));
     Ok(())
 }

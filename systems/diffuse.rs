@@ -3,10 +3,10 @@
 
 use bevy_ecs::prelude::*;
 use glam::DVec2;
-use rand_mt::Mt64;
 
 use crate::model::components::ColourState;
 use crate::model::resources::{DiffusionStep, DomainStreams};
+use crate::model::stream::RandomStream;
 use crate::systems::movement::{FixingBand, apply_move, displace};
 use crate::systems::{MoveContext, ParticleColumns};
 
@@ -19,7 +19,7 @@ const I32_SCALE: f64 = 1.0 / 2_147_483_648.0;
 /// uniform in `[-pi, pi)`, without `sin`/`cos`, whose last bit differs between
 /// maths libraries (so runs stay bit-identical on every machine), and cheaper.
 #[inline]
-pub fn random_direction(rng: &mut Mt64) -> DVec2 {
+pub fn random_direction(rng: &mut RandomStream) -> DVec2 {
     loop {
         let bits = rng.next_u64();
         let x = (bits as u32 as i32) as f64 * I32_SCALE;
@@ -157,7 +157,7 @@ mod tests {
         // A chi-square test of the angle histogram (36 bins of 10 degrees):
         // normalising a point of the square without the rejection step would
         // put twice the density on the diagonals as on the axes.
-        let mut rng = Mt64::new(5);
+        let mut rng = RandomStream::seeded(5);
         let (n, bins) = (180_000, 36);
         let mut counts = vec![0u32; bins];
         for _ in 0..n {
@@ -205,7 +205,7 @@ mod tests {
     #[test]
     fn directions_are_uniform_on_the_circle() {
         // Mean of cos and sin over many draws vanishes within 5 standard errors.
-        let mut rng = Mt64::new(3);
+        let mut rng = RandomStream::seeded(3);
         let n = 200_000;
         let (mut sx, mut sy) = (0.0, 0.0);
         for _ in 0..n {

@@ -24,6 +24,8 @@ fn set_overrides_fields_and_is_validated_like_the_file() {
             "outputs.profile_bins=7".into(),
             // An optional section left out of the scene is created.
             "outputs.trajectory.every_ticks=5".into(),
+            // Enum variants inside a list (they became `null`).
+            "outputs.trajectory.formats=[Xyz, Gsd]".into(),
         ],
     )
     .unwrap();
@@ -33,7 +35,12 @@ fn set_overrides_fields_and_is_validated_like_the_file() {
         deposit::scene::StepConvention::Planar
     );
     assert_eq!(loaded.scene.outputs.profile_bins, 7);
-    assert_eq!(loaded.scene.outputs.trajectory.unwrap().every_ticks, 5);
+    let trajectory = loaded.scene.outputs.trajectory.unwrap();
+    assert_eq!(trajectory.every_ticks, 5);
+    assert_eq!(
+        trajectory.formats,
+        [deposit::scene::TrajectoryFormat::Xyz, deposit::scene::TrajectoryFormat::Gsd]
+    );
     for (bad, expect) in [
         ("droplet.contact_angle_deg=95", "between 0 and 90"),
         ("droplet.colour=1", "unknown field `colour`"),

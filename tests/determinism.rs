@@ -4,34 +4,12 @@
 mod common;
 
 use std::collections::BTreeMap;
+
+use common::outputs;
 use std::path::Path;
 
 use deposit::scene::Scene;
 use deposit::sim::repeats::run_to_folder;
-
-/// Every file of a run folder; `summary.json` without its `performance` (wall
-/// time) member, and per-repeat `ticks_stepped` removed where asked.
-fn outputs(dir: &Path, drop_ticks_stepped: bool) -> BTreeMap<String, Vec<u8>> {
-    let mut files = BTreeMap::new();
-    for entry in std::fs::read_dir(dir).unwrap() {
-        let path = entry.unwrap().path();
-        let name = path.file_name().unwrap().to_string_lossy().into_owned();
-        let mut bytes = std::fs::read(&path).unwrap();
-        if name == "summary.json" {
-            let mut v: serde_json::Value = serde_json::from_slice(&bytes).unwrap();
-            let obj = v.as_object_mut().unwrap();
-            assert!(obj.remove("performance").is_some());
-            if drop_ticks_stepped {
-                for r in obj["numerics"].as_array_mut().unwrap() {
-                    r.as_object_mut().unwrap().remove("ticks_stepped");
-                }
-            }
-            bytes = serde_json::to_vec_pretty(&v).unwrap();
-        }
-        files.insert(name, bytes);
-    }
-    files
-}
 
 fn run(scene: &Scene, threads: usize, dir: &Path) -> BTreeMap<String, Vec<u8>> {
     run_to_folder(scene, threads, dir, false, &|_| {}).unwrap();

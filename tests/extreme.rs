@@ -47,7 +47,7 @@ fn stiff_scene_steps_longer_than_a_particle_stay_correct() {
     .unwrap();
     let states = run_checked(&loaded, 1);
     assert!(pinned_at_end(&states));
-    let (repeats, _) = deposit::sim::repeats::run_scene(&loaded.scene, 1, None, &|_| {}).unwrap();
+    let (repeats, _) = deposit::sim::repeats::run_scene(&loaded.scene, 1, &|_| {}).unwrap();
     let counters = repeats[0].counters;
     assert!(
         counters.largest_displacement_um() > 0.35,

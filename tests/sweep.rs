@@ -89,3 +89,55 @@ fn local_sweep_and_row_workspace_agree() {
     }
     std::fs::remove_dir_all(&tmp).unwrap();
 }
+
+/// Writes `text` as a sweep file beside the tiny one's base and loads it.
+fn load_sweep(name: &str, text: &str) -> anyhow::Result<Vec<deposit::studies::sweep::Point>> {
+    let dir = std::env::temp_dir().join(format!("deposit-sweep-load-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(format!("{name}.ron"));
+    std::fs::write(&path, text).unwrap();
+    deposit::studies::sweep::load(&path).map(|(_, points)| points)
+}
+
+#[test]
+fn sweep_files_take_enum_values_and_refuse_what_cannot_run() {
+    // Regression: enum variants became `()` and every point failed.
+    let points = load_sweep(
+        "enums",
+        r#"Sweep(name: "e", base: "default", fields: [(field: "diffusion.step", values: [Planar, Paper])])"#,
+    )
+    .unwrap();
+    let steps: Vec<_> = points
+        .iter()
+        .map(|p| p.scene.scene.diffusion.unwrap().step)
+        .collect();
+    use deposit::scene::StepConvention::{Paper, Planar};
+    assert_eq!(steps, [Planar, Paper]);
+    assert_eq!(points[0].values[0].1, "Planar");
+    // 10^9 points: refused before any is built (it aborted on memory).
+    let many: Vec<String> = (0..1000).map(|k| format!("{}.0", k + 1)).collect();
+    let list = many.join(", ");
+    let e = load_sweep(
+        "many",
+        &format!(
+            r#"Sweep(name: "m", base: "default", fields: [(field: "droplet.drying_time_s", values: [{list}]), (field: "seed", values: [{list}]), (field: "repeats", values: [{list}])])"#
+        ),
+    )
+    .unwrap_err();
+    assert!(format!("{e:#}").contains("more than 100000 points"), "{e:#}");
+    // A plot of a number that does not exist: named, with the valid ones.
+    let e = load_sweep(
+        "plot",
+        r#"Sweep(name: "p", base: "default", fields: [(field: "seed", values: [1, 2])], plot: ["ring_sharpness"])"#,
+    )
+    .unwrap_err();
+    let e = format!("{e:#}");
+    assert!(e.contains("`ring_sharpness`") && e.contains("peak_density"), "{e}");
+    // A point whose value is invalid is named.
+    let e = load_sweep(
+        "bad",
+        r#"Sweep(name: "b", base: "default", fields: [(field: "droplet.contact_angle_deg", values: [10.0, 95.0])])"#,
+    )
+    .unwrap_err();
+    assert!(format!("{e:#}").contains("p1-contact_angle_deg=95"), "{e:#}");
+}

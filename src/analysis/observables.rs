@@ -131,7 +131,7 @@ pub fn index_of(name: &str) -> Option<usize> {
 
 /// The measured numbers of one repeat, in [`OBSERVABLES`] order (`None` where
 /// absent), plus whether a ring formed.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Observables {
     /// One value per entry of [`OBSERVABLES`].
     pub values: [Option<f64>; OBSERVABLES.len()],

@@ -2,13 +2,14 @@
 //! configuration, the numerical counters and the headline numbers.
 
 use glam::DVec2;
+use serde::{Deserialize, Serialize};
 
 use crate::analysis::observables::Observables;
 use crate::model::components::ColourState;
 use crate::model::resources::NumericsCounters;
 
 /// One sample of the fixing radius and the ring front.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct FrontSample {
     /// Time `j dt` after tick `j`, s.
     pub time_s: f64,
@@ -20,7 +21,7 @@ pub struct FrontSample {
 
 /// The configuration at one instant (kept for the evolution picture and the
 /// animation).
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Snapshot {
     /// Time as a fraction of `t_max`.
     pub time_fraction: f64,
@@ -31,7 +32,7 @@ pub struct Snapshot {
 }
 
 /// Everything one repeat produced.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RepeatOutput {
     /// Repeat number (0-based).
     pub repeat: u32,

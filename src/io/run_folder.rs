@@ -209,6 +209,13 @@ impl RunFolder {
             .to_string_lossy()
             .into_owned();
         let partial = parent.join(format!(".{name}.partial-{}", std::process::id()));
+        if partial.join("checkpoint").exists() {
+            bail!(
+                "{} holds a stopped run of an earlier process that had this process id; `deposit resume {}` takes it up (or delete it)",
+                partial.display(),
+                partial.display()
+            );
+        }
         if fs::symlink_metadata(&partial).is_ok() {
             // Our own pid's leftover: a crashed earlier process with this pid.
             fs::remove_dir_all(&partial)
@@ -221,6 +228,34 @@ impl RunFolder {
             replaces,
             owns_partial: true,
         })
+    }
+
+    /// Takes over the temporary folder `partial` of an earlier process (a
+    /// stopped run being resumed), to be moved to `target` when done; `target`
+    /// is checked as by [`Self::create`].
+    pub fn adopt(partial: &Path, target: &Path, force: bool, kind: FolderKind) -> Result<Self> {
+        let partial = fs::canonicalize(partial)
+            .with_context(|| format!("cannot open {}", partial.display()))?;
+        let canonical = resolve(target)?;
+        refuse_protected(&canonical, target)?;
+        let replaces = check_target(&canonical, target, force, kind)?;
+        Ok(Self {
+            target: canonical,
+            partial,
+            replaces,
+            // Whatever happens now, the earlier process's work is not deleted.
+            owns_partial: false,
+        })
+    }
+
+    /// The folder the outputs will be moved to.
+    pub fn target(&self) -> &Path {
+        &self.target
+    }
+
+    /// Leaves the temporary folder where it is (a stopped run, to be resumed).
+    pub fn keep(mut self) {
+        self.owns_partial = false;
     }
 
     /// Path of a file inside the (temporary) folder.

@@ -17,20 +17,38 @@
 //! Frames are written after ticks 0, K, 2K, ... and after the last tick.
 
 use std::fs::File;
-use std::io::{BufWriter, Write};
+use std::io::{BufWriter, Seek, SeekFrom, Write};
 use std::path::Path;
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
 use glam::DVec2;
 use hoomd_gsd::hoomd::{Dimensions, HoomdGsdFile};
 
+use serde::{Deserialize, Serialize};
+
 use crate::model::components::{ColourState, ParticleId, Position};
 use crate::scene::{TrajectoryFormat, TrajectorySpec};
+
+/// How far the trajectory files of a repeat had been written (kept in a
+/// checkpoint, so that a resumed run continues the files exactly).
+#[derive(Serialize, Deserialize, Clone, Copy, Debug, Default, PartialEq)]
+pub struct TrajectoryMark {
+    /// Bytes of `trajectory-<k>.xyz` (0 without one).
+    pub xyz_bytes: u64,
+    /// Frames of `trajectory-<k>.gsd` (0 without one).
+    pub gsd_frames: u64,
+}
 
 /// Open trajectory files of one repeat.
 pub struct TrajectoryWriter {
     xyz: Option<BufWriter<File>>,
     gsd: Option<HoomdGsdFile>,
+    /// GSD frames appended so far.
+    gsd_frames: u64,
+    /// GSD frames that are already in a reopened file (written after the
+    /// checkpoint, before a crash) and so are not appended again: the run is
+    /// deterministic, so they are the frames it would write.
+    gsd_frames_present: u64,
     box_side_um: f64,
     diameter_um: f64,
     every_ticks: u64,
@@ -79,32 +97,88 @@ impl TrajectoryWriter {
         particle_radius_um: f64,
         total_ticks: u64,
     ) -> Result<Self> {
-        let xyz = if spec.formats.contains(&TrajectoryFormat::Xyz) {
+        let mut writer = Self::create_none(spec, contact_radius_um, particle_radius_um, total_ticks);
+        if spec.formats.contains(&TrajectoryFormat::Xyz) {
             let path = dir.join(format!("trajectory-{repeat}.xyz"));
-            Some(BufWriter::new(File::create(&path).with_context(|| {
-                format!("cannot create {}", path.display())
-            })?))
-        } else {
-            None
-        };
-        let gsd = if spec.formats.contains(&TrajectoryFormat::Gsd) {
+            let file = File::create(&path).with_context(|| format!("cannot create {}", path.display()))?;
+            writer.xyz = Some(BufWriter::new(file));
+        }
+        if spec.formats.contains(&TrajectoryFormat::Gsd) {
             let path = dir.join(format!("trajectory-{repeat}.gsd"));
-            Some(
+            writer.gsd = Some(
                 HoomdGsdFile::create(&path)
                     .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", path.display()))?,
-            )
-        } else {
-            None
-        };
-        Ok(Self {
-            xyz,
-            gsd,
+            );
+        }
+        Ok(writer)
+    }
+
+    /// Reopens the files of repeat `repeat` in `dir` where a checkpoint
+    /// marked them: the XYZ file is cut back to its marked length, the GSD
+    /// file is appended to.
+    pub fn reopen(
+        dir: &Path,
+        repeat: u32,
+        spec: &TrajectorySpec,
+        (contact_radius_um, particle_radius_um): (f64, f64),
+        total_ticks: u64,
+        mark: TrajectoryMark,
+    ) -> Result<Self> {
+        let mut writer = Self::create_none(spec, contact_radius_um, particle_radius_um, total_ticks);
+        if spec.formats.contains(&TrajectoryFormat::Xyz) {
+            let path = dir.join(format!("trajectory-{repeat}.xyz"));
+            let reopen = || -> std::io::Result<File> {
+                let mut file = File::options().write(true).open(&path)?;
+                file.set_len(mark.xyz_bytes)?;
+                file.seek(SeekFrom::End(0))?;
+                Ok(file)
+            };
+            let file = reopen().with_context(|| format!("cannot reopen {}", path.display()))?;
+            writer.xyz = Some(BufWriter::new(file));
+        }
+        if spec.formats.contains(&TrajectoryFormat::Gsd) {
+            let path = dir.join(format!("trajectory-{repeat}.gsd"));
+            let cannot = |e: &dyn std::fmt::Display| anyhow::anyhow!("cannot reopen {}: {e}", path.display());
+            let present = hoomd_gsd::file_layer::GsdFile::open(&path, hoomd_gsd::file_layer::Mode::Read)
+                .map_err(|e| cannot(&e))?
+                .n_frames();
+            if present < mark.gsd_frames {
+                bail!("{} has {present} frames, fewer than the {} of its checkpoint", path.display(), mark.gsd_frames);
+            }
+            writer.gsd = Some(HoomdGsdFile::open(&path).map_err(|e| cannot(&e))?);
+            writer.gsd_frames = mark.gsd_frames;
+            writer.gsd_frames_present = present;
+        }
+        Ok(writer)
+    }
+
+    /// A writer with no file open yet.
+    fn create_none(spec: &TrajectorySpec, contact_radius_um: f64, particle_radius_um: f64, total_ticks: u64) -> Self {
+        Self {
+            xyz: None,
+            gsd: None,
+            gsd_frames: 0,
+            gsd_frames_present: 0,
             box_side_um: 2.2 * contact_radius_um,
             diameter_um: 2.0 * particle_radius_um,
             every_ticks: spec.every_ticks,
             total_ticks,
             frame: Frame::default(),
-        })
+        }
+    }
+
+    /// Writes everything buffered to disk and says how far the files go.
+    pub fn mark(&mut self) -> Result<TrajectoryMark> {
+        let mut mark = TrajectoryMark { xyz_bytes: 0, gsd_frames: self.gsd_frames };
+        if let Some(out) = &mut self.xyz {
+            out.flush()?;
+            out.get_ref().sync_data()?;
+            mark.xyz_bytes = out.get_mut().stream_position()?;
+        }
+        if let Some(gsd) = &mut self.gsd {
+            gsd.sync_all().map_err(|e| anyhow::anyhow!("syncing the GSD file: {e}"))?;
+        }
+        Ok(mark)
     }
 
     /// Whether a frame is due after `tick`.
@@ -146,7 +220,8 @@ impl TrajectoryWriter {
                 writeln!(out, "{} {} 0 {} {}", p.x, p.y, *s as u8, s.name())?;
             }
         }
-        if let Some(gsd) = &mut self.gsd {
+        self.gsd_frames += 1;
+        if let Some(gsd) = self.gsd.as_mut().filter(|_| self.gsd_frames > self.gsd_frames_present) {
             let gsd_error = |e: hoomd_gsd::hoomd::AppendError| {
                 anyhow::anyhow!("writing the GSD frame of tick {tick}: {e}")
             };

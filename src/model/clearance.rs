@@ -48,7 +48,7 @@ pub const NO_PARTNER: u32 = u32::MAX;
 
 /// Per-row certificate budgets and each domain's drift bound of the
 /// completed sweeps; present only when diffusion or advection moves particles.
-#[derive(Resource, Debug, Clone)]
+#[derive(Resource, Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Clearances {
     budget_um: Vec<f64>,
     partner: Vec<u32>,

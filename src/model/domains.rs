@@ -82,6 +82,26 @@ pub struct Domains {
 }
 
 impl Domains {
+    /// The first row of each domain, then the number of rows, and whether a
+    /// renumbering is due: the state a checkpoint keeps.
+    pub fn row_layout(&self) -> (&[u32], bool) {
+        (&self.row_starts, self.renumber_due)
+    }
+
+    /// Restores a layout saved by [`Self::row_layout`]; `false` (and no
+    /// change) unless it fits this decomposition and `count` rows.
+    pub fn restore_row_layout(&mut self, row_starts: &[u32], renumber_due: bool, count: usize) -> bool {
+        let fits = row_starts.len() == self.row_starts.len()
+            && row_starts.first() == Some(&0)
+            && row_starts.last() == Some(&(count as u32))
+            && row_starts.windows(2).all(|w| w[0] <= w[1]);
+        if fits {
+            self.row_starts.copy_from_slice(row_starts);
+            self.renumber_due = renumber_due;
+        }
+        fits
+    }
+
     /// The decomposition of `grid` for updates that reach at most `halo_um`
     /// (the allowance is at least that, and at least a quarter of
     /// [`MIN_DOMAIN_SIDE_UM`]), for `count` particles, all rows in domain 0

@@ -9,3 +9,4 @@ pub mod domains;
 pub mod grid;
 pub mod physics;
 pub mod resources;
+pub mod stream;

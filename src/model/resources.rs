@@ -4,6 +4,9 @@
 
 use bevy_ecs::prelude::Resource;
 use rand_mt::Mt64;
+use serde::{Deserialize, Serialize};
+
+use crate::model::stream::RandomStream;
 
 use crate::model::components::ColourState;
 
@@ -41,7 +44,7 @@ impl Clock {
 }
 
 /// The fixing radius and contact angle of the current tick (tick step 1).
-#[derive(Resource, Debug, Clone, Copy, PartialEq)]
+#[derive(Resource, Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct FixingRadius {
     /// `R_f(t)`, um.
     pub radius_um: f64,
@@ -66,7 +69,7 @@ impl SimRng {
 /// the domain's index (MODEL.md "Random numbers"); present only when
 /// diffusion draws from them.
 #[derive(Resource, Clone)]
-pub struct DomainStreams(pub Vec<Mt64>);
+pub struct DomainStreams(pub Vec<RandomStream>);
 
 impl DomainStreams {
     /// The streams of `domains` domains for the repeat seeded `seed`: domain
@@ -75,7 +78,7 @@ impl DomainStreams {
         Self(
             (0..domains as u64)
                 .map(|d| {
-                    Mt64::new(crate::model::physics::split_mix(
+                    RandomStream::seeded(crate::model::physics::split_mix(
                         seed ^ d.wrapping_mul(0xD1B5_4A32_D192_ED03),
                     ))
                 })
@@ -107,7 +110,7 @@ pub struct MoveLimits {
 }
 
 /// Counters of what the numerics had to do, per repeat (reported in `summary.json`).
-#[derive(Resource, Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Resource, Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct NumericsCounters {
     /// Square of the largest displacement asked for by one diffusion or
     /// advection move, um^2 (squared: the hot loop compares without a `sqrt`).
@@ -131,7 +134,7 @@ pub struct CaptureTicks(pub Vec<u32>);
 
 /// Particles per state after the transitions of the current tick, and whether
 /// anything changed during the tick (for the fixed-point stop).
-#[derive(Resource, Debug, Clone, Copy, Default, PartialEq)]
+#[derive(Resource, Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct TickActivity {
     /// Count per state, indexed by the state's integer code.
     pub counts: [u64; 4],

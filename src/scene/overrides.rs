@@ -67,6 +67,7 @@ fn override_value(text: &str) -> Result<Value, String> {
         }
         return Ok(Value::String(text.to_string()));
     }
+    let text = &quote_variants(text);
     let parsed: ron::Value = ron_options()
         .from_str(text)
         .map_err(|e| format!("`{text}` is not a valid RON value ({e}); quote text as \"...\""))?;
@@ -76,6 +77,59 @@ fn override_value(text: &str) -> Result<Value, String> {
     ron_options()
         .from_str(text)
         .map_err(|e| format!("`{text}` is not a valid RON value ({e})"))
+}
+
+/// `text` with each bare identifier that stands for a value (an enum variant
+/// such as `Xyz` in `[Xyz, Gsd]`) put in quotes: the JSON tree the overrides
+/// edit has no enums, and serde reads a variant from its name as a string.
+/// Struct names (`Foo(`), field names (`a:`), `true`, `false`, `None`,
+/// `Some` and text inside strings are left alone.
+pub fn quote_variants(text: &str) -> String {
+    let chars: Vec<char> = text.chars().collect();
+    let mut out = String::with_capacity(text.len() + 8);
+    let mut k = 0;
+    while k < chars.len() {
+        let c = chars[k];
+        if c == '"' {
+            // Copy a string literal whole, escapes included.
+            out.push(c);
+            k += 1;
+            while k < chars.len() {
+                out.push(chars[k]);
+                k += 1;
+                if chars[k - 1] == '\\' && k < chars.len() {
+                    out.push(chars[k]);
+                    k += 1;
+                } else if chars[k - 1] == '"' {
+                    break;
+                }
+            }
+            continue;
+        }
+        let starts_word = (c.is_ascii_alphabetic() || c == '_')
+            && (k == 0 || !(chars[k - 1].is_ascii_alphanumeric() || chars[k - 1] == '_' || chars[k - 1] == '.'));
+        if !starts_word {
+            out.push(c);
+            k += 1;
+            continue;
+        }
+        let end = (k..chars.len())
+            .find(|&j| !(chars[j].is_ascii_alphanumeric() || chars[j] == '_'))
+            .unwrap_or(chars.len());
+        let word: String = chars[k..end].iter().collect();
+        let next = chars[end..].iter().find(|c| !c.is_whitespace());
+        let keep = matches!(word.as_str(), "true" | "false" | "None" | "Some" | "inf" | "NaN")
+            || matches!(next, Some('(') | Some(':'));
+        if keep {
+            out.push_str(&word);
+        } else {
+            out.push('"');
+            out.push_str(&word);
+            out.push('"');
+        }
+        k = end;
+    }
+    out
 }
 
 /// Whether every number inside a parsed RON value is finite.

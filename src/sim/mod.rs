@@ -3,6 +3,8 @@
 //! run loop that samples the observables ([`run`], [`observer`]), and all
 //! repeats of a scene in parallel ([`repeats`]).
 
+pub mod checkpoint;
+pub mod control;
 mod observer;
 pub mod preflight;
 pub mod repeats;

@@ -8,6 +8,7 @@ use crate::model::physics;
 use crate::model::resources::Droplet;
 use crate::scene::Scene;
 use crate::sim::Particles;
+use crate::sim::checkpoint::ObserverState;
 
 /// Ticks after which observations are due: profile times and front samples.
 pub(super) struct SamplePlan {
@@ -76,6 +77,30 @@ impl<'a> Observer<'a> {
             },
             animation: Vec::new(),
         }
+    }
+
+    /// The samples so far, for a checkpoint.
+    pub(super) fn state(&self) -> ObserverState {
+        ObserverState {
+            profiles: self.profiles.clone(),
+            front: self.front.clone(),
+            next_front: self.next_front,
+            snapshots: self.snapshots.clone(),
+            animation: self.animation.clone(),
+        }
+    }
+
+    /// Takes up the samples of a checkpoint.
+    pub(super) fn restore(&mut self, state: ObserverState) -> Result<(), String> {
+        if state.profiles.len() != self.profiles.len() || state.next_front > self.plan.front_ticks.len() {
+            return Err("its samples do not fit the scene's outputs".into());
+        }
+        self.profiles = state.profiles;
+        self.front = state.front;
+        self.next_front = state.next_front;
+        self.snapshots = state.snapshots;
+        self.animation = state.animation;
+        Ok(())
     }
 
     /// Records whatever is due after tick `tick` from the cell list's mirror.

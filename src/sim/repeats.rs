@@ -1,49 +1,94 @@
 //! All repeats of a scene, in parallel: each repeat is sequential and owns its
 //! world and random stream, so the results do not depend on the thread count.
+//! In a run folder, each finished repeat is saved as it finishes and each
+//! repeat in progress is checkpointed when the run control asks, so that a
+//! stopped or crashed run is taken up again by [`resume_folder`].
 
+use std::fs;
 use std::path::{Path, PathBuf};
-
-use anyhow::Result;
 use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
 
 use crate::analysis::ensemble::{Ensemble, Performance, aggregate};
 use crate::analysis::repeat::RepeatOutput;
 use crate::io::outputs::write_outputs;
 use crate::io::run_folder::{FolderKind, RunFolder};
-use crate::scene::{Scene, derive};
+use crate::scene::{Scene, derive, parse_scene, to_ron};
+use crate::sim::checkpoint::{self, checkpoint_dir};
+use crate::sim::control::{Interrupted, RunControl};
 use crate::sim::preflight::{Preflight, available_memory_bytes};
-use crate::sim::run::run_repeat;
+use crate::sim::run::{RepeatResult, run_repeat_in};
 
-/// Runs every repeat of `scene` on a pool of `threads` threads. Returns the
-/// repeats in order and the timing.
+/// Runs every repeat of `scene` on a pool of `threads` threads, with no run
+/// folder. Returns the repeats in order and the timing.
 pub fn run_scene(
     scene: &Scene,
     threads: usize,
-    trajectory_dir: Option<&Path>,
     progress: &(dyn Fn(u64) + Sync),
-) -> anyhow::Result<(Vec<RepeatOutput>, Performance)> {
+) -> Result<(Vec<RepeatOutput>, Performance)> {
+    let (results, performance) =
+        run_repeats(scene, threads, None, &RunControl::default(), progress)?;
+    let repeats = results
+        .into_iter()
+        .map(|r| match r {
+            RepeatResult::Finished(output) => *output,
+            RepeatResult::Stopped => unreachable!("no folder: nothing stops early"),
+        })
+        .collect();
+    Ok((repeats, performance))
+}
+
+/// Every repeat of `scene`, each taken from the run folder `folder` when it
+/// finished there before, resumed from its checkpoint when it has one, or
+/// run from the start.
+fn run_repeats(
+    scene: &Scene,
+    threads: usize,
+    folder: Option<&Path>,
+    control: &RunControl,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<(Vec<RepeatResult>, Performance)> {
     use rayon::prelude::*;
     let started = Instant::now();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()?;
-    let repeats: anyhow::Result<Vec<RepeatOutput>> = pool.install(|| {
-        (0..scene.repeats)
-            .into_par_iter()
-            .map(|k| run_repeat(scene, k, trajectory_dir, progress))
-            .collect()
+    let total_ticks = derive(scene).total_ticks;
+    let one = |k: u32| -> Result<RepeatResult> {
+        let Some(dir) = folder else {
+            return run_repeat_in(scene, k, None, control, progress);
+        };
+        let done = checkpoint::done_path(dir, k);
+        if done.exists() {
+            progress(total_ticks);
+            return Ok(RepeatResult::Finished(Box::new(checkpoint::load(&done, scene)?)));
+        }
+        let started = checkpoint::state_path(dir, k).exists();
+        if !started && control.should_stop(0) {
+            return Ok(RepeatResult::Stopped);
+        }
+        run_repeat_in(scene, k, folder, control, progress)
+    };
+    let resumed = folder.is_some_and(|dir| {
+        (0..scene.repeats).any(|k| {
+            checkpoint::done_path(dir, k).exists() || checkpoint::state_path(dir, k).exists()
+        })
     });
-    let repeats = repeats?;
+    let results: Result<Vec<RepeatResult>> =
+        pool.install(|| (0..scene.repeats).into_par_iter().map(one).collect());
+    let results = results?;
     let wall_time_s = started.elapsed().as_secs_f64();
     let particle_steps =
-        scene.particles.count as f64 * derive(scene).total_ticks as f64 * scene.repeats as f64;
+        scene.particles.count as f64 * total_ticks as f64 * scene.repeats as f64;
     let performance = Performance {
         wall_time_s,
         threads,
         particle_steps,
         particle_steps_per_second: particle_steps / wall_time_s,
+        resumed,
     };
-    Ok((repeats, performance))
+    Ok((results, performance))
 }
 
 /// Runs every repeat of `scene` and writes the outputs to `target` atomically.
@@ -55,7 +100,66 @@ pub fn run_to_folder(
     force: bool,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<(PathBuf, Ensemble)> {
-    // Refuse what cannot fit before touching anything.
+    run_in_folder(scene, threads, target, force, &RunControl::default(), progress)
+}
+
+/// [`run_to_folder`] under `control`: a run it stops returns an
+/// [`Interrupted`] error, and its temporary folder is kept for `deposit resume`.
+pub fn run_in_folder(
+    scene: &Scene,
+    threads: usize,
+    target: &Path,
+    force: bool,
+    control: &RunControl,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<(PathBuf, Ensemble)> {
+    let threads = preflight(scene, threads)?;
+    // The folder is created first so that trajectories can stream into it; it
+    // only gets its final name once everything is written.
+    let folder = RunFolder::create(target, force, FolderKind::Run)?;
+    let setup = || -> Result<()> {
+        let dir = checkpoint_dir(folder.partial_dir());
+        fs::create_dir(&dir)?;
+        fs::write(dir.join("scene.ron"), to_ron(scene))?;
+        fs::write(dir.join("target"), target_record(folder.target(), force))?;
+        Ok(())
+    };
+    setup().with_context(|| format!("cannot prepare {}", folder.partial_dir().display()))?;
+    continue_in(folder, scene, threads, control, progress)
+}
+
+/// Takes up the run whose temporary folder is `dir` (left by a stopped or
+/// crashed `deposit run`): finished repeats are kept, checkpointed ones go on
+/// from their checkpoint, and the outputs go where the run was to put them.
+pub fn resume_folder(
+    dir: &Path,
+    threads: usize,
+    control: &RunControl,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<(PathBuf, Ensemble)> {
+    let checkpoints = checkpoint_dir(dir);
+    let scene_path = checkpoints.join("scene.ron");
+    if !scene_path.is_file() {
+        bail!(
+            "{} is not a stopped run: it has no {}/scene.ron (a stopped or crashed run leaves a folder `.<name>.partial-<pid>` beside its target)",
+            dir.display(),
+            checkpoint::CHECKPOINT_DIR
+        );
+    }
+    let text = fs::read_to_string(&scene_path)
+        .with_context(|| format!("cannot read {}", scene_path.display()))?;
+    let scene = parse_scene(&text, &scene_path.display().to_string())?.scene;
+    let record = fs::read_to_string(checkpoints.join("target"))
+        .with_context(|| format!("cannot read {}/target", checkpoints.display()))?;
+    let (target, force) = parse_target_record(&record)
+        .with_context(|| format!("{}/target is damaged", checkpoints.display()))?;
+    let threads = preflight(&scene, threads)?;
+    let folder = RunFolder::adopt(dir, &target, force, FolderKind::Run)?;
+    continue_in(folder, &scene, threads, control, progress)
+}
+
+/// Refuses what cannot fit before touching anything; the threads to use.
+fn preflight(scene: &Scene, threads: usize) -> Result<usize> {
     let preflight = Preflight::of(scene);
     let threads = preflight.threads(threads);
     if let Some(available) = available_memory_bytes() {
@@ -63,20 +167,93 @@ pub fn run_to_folder(
             .fits(threads, available)
             .map_err(|e| anyhow::anyhow!("scene `{}`: {e}", scene.name))?;
     }
-    // The folder is created first so that trajectories can stream into it; it
-    // only gets its final name once everything is written.
-    let folder = RunFolder::create(target, force, FolderKind::Run)?;
-    let result = run_scene(scene, threads, Some(folder.partial_dir()), progress).and_then(
-        |(repeats, performance)| {
-            let ensemble = aggregate(scene, &repeats, performance);
-            write_outputs(&folder, scene, &repeats, &ensemble).map(|_| ensemble)
-        },
-    );
-    match result {
-        Ok(ensemble) => Ok((folder.commit()?, ensemble)),
-        Err(e) => {
-            folder.abandon();
-            Err(e)
+    Ok(threads)
+}
+
+/// Runs (or takes up) the repeats in `folder`, then writes the outputs and
+/// moves the folder into place; keeps the folder when the run stops early or
+/// fails with repeats worth keeping.
+fn continue_in(
+    folder: RunFolder,
+    scene: &Scene,
+    threads: usize,
+    control: &RunControl,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<(PathBuf, Ensemble)> {
+    let dir = folder.partial_dir().to_path_buf();
+    let result = run_repeats(scene, threads, Some(&dir), control, progress);
+    let (results, performance) = match result {
+        Ok(r) => r,
+        Err(e) => return Err(keep_if_worth_it(folder, e)),
+    };
+    let finished = results
+        .iter()
+        .filter(|r| matches!(r, RepeatResult::Finished(_)))
+        .count() as u32;
+    if finished < scene.repeats {
+        folder.keep();
+        return Err(Interrupted {
+            folder: dir,
+            finished: (finished, scene.repeats),
         }
+        .into());
     }
+    let repeats: Vec<RepeatOutput> = results
+        .into_iter()
+        .filter_map(|r| match r {
+            RepeatResult::Finished(output) => Some(*output),
+            RepeatResult::Stopped => None,
+        })
+        .collect();
+    let ensemble = aggregate(scene, &repeats, performance);
+    let written = write_outputs(&folder, scene, &repeats, &ensemble).and_then(|()| {
+        fs::remove_dir_all(checkpoint_dir(&dir))
+            .with_context(|| format!("cannot remove {}", checkpoint_dir(&dir).display()))
+    });
+    match written {
+        Ok(()) => Ok((folder.commit()?, ensemble)),
+        Err(e) => Err(keep_if_worth_it(folder, e)),
+    }
+}
+
+/// After a failure: keeps the temporary folder when it holds finished
+/// repeats or checkpoints (and says so), removes it otherwise.
+fn keep_if_worth_it(folder: RunFolder, error: anyhow::Error) -> anyhow::Error {
+    let dir = folder.partial_dir().to_path_buf();
+    let saved = fs::read_dir(checkpoint_dir(&dir))
+        .map(|entries| {
+            entries.flatten().any(|e| {
+                let name = e.file_name();
+                let name = name.to_string_lossy();
+                name.ends_with(".done") || name.ends_with(".state")
+            })
+        })
+        .unwrap_or(false);
+    if saved {
+        folder.keep();
+        error.context(format!(
+            "the finished repeats and checkpoints are kept in {}; after fixing the cause, `deposit resume {}` goes on",
+            dir.display(),
+            dir.display()
+        ))
+    } else {
+        folder.abandon();
+        error
+    }
+}
+
+/// The `checkpoint/target` file: the target's path, then whether `--force` was given.
+fn target_record(target: &Path, force: bool) -> String {
+    format!("{}\n{}\n", target.display(), if force { "force" } else { "no-force" })
+}
+
+fn parse_target_record(text: &str) -> Result<(PathBuf, bool)> {
+    let mut lines = text.lines();
+    let target = lines.next().filter(|l| !l.is_empty()).context("no target path")?;
+    let force = match lines.next() {
+        Some("force") => true,
+        Some("no-force") => false,
+        other => bail!("expected `force` or `no-force` on line 2, found {other:?}"),
+    };
+    Ok((PathBuf::from(target), force))
 }

@@ -5,15 +5,19 @@
 use std::path::Path;
 use std::time::Instant;
 
+use anyhow::Context;
+
 use crate::analysis::observables::measure;
 use crate::analysis::observe;
 use crate::analysis::repeat::RepeatOutput;
-use crate::io::trajectory::TrajectoryWriter;
+use crate::io::trajectory::{TrajectoryMark, TrajectoryWriter};
 use crate::model::components::ColourState;
 use crate::model::grid::CellGrid;
 use crate::model::resources::{CaptureTicks, FixingRadius, NumericsCounters, TickActivity};
 use crate::scene::{Derived, Scene, derive, repeat_seed};
 use crate::sim::Simulation;
+use crate::sim::checkpoint::{self, RepeatState, WorldState};
+use crate::sim::control::RunControl;
 use crate::sim::observer::Observer;
 
 /// Whether nothing can change any more: every particle red, or no green or
@@ -28,48 +32,117 @@ fn frozen(activity: &TickActivity, fixing: &FixingRadius) -> bool {
 /// One repeat in progress: its simulation, observer and trajectory files.
 struct RepeatRun<'a> {
     scene: &'a Scene,
+    repeat: u32,
+    seed: u64,
     derived: Derived,
     sim: Simulation,
     observer: Observer<'a>,
     trajectory: Option<TrajectoryWriter>,
+    /// The run folder (trajectories and checkpoints), if any.
+    folder: Option<&'a Path>,
+    /// Wall-clock seconds spent before this process took the repeat up.
+    earlier_wall_s: f64,
+}
+
+/// How the tick loop of a repeat ended.
+enum Stepped {
+    /// Every tick done (or the rest skipped at the fixed point): ticks stepped.
+    Finished(u64),
+    /// Stopped early, as the run control asked, and checkpointed.
+    Stopped,
+}
+
+/// What one repeat of a run gave.
+pub enum RepeatResult {
+    /// The repeat finished.
+    Finished(Box<RepeatOutput>),
+    /// The repeat stopped early; its checkpoint is in the run folder.
+    Stopped,
 }
 
 impl<'a> RepeatRun<'a> {
     /// Builds the world and opens the trajectory files (if the scene asks for
     /// them and `trajectory_dir` is given), then records tick 0.
-    fn start(
-        scene: &'a Scene,
-        repeat: u32,
-        seed: u64,
-        trajectory_dir: Option<&Path>,
-    ) -> anyhow::Result<Self> {
+    fn start(scene: &'a Scene, repeat: u32, folder: Option<&'a Path>) -> anyhow::Result<Self> {
+        let mut run = Self::build(scene, repeat, folder)?;
+        if let (Some(spec), Some(dir)) = (&scene.outputs.trajectory, folder) {
+            let droplet = run.derived.droplet;
+            run.trajectory = Some(TrajectoryWriter::create(
+                dir,
+                repeat,
+                spec,
+                droplet.contact_radius_um,
+                droplet.particle_radius_um,
+                run.derived.total_ticks,
+            )?);
+        }
+        run.record(0)?;
+        Ok(run)
+    }
+
+    /// The repeat with its world freshly built (tick 0, nothing recorded).
+    fn build(scene: &'a Scene, repeat: u32, folder: Option<&'a Path>) -> anyhow::Result<Self> {
         let derived = derive(scene);
+        let seed = repeat_seed(scene.seed, repeat);
         let mut sim = Simulation::new(scene, seed)?;
-        let trajectory = match (&scene.outputs.trajectory, trajectory_dir) {
-            (Some(spec), Some(dir)) => {
-                let capture = CaptureTicks(vec![u32::MAX; scene.particles.count as usize]);
-                sim.world_mut().insert_resource(capture);
-                Some(TrajectoryWriter::create(
-                    dir,
-                    repeat,
-                    spec,
-                    derived.droplet.contact_radius_um,
-                    derived.droplet.particle_radius_um,
-                    derived.total_ticks,
-                )?)
-            }
-            _ => None,
-        };
+        if scene.outputs.trajectory.is_some() && folder.is_some() {
+            let capture = CaptureTicks(vec![u32::MAX; scene.particles.count as usize]);
+            sim.world_mut().insert_resource(capture);
+        }
         let observer = Observer::new(scene, derived.droplet, repeat, derived.total_ticks);
-        let mut run = Self {
+        Ok(Self {
             scene,
+            repeat,
+            seed,
             derived,
             sim,
             observer,
+            trajectory: None,
+            folder,
+            earlier_wall_s: 0.0,
+        })
+    }
+
+    /// The repeat as checkpointed in `folder`.
+    fn resume(scene: &'a Scene, repeat: u32, folder: &'a Path) -> anyhow::Result<Self> {
+        let path = checkpoint::state_path(folder, repeat);
+        let state: RepeatState = checkpoint::load(&path, scene)?;
+        let mut run = Self::build(scene, repeat, Some(folder))?;
+        let damaged = |why: String| anyhow::anyhow!("{} does not fit the scene: {why}", path.display());
+        if state.repeat != repeat || state.seed != run.seed {
+            return Err(damaged(format!("it is of repeat {} with seed {}", state.repeat, state.seed)));
+        }
+        state.world.restore(&mut run.sim).map_err(damaged)?;
+        run.observer.restore(state.observer).map_err(damaged)?;
+        if let Some(spec) = &scene.outputs.trajectory {
+            let droplet = run.derived.droplet;
+            let radii = (droplet.contact_radius_um, droplet.particle_radius_um);
+            let total = run.derived.total_ticks;
+            run.trajectory =
+                Some(TrajectoryWriter::reopen(folder, repeat, spec, radii, total, state.trajectory)?);
+        }
+        run.earlier_wall_s = state.wall_s;
+        Ok(run)
+    }
+
+    /// Saves the repeat as it stands after its last tick.
+    fn checkpoint(&mut self, wall_s: f64) -> anyhow::Result<()> {
+        let Some(folder) = self.folder else {
+            return Ok(());
+        };
+        let trajectory = match self.trajectory.as_mut() {
+            Some(writer) => writer.mark()?,
+            None => TrajectoryMark::default(),
+        };
+        let state = RepeatState {
+            repeat: self.repeat,
+            seed: self.seed,
+            wall_s: self.earlier_wall_s + wall_s,
+            world: WorldState::capture(&mut self.sim),
+            observer: self.observer.state(),
             trajectory,
         };
-        run.record(0)?;
-        Ok(run)
+        checkpoint::save(&checkpoint::state_path(folder, self.repeat), self.scene, &state)
     }
 
     /// Samples and writes whatever is due after `tick`, from the current
@@ -89,12 +162,26 @@ impl<'a> RepeatRun<'a> {
     /// Steps every tick (or up to the fixed point, then records the remaining
     /// samples from the frozen configuration); returns the ticks stepped.
     /// `progress(ticks)` gets the ticks done since its last call.
-    fn step_all(&mut self, progress: &(dyn Fn(u64) + Sync)) -> anyhow::Result<u64> {
+    fn step_all(
+        &mut self,
+        control: &RunControl,
+        progress: &(dyn Fn(u64) + Sync),
+    ) -> anyhow::Result<Stepped> {
+        let started = Instant::now();
+        let mut last_checkpoint = started;
         let total_ticks = self.derived.total_ticks;
         let report_every = (total_ticks / 200).max(1);
-        let mut reported = 0;
+        let mut reported = self.sim.tick();
         let mut ticks_stepped = total_ticks;
         while self.sim.tick() < total_ticks {
+            if control.should_stop(self.sim.tick()) && self.folder.is_some() {
+                self.checkpoint(started.elapsed().as_secs_f64())?;
+                return Ok(Stepped::Stopped);
+            }
+            if control.checkpoint_due(last_checkpoint) {
+                self.checkpoint(started.elapsed().as_secs_f64())?;
+                last_checkpoint = Instant::now();
+            }
             self.sim.step();
             let tick = self.sim.tick();
             self.record(tick)?;
@@ -115,16 +202,11 @@ impl<'a> RepeatRun<'a> {
             }
         }
         progress(total_ticks - reported);
-        Ok(ticks_stepped)
+        Ok(Stepped::Finished(ticks_stepped))
     }
 
     /// Closes the trajectory and measures the final configuration.
-    fn finish(
-        mut self,
-        repeat: u32,
-        seed: u64,
-        ticks_stepped: u64,
-    ) -> anyhow::Result<RepeatOutput> {
+    fn finish(mut self, ticks_stepped: u64) -> anyhow::Result<RepeatOutput> {
         if let Some(writer) = self.trajectory {
             writer.finish()?;
         }
@@ -149,8 +231,8 @@ impl<'a> RepeatRun<'a> {
         );
         let (final_positions, final_states) = particles.by_id();
         Ok(RepeatOutput {
-            repeat,
-            seed,
+            repeat: self.repeat,
+            seed: self.seed,
             profiles: self.observer.profiles,
             final_profile,
             snapshots: self.observer.snapshots,
@@ -167,20 +249,49 @@ impl<'a> RepeatRun<'a> {
     }
 }
 
-/// Runs repeat `repeat` of `scene`, streaming its trajectory into
-/// `trajectory_dir` if the scene asks for one. `progress(ticks)` is called now
-/// and then with the number of ticks done since the last call.
+/// Runs repeat `repeat` of `scene`, without a run folder (no trajectory, no
+/// checkpoint). `progress(ticks)` is called now and then with the number of
+/// ticks done since the last call.
 pub fn run_repeat(
     scene: &Scene,
     repeat: u32,
-    trajectory_dir: Option<&Path>,
     progress: &(dyn Fn(u64) + Sync),
 ) -> anyhow::Result<RepeatOutput> {
+    match run_repeat_in(scene, repeat, None, &RunControl::default(), progress)? {
+        RepeatResult::Finished(output) => Ok(*output),
+        RepeatResult::Stopped => unreachable!("a repeat without a folder never stops early"),
+    }
+}
+
+/// Runs repeat `repeat` of `scene` in the run folder `folder` (if any): takes
+/// up its checkpoint there if it has one, streams its trajectory, saves a
+/// checkpoint when `control` asks and, once finished, its outputs (so that
+/// a resumed run does not run it again).
+pub fn run_repeat_in(
+    scene: &Scene,
+    repeat: u32,
+    folder: Option<&Path>,
+    control: &RunControl,
+    progress: &(dyn Fn(u64) + Sync),
+) -> anyhow::Result<RepeatResult> {
     let started = Instant::now();
-    let seed = repeat_seed(scene.seed, repeat);
-    let mut run = RepeatRun::start(scene, repeat, seed, trajectory_dir)?;
-    let ticks_stepped = run.step_all(progress)?;
-    let mut output = run.finish(repeat, seed, ticks_stepped)?;
-    output.wall_s = started.elapsed().as_secs_f64();
-    Ok(output)
+    let mut run = match folder {
+        Some(dir) if checkpoint::state_path(dir, repeat).exists() => {
+            let run = RepeatRun::resume(scene, repeat, dir)?;
+            progress(run.sim.tick());
+            run
+        }
+        _ => RepeatRun::start(scene, repeat, folder)?,
+    };
+    let earlier_wall_s = run.earlier_wall_s;
+    let Stepped::Finished(ticks_stepped) = run.step_all(control, progress)? else {
+        return Ok(RepeatResult::Stopped);
+    };
+    let mut output = run.finish(ticks_stepped)?;
+    output.wall_s = earlier_wall_s + started.elapsed().as_secs_f64();
+    if let Some(dir) = folder {
+        checkpoint::save_done(dir, scene, &output)
+            .with_context(|| format!("saving the finished repeat {repeat}"))?;
+    }
+    Ok(RepeatResult::Finished(Box::new(output)))
 }

@@ -139,7 +139,7 @@ fn paper_scenes(md: &mut String, quick: bool, m: &mut Measured) -> Result<()> {
         if quick {
             scene.droplet.drying_time_s = 0.02;
         }
-        let out = pool.install(|| run_repeat(&scene, 0, None, &|_| {}))?;
+        let out = pool.install(|| run_repeat(&scene, 0, &|_| {}))?;
         let steps = scene.particles.count as f64 * out.total_ticks as f64;
         m.rates.insert(effects, steps / out.wall_s);
         writeln!(
@@ -299,7 +299,7 @@ fn large_scenes(md: &mut String, options: BenchOptions, m: &mut Measured) -> Res
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(cores())
                 .build()?;
-            let out = pool.install(|| run_repeat(&scene, 0, None, &|_| {}))?;
+            let out = pool.install(|| run_repeat(&scene, 0, &|_| {}))?;
             m.large_runs.push((name.to_string(), out.wall_s));
             (out.wall_s, count * out.total_ticks as f64)
         } else {

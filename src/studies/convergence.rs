@@ -240,7 +240,7 @@ fn model_run(scene: &Scene, dt: f64, repeats: u32, threads: usize) -> Result<Mod
     let mut s = scene.clone();
     s.time_step_s = dt;
     s.repeats = repeats;
-    let (outputs, performance) = run_scene(&s, threads, None, &|_| {})?;
+    let (outputs, performance) = run_scene(&s, threads, &|_| {})?;
     Ok(ModelRun {
         time_step_s: dt,
         wall_s: performance.wall_time_s,

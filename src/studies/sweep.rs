@@ -69,14 +69,31 @@ fn base_scene(path: &Path, sweep: &Sweep) -> Result<LoadedScene> {
     load_scene(Some(&base_path)).with_context(|| format!("{}: field `base`", path.display()))
 }
 
+/// Most points a sweep may have: every point is a validated scene in memory
+/// and a folder on disk.
+pub const MAX_POINTS: usize = 100_000;
+
+/// A value as `--set` text: a name (an enum variant such as `Planar`, read
+/// from the file as a string) bare, anything else as RON.
 fn ron_text(value: &ron::Value) -> String {
-    ron::to_string(value).unwrap_or_else(|_| format!("{value:?}"))
+    match value {
+        ron::Value::String(s) if is_identifier(s) => s.clone(),
+        _ => ron::to_string(value).unwrap_or_else(|_| format!("{value:?}")),
+    }
+}
+
+fn is_identifier(text: &str) -> bool {
+    text.chars().next().is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+        && text.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
 }
 
 /// Loads a sweep file and expands it into its points (validated scenes).
 pub fn load(path: &Path) -> Result<(Sweep, Vec<Point>)> {
     let text = std::fs::read_to_string(path)
         .with_context(|| format!("cannot read the sweep file {}", path.display()))?;
+    // Enum variants among the values (`[Planar, Paper]`) are read as names:
+    // a generic RON value would keep only `()` of them.
+    let text = crate::scene::overrides::quote_variants(&text);
     let sweep: Sweep = crate::scene::ron_options().from_str(&text).map_err(|e| {
         anyhow::anyhow!(
             "{}:{}:{}: {}",
@@ -89,6 +106,32 @@ pub fn load(path: &Path) -> Result<(Sweep, Vec<Point>)> {
     if sweep.fields.is_empty() || sweep.fields.iter().any(|f| f.values.is_empty()) {
         bail!(
             "{}: field `fields`: list at least one field with at least one value",
+            path.display()
+        );
+    }
+    if let Some(bad) = sweep
+        .plot
+        .iter()
+        .find(|name| crate::analysis::observables::index_of(name).is_none())
+    {
+        let valid: Vec<&str> = crate::analysis::observables::OBSERVABLES
+            .iter()
+            .map(|o| o.name)
+            .collect();
+        bail!(
+            "{}: field `plot`: no observable `{bad}`; valid: {}",
+            path.display(),
+            valid.join(", ")
+        );
+    }
+    let count = sweep
+        .fields
+        .iter()
+        .try_fold(1usize, |n, f| n.checked_mul(f.values.len()))
+        .filter(|&n| n <= MAX_POINTS);
+    if count.is_none() {
+        bail!(
+            "{}: field `fields`: the combinations of the values make more than {MAX_POINTS} points; split the sweep into several files",
             path.display()
         );
     }
@@ -156,6 +199,17 @@ pub fn run_local(
     )?;
     std::fs::write(out.join("sweep.ron"), sweep_text(sweep)?)
         .with_context(|| format!("cannot write {}", out.join("sweep.ron").display()))?;
+    // Every point must fit before the first one runs.
+    for point in points {
+        let scene = &point.scene.scene;
+        let preflight = crate::sim::preflight::Preflight::of(scene);
+        if let Some(available) = crate::sim::preflight::available_memory_bytes() {
+            preflight
+                .fits(preflight.threads(threads), available)
+                .map_err(|e| anyhow::anyhow!("sweep {}: point {}: {e}", sweep.name, point.name))?;
+        }
+    }
+    let mut finished = Vec::new();
     for point in points {
         eprintln!(
             "sweep {}: point {} of {}: {}",
@@ -168,20 +222,40 @@ pub fn run_local(
             points.len(),
             point.name
         );
-        crate::sim::repeats::run_to_folder(
+        let ran = crate::sim::repeats::run_to_folder(
             &point.scene.scene,
             threads,
             &out.join(&point.name),
             force,
             &|_| {},
-        )?;
+        );
+        if let Err(e) = ran {
+            // What finished is kept and tabulated; the error names the point.
+            let kept = match finished.is_empty() {
+                true => String::new(),
+                false => format!(
+                    "; the {} finished points are in {} and its sweep.csv",
+                    finished.len(),
+                    out.display()
+                ),
+            };
+            if !finished.is_empty() {
+                collect_into(sweep, &summary_rows(&finished, out), out)?;
+            }
+            return Err(e.context(format!("sweep {}: point {}{kept}", sweep.name, point.name)));
+        }
+        finished.push(point);
     }
-    let rows: Vec<(Vec<(String, String)>, PathBuf)> = points
+    collect_into(sweep, &summary_rows(&finished, out), out)?;
+    Ok(out.to_path_buf())
+}
+
+/// `(swept values, summary.json path)` of each point.
+fn summary_rows(points: &[&Point], out: &Path) -> Vec<(Vec<(String, String)>, PathBuf)> {
+    points
         .iter()
         .map(|p| (p.values.clone(), out.join(&p.name).join("summary.json")))
-        .collect();
-    collect_into(sweep, &rows, out)?;
-    Ok(out.to_path_buf())
+        .collect()
 }
 
 /// Writes a row project into `dir`: `workflow.toml` with a `run` and a
@@ -227,9 +301,12 @@ fn write_point_dirs(workspace: &Path, points: &[Point]) -> Result<()> {
         std::fs::write(pdir.join("scene.ron"), to_ron(&point.scene.scene) + "\n")?;
         let mut value = serde_json::Map::new();
         for (field, text) in &point.values {
-            let v: serde_json::Value = ron::Options::default()
-                .from_str(text)
-                .unwrap_or(serde_json::Value::String(text.clone()));
+            let v: serde_json::Value = match is_identifier(text) {
+                true => serde_json::Value::String(text.clone()),
+                false => ron::Options::default()
+                    .from_str(text)
+                    .unwrap_or(serde_json::Value::String(text.clone())),
+            };
             value.insert(field.clone(), v);
         }
         std::fs::write(

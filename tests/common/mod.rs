@@ -133,3 +133,30 @@ pub fn run_checked(loaded: &deposit::scene::LoadedScene, check_every: u64) -> Ve
     }
     states
 }
+
+/// Every file of a run folder; `summary.json` without its `performance` (wall
+/// time) member, and per-repeat `ticks_stepped` removed where asked.
+pub fn outputs(
+    dir: &std::path::Path,
+    drop_ticks_stepped: bool,
+) -> std::collections::BTreeMap<String, Vec<u8>> {
+    let mut files = std::collections::BTreeMap::new();
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        let mut bytes = std::fs::read(&path).unwrap();
+        if name == "summary.json" {
+            let mut v: serde_json::Value = serde_json::from_slice(&bytes).unwrap();
+            let obj = v.as_object_mut().unwrap();
+            assert!(obj.remove("performance").is_some());
+            if drop_ticks_stepped {
+                for r in obj["numerics"].as_array_mut().unwrap() {
+                    r.as_object_mut().unwrap().remove("ticks_stepped");
+                }
+            }
+            bytes = serde_json::to_vec_pretty(&v).unwrap();
+        }
+        files.insert(name, bytes);
+    }
+    files
+}

@@ -1,0 +1,292 @@
+//! Checkpoints: everything a repeat in progress needs to go on exactly as if
+//! it had never stopped (MODEL.md "Checkpoints"), and the files of the
+//! repeats already finished.
+//!
+//! A run folder being written (`.<name>.partial-<pid>`) holds a
+//! `checkpoint/` folder with:
+//! * `scene.ron`, the scene as run, and `target`, the folder the outputs go to;
+//! * `repeat-<k>.done`, each finished repeat's outputs, written as it finishes;
+//! * `repeat-<k>.state`, the latest checkpoint of each repeat in progress.
+//!
+//! A state is the tick, every particle row (id, position, state; the sweep
+//! order is the row order), the domains' row layout, the clearance
+//! certificates, the position of every random stream (see
+//! [`crate::model::stream`]), the resources that carry over between ticks,
+//! the observer's samples so far and the trajectory files' lengths. Floats are
+//! stored bit for bit (postcard writes an `f64` as its 8 bytes), so a resumed
+//! run gives the same bytes as an uninterrupted one. Each file starts with a
+//! magic line, a format number and a fingerprint of the scene, and is written
+//! to a temporary name, synced, then renamed: a crash leaves the previous
+//! checkpoint whole.
+
+use std::fs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use bevy_ecs::prelude::{Resource, World};
+use glam::DVec2;
+use serde::{Deserialize, Serialize, de::DeserializeOwned};
+
+use crate::analysis::repeat::{FrontSample, RepeatOutput, Snapshot};
+use crate::io::trajectory::TrajectoryMark;
+use crate::model::clearance::Clearances;
+use crate::model::components::{ColourState, ParticleId, Position};
+use crate::model::domains::Domains;
+use crate::model::grid::CellGrid;
+use crate::model::resources::{
+    CaptureTicks, Clock, DomainStreams, FixingRadius, NumericsCounters, TickActivity,
+};
+use crate::model::stream::RandomStream;
+use crate::scene::{Scene, to_ron};
+use crate::sim::Simulation;
+
+/// The folder inside a run folder that holds the checkpoints.
+pub const CHECKPOINT_DIR: &str = "checkpoint";
+
+/// First bytes of every checkpoint file.
+const MAGIC: &[u8] = b"deposit checkpoint\n";
+
+/// Bumped whenever the layout of a checkpoint changes.
+const FORMAT: u32 = 1;
+
+/// The world of a repeat between two ticks.
+#[derive(Serialize, Deserialize)]
+pub(crate) struct WorldState {
+    tick: u64,
+    ids: Vec<u32>,
+    positions: Vec<DVec2>,
+    states: Vec<ColourState>,
+    capture_ticks: Option<Vec<u32>>,
+    row_starts: Vec<u32>,
+    renumber_due: bool,
+    clearances: Option<Clearances>,
+    streams: Option<Vec<Vec<u64>>>,
+    fixing: FixingRadius,
+    counters: NumericsCounters,
+    activity: TickActivity,
+}
+
+/// The observer's samples so far.
+#[derive(Serialize, Deserialize)]
+pub(crate) struct ObserverState {
+    pub profiles: Vec<Vec<f64>>,
+    pub front: Vec<FrontSample>,
+    pub next_front: usize,
+    pub snapshots: Vec<Snapshot>,
+    pub animation: Vec<Snapshot>,
+}
+
+/// A repeat in progress.
+#[derive(Serialize, Deserialize)]
+pub(crate) struct RepeatState {
+    pub repeat: u32,
+    pub seed: u64,
+    /// Wall-clock seconds spent on this repeat before the checkpoint.
+    pub wall_s: f64,
+    pub world: WorldState,
+    pub observer: ObserverState,
+    pub trajectory: TrajectoryMark,
+}
+
+impl WorldState {
+    /// The state of `sim`'s world after its last tick.
+    pub(crate) fn capture(sim: &mut Simulation) -> Self {
+        let tick = sim.tick();
+        let particles = sim.particles();
+        let ids = particles.ids.iter().map(|id| id.0).collect();
+        let positions = particles.points().to_vec();
+        let states = particles.states.to_vec();
+        let world = sim.world();
+        let (row_starts, renumber_due) = world.resource::<Domains>().row_layout();
+        Self {
+            tick,
+            ids,
+            positions,
+            states,
+            capture_ticks: world.get_resource::<CaptureTicks>().map(|c| c.0.clone()),
+            row_starts: row_starts.to_vec(),
+            renumber_due,
+            clearances: world.get_resource::<Clearances>().cloned(),
+            streams: world
+                .get_resource::<DomainStreams>()
+                .map(|s| s.0.iter().map(RandomStream::save).collect()),
+            fixing: *world.resource::<FixingRadius>(),
+            counters: *world.resource::<NumericsCounters>(),
+            activity: *world.resource::<TickActivity>(),
+        }
+    }
+
+    /// Puts this state into `sim`, a freshly built world of the same scene
+    /// and repeat. Errors say what does not fit (a checkpoint of another
+    /// scene, or a damaged file).
+    pub(crate) fn restore(self, sim: &mut Simulation) -> Result<(), String> {
+        let world = sim.world_mut();
+        let count = self.ids.len();
+        let same_rows = count == self.positions.len() && count == self.states.len();
+        let resident = world
+            .query::<&ParticleId>()
+            .iter(world)
+            .len();
+        if !same_rows || resident != count {
+            return Err(format!(
+                "it holds {count} particle rows, the scene has {resident}"
+            ));
+        }
+        write_rows(world, &self.ids, &self.positions, &self.states)?;
+        rebuild_grid(world, &self.positions)?;
+        let fits = world
+            .resource_mut::<Domains>()
+            .restore_row_layout(&self.row_starts, self.renumber_due, count);
+        if !fits {
+            return Err("its domain layout does not fit the scene's domains".into());
+        }
+        restore_optional(world, self.capture_ticks.map(CaptureTicks), "capture ticks")?;
+        restore_optional(world, self.clearances, "clearance certificates")?;
+        let streams = match self.streams {
+            Some(saved) => Some(DomainStreams(
+                saved
+                    .iter()
+                    .map(|words| RandomStream::restore(words))
+                    .collect::<Option<Vec<_>>>()
+                    .ok_or("a random stream is damaged")?,
+            )),
+            None => None,
+        };
+        restore_optional(world, streams, "random streams")?;
+        *world.resource_mut::<FixingRadius>() = self.fixing;
+        *world.resource_mut::<NumericsCounters>() = self.counters;
+        *world.resource_mut::<TickActivity>() = self.activity;
+        world.resource_mut::<Clock>().tick = self.tick;
+        Ok(())
+    }
+}
+
+/// Writes the saved rows into the world's rows, in order.
+fn write_rows(
+    world: &mut World,
+    ids: &[u32],
+    positions: &[DVec2],
+    states: &[ColourState],
+) -> Result<(), String> {
+    let mut query = world.query::<(&mut ParticleId, &mut Position, &mut ColourState)>();
+    for (row, (mut id, mut position, mut state)) in query.iter_mut(world).enumerate() {
+        *id = ParticleId(ids[row]);
+        *position = Position(positions[row]);
+        *state = states[row];
+    }
+    let mut seen = vec![false; ids.len()];
+    for &id in ids {
+        match seen.get_mut(id as usize) {
+            Some(s) if !*s => *s = true,
+            _ => return Err(format!("particle id {id} is out of range or repeated")),
+        }
+    }
+    Ok(())
+}
+
+/// Refills the cell grid from the rows' positions.
+fn rebuild_grid(world: &mut World, positions: &[DVec2]) -> Result<(), String> {
+    let mut grid = world.resource_mut::<CellGrid>();
+    grid.clear();
+    for (row, &p) in positions.iter().enumerate() {
+        if !p.is_finite() || !grid.insert(row as u32, p) {
+            return Err(format!("row {row} at {p} does not fit the grid"));
+        }
+    }
+    Ok(())
+}
+
+/// Replaces resource `R` when the checkpoint has it; the world and the
+/// checkpoint must agree on whether it exists.
+fn restore_optional<R: Resource>(
+    world: &mut World,
+    saved: Option<R>,
+    what: &str,
+) -> Result<(), String> {
+    match (saved, world.contains_resource::<R>()) {
+        (Some(value), true) => {
+            world.insert_resource(value);
+            Ok(())
+        }
+        (None, false) => Ok(()),
+        _ => Err(format!("its {what} do not match the scene's effects")),
+    }
+}
+
+/// A number that changes whenever the scene (or this program's version)
+/// does: a checkpoint is only resumed with the scene it was made with.
+/// FNV-1a over the scene's canonical RON text.
+pub fn fingerprint(scene: &Scene) -> u64 {
+    let text = format!("{}\n{}", env!("CARGO_PKG_VERSION"), to_ron(scene));
+    text.bytes().fold(0xcbf2_9ce4_8422_2325, |hash, byte| {
+        (hash ^ byte as u64).wrapping_mul(0x0000_0100_0000_01b3)
+    })
+}
+
+/// The checkpoint folder of the run folder `dir`.
+pub fn checkpoint_dir(dir: &Path) -> PathBuf {
+    dir.join(CHECKPOINT_DIR)
+}
+
+/// Path of repeat `repeat`'s state file.
+pub(crate) fn state_path(dir: &Path, repeat: u32) -> PathBuf {
+    checkpoint_dir(dir).join(format!("repeat-{repeat}.state"))
+}
+
+/// Path of repeat `repeat`'s finished-outputs file.
+pub(crate) fn done_path(dir: &Path, repeat: u32) -> PathBuf {
+    checkpoint_dir(dir).join(format!("repeat-{repeat}.done"))
+}
+
+/// Writes `value` to `path` atomically: a temporary file beside it, synced,
+/// then renamed over it.
+pub(crate) fn save<T: Serialize>(path: &Path, scene: &Scene, value: &T) -> Result<()> {
+    let body = postcard::to_stdvec(value).context("cannot encode the checkpoint")?;
+    let temporary = path.with_extension("tmp");
+    let write = || -> std::io::Result<()> {
+        let mut file = fs::File::create(&temporary)?;
+        file.write_all(MAGIC)?;
+        file.write_all(&FORMAT.to_le_bytes())?;
+        file.write_all(&fingerprint(scene).to_le_bytes())?;
+        file.write_all(&body)?;
+        file.sync_all()?;
+        fs::rename(&temporary, path)
+    };
+    write().with_context(|| format!("cannot write the checkpoint {}", path.display()))
+}
+
+/// Reads a file written by [`save`] for `scene`.
+pub(crate) fn load<T: DeserializeOwned>(path: &Path, scene: &Scene) -> Result<T> {
+    let bytes = fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let header = MAGIC.len() + 4 + 8;
+    if bytes.len() < header || !bytes.starts_with(MAGIC) {
+        bail!("{} is not a deposit checkpoint", path.display());
+    }
+    let format = u32::from_le_bytes(bytes[MAGIC.len()..MAGIC.len() + 4].try_into().unwrap());
+    if format != FORMAT {
+        bail!(
+            "{} has checkpoint format {format}; this deposit reads format {FORMAT} only",
+            path.display()
+        );
+    }
+    let print = u64::from_le_bytes(bytes[MAGIC.len() + 4..header].try_into().unwrap());
+    if print != fingerprint(scene) {
+        bail!(
+            "{} was made with another scene or another version of deposit; it cannot be resumed with this one",
+            path.display()
+        );
+    }
+    postcard::from_bytes(&bytes[header..])
+        .with_context(|| format!("{} is damaged (cannot decode it)", path.display()))
+}
+
+/// Saves a finished repeat, and removes its state file.
+pub(crate) fn save_done(dir: &Path, scene: &Scene, output: &RepeatOutput) -> Result<()> {
+    save(&done_path(dir, output.repeat), scene, output)?;
+    let state = state_path(dir, output.repeat);
+    if state.exists() {
+        fs::remove_file(&state).with_context(|| format!("cannot remove {}", state.display()))?;
+    }
+    Ok(())
+}

@@ -1,0 +1,131 @@
+//! When a run stops early and when it checkpoints: on a signal (SIGINT,
+//! SIGTERM), at a wall-time limit (`--walltime`, for cluster jobs), every
+//! `--checkpoint-every` of wall time, or, in tests, after a given tick.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+/// The exit code of a run that stopped early with everything saved
+/// (`EX_TEMPFAIL` of sysexits.h: "try again later"); `deposit resume` goes on.
+pub const EXIT_INTERRUPTED: i32 = 75;
+
+/// What may stop or checkpoint the repeats of a run.
+#[derive(Debug, Clone)]
+pub struct RunControl {
+    /// Set (by a signal handler) to stop every repeat at its next tick.
+    pub stop_requested: Arc<AtomicBool>,
+    /// Stop at this instant (the wall-time limit).
+    pub deadline: Option<Instant>,
+    /// Save every repeat in progress this often (wall time).
+    pub checkpoint_every: Option<Duration>,
+    /// Stop each repeat after this tick (for tests: a reproducible interruption).
+    pub stop_after_tick: Option<u64>,
+}
+
+impl Default for RunControl {
+    fn default() -> Self {
+        Self {
+            stop_requested: Arc::new(AtomicBool::new(false)),
+            deadline: None,
+            checkpoint_every: None,
+            stop_after_tick: None,
+        }
+    }
+}
+
+impl RunControl {
+    /// Whether a repeat whose clock reads `tick` should stop now.
+    pub fn should_stop(&self, tick: u64) -> bool {
+        self.stop_requested.load(Ordering::Relaxed)
+            || self.stop_after_tick.is_some_and(|t| tick >= t)
+            || self.deadline.is_some_and(|d| Instant::now() >= d)
+    }
+
+    /// Whether a periodic checkpoint is due, the last one being at `last`.
+    pub fn checkpoint_due(&self, last: Instant) -> bool {
+        self.checkpoint_every.is_some_and(|every| last.elapsed() >= every)
+    }
+
+    /// Asks every repeat to stop (what the signal handlers do).
+    pub fn request_stop(&self) {
+        self.stop_requested.store(true, Ordering::Relaxed);
+    }
+}
+
+/// The error of a run that stopped early with everything saved in `folder`.
+#[derive(Debug)]
+pub struct Interrupted {
+    /// The folder holding the finished repeats and the checkpoints.
+    pub folder: PathBuf,
+    /// Repeats finished so far, of all.
+    pub finished: (u32, u32),
+}
+
+impl std::fmt::Display for Interrupted {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "stopped early: {} of {} repeats finished, every other one checkpointed in {}; \
+             continue with `deposit resume {}`",
+            self.finished.0,
+            self.finished.1,
+            self.folder.display(),
+            self.folder.display()
+        )
+    }
+}
+
+impl std::error::Error for Interrupted {}
+
+/// Parses a wall time given as `HH:MM:SS`, `MM:SS` or seconds (the form of
+/// Slurm's and PBS's time limits).
+pub fn parse_wall_time(text: &str) -> Result<Duration, String> {
+    let parts: Vec<&str> = text.trim().split(':').collect();
+    let invalid = || format!("`{text}` is not a wall time; give HH:MM:SS, MM:SS or seconds");
+    if parts.len() > 3 || parts.iter().any(|p| p.is_empty()) {
+        return Err(invalid());
+    }
+    let mut seconds = 0.0;
+    for part in &parts {
+        let value: f64 = part.parse().map_err(|_| invalid())?;
+        if !value.is_finite() || value < 0.0 {
+            return Err(invalid());
+        }
+        seconds = seconds * 60.0 + value;
+    }
+    if seconds <= 0.0 || seconds > 1e9 {
+        return Err(format!("`{text}`: a wall time must be positive and at most 1e9 s"));
+    }
+    Ok(Duration::from_secs_f64(seconds))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wall_times_read_like_a_batch_scheduler() {
+        assert_eq!(parse_wall_time("01:30:00"), Ok(Duration::from_secs(5400)));
+        assert_eq!(parse_wall_time("5:30"), Ok(Duration::from_secs(330)));
+        assert_eq!(parse_wall_time("90"), Ok(Duration::from_secs(90)));
+        for bad in ["", "1::2", "a:b", "-5", "0", "1:2:3:4", "inf"] {
+            assert!(parse_wall_time(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn a_repeat_stops_after_the_given_tick_or_on_request() {
+        let control = RunControl {
+            stop_after_tick: Some(10),
+            ..RunControl::default()
+        };
+        assert!(!control.should_stop(9));
+        assert!(control.should_stop(10));
+        let control = RunControl::default();
+        assert!(!control.should_stop(u64::MAX));
+        control.request_stop();
+        assert!(control.should_stop(0));
+    }
+}

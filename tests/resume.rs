@@ -1,0 +1,197 @@
+//! Runs that lose nothing: a run stopped part-way (by its run control, or by
+//! SIGINT) and resumed gives the same bytes as one that never stopped,
+//! trajectories included; damaged or foreign checkpoints are refused by name.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use common::outputs;
+use deposit::scene::Scene;
+use deposit::sim::control::{EXIT_INTERRUPTED, Interrupted, RunControl};
+use deposit::sim::repeats::{resume_folder, run_in_folder, run_to_folder};
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("deposit-resume-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// A small ADC scene with three repeats and both trajectory formats.
+fn scene() -> Scene {
+    let mut scene = common::small_scene(12.0, 150, 0.5, 2e-4, "adc").scene;
+    scene.repeats = 3;
+    scene.outputs.trajectory = Some(deposit::scene::TrajectorySpec {
+        every_ticks: 100,
+        formats: vec![
+            deposit::scene::TrajectoryFormat::Xyz,
+            deposit::scene::TrajectoryFormat::Gsd,
+        ],
+    });
+    scene
+}
+
+fn stop_after(tick: u64) -> RunControl {
+    RunControl {
+        stop_after_tick: Some(tick),
+        ..RunControl::default()
+    }
+}
+
+/// Runs `scene` into `target` under `control`, expecting it to stop; returns
+/// the folder it left.
+fn run_until_stopped(scene: &Scene, target: &Path, control: &RunControl) -> PathBuf {
+    let error = run_in_folder(scene, 2, target, false, control, &|_| {}).unwrap_err();
+    let stopped = error.downcast_ref::<Interrupted>().expect("an interruption");
+    assert_eq!(stopped.finished, (0, 3));
+    assert!(!target.exists(), "nothing is in the target before the run is done");
+    stopped.folder.clone()
+}
+
+#[test]
+fn a_run_stopped_twice_and_resumed_gives_the_same_bytes() {
+    let tmp = scratch("twice");
+    let scene = scene();
+    run_to_folder(&scene, 2, &tmp.join("whole"), false, &|_| {}).unwrap();
+    let target = tmp.join("cut");
+    let left = run_until_stopped(&scene, &target, &stop_after(300));
+    for k in 0..3 {
+        assert!(left.join(format!("checkpoint/repeat-{k}.state")).is_file());
+    }
+    let early: Vec<Vec<u8>> = (0..3)
+        .map(|k| std::fs::read(left.join(format!("checkpoint/repeat-{k}.state"))).unwrap())
+        .collect();
+    // Stopped again, later on, then taken to the end on one thread.
+    let error = resume_folder(&left, 2, &stop_after(600), &|_| {}).unwrap_err();
+    assert!(error.downcast_ref::<Interrupted>().is_some(), "{error:#}");
+    // A crash after a periodic checkpoint: the trajectories run on past the
+    // last checkpoint (here, that of tick 300 put back). Resuming from it
+    // rewrites nothing twice.
+    for (k, state) in early.iter().enumerate() {
+        std::fs::write(left.join(format!("checkpoint/repeat-{k}.state")), state).unwrap();
+    }
+    // A crash after the checkpoint leaves a torn frame at the end of the XYZ
+    // file; the resumed run cuts it off.
+    use std::io::Write;
+    let mut xyz = std::fs::OpenOptions::new()
+        .append(true)
+        .open(left.join("trajectory-1.xyz"))
+        .unwrap();
+    xyz.write_all(b"150\nLattice=\"torn").unwrap();
+    let (out, _) = resume_folder(&left, 1, &RunControl::default(), &|_| {}).unwrap();
+    assert_eq!(out, std::fs::canonicalize(&target).unwrap());
+    assert!(!left.exists(), "the temporary folder became the target");
+    assert!(!target.join("checkpoint").exists());
+    let (whole, cut) = (outputs(&tmp.join("whole"), false), outputs(&target, false));
+    assert_eq!(whole.keys().collect::<Vec<_>>(), cut.keys().collect::<Vec<_>>());
+    for (name, bytes) in &whole {
+        if name.ends_with(".gsd") {
+            // The GSD library lays out its index by the history of opens, so
+            // the frames are compared, not the bytes.
+            let (a, b) = (tmp.join("whole").join(name), target.join(name));
+            assert!(gsd_frames(&a) == gsd_frames(&b), "{name}: frames differ after stop and resume");
+        } else {
+            assert!(bytes == &cut[name], "{name} differs after stop and resume");
+        }
+    }
+    std::fs::remove_dir_all(&tmp).unwrap();
+}
+
+/// Every frame of a GSD trajectory: step, positions, type ids, capture ticks.
+type GsdFrame = (Vec<u64>, Vec<[f32; 3]>, Vec<u32>, Vec<i64>);
+
+fn gsd_frames(path: &Path) -> Vec<GsdFrame> {
+    use hoomd_gsd::file_layer::{GsdFile, Mode};
+    let file = GsdFile::open(path, Mode::Read).unwrap();
+    (0..file.n_frames())
+        .map(|f| {
+            (
+                file.iter_scalars::<u64>(f, "configuration/step").unwrap().collect(),
+                file.iter_arrays::<f32, 3>(f, "particles/position").unwrap().collect(),
+                file.iter_scalars::<u32>(f, "particles/typeid").unwrap().collect(),
+                file.iter_scalars::<i64>(f, "log/particles/capture_tick").unwrap().collect(),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn damaged_or_foreign_checkpoints_are_refused_by_name() {
+    let tmp = scratch("damaged");
+    let scene = scene();
+    let left = run_until_stopped(&scene, &tmp.join("cut"), &stop_after(300));
+    let state = left.join("checkpoint/repeat-0.state");
+    let good = std::fs::read(&state).unwrap();
+    // Truncated: damaged, named.
+    std::fs::write(&state, &good[..good.len() / 2]).unwrap();
+    let e = format!("{:#}", resume_folder(&left, 1, &RunControl::default(), &|_| {}).unwrap_err());
+    assert!(e.contains("repeat-0.state") && e.contains("damaged"), "{e}");
+    assert!(left.exists(), "a failed resume deletes nothing");
+    // Another scene: refused.
+    std::fs::write(&state, &good).unwrap();
+    let scene_file = left.join("checkpoint/scene.ron");
+    let text = std::fs::read_to_string(&scene_file).unwrap();
+    std::fs::write(&scene_file, text.replace("seed: 11", "seed: 12")).unwrap();
+    let e = format!("{:#}", resume_folder(&left, 1, &RunControl::default(), &|_| {}).unwrap_err());
+    assert!(e.contains("another scene"), "{e}");
+    // Not a stopped run at all.
+    let e = format!("{:#}", resume_folder(&tmp, 1, &RunControl::default(), &|_| {}).unwrap_err());
+    assert!(e.contains("is not a stopped run"), "{e}");
+    std::fs::remove_dir_all(&tmp).unwrap();
+}
+
+#[test]
+fn sigint_stops_with_exit_code_75_and_resume_finishes_the_same_run() {
+    let tmp = scratch("sigint");
+    let deposit = env!("CARGO_BIN_EXE_deposit");
+    // About ten seconds of work on two threads: long enough to be
+    // interrupted, and the outputs compared below do not depend on when.
+    let args = |out: &Path| {
+        vec![
+            "run".to_string(),
+            "scenes/paper/adc-1s.ron".into(),
+            "--set".into(),
+            "repeats=4".into(),
+            "--threads".into(),
+            "2".into(),
+            "--out".into(),
+            out.display().to_string(),
+        ]
+    };
+    let child = Command::new(deposit)
+        .args(args(&tmp.join("cut")))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(2000));
+    Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(EXIT_INTERRUPTED), "{stderr}");
+    let left = std::fs::read_dir(&tmp)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| p.file_name().unwrap().to_string_lossy().starts_with(".cut.partial-"))
+        .expect("the stopped run's folder");
+    assert!(stderr.contains("deposit resume"), "{stderr}");
+    let resumed = Command::new(deposit)
+        .args(["resume", &left.display().to_string(), "--threads", "1"])
+        .output()
+        .unwrap();
+    assert!(resumed.status.success(), "{}", String::from_utf8_lossy(&resumed.stderr));
+    let whole = Command::new(deposit)
+        .args(args(&tmp.join("whole")))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap();
+    assert!(whole.status.success());
+    let (whole, cut) = (outputs(&tmp.join("whole"), false), outputs(&tmp.join("cut"), false));
+    assert_eq!(whole.len(), cut.len());
+    for (name, bytes) in &whole {
+        assert!(bytes == &cut[name], "{name} differs after SIGINT and resume");
+    }
+    std::fs::remove_dir_all(&tmp).unwrap();
+}
