@@ -189,8 +189,12 @@ impl LimitArgs {
             ..RunControl::default()
         };
         for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
-            signal_hook::flag::register_conditional_shutdown(signal, 130, control.stop_requested.clone())
-                .context("cannot install the signal handler")?;
+            signal_hook::flag::register_conditional_shutdown(
+                signal,
+                130,
+                control.stop_requested.clone(),
+            )
+            .context("cannot install the signal handler")?;
             signal_hook::flag::register(signal, control.stop_requested.clone())
                 .context("cannot install the signal handler")?;
         }
@@ -475,13 +479,18 @@ fn run(args: RunArgs) -> Result<()> {
         bar.set_position(now);
     };
     let control = args.limits.control()?;
-    let (dir, ensemble) =
-        run_in_folder(scene, threads, &target, args.output.force, &control, &progress).map_err(
-            |e| match e.downcast_ref::<Interrupted>() {
-                Some(_) => e,
-                None => e.context(format!("scene {}", loaded.origin)),
-            },
-        )?;
+    let (dir, ensemble) = run_in_folder(
+        scene,
+        threads,
+        &target,
+        args.output.force,
+        &control,
+        &progress,
+    )
+    .map_err(|e| match e.downcast_ref::<Interrupted>() {
+        Some(_) => e,
+        None => e.context(format!("scene {}", loaded.origin)),
+    })?;
     bar.finish_and_clear();
     emit(&deposit::io::report::run_summary(
         &loaded.origin,

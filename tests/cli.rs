@@ -39,7 +39,10 @@ fn set_overrides_fields_and_is_validated_like_the_file() {
     assert_eq!(trajectory.every_ticks, 5);
     assert_eq!(
         trajectory.formats,
-        [deposit::scene::TrajectoryFormat::Xyz, deposit::scene::TrajectoryFormat::Gsd]
+        [
+            deposit::scene::TrajectoryFormat::Xyz,
+            deposit::scene::TrajectoryFormat::Gsd
+        ]
     );
     for (bad, expect) in [
         ("droplet.contact_angle_deg=95", "between 0 and 90"),

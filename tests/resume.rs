@@ -44,9 +44,14 @@ fn stop_after(tick: u64) -> RunControl {
 /// the folder it left.
 fn run_until_stopped(scene: &Scene, target: &Path, control: &RunControl) -> PathBuf {
     let error = run_in_folder(scene, 2, target, false, control, &|_| {}).unwrap_err();
-    let stopped = error.downcast_ref::<Interrupted>().expect("an interruption");
+    let stopped = error
+        .downcast_ref::<Interrupted>()
+        .expect("an interruption");
     assert_eq!(stopped.finished, (0, 3));
-    assert!(!target.exists(), "nothing is in the target before the run is done");
+    assert!(
+        !target.exists(),
+        "nothing is in the target before the run is done"
+    );
     stopped.folder.clone()
 }
 
@@ -85,13 +90,19 @@ fn a_run_stopped_twice_and_resumed_gives_the_same_bytes() {
     assert!(!left.exists(), "the temporary folder became the target");
     assert!(!target.join("checkpoint").exists());
     let (whole, cut) = (outputs(&tmp.join("whole"), false), outputs(&target, false));
-    assert_eq!(whole.keys().collect::<Vec<_>>(), cut.keys().collect::<Vec<_>>());
+    assert_eq!(
+        whole.keys().collect::<Vec<_>>(),
+        cut.keys().collect::<Vec<_>>()
+    );
     for (name, bytes) in &whole {
         if name.ends_with(".gsd") {
             // The GSD library lays out its index by the history of opens, so
             // the frames are compared, not the bytes.
             let (a, b) = (tmp.join("whole").join(name), target.join(name));
-            assert!(gsd_frames(&a) == gsd_frames(&b), "{name}: frames differ after stop and resume");
+            assert!(
+                gsd_frames(&a) == gsd_frames(&b),
+                "{name}: frames differ after stop and resume"
+            );
         } else {
             assert!(bytes == &cut[name], "{name} differs after stop and resume");
         }
@@ -108,10 +119,18 @@ fn gsd_frames(path: &Path) -> Vec<GsdFrame> {
     (0..file.n_frames())
         .map(|f| {
             (
-                file.iter_scalars::<u64>(f, "configuration/step").unwrap().collect(),
-                file.iter_arrays::<f32, 3>(f, "particles/position").unwrap().collect(),
-                file.iter_scalars::<u32>(f, "particles/typeid").unwrap().collect(),
-                file.iter_scalars::<i64>(f, "log/particles/capture_tick").unwrap().collect(),
+                file.iter_scalars::<u64>(f, "configuration/step")
+                    .unwrap()
+                    .collect(),
+                file.iter_arrays::<f32, 3>(f, "particles/position")
+                    .unwrap()
+                    .collect(),
+                file.iter_scalars::<u32>(f, "particles/typeid")
+                    .unwrap()
+                    .collect(),
+                file.iter_scalars::<i64>(f, "log/particles/capture_tick")
+                    .unwrap()
+                    .collect(),
             )
         })
         .collect()
@@ -126,7 +145,10 @@ fn damaged_or_foreign_checkpoints_are_refused_by_name() {
     let good = std::fs::read(&state).unwrap();
     // Truncated: damaged, named.
     std::fs::write(&state, &good[..good.len() / 2]).unwrap();
-    let e = format!("{:#}", resume_folder(&left, 1, &RunControl::default(), &|_| {}).unwrap_err());
+    let e = format!(
+        "{:#}",
+        resume_folder(&left, 1, &RunControl::default(), &|_| {}).unwrap_err()
+    );
     assert!(e.contains("repeat-0.state") && e.contains("damaged"), "{e}");
     assert!(left.exists(), "a failed resume deletes nothing");
     // Another scene: refused.
@@ -134,10 +156,16 @@ fn damaged_or_foreign_checkpoints_are_refused_by_name() {
     let scene_file = left.join("checkpoint/scene.ron");
     let text = std::fs::read_to_string(&scene_file).unwrap();
     std::fs::write(&scene_file, text.replace("seed: 11", "seed: 12")).unwrap();
-    let e = format!("{:#}", resume_folder(&left, 1, &RunControl::default(), &|_| {}).unwrap_err());
+    let e = format!(
+        "{:#}",
+        resume_folder(&left, 1, &RunControl::default(), &|_| {}).unwrap_err()
+    );
     assert!(e.contains("another scene"), "{e}");
     // Not a stopped run at all.
-    let e = format!("{:#}", resume_folder(&tmp, 1, &RunControl::default(), &|_| {}).unwrap_err());
+    let e = format!(
+        "{:#}",
+        resume_folder(&tmp, 1, &RunControl::default(), &|_| {}).unwrap_err()
+    );
     assert!(e.contains("is not a stopped run"), "{e}");
     std::fs::remove_dir_all(&tmp).unwrap();
 }
@@ -167,31 +195,49 @@ fn sigint_stops_with_exit_code_75_and_resume_finishes_the_same_run() {
         .spawn()
         .unwrap();
     std::thread::sleep(std::time::Duration::from_millis(2000));
-    Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
     let out = child.wait_with_output().unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(EXIT_INTERRUPTED), "{stderr}");
     let left = std::fs::read_dir(&tmp)
         .unwrap()
         .map(|e| e.unwrap().path())
-        .find(|p| p.file_name().unwrap().to_string_lossy().starts_with(".cut.partial-"))
+        .find(|p| {
+            p.file_name()
+                .unwrap()
+                .to_string_lossy()
+                .starts_with(".cut.partial-")
+        })
         .expect("the stopped run's folder");
     assert!(stderr.contains("deposit resume"), "{stderr}");
     let resumed = Command::new(deposit)
         .args(["resume", &left.display().to_string(), "--threads", "1"])
         .output()
         .unwrap();
-    assert!(resumed.status.success(), "{}", String::from_utf8_lossy(&resumed.stderr));
+    assert!(
+        resumed.status.success(),
+        "{}",
+        String::from_utf8_lossy(&resumed.stderr)
+    );
     let whole = Command::new(deposit)
         .args(args(&tmp.join("whole")))
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
         .unwrap();
     assert!(whole.status.success());
-    let (whole, cut) = (outputs(&tmp.join("whole"), false), outputs(&tmp.join("cut"), false));
+    let (whole, cut) = (
+        outputs(&tmp.join("whole"), false),
+        outputs(&tmp.join("cut"), false),
+    );
     assert_eq!(whole.len(), cut.len());
     for (name, bytes) in &whole {
-        assert!(bytes == &cut[name], "{name} differs after SIGINT and resume");
+        assert!(
+            bytes == &cut[name],
+            "{name} differs after SIGINT and resume"
+        );
     }
     std::fs::remove_dir_all(&tmp).unwrap();
 }

@@ -141,6 +141,12 @@ fn impossible_values_name_field_line_and_valid_range() {
             &["capillary.reach_um", ":11:", "2 r_p"],
         ),
         (
+            // Found by the fuzzing test: the ring walk overflowed.
+            "reach_um: 7.0",
+            "reach_um: 1e308",
+            &["capillary.reach_um", ":11:", "diameter 2 R = 120 um"],
+        ),
+        (
             "diffusivity_um2_per_s: 0.2",
             "diffusivity_um2_per_s: -0.2",
             &["diffusion.diffusivity_um2_per_s", ":10:"],

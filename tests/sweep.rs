@@ -124,7 +124,10 @@ fn sweep_files_take_enum_values_and_refuse_what_cannot_run() {
         ),
     )
     .unwrap_err();
-    assert!(format!("{e:#}").contains("more than 100000 points"), "{e:#}");
+    assert!(
+        format!("{e:#}").contains("more than 100000 points"),
+        "{e:#}"
+    );
     // A plot of a number that does not exist: named, with the valid ones.
     let e = load_sweep(
         "plot",
@@ -132,12 +135,18 @@ fn sweep_files_take_enum_values_and_refuse_what_cannot_run() {
     )
     .unwrap_err();
     let e = format!("{e:#}");
-    assert!(e.contains("`ring_sharpness`") && e.contains("peak_density"), "{e}");
+    assert!(
+        e.contains("`ring_sharpness`") && e.contains("peak_density"),
+        "{e}"
+    );
     // A point whose value is invalid is named.
     let e = load_sweep(
         "bad",
         r#"Sweep(name: "b", base: "default", fields: [(field: "droplet.contact_angle_deg", values: [10.0, 95.0])])"#,
     )
     .unwrap_err();
-    assert!(format!("{e:#}").contains("p1-contact_angle_deg=95"), "{e:#}");
+    assert!(
+        format!("{e:#}").contains("p1-contact_angle_deg=95"),
+        "{e:#}"
+    );
 }

@@ -97,10 +97,12 @@ impl TrajectoryWriter {
         particle_radius_um: f64,
         total_ticks: u64,
     ) -> Result<Self> {
-        let mut writer = Self::create_none(spec, contact_radius_um, particle_radius_um, total_ticks);
+        let mut writer =
+            Self::create_none(spec, contact_radius_um, particle_radius_um, total_ticks);
         if spec.formats.contains(&TrajectoryFormat::Xyz) {
             let path = dir.join(format!("trajectory-{repeat}.xyz"));
-            let file = File::create(&path).with_context(|| format!("cannot create {}", path.display()))?;
+            let file =
+                File::create(&path).with_context(|| format!("cannot create {}", path.display()))?;
             writer.xyz = Some(BufWriter::new(file));
         }
         if spec.formats.contains(&TrajectoryFormat::Gsd) {
@@ -124,7 +126,8 @@ impl TrajectoryWriter {
         total_ticks: u64,
         mark: TrajectoryMark,
     ) -> Result<Self> {
-        let mut writer = Self::create_none(spec, contact_radius_um, particle_radius_um, total_ticks);
+        let mut writer =
+            Self::create_none(spec, contact_radius_um, particle_radius_um, total_ticks);
         if spec.formats.contains(&TrajectoryFormat::Xyz) {
             let path = dir.join(format!("trajectory-{repeat}.xyz"));
             let reopen = || -> std::io::Result<File> {
@@ -138,12 +141,19 @@ impl TrajectoryWriter {
         }
         if spec.formats.contains(&TrajectoryFormat::Gsd) {
             let path = dir.join(format!("trajectory-{repeat}.gsd"));
-            let cannot = |e: &dyn std::fmt::Display| anyhow::anyhow!("cannot reopen {}: {e}", path.display());
-            let present = hoomd_gsd::file_layer::GsdFile::open(&path, hoomd_gsd::file_layer::Mode::Read)
-                .map_err(|e| cannot(&e))?
-                .n_frames();
+            let cannot = |e: &dyn std::fmt::Display| {
+                anyhow::anyhow!("cannot reopen {}: {e}", path.display())
+            };
+            let present =
+                hoomd_gsd::file_layer::GsdFile::open(&path, hoomd_gsd::file_layer::Mode::Read)
+                    .map_err(|e| cannot(&e))?
+                    .n_frames();
             if present < mark.gsd_frames {
-                bail!("{} has {present} frames, fewer than the {} of its checkpoint", path.display(), mark.gsd_frames);
+                bail!(
+                    "{} has {present} frames, fewer than the {} of its checkpoint",
+                    path.display(),
+                    mark.gsd_frames
+                );
             }
             writer.gsd = Some(HoomdGsdFile::open(&path).map_err(|e| cannot(&e))?);
             writer.gsd_frames = mark.gsd_frames;
@@ -153,7 +163,12 @@ impl TrajectoryWriter {
     }
 
     /// A writer with no file open yet.
-    fn create_none(spec: &TrajectorySpec, contact_radius_um: f64, particle_radius_um: f64, total_ticks: u64) -> Self {
+    fn create_none(
+        spec: &TrajectorySpec,
+        contact_radius_um: f64,
+        particle_radius_um: f64,
+        total_ticks: u64,
+    ) -> Self {
         Self {
             xyz: None,
             gsd: None,
@@ -169,14 +184,18 @@ impl TrajectoryWriter {
 
     /// Writes everything buffered to disk and says how far the files go.
     pub fn mark(&mut self) -> Result<TrajectoryMark> {
-        let mut mark = TrajectoryMark { xyz_bytes: 0, gsd_frames: self.gsd_frames };
+        let mut mark = TrajectoryMark {
+            xyz_bytes: 0,
+            gsd_frames: self.gsd_frames,
+        };
         if let Some(out) = &mut self.xyz {
             out.flush()?;
             out.get_ref().sync_data()?;
             mark.xyz_bytes = out.get_mut().stream_position()?;
         }
         if let Some(gsd) = &mut self.gsd {
-            gsd.sync_all().map_err(|e| anyhow::anyhow!("syncing the GSD file: {e}"))?;
+            gsd.sync_all()
+                .map_err(|e| anyhow::anyhow!("syncing the GSD file: {e}"))?;
         }
         Ok(mark)
     }
@@ -221,7 +240,11 @@ impl TrajectoryWriter {
             }
         }
         self.gsd_frames += 1;
-        if let Some(gsd) = self.gsd.as_mut().filter(|_| self.gsd_frames > self.gsd_frames_present) {
+        if let Some(gsd) = self
+            .gsd
+            .as_mut()
+            .filter(|_| self.gsd_frames > self.gsd_frames_present)
+        {
             let gsd_error = |e: hoomd_gsd::hoomd::AppendError| {
                 anyhow::anyhow!("writing the GSD frame of tick {tick}: {e}")
             };

@@ -90,7 +90,12 @@ impl Domains {
 
     /// Restores a layout saved by [`Self::row_layout`]; `false` (and no
     /// change) unless it fits this decomposition and `count` rows.
-    pub fn restore_row_layout(&mut self, row_starts: &[u32], renumber_due: bool, count: usize) -> bool {
+    pub fn restore_row_layout(
+        &mut self,
+        row_starts: &[u32],
+        renumber_due: bool,
+        count: usize,
+    ) -> bool {
         let fits = row_starts.len() == self.row_starts.len()
             && row_starts.first() == Some(&0)
             && row_starts.last() == Some(&(count as u32))

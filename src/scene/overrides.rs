@@ -62,7 +62,10 @@ fn override_value(text: &str) -> Result<Value, String> {
         && text.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
         && !matches!(text, "true" | "false");
     if bare_word {
-        if matches!(text.to_ascii_lowercase().as_str(), "inf" | "infinity" | "nan") {
+        if matches!(
+            text.to_ascii_lowercase().as_str(),
+            "inf" | "infinity" | "nan"
+        ) {
             return Err(format!("`{text}` {NOT_FINITE}"));
         }
         return Ok(Value::String(text.to_string()));
@@ -107,7 +110,10 @@ pub fn quote_variants(text: &str) -> String {
             continue;
         }
         let starts_word = (c.is_ascii_alphabetic() || c == '_')
-            && (k == 0 || !(chars[k - 1].is_ascii_alphanumeric() || chars[k - 1] == '_' || chars[k - 1] == '.'));
+            && (k == 0
+                || !(chars[k - 1].is_ascii_alphanumeric()
+                    || chars[k - 1] == '_'
+                    || chars[k - 1] == '.'));
         if !starts_word {
             out.push(c);
             k += 1;
@@ -118,8 +124,10 @@ pub fn quote_variants(text: &str) -> String {
             .unwrap_or(chars.len());
         let word: String = chars[k..end].iter().collect();
         let next = chars[end..].iter().find(|c| !c.is_whitespace());
-        let keep = matches!(word.as_str(), "true" | "false" | "None" | "Some" | "inf" | "NaN")
-            || matches!(next, Some('(') | Some(':'));
+        let keep = matches!(
+            word.as_str(),
+            "true" | "false" | "None" | "Some" | "inf" | "NaN"
+        ) || matches!(next, Some('(') | Some(':'));
         if keep {
             out.push_str(&word);
         } else {
@@ -137,7 +145,9 @@ fn all_numbers_finite(value: &ron::Value) -> bool {
     match value {
         ron::Value::Number(number) => number.into_f64().is_finite(),
         ron::Value::Seq(items) => items.iter().all(all_numbers_finite),
-        ron::Value::Map(map) => map.iter().all(|(k, v)| all_numbers_finite(k) && all_numbers_finite(v)),
+        ron::Value::Map(map) => map
+            .iter()
+            .all(|(k, v)| all_numbers_finite(k) && all_numbers_finite(v)),
         ron::Value::Option(Some(inner)) => all_numbers_finite(inner),
         _ => true,
     }

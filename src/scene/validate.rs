@@ -248,13 +248,15 @@ fn capillary(c: &Checker, scene: &Scene) -> Checked {
         );
     };
     let contact = 2.0 * scene.particles.radius_um;
-    if spec.reach_um.is_finite() && spec.reach_um >= contact {
+    // No pair of discs in the drop is farther apart than its diameter.
+    let diameter = 2.0 * scene.droplet.contact_radius_um;
+    if spec.reach_um.is_finite() && spec.reach_um >= contact && spec.reach_um <= diameter {
         return Ok(());
     }
     c.fail(
         "capillary.reach_um",
         format!(
-            "is {}; must be at least the contact distance 2 r_p = {contact} um (paper: 20 r_p)",
+            "is {}; must be between the contact distance 2 r_p = {contact} um and the drop's diameter 2 R = {diameter} um (paper: 20 r_p)",
             spec.reach_um
         ),
     )

@@ -124,10 +124,7 @@ impl WorldState {
         let world = sim.world_mut();
         let count = self.ids.len();
         let same_rows = count == self.positions.len() && count == self.states.len();
-        let resident = world
-            .query::<&ParticleId>()
-            .iter(world)
-            .len();
+        let resident = world.query::<&ParticleId>().iter(world).len();
         if !same_rows || resident != count {
             return Err(format!(
                 "it holds {count} particle rows, the scene has {resident}"
@@ -135,9 +132,11 @@ impl WorldState {
         }
         write_rows(world, &self.ids, &self.positions, &self.states)?;
         rebuild_grid(world, &self.positions)?;
-        let fits = world
-            .resource_mut::<Domains>()
-            .restore_row_layout(&self.row_starts, self.renumber_due, count);
+        let fits = world.resource_mut::<Domains>().restore_row_layout(
+            &self.row_starts,
+            self.renumber_due,
+            count,
+        );
         if !fits {
             return Err("its domain layout does not fit the scene's domains".into());
         }

@@ -45,7 +45,8 @@ impl RunControl {
 
     /// Whether a periodic checkpoint is due, the last one being at `last`.
     pub fn checkpoint_due(&self, last: Instant) -> bool {
-        self.checkpoint_every.is_some_and(|every| last.elapsed() >= every)
+        self.checkpoint_every
+            .is_some_and(|every| last.elapsed() >= every)
     }
 
     /// Asks every repeat to stop (what the signal handlers do).
@@ -96,7 +97,9 @@ pub fn parse_wall_time(text: &str) -> Result<Duration, String> {
         seconds = seconds * 60.0 + value;
     }
     if seconds <= 0.0 || seconds > 1e9 {
-        return Err(format!("`{text}`: a wall time must be positive and at most 1e9 s"));
+        return Err(format!(
+            "`{text}`: a wall time must be positive and at most 1e9 s"
+        ));
     }
     Ok(Duration::from_secs_f64(seconds))
 }

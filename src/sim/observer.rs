@@ -92,7 +92,9 @@ impl<'a> Observer<'a> {
 
     /// Takes up the samples of a checkpoint.
     pub(super) fn restore(&mut self, state: ObserverState) -> Result<(), String> {
-        if state.profiles.len() != self.profiles.len() || state.next_front > self.plan.front_ticks.len() {
+        if state.profiles.len() != self.profiles.len()
+            || state.next_front > self.plan.front_ticks.len()
+        {
             return Err("its samples do not fit the scene's outputs".into());
         }
         self.profiles = state.profiles;

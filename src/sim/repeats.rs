@@ -62,7 +62,9 @@ fn run_repeats(
         let done = checkpoint::done_path(dir, k);
         if done.exists() {
             progress(total_ticks);
-            return Ok(RepeatResult::Finished(Box::new(checkpoint::load(&done, scene)?)));
+            return Ok(RepeatResult::Finished(Box::new(checkpoint::load(
+                &done, scene,
+            )?)));
         }
         let started = checkpoint::state_path(dir, k).exists();
         if !started && control.should_stop(0) {
@@ -79,8 +81,7 @@ fn run_repeats(
         pool.install(|| (0..scene.repeats).into_par_iter().map(one).collect());
     let results = results?;
     let wall_time_s = started.elapsed().as_secs_f64();
-    let particle_steps =
-        scene.particles.count as f64 * total_ticks as f64 * scene.repeats as f64;
+    let particle_steps = scene.particles.count as f64 * total_ticks as f64 * scene.repeats as f64;
     let performance = Performance {
         wall_time_s,
         threads,
@@ -100,7 +101,14 @@ pub fn run_to_folder(
     force: bool,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<(PathBuf, Ensemble)> {
-    run_in_folder(scene, threads, target, force, &RunControl::default(), progress)
+    run_in_folder(
+        scene,
+        threads,
+        target,
+        force,
+        &RunControl::default(),
+        progress,
+    )
 }
 
 /// [`run_to_folder`] under `control`: a run it stops returns an
@@ -244,12 +252,19 @@ fn keep_if_worth_it(folder: RunFolder, error: anyhow::Error) -> anyhow::Error {
 
 /// The `checkpoint/target` file: the target's path, then whether `--force` was given.
 fn target_record(target: &Path, force: bool) -> String {
-    format!("{}\n{}\n", target.display(), if force { "force" } else { "no-force" })
+    format!(
+        "{}\n{}\n",
+        target.display(),
+        if force { "force" } else { "no-force" }
+    )
 }
 
 fn parse_target_record(text: &str) -> Result<(PathBuf, bool)> {
     let mut lines = text.lines();
-    let target = lines.next().filter(|l| !l.is_empty()).context("no target path")?;
+    let target = lines
+        .next()
+        .filter(|l| !l.is_empty())
+        .context("no target path")?;
     let force = match lines.next() {
         Some("force") => true,
         Some("no-force") => false,

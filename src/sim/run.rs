@@ -108,9 +108,13 @@ impl<'a> RepeatRun<'a> {
         let path = checkpoint::state_path(folder, repeat);
         let state: RepeatState = checkpoint::load(&path, scene)?;
         let mut run = Self::build(scene, repeat, Some(folder))?;
-        let damaged = |why: String| anyhow::anyhow!("{} does not fit the scene: {why}", path.display());
+        let damaged =
+            |why: String| anyhow::anyhow!("{} does not fit the scene: {why}", path.display());
         if state.repeat != repeat || state.seed != run.seed {
-            return Err(damaged(format!("it is of repeat {} with seed {}", state.repeat, state.seed)));
+            return Err(damaged(format!(
+                "it is of repeat {} with seed {}",
+                state.repeat, state.seed
+            )));
         }
         state.world.restore(&mut run.sim).map_err(damaged)?;
         run.observer.restore(state.observer).map_err(damaged)?;
@@ -118,8 +122,14 @@ impl<'a> RepeatRun<'a> {
             let droplet = run.derived.droplet;
             let radii = (droplet.contact_radius_um, droplet.particle_radius_um);
             let total = run.derived.total_ticks;
-            run.trajectory =
-                Some(TrajectoryWriter::reopen(folder, repeat, spec, radii, total, state.trajectory)?);
+            run.trajectory = Some(TrajectoryWriter::reopen(
+                folder,
+                repeat,
+                spec,
+                radii,
+                total,
+                state.trajectory,
+            )?);
         }
         run.earlier_wall_s = state.wall_s;
         Ok(run)
@@ -142,7 +152,11 @@ impl<'a> RepeatRun<'a> {
             observer: self.observer.state(),
             trajectory,
         };
-        checkpoint::save(&checkpoint::state_path(folder, self.repeat), self.scene, &state)
+        checkpoint::save(
+            &checkpoint::state_path(folder, self.repeat),
+            self.scene,
+            &state,
+        )
     }
 
     /// Samples and writes whatever is due after `tick`, from the current
