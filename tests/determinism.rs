@@ -71,6 +71,11 @@ fn stopping_at_the_fixed_point_changes_no_output() {
     for effects in ["a", "adc", "dc"] {
         let mut scene = common::small_scene(12.0, 150, 0.5, 2e-4, effects).scene;
         scene.outputs.front_samples = 1000;
+        // Frames at every 7th tick: the fixed-point stop must write each one.
+        scene.outputs.trajectory = Some(deposit::scene::TrajectorySpec {
+            every_ticks: 7,
+            formats: vec![deposit::scene::TrajectoryFormat::Xyz],
+        });
         let (_, stopped) = run_to_folder(
             &scene,
             2,

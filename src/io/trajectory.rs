@@ -200,6 +200,12 @@ impl TrajectoryWriter {
         Ok(mark)
     }
 
+    /// The first tick after `tick` at which a frame is due.
+    pub fn next_due_after(&self, tick: u64) -> Option<u64> {
+        let next = (tick / self.every_ticks + 1).checked_mul(self.every_ticks)?;
+        Some(next.min(self.total_ticks)).filter(|&t| t > tick)
+    }
+
     /// Whether a frame is due after `tick`.
     pub fn due(&self, tick: u64) -> bool {
         tick.is_multiple_of(self.every_ticks) || tick == self.total_ticks

@@ -79,6 +79,20 @@ impl<'a> Observer<'a> {
         }
     }
 
+    /// The first tick after `tick` at which a sample is due.
+    pub(super) fn next_due_after(&self, tick: u64) -> Option<u64> {
+        let profile = self
+            .plan
+            .profile_ticks
+            .iter()
+            .copied()
+            .filter(|&t| t > tick)
+            .min();
+        let front = self.plan.front_ticks[self.next_front..].first().copied();
+        let frame = self.animation_ticks.iter().copied().find(|&t| t > tick);
+        [profile, front, frame].into_iter().flatten().min()
+    }
+
     /// The samples so far, for a checkpoint.
     pub(super) fn state(&self) -> ObserverState {
         ObserverState {

@@ -173,6 +173,17 @@ impl<'a> RepeatRun<'a> {
         Ok(())
     }
 
+    /// The first tick after `tick`, up to the last, at which a sample or a
+    /// trajectory frame is due.
+    fn next_due_after(&self, tick: u64) -> Option<u64> {
+        let frame = self.trajectory.as_ref().map(|w| w.next_due_after(tick));
+        [self.observer.next_due_after(tick), frame.flatten()]
+            .into_iter()
+            .flatten()
+            .min()
+            .filter(|&t| t <= self.derived.total_ticks)
+    }
+
     /// Steps every tick (or up to the fixed point, then records the remaining
     /// samples from the frozen configuration); returns the ticks stepped.
     /// `progress(ticks)` gets the ticks done since its last call.
@@ -209,8 +220,12 @@ impl<'a> RepeatRun<'a> {
             if stop {
                 // Every later tick would leave the configuration as it is.
                 ticks_stepped = tick;
-                for later in tick + 1..=total_ticks {
-                    self.record(later)?;
+                // Only the ticks where a sample or frame is due are visited
+                // (a frozen drop of 1e10 ticks would otherwise take minutes).
+                let mut later = tick;
+                while let Some(next) = self.next_due_after(later) {
+                    self.record(next)?;
+                    later = next;
                 }
                 break;
             }
