@@ -177,6 +177,9 @@ struct LimitArgs {
     /// seconds of wall time), so that a crash loses at most this much.
     #[arg(long, value_name = "HH:MM:SS", default_value = "10:00", value_parser = deposit::sim::control::parse_wall_time)]
     checkpoint_every: std::time::Duration,
+    /// Off a terminal (a batch job's log), print a progress line this often.
+    #[arg(long, value_name = "HH:MM:SS", default_value = "1:00", value_parser = deposit::sim::control::parse_wall_time)]
+    progress_every: std::time::Duration,
 }
 
 impl LimitArgs {
@@ -446,6 +449,60 @@ fn run_scene(args: &RunArgs) -> Result<LoadedScene> {
     Ok(loaded)
 }
 
+/// Progress of a run: a bar on a terminal; off a terminal (a batch job's
+/// log), one line every `log_every`.
+struct Progress {
+    bar: ProgressBar,
+    done: AtomicU64,
+    total: u64,
+    message: String,
+    started: std::time::Instant,
+    last_line: std::sync::Mutex<std::time::Instant>,
+    log_every: Option<std::time::Duration>,
+}
+
+impl Progress {
+    fn new(total: u64, message: String, log_every: std::time::Duration) -> Self {
+        use std::io::IsTerminal;
+        let now = std::time::Instant::now();
+        Self {
+            bar: progress_bar(total, message.clone()),
+            done: AtomicU64::new(0),
+            total,
+            message,
+            started: now,
+            last_line: std::sync::Mutex::new(now),
+            log_every: (!std::io::stderr().is_terminal()).then_some(log_every),
+        }
+    }
+
+    /// Counts `ticks` more ticks done.
+    fn add(&self, ticks: u64) {
+        let now = self.done.fetch_add(ticks, Ordering::Relaxed) + ticks;
+        self.bar.set_position(now);
+        let Some(every) = self.log_every else { return };
+        let Ok(mut last) = self.last_line.try_lock() else {
+            return;
+        };
+        if last.elapsed() < every {
+            return;
+        }
+        *last = std::time::Instant::now();
+        let elapsed = self.started.elapsed().as_secs_f64();
+        let fraction = now as f64 / self.total.max(1) as f64;
+        let eta = elapsed * (1.0 - fraction) / fraction.max(1e-9);
+        eprintln!(
+            "{}: {:.1}% of the ticks, {elapsed:.0} s elapsed, about {eta:.0} s to go",
+            self.message,
+            100.0 * fraction
+        );
+    }
+
+    fn finish(&self) {
+        self.bar.finish_and_clear();
+    }
+}
+
 /// A progress bar of `total` ticks on standard error (drawn on a terminal only).
 fn progress_bar(total: u64, message: String) -> ProgressBar {
     let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
@@ -466,18 +523,22 @@ fn run(args: RunArgs) -> Result<()> {
     let target = args.output.target(&scene.name);
     let threads = args.output.threads();
     let total = deposit::scene::derive(scene).total_ticks * scene.repeats as u64;
-    let bar = progress_bar(
+    for stopped in deposit::io::run_folder::stopped_runs_beside(&target) {
+        eprintln!(
+            "note: a stopped run with this target is in {}; `deposit resume {}` would take it up",
+            stopped.display(),
+            stopped.display()
+        );
+    }
+    let bar = Progress::new(
         total,
         format!(
             "{}: {} repeats on {threads} threads",
             scene.name, scene.repeats
         ),
+        args.limits.progress_every,
     );
-    let done = AtomicU64::new(0);
-    let progress = |ticks: u64| {
-        let now = done.fetch_add(ticks, Ordering::Relaxed) + ticks;
-        bar.set_position(now);
-    };
+    let progress = |ticks: u64| bar.add(ticks);
     let control = args.limits.control()?;
     let (dir, ensemble) = run_in_folder(
         scene,
@@ -491,7 +552,7 @@ fn run(args: RunArgs) -> Result<()> {
         Some(_) => e,
         None => e.context(format!("scene {}", loaded.origin)),
     })?;
-    bar.finish_and_clear();
+    bar.finish();
     emit(&deposit::io::report::run_summary(
         &loaded.origin,
         &ensemble.summary,
@@ -507,14 +568,16 @@ fn resume(dir: &std::path::Path, limits: &LimitArgs, threads: Option<usize>) -> 
     }
     .threads();
     let control = limits.control()?;
-    let bar = progress_bar(0, format!("resuming {}", dir.display()));
-    let done = AtomicU64::new(0);
-    let progress = |ticks: u64| {
-        let now = done.fetch_add(ticks, Ordering::Relaxed) + ticks;
-        bar.set_position(now);
-    };
+    let scene = deposit::sim::repeats::stopped_run_scene(dir)?;
+    let total = deposit::scene::derive(&scene).total_ticks * scene.repeats as u64;
+    let bar = Progress::new(
+        total,
+        format!("{}: resumed on {threads} threads", scene.name),
+        limits.progress_every,
+    );
+    let progress = |ticks: u64| bar.add(ticks);
     let (out, ensemble) = resume_folder(dir, threads, &control, &progress)?;
-    bar.finish_and_clear();
+    bar.finish();
     emit(&deposit::io::report::run_summary(
         &dir.display().to_string(),
         &ensemble.summary,

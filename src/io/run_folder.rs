@@ -183,6 +183,29 @@ fn check_target(target: &Path, shown: &Path, force: bool, kind: FolderKind) -> R
     Ok(true)
 }
 
+/// Temporary folders of stopped runs with the target `target`
+/// (`.<name>.partial-<pid>` beside it, holding a checkpoint).
+pub fn stopped_runs_beside(target: &Path) -> Vec<PathBuf> {
+    let Ok(absolute) = std::path::absolute(target) else {
+        return Vec::new();
+    };
+    let (Some(parent), Some(name)) = (absolute.parent(), absolute.file_name()) else {
+        return Vec::new();
+    };
+    let prefix = format!(".{}.partial-", name.to_string_lossy());
+    let Ok(entries) = fs::read_dir(parent) else {
+        return Vec::new();
+    };
+    let mut found: Vec<PathBuf> = entries
+        .flatten()
+        .filter(|e| e.file_name().to_string_lossy().starts_with(&prefix))
+        .map(|e| e.path())
+        .filter(|p| p.join("checkpoint").join("scene.ron").is_file())
+        .collect();
+    found.sort();
+    found
+}
+
 /// For outputs written in place, one atomic folder per part (a sweep's
 /// points): applies the same checks as [`RunFolder::create`] to `target`,
 /// creates it, and returns its canonical path.
@@ -355,6 +378,26 @@ impl Drop for RunFolder {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn stopped_runs_of_a_target_are_found_beside_it() {
+        let dir = scratch("stopped");
+        let stopped = dir.join(".big.partial-41");
+        fs::create_dir_all(stopped.join("checkpoint")).unwrap();
+        fs::write(stopped.join("checkpoint/scene.ron"), "Scene()").unwrap();
+        // A crashed run without a checkpoint, and another target's stopped run.
+        fs::create_dir_all(dir.join(".big.partial-42")).unwrap();
+        fs::create_dir_all(dir.join(".bigger.partial-43/checkpoint")).unwrap();
+        fs::write(dir.join(".bigger.partial-43/checkpoint/scene.ron"), "").unwrap();
+        assert_eq!(stopped_runs_beside(&dir.join("big")), [stopped.clone()]);
+        // And a new run with this process's id does not delete one.
+        let own = dir.join(format!(".big.partial-{}", std::process::id()));
+        fs::create_dir_all(own.join("checkpoint")).unwrap();
+        let e = RunFolder::create(&dir.join("big"), false, FolderKind::Run).unwrap_err();
+        assert!(e.to_string().contains("deposit resume"), "{e}");
+        assert!(own.join("checkpoint").exists());
+        fs::remove_dir_all(&dir).unwrap();
+    }
 
     fn scratch(name: &str) -> PathBuf {
         let dir =

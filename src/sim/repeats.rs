@@ -145,6 +145,19 @@ pub fn resume_folder(
     control: &RunControl,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<(PathBuf, Ensemble)> {
+    let scene = stopped_run_scene(dir)?;
+    let checkpoints = checkpoint_dir(dir);
+    let record = fs::read_to_string(checkpoints.join("target"))
+        .with_context(|| format!("cannot read {}/target", checkpoints.display()))?;
+    let (target, force) = parse_target_record(&record)
+        .with_context(|| format!("{}/target is damaged", checkpoints.display()))?;
+    let threads = preflight(&scene, threads)?;
+    let folder = RunFolder::adopt(dir, &target, force, FolderKind::Run)?;
+    continue_in(folder, &scene, threads, control, progress)
+}
+
+/// The scene of the stopped run whose temporary folder is `dir`.
+pub fn stopped_run_scene(dir: &Path) -> Result<Scene> {
     let checkpoints = checkpoint_dir(dir);
     let scene_path = checkpoints.join("scene.ron");
     if !scene_path.is_file() {
@@ -156,14 +169,7 @@ pub fn resume_folder(
     }
     let text = fs::read_to_string(&scene_path)
         .with_context(|| format!("cannot read {}", scene_path.display()))?;
-    let scene = parse_scene(&text, &scene_path.display().to_string())?.scene;
-    let record = fs::read_to_string(checkpoints.join("target"))
-        .with_context(|| format!("cannot read {}/target", checkpoints.display()))?;
-    let (target, force) = parse_target_record(&record)
-        .with_context(|| format!("{}/target is damaged", checkpoints.display()))?;
-    let threads = preflight(&scene, threads)?;
-    let folder = RunFolder::adopt(dir, &target, force, FolderKind::Run)?;
-    continue_in(folder, &scene, threads, control, progress)
+    Ok(parse_scene(&text, &scene_path.display().to_string())?.scene)
 }
 
 /// Refuses what cannot fit before touching anything; the threads to use.
