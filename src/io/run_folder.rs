@@ -389,7 +389,7 @@ mod tests {
         fs::create_dir_all(dir.join(".big.partial-42")).unwrap();
         fs::create_dir_all(dir.join(".bigger.partial-43/checkpoint")).unwrap();
         fs::write(dir.join(".bigger.partial-43/checkpoint/scene.ron"), "").unwrap();
-        assert_eq!(stopped_runs_beside(&dir.join("big")), [stopped.clone()]);
+        assert_eq!(stopped_runs_beside(&dir.join("big")), [stopped]);
         // And a new run with this process's id does not delete one.
         let own = dir.join(format!(".big.partial-{}", std::process::id()));
         fs::create_dir_all(own.join("checkpoint")).unwrap();
