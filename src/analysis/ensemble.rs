@@ -146,6 +146,8 @@ pub struct Summary {
     pub observables: ObservableStats,
     /// Final particles per state.
     pub final_counts: std::collections::BTreeMap<String, Stat>,
+    /// Components, snakes and fractal dimension of the final deposits.
+    pub morphology: MorphologyStats,
     /// Per-repeat numerical counters.
     pub numerics: Vec<RepeatNumerics>,
     /// Timing.
@@ -202,12 +204,64 @@ pub fn aggregate(scene: &Scene, repeats: &[RepeatOutput], performance: Performan
             repeats_with_ring: repeats.iter().filter(|r| r.observables.has_ring).count(),
             observables,
             final_counts,
+            morphology: MorphologyStats::of(repeats),
             numerics: repeats
                 .iter()
                 .map(|r| RepeatNumerics::of(r, &droplet))
                 .collect(),
             performance,
         },
+    }
+}
+
+/// The morphology of the final deposits over repeats (MODEL.md "Morphology").
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MorphologyStats {
+    /// Components per class (isolated, dimer, chain, branched, ring).
+    pub components: std::collections::BTreeMap<String, Stat>,
+    /// Mean size of the clusters (two or more particles) not joined to the ring.
+    pub mean_cluster_size: Option<Stat>,
+    /// `r_in` of the dense ring, um (morphology's own: from the outermost edge).
+    pub inner_front_um: Option<Stat>,
+    /// Snakes: chain tips of the ring inside `r_in`.
+    pub snakes: Option<Stat>,
+    /// Mean snake length, particles from the tip to the dense ring.
+    pub mean_snake_length: Option<Stat>,
+    /// Box-counting dimension of the deposit inside `r_in`.
+    pub box_dimension: Option<Stat>,
+    /// Box sides of that fit, um (of repeat 0).
+    pub box_fit_range_um: Option<(f64, f64)>,
+}
+
+impl MorphologyStats {
+    fn of(repeats: &[RepeatOutput]) -> Self {
+        use crate::analysis::morphology::ComponentClass;
+        let with_ring = |r: &RepeatOutput| r.morphology.inner_front_um.is_some();
+        Self {
+            components: ComponentClass::ALL
+                .iter()
+                .map(|c| {
+                    let counts = repeats.iter().map(|r| r.morphology.count(*c) as f64);
+                    (c.name().to_string(), Stat::all(counts))
+                })
+                .collect(),
+            mean_cluster_size: Stat::of(repeats.iter().map(|r| r.morphology.mean_cluster_size())),
+            inner_front_um: Stat::of(repeats.iter().map(|r| r.morphology.inner_front_um)),
+            snakes: Stat::of(
+                repeats
+                    .iter()
+                    .map(|r| with_ring(r).then_some(r.morphology.snake_lengths.len() as f64)),
+            ),
+            mean_snake_length: Stat::of(repeats.iter().map(|r| r.morphology.mean_snake_length())),
+            box_dimension: Stat::of(
+                repeats
+                    .iter()
+                    .map(|r| r.morphology.box_dimension.map(|b| b.dimension)),
+            ),
+            box_fit_range_um: repeats
+                .iter()
+                .find_map(|r| r.morphology.box_dimension.map(|b| b.fit_range_um)),
+        }
     }
 }
 

@@ -3,6 +3,8 @@
 //! of a repeat ([`repeat`]) and statistics over repeats ([`ensemble`]).
 
 pub mod ensemble;
+pub mod morphology;
 pub mod observables;
 pub mod observe;
+pub mod order_profile;
 pub mod repeat;

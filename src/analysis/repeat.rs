@@ -4,7 +4,9 @@
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
+use crate::analysis::morphology::Morphology;
 use crate::analysis::observables::Observables;
+use crate::analysis::order_profile::OrderRow;
 use crate::model::components::ColourState;
 use crate::model::resources::NumericsCounters;
 
@@ -60,6 +62,10 @@ pub struct RepeatOutput {
     pub total_ticks: u64,
     /// The measured numbers.
     pub observables: Observables,
+    /// Components, classes and snakes of the final deposit.
+    pub morphology: Morphology,
+    /// `|psi6|` and area fraction per annulus of width `d_p` from the outer edge.
+    pub order_profile: Vec<OrderRow>,
     /// Wall-clock seconds of this repeat.
     pub wall_s: f64,
 }

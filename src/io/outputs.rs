@@ -8,7 +8,9 @@ use anyhow::{Context, Result};
 
 use crate::analysis::ensemble::{Ensemble, Stat};
 use crate::analysis::repeat::{RepeatOutput, Snapshot};
-use crate::io::plot::{self, Structure};
+use plotters::style::RGBColor;
+
+use crate::io::plot::{self, Categories, Structure};
 use crate::io::run_folder::RunFolder;
 use crate::scene::{Scene, to_ron};
 
@@ -42,6 +44,7 @@ fn snapshot_picture<'a>(
         particle_radius_um: scene.particles.radius_um,
         title,
         pixels_per_contact_radius,
+        categories: None,
     }
 }
 
@@ -65,10 +68,138 @@ pub fn write_outputs(
             write_particles_csv(folder, r)?;
         }
     }
+    write_morphology_csv(folder, repeats)?;
+    let profile = order_profile_stats(repeats);
+    write_order_profile_csv(folder, &profile)?;
     if scene.outputs.picture {
         write_pictures(folder, scene, repeats, ensemble)?;
+        write_morphology_pictures(folder, scene, &repeats[0], &profile)?;
     }
     write_animation(folder, scene, &repeats[0])
+}
+
+/// `morphology.csv`: per repeat, how many components of each class and size.
+fn write_morphology_csv(folder: &RunFolder, repeats: &[RepeatOutput]) -> Result<()> {
+    write_text(&folder.file("morphology.csv"), |out| {
+        writeln!(out, "repeat,class,size,count")?;
+        for r in repeats {
+            for (class, size, count) in &r.morphology.histogram {
+                writeln!(out, "{},{},{size},{count}", r.repeat, class.name())?;
+            }
+        }
+        Ok(())
+    })
+}
+
+/// Per annulus from the outer edge: `|psi6|` and area fraction over repeats.
+type OrderProfileStats = Vec<(Option<Stat>, Stat)>;
+
+fn order_profile_stats(repeats: &[RepeatOutput]) -> OrderProfileStats {
+    let annuli = repeats
+        .iter()
+        .map(|r| r.order_profile.len())
+        .max()
+        .unwrap_or(0);
+    (0..annuli)
+        .map(|k| {
+            let row = |r: &RepeatOutput| r.order_profile.get(k).copied();
+            let order = Stat::of(repeats.iter().map(|r| row(r).and_then(|o| o.hexatic_order)));
+            let fraction = Stat::all(
+                repeats
+                    .iter()
+                    .map(|r| row(r).map_or(0.0, |o| o.area_fraction)),
+            );
+            (order, fraction)
+        })
+        .collect()
+}
+
+/// `order_profile.csv`: annulus `k` spans `k` to `k + 1` diameters in from
+/// the deposit's outer edge.
+fn write_order_profile_csv(folder: &RunFolder, profile: &OrderProfileStats) -> Result<()> {
+    write_text(&folder.file("order_profile.csv"), |out| {
+        writeln!(
+            out,
+            "annulus,from_edge_dp,hexatic_order_mean,hexatic_order_sd,area_fraction_mean,area_fraction_sd"
+        )?;
+        for (k, (order, fraction)) in profile.iter().enumerate() {
+            let (mean, sd) = match order {
+                Some(o) => (o.mean.to_string(), sd_field(o)),
+                None => (String::new(), String::new()),
+            };
+            writeln!(
+                out,
+                "{k},{},{mean},{sd},{},{}",
+                k as f64 + 0.5,
+                fraction.mean,
+                sd_field(fraction)
+            )?;
+        }
+        Ok(())
+    })
+}
+
+/// `morphology.png` (repeat 0 coloured by component class) and
+/// `order_profile.png`.
+fn write_morphology_pictures(
+    folder: &RunFolder,
+    scene: &Scene,
+    first: &RepeatOutput,
+    profile: &OrderProfileStats,
+) -> Result<()> {
+    use crate::analysis::morphology::ComponentClass;
+    let of: Vec<u8> = first
+        .morphology
+        .class_of
+        .iter()
+        .map(|c| ComponentClass::ALL.iter().position(|k| k == c).unwrap_or(0) as u8)
+        .collect();
+    let legend = vec![
+        ("isolated", RGBColor(230, 140, 20)),
+        ("dimer", RGBColor(200, 40, 160)),
+        ("chain", RGBColor(30, 120, 220)),
+        ("branched", RGBColor(20, 160, 90)),
+        ("ring", RGBColor(120, 120, 120)),
+    ];
+    let m = &first.morphology;
+    let structure = Structure {
+        positions: &first.final_positions,
+        states: &first.final_states,
+        contact_radius_um: scene.droplet.contact_radius_um,
+        particle_radius_um: scene.particles.radius_um,
+        title: format!(
+            "{}: components of the final deposit, repeat 0 ({} snakes, mean cluster {})",
+            scene.name,
+            m.snake_lengths.len(),
+            m.mean_cluster_size()
+                .map_or("-".into(), |v| format!("{v:.1}"))
+        ),
+        pixels_per_contact_radius: 1200.0,
+        categories: Some(Categories { of: &of, legend }),
+    };
+    structure.write_png(&folder.file("morphology.png"))?;
+    let series = |name: &str, pick: &dyn Fn(&(Option<Stat>, Stat)) -> Option<Stat>| {
+        // Drawn where the ring is: the first 40 diameters from the edge.
+        let points = profile
+            .iter()
+            .take(40)
+            .enumerate()
+            .filter_map(|(k, row)| pick(row).map(|s| (k as f64 + 0.5, s.mean, s.sd_or_zero())))
+            .collect();
+        (name.to_string(), points)
+    };
+    plot::write_sweep_png(
+        &folder.file("order_profile.png"),
+        &format!(
+            "{}: order and packing from the deposit's outer edge",
+            scene.name
+        ),
+        "distance from the outer edge, particle diameters",
+        &[
+            series("mean |psi6|", &|row| row.0),
+            series("area fraction", &|row| Some(row.1)),
+        ],
+    )
 }
 
 /// `scene.ron`: the scene as run, with the version and the repeat seeds.
@@ -170,6 +301,7 @@ fn write_pictures(
             scene.name, first.seed
         ),
         pixels_per_contact_radius: 1200.0,
+        categories: None,
     };
     structure.write_png(&folder.file("final.png"))?;
     // A density map (millions of discs) has no vector form worth writing.

@@ -7,8 +7,12 @@ use std::time::Instant;
 
 use anyhow::Context;
 
+use glam::DVec2;
+
+use crate::analysis::morphology::analyse as analyse_morphology;
 use crate::analysis::observables::measure;
 use crate::analysis::observe;
+use crate::analysis::order_profile::order_profile;
 use crate::analysis::repeat::RepeatOutput;
 use crate::io::trajectory::{TrajectoryMark, TrajectoryWriter};
 use crate::model::components::ColourState;
@@ -259,6 +263,9 @@ impl<'a> RepeatRun<'a> {
             &self.observer.front,
         );
         let (final_positions, final_states) = particles.by_id();
+        let radii = vec![droplet.particle_radius_um; final_positions.len()];
+        let morphology = analyse_morphology(&final_positions, &radii, DVec2::ZERO);
+        let order_profile = order_profile(&final_positions, &radii, DVec2::ZERO);
         Ok(RepeatOutput {
             repeat: self.repeat,
             seed: self.seed,
@@ -273,6 +280,8 @@ impl<'a> RepeatRun<'a> {
             ticks_stepped,
             total_ticks: self.derived.total_ticks,
             observables,
+            morphology,
+            order_profile,
             wall_s: 0.0,
         })
     }

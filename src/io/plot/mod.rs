@@ -16,7 +16,7 @@ mod charts;
 mod structure;
 
 pub use charts::*;
-pub use structure::Structure;
+pub use structure::{Categories, Structure};
 
 /// Line colours of the charts with several series.
 pub(crate) const SERIES_COLOURS: [RGBColor; 10] = [

@@ -32,6 +32,17 @@ pub struct Structure<'a> {
     /// Drawing size: pixels per contact radius `R` (about; the disc radius is
     /// rounded to whole pixels). 1200 for `final.png`.
     pub pixels_per_contact_radius: f64,
+    /// Colours by category instead of by state (the morphology picture): each
+    /// disc's category index, and the categories' names and colours.
+    pub categories: Option<Categories<'a>>,
+}
+
+/// Discs coloured by category (e.g. the class of their component).
+pub struct Categories<'a> {
+    /// Category index of each disc, same order as the positions.
+    pub of: &'a [u8],
+    /// Name and colour of each category, for the legend.
+    pub legend: Vec<(&'static str, RGBColor)>,
 }
 
 /// Disc radius in pixels below which a picture is a density map.
@@ -60,6 +71,14 @@ impl Structure<'_> {
             .round()
             .clamp(1.0, 12.0);
         pixels / self.particle_radius_um
+    }
+
+    /// The colour of disc `k`: its category's, or its state's.
+    fn colour(&self, k: usize) -> RGBColor {
+        match &self.categories {
+            Some(c) => c.legend[c.of[k] as usize].1,
+            None => state_colour(self.states[k]),
+        }
     }
 
     fn size(&self) -> (u32, u32) {
@@ -93,8 +112,8 @@ impl Structure<'_> {
         .map_err(plot_error)?;
         if self.resolves_discs() {
             let radius = (self.particle_radius_um * scale).round() as i32;
-            for (p, s) in self.positions.iter().zip(self.states) {
-                root.draw(&Circle::new(to_px(*p), radius, state_colour(*s).filled()))
+            for (k, p) in self.positions.iter().enumerate() {
+                root.draw(&Circle::new(to_px(*p), radius, self.colour(k).filled()))
                     .map_err(plot_error)?;
             }
         } else {
@@ -103,11 +122,18 @@ impl Structure<'_> {
         // Legend and scale bar.
         let mut x = 20;
         let y = side as i32 + 20;
-        for s in ColourState::ALL {
-            root.draw(&Circle::new((x, y), 8, state_colour(s).filled()))
+        let legend: Vec<(&str, RGBColor)> = match &self.categories {
+            Some(c) => c.legend.clone(),
+            None => ColourState::ALL
+                .iter()
+                .map(|s| (s.name(), state_colour(*s)))
+                .collect(),
+        };
+        for (name, colour) in legend {
+            root.draw(&Circle::new((x, y), 8, colour.filled()))
                 .map_err(plot_error)?;
             root.draw(&Text::new(
-                s.name(),
+                name,
                 (x + 14, y - 9),
                 ("sans-serif", 18).into_font(),
             ))
@@ -131,7 +157,7 @@ impl Structure<'_> {
         Ok(())
     }
 
-    /// The density map: per pixel, the particles' state colours mixed by
+    /// The density map: per pixel, the particles' state (or category) colours mixed by
     /// count, shaded from white by their area fraction (full at 0.7).
     fn draw_density<DB: DrawingBackend>(
         &self,
@@ -140,12 +166,21 @@ impl Structure<'_> {
         scale: f64,
     ) -> anyhow::Result<()> {
         let n = (2.0 * self.contact_radius_um * scale).ceil() as usize;
-        let mut counts = vec![[0u32; 4]; n * n];
-        for (p, s) in self.positions.iter().zip(self.states) {
+        // Per pixel, the count of each category (or state).
+        let palette: Vec<RGBColor> = match &self.categories {
+            Some(c) => c.legend.iter().map(|l| l.1).collect(),
+            None => ColourState::ALL.iter().map(|s| state_colour(*s)).collect(),
+        };
+        let mut counts = vec![[0u32; 8]; n * n];
+        for (k, p) in self.positions.iter().enumerate() {
             let x = ((p.x + self.contact_radius_um) * scale) as usize;
             let y = ((self.contact_radius_um - p.y) * scale) as usize;
+            let category = match &self.categories {
+                Some(c) => c.of[k] as usize,
+                None => self.states[k] as usize,
+            };
             if x < n && y < n {
-                counts[y * n + x][*s as usize] += 1;
+                counts[y * n + x][category.min(7)] += 1;
             }
         }
         let disc_area_px = std::f64::consts::PI * (self.particle_radius_um * scale).powi(2);
@@ -158,8 +193,8 @@ impl Structure<'_> {
             }
             let shade = (total as f64 * disc_area_px / 0.7).min(1.0);
             let mut rgb = [0.0f64; 3];
-            for (state, count) in ColourState::ALL.iter().zip(c) {
-                let RGBColor(r, g, b) = state_colour(*state);
+            for (colour, count) in palette.iter().zip(c) {
+                let RGBColor(r, g, b) = *colour;
                 let w = *count as f64 / total as f64;
                 rgb[0] += w * r as f64;
                 rgb[1] += w * g as f64;

@@ -1,0 +1,633 @@
+//! The morphology of a final deposit (MODEL.md "Morphology"): which particles
+//! touch, the connected components and their classes (isolated, dimer, chain,
+//! branched cluster, the ring), the snakes (chain tips of the ring inside its
+//! inner front, and their length), and the box-counting dimension of the
+//! deposit inside the inner front.
+//!
+//! It works on plain centres and radii, so that a simulated deposit and
+//! coordinates extracted from a micrograph are analysed by the same code
+//! (`deposit analyse`).
+
+use glam::DVec2;
+use serde::{Deserialize, Serialize};
+
+/// Two discs touch when their centres are within this factor times the sum of
+/// their radii: moves stop up to about 1% of a diameter short of contact.
+pub const CONTACT_FACTOR: f64 = 1.02;
+
+/// The component holding the outermost particle is the ring only if it holds
+/// at least this fraction of all particles (otherwise there is no ring).
+pub const RING_MIN_FRACTION: f64 = 0.05;
+
+/// Area fraction an annulus of width `d_p` must reach to count as dense ring
+/// (the same threshold as the inner front of the run's observables).
+pub const DENSE_AREA_FRACTION: f64 = 0.3;
+
+/// The class of a connected component.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ComponentClass {
+    /// One particle touching nothing.
+    Isolated,
+    /// Two particles.
+    Dimer,
+    /// Three or more, none with more than two contacts.
+    Chain,
+    /// Three or more, at least one with three or more contacts.
+    Branched,
+    /// The component holding the outermost particle (with what grew onto it).
+    Ring,
+}
+
+impl ComponentClass {
+    /// All classes, in output order.
+    pub const ALL: [ComponentClass; 5] = [
+        Self::Isolated,
+        Self::Dimer,
+        Self::Chain,
+        Self::Branched,
+        Self::Ring,
+    ];
+
+    /// Lower-case name used in CSV and JSON files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Isolated => "isolated",
+            Self::Dimer => "dimer",
+            Self::Chain => "chain",
+            Self::Branched => "branched",
+            Self::Ring => "ring",
+        }
+    }
+}
+
+/// The box-counting dimension of a point set and the box sizes it was fitted over.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct BoxDimension {
+    /// Slope of `log N(s)` against `log (1/s)`.
+    pub dimension: f64,
+    /// Smallest and largest box side of the fit, um.
+    pub fit_range_um: (f64, f64),
+}
+
+/// The morphology of one deposit.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Morphology {
+    /// Class of each particle's component, by particle.
+    pub class_of: Vec<ComponentClass>,
+    /// Contacts of each particle.
+    pub degree: Vec<u32>,
+    /// `(class, size, count)`: how many components of each class and size.
+    pub histogram: Vec<(ComponentClass, u32, u32)>,
+    /// Inner edge of the dense ring `r_in`, um from the centre (`None`
+    /// without a ring).
+    pub inner_front_um: Option<f64>,
+    /// Length of each snake, in particles from the tip to the dense ring.
+    pub snake_lengths: Vec<u32>,
+    /// Box-counting dimension of the particles inside `r_in` (`None` with too
+    /// few of them or too narrow a range of box sizes).
+    pub box_dimension: Option<BoxDimension>,
+}
+
+impl Morphology {
+    /// Components of `class`.
+    pub fn count(&self, class: ComponentClass) -> u32 {
+        self.histogram
+            .iter()
+            .filter(|(c, _, _)| *c == class)
+            .map(|(_, _, n)| n)
+            .sum()
+    }
+
+    /// Mean size of the components of two or more particles not joined to
+    /// the ring (`None` if there are none).
+    pub fn mean_cluster_size(&self) -> Option<f64> {
+        let (mut particles, mut clusters) = (0u64, 0u64);
+        for &(class, size, n) in &self.histogram {
+            if matches!(
+                class,
+                ComponentClass::Dimer | ComponentClass::Chain | ComponentClass::Branched
+            ) {
+                particles += size as u64 * n as u64;
+                clusters += n as u64;
+            }
+        }
+        (clusters > 0).then(|| particles as f64 / clusters as f64)
+    }
+
+    /// Mean snake length, in particles (`None` without snakes).
+    pub fn mean_snake_length(&self) -> Option<f64> {
+        let n = self.snake_lengths.len();
+        (n > 0).then(|| self.snake_lengths.iter().map(|&l| l as f64).sum::<f64>() / n as f64)
+    }
+}
+
+/// The contact graph in compressed rows: the neighbours of particle `i` are
+/// `neighbours[starts[i]..starts[i + 1]]`.
+pub struct ContactGraph {
+    starts: Vec<usize>,
+    neighbours: Vec<u32>,
+}
+
+impl ContactGraph {
+    /// Every pair within `CONTACT_FACTOR (r_i + r_j)`, found through a grid of
+    /// cells as wide as the longest contact distance.
+    pub fn new(positions: &[DVec2], radii: &[f64]) -> Self {
+        let n = positions.len();
+        let mut pairs: Vec<(u32, u32)> = Vec::new();
+        let reach = CONTACT_FACTOR * 2.0 * radii.iter().copied().fold(0.0, f64::max);
+        for_each_pair_within(positions, reach, |i, j, d2| {
+            let contact = CONTACT_FACTOR * (radii[i] + radii[j]);
+            if d2 <= contact * contact {
+                pairs.push((i as u32, j as u32));
+            }
+        });
+        let mut starts = vec![0usize; n + 1];
+        for &(i, j) in &pairs {
+            starts[i as usize + 1] += 1;
+            starts[j as usize + 1] += 1;
+        }
+        for k in 0..n {
+            starts[k + 1] += starts[k];
+        }
+        let mut fill = starts.clone();
+        let mut neighbours = vec![0u32; starts[n]];
+        for &(i, j) in &pairs {
+            neighbours[fill[i as usize]] = j;
+            fill[i as usize] += 1;
+            neighbours[fill[j as usize]] = i;
+            fill[j as usize] += 1;
+        }
+        Self { starts, neighbours }
+    }
+
+    /// The particles touching particle `i`.
+    pub fn of(&self, i: usize) -> &[u32] {
+        &self.neighbours[self.starts[i]..self.starts[i + 1]]
+    }
+
+    /// Number of particles.
+    pub fn len(&self) -> usize {
+        self.starts.len() - 1
+    }
+
+    /// Whether there are no particles.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// Calls `visit(i, j, |p_i - p_j|^2)` once for every pair `i < j` closer than
+/// `reach` (a uniform grid of cells of side `reach`).
+pub fn for_each_pair_within(
+    positions: &[DVec2],
+    reach: f64,
+    mut visit: impl FnMut(usize, usize, f64),
+) {
+    if positions.is_empty() || !(reach > 0.0) {
+        return;
+    }
+    let min = positions
+        .iter()
+        .fold(DVec2::splat(f64::INFINITY), |m, p| m.min(*p));
+    let max = positions
+        .iter()
+        .fold(DVec2::splat(f64::NEG_INFINITY), |m, p| m.max(*p));
+    let side = ((max - min) / reach).floor().as_uvec2() + 1;
+    let (nx, ny) = (side.x as usize, side.y as usize);
+    let cell_of = |p: DVec2| {
+        let c = ((p - min) / reach).floor().as_uvec2();
+        (c.x as usize).min(nx - 1) + (c.y as usize).min(ny - 1) * nx
+    };
+    // Particles sorted by cell (a counting sort).
+    let mut starts = vec![0usize; nx * ny + 1];
+    for p in positions {
+        starts[cell_of(*p) + 1] += 1;
+    }
+    for k in 0..nx * ny {
+        starts[k + 1] += starts[k];
+    }
+    let mut fill = starts.clone();
+    let mut order = vec![0usize; positions.len()];
+    for (i, p) in positions.iter().enumerate() {
+        let c = cell_of(*p);
+        order[fill[c]] = i;
+        fill[c] += 1;
+    }
+    let reach2 = reach * reach;
+    for (i, p) in positions.iter().enumerate() {
+        let c = cell_of(*p);
+        let (cx, cy) = (c % nx, c / nx);
+        for y in cy.saturating_sub(1)..=(cy + 1).min(ny - 1) {
+            for x in cx.saturating_sub(1)..=(cx + 1).min(nx - 1) {
+                let cell = x + y * nx;
+                for &j in &order[starts[cell]..starts[cell + 1]] {
+                    if j <= i {
+                        continue;
+                    }
+                    let d2 = (positions[j] - *p).length_squared();
+                    if d2 < reach2 {
+                        visit(i, j, d2);
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// The component of each particle (numbered from 0 in order of first particle).
+fn components(graph: &ContactGraph) -> (Vec<u32>, u32) {
+    let n = graph.len();
+    let mut component = vec![u32::MAX; n];
+    let mut stack = Vec::new();
+    let mut count = 0;
+    for start in 0..n {
+        if component[start] != u32::MAX {
+            continue;
+        }
+        component[start] = count;
+        stack.push(start);
+        while let Some(i) = stack.pop() {
+            for &j in graph.of(i) {
+                if component[j as usize] == u32::MAX {
+                    component[j as usize] = count;
+                    stack.push(j as usize);
+                }
+            }
+        }
+        count += 1;
+    }
+    (component, count)
+}
+
+/// Analyses the deposit of discs at `positions` with `radii`, around `centre`.
+pub fn analyse(positions: &[DVec2], radii: &[f64], centre: DVec2) -> Morphology {
+    assert_eq!(positions.len(), radii.len());
+    let graph = ContactGraph::new(positions, radii);
+    let (component, count) = components(&graph);
+    let degree: Vec<u32> = (0..graph.len()).map(|i| graph.of(i).len() as u32).collect();
+    let mut size = vec![0u32; count as usize];
+    let mut branched = vec![false; count as usize];
+    for (i, &c) in component.iter().enumerate() {
+        size[c as usize] += 1;
+        branched[c as usize] |= degree[i] >= 3;
+    }
+    let ring = ring_component(positions, centre, &component, &size);
+    let class = |c: usize| match size[c] {
+        _ if Some(c as u32) == ring => ComponentClass::Ring,
+        1 => ComponentClass::Isolated,
+        2 => ComponentClass::Dimer,
+        _ if branched[c] => ComponentClass::Branched,
+        _ => ComponentClass::Chain,
+    };
+    let mut histogram = std::collections::BTreeMap::new();
+    for c in 0..count as usize {
+        *histogram.entry((class(c), size[c])).or_insert(0u32) += 1;
+    }
+    let class_of: Vec<ComponentClass> = component.iter().map(|&c| class(c as usize)).collect();
+    let inner_front_um = ring.map(|_| dense_inner_front(positions, radii, centre));
+    let snake_lengths = match (ring, inner_front_um) {
+        (Some(ring), Some(r_in)) => snakes(&graph, positions, centre, &component, ring, r_in),
+        _ => Vec::new(),
+    };
+    let box_dimension = inner_front_um.and_then(|r_in| {
+        let mean_radius = radii.iter().sum::<f64>() / radii.len() as f64;
+        let inside: Vec<DVec2> = positions
+            .iter()
+            .filter(|p| (**p - centre).length() < r_in)
+            .map(|p| *p - centre)
+            .collect();
+        box_counting_dimension(&inside, 2.0 * mean_radius, r_in)
+    });
+    Morphology {
+        class_of,
+        degree,
+        histogram: histogram.into_iter().map(|((c, s), n)| (c, s, n)).collect(),
+        inner_front_um,
+        snake_lengths,
+        box_dimension,
+    }
+}
+
+/// The component of the particle farthest from `centre`, if it holds at
+/// least [`RING_MIN_FRACTION`] of the particles.
+fn ring_component(
+    positions: &[DVec2],
+    centre: DVec2,
+    component: &[u32],
+    size: &[u32],
+) -> Option<u32> {
+    let outermost = (0..positions.len()).max_by(|&a, &b| {
+        let (da, db) = (
+            (positions[a] - centre).length(),
+            (positions[b] - centre).length(),
+        );
+        da.total_cmp(&db)
+    })?;
+    let c = component[outermost];
+    (size[c as usize] as f64 >= RING_MIN_FRACTION * positions.len() as f64 && size[c as usize] >= 3)
+        .then_some(c)
+}
+
+/// `r_in` of the dense ring: annuli of width `d_p` (twice the mean radius)
+/// are cut inward from the outermost disc edge; `r_in` is the inner edge of
+/// the last annulus of the unbroken run from the outside whose area fraction
+/// is at least [`DENSE_AREA_FRACTION`].
+pub fn dense_inner_front(positions: &[DVec2], radii: &[f64], centre: DVec2) -> f64 {
+    let profile = annuli(positions, radii, centre);
+    let mut front = profile.outer_um;
+    for k in 0..profile.area.len() {
+        if profile.area_fraction(k) < DENSE_AREA_FRACTION {
+            break;
+        }
+        front = profile.inner_edge(k);
+    }
+    front
+}
+
+/// Disc area per annulus of width `d_p`, from the outermost disc edge inward.
+pub struct Annuli {
+    /// Outer edge of annulus 0: the outermost disc edge, um from the centre.
+    pub outer_um: f64,
+    /// Width of each annulus, um.
+    pub width_um: f64,
+    /// Disc area whose centre lies in each annulus, um^2.
+    pub area: Vec<f64>,
+}
+
+impl Annuli {
+    /// Inner edge of annulus `k`, um.
+    pub fn inner_edge(&self, k: usize) -> f64 {
+        (self.outer_um - (k + 1) as f64 * self.width_um).max(0.0)
+    }
+
+    /// Area fraction of annulus `k`: disc area over the annulus's area.
+    pub fn area_fraction(&self, k: usize) -> f64 {
+        let (hi, lo) = (self.inner_edge(k) + self.width_um, self.inner_edge(k));
+        self.area[k] / (std::f64::consts::PI * (hi * hi - lo * lo))
+    }
+
+    /// The annulus holding a centre at `r` um from the centre.
+    pub fn index(&self, r: f64) -> usize {
+        (((self.outer_um - r) / self.width_um).max(0.0) as usize).min(self.area.len() - 1)
+    }
+}
+
+/// The annuli of a deposit (see [`Annuli`]).
+pub fn annuli(positions: &[DVec2], radii: &[f64], centre: DVec2) -> Annuli {
+    let width_um = 2.0 * radii.iter().sum::<f64>() / radii.len().max(1) as f64;
+    let outer_um = positions
+        .iter()
+        .zip(radii)
+        .map(|(p, r)| (*p - centre).length() + r)
+        .fold(0.0, f64::max);
+    let count = ((outer_um / width_um).ceil() as usize).max(1);
+    let mut profile = Annuli {
+        outer_um,
+        width_um,
+        area: vec![0.0; count],
+    };
+    for (p, r) in positions.iter().zip(radii) {
+        let k = profile.index((*p - centre).length());
+        profile.area[k] += std::f64::consts::PI * r * r;
+    }
+    profile
+}
+
+/// The snakes: particles of the ring component with one contact inside
+/// `r_in`; each one's length is the number of particles on the shortest path
+/// from it to a particle of the component at or beyond `r_in` (the tip
+/// counted, the ring's particle not).
+fn snakes(
+    graph: &ContactGraph,
+    positions: &[DVec2],
+    centre: DVec2,
+    component: &[u32],
+    ring: u32,
+    r_in: f64,
+) -> Vec<u32> {
+    let inside = |i: usize| (positions[i] - centre).length() < r_in;
+    let mut distance = vec![u32::MAX; graph.len()];
+    let mut queue = std::collections::VecDeque::new();
+    // A breadth-first search from every ring particle at or beyond r_in at
+    // once gives each inner particle its hops to the dense ring.
+    for i in 0..graph.len() {
+        if component[i] == ring && !inside(i) {
+            distance[i] = 0;
+            queue.push_back(i);
+        }
+    }
+    while let Some(i) = queue.pop_front() {
+        for &j in graph.of(i) {
+            let j = j as usize;
+            if distance[j] == u32::MAX {
+                distance[j] = distance[i] + 1;
+                queue.push_back(j);
+            }
+        }
+    }
+    (0..graph.len())
+        .filter(|&i| component[i] == ring && inside(i) && graph.of(i).len() == 1)
+        .map(|i| distance[i])
+        .collect()
+}
+
+/// Box-counting dimension of `points` (around the origin, within `extent_um`):
+/// boxes of side `d`, `2 d`, `4 d`, ... up to `extent_um / 2`; the slope of
+/// `log N` against `log (1/s)` by least squares. `None` with fewer than 10
+/// points or fewer than three box sizes.
+pub fn box_counting_dimension(
+    points: &[DVec2],
+    smallest_um: f64,
+    extent_um: f64,
+) -> Option<BoxDimension> {
+    if points.len() < 10 || !(smallest_um > 0.0) {
+        return None;
+    }
+    let mut sizes = Vec::new();
+    let mut s = smallest_um;
+    while s <= extent_um / 2.0 && sizes.len() < 40 {
+        sizes.push(s);
+        s *= 2.0;
+    }
+    if sizes.len() < 3 {
+        return None;
+    }
+    let mut boxes: Vec<(i64, i64)> = Vec::with_capacity(points.len());
+    let logs: Vec<(f64, f64)> = sizes
+        .iter()
+        .map(|&s| {
+            boxes.clear();
+            boxes.extend(
+                points
+                    .iter()
+                    .map(|p| ((p.x / s).floor() as i64, (p.y / s).floor() as i64)),
+            );
+            boxes.sort_unstable();
+            boxes.dedup();
+            ((1.0 / s).ln(), (boxes.len() as f64).ln())
+        })
+        .collect();
+    let n = logs.len() as f64;
+    let (mx, my) = (
+        logs.iter().map(|l| l.0).sum::<f64>() / n,
+        logs.iter().map(|l| l.1).sum::<f64>() / n,
+    );
+    let sxy: f64 = logs.iter().map(|(x, y)| (x - mx) * (y - my)).sum();
+    let sxx: f64 = logs.iter().map(|(x, _)| (x - mx) * (x - mx)).sum();
+    Some(BoxDimension {
+        dimension: sxy / sxx,
+        fit_range_um: (sizes[0], *sizes.last().expect("three sizes")),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const R: f64 = 0.5;
+
+    fn line(n: usize, from: DVec2, step: DVec2) -> Vec<DVec2> {
+        (0..n).map(|k| from + step * k as f64).collect()
+    }
+
+    fn run(points: &[DVec2]) -> Morphology {
+        analyse(points, &vec![R; points.len()], DVec2::ZERO)
+    }
+
+    #[test]
+    fn a_straight_chain_of_five_is_one_chain() {
+        let m = run(&line(5, DVec2::ZERO, DVec2::X));
+        // The outermost particle's component holds everything: with five
+        // particles it would be the ring; the centre is put far away.
+        let m2 = analyse(
+            &line(5, DVec2::ZERO, DVec2::X),
+            &[R; 5],
+            DVec2::new(0.0, -1000.0),
+        );
+        assert_eq!(m.degree, [1, 2, 2, 2, 1]);
+        assert_eq!(m2.count(ComponentClass::Ring), 1);
+        // Without a ring (more particles elsewhere), it is a chain.
+        let mut points = line(5, DVec2::ZERO, DVec2::X);
+        points.extend(
+            (0..200).map(|k| DVec2::new(100.0 + 3.0 * (k % 20) as f64, 3.0 * (k / 20) as f64)),
+        );
+        let m = run(&points);
+        assert_eq!(m.count(ComponentClass::Chain), 1);
+        assert_eq!(m.count(ComponentClass::Isolated), 200);
+        assert!(m.histogram.contains(&(ComponentClass::Chain, 5, 1)));
+    }
+
+    /// Isolated far-away particles, so that no component is the ring.
+    fn with_scatter(mut points: Vec<DVec2>) -> Vec<DVec2> {
+        points.extend(
+            (0..400).map(|k| DVec2::new(200.0 + 3.0 * (k % 20) as f64, 3.0 * (k / 20) as f64)),
+        );
+        points
+    }
+
+    #[test]
+    fn a_y_of_seven_is_one_branched_cluster() {
+        // A stem of two, the junction, and two arms of two: seven particles,
+        // the junction with three contacts.
+        let mut points = line(3, DVec2::ZERO, DVec2::X);
+        let junction = DVec2::new(2.0, 0.0);
+        let (up, down) = (DVec2::from_angle(1.0), DVec2::from_angle(-1.0));
+        points.extend([
+            junction + up,
+            junction + 2.0 * up,
+            junction + down,
+            junction + 2.0 * down,
+        ]);
+        let m = run(&with_scatter(points));
+        assert_eq!(m.count(ComponentClass::Branched), 1);
+        assert!(m.histogram.contains(&(ComponentClass::Branched, 7, 1)));
+        assert_eq!(m.degree[2], 3);
+        assert_eq!(m.count(ComponentClass::Chain), 0);
+    }
+
+    #[test]
+    fn two_dimers_and_an_isolated_particle() {
+        let points = vec![
+            DVec2::new(0.0, 0.0),
+            DVec2::new(1.0, 0.0),
+            DVec2::new(10.0, 0.0),
+            DVec2::new(10.0, 1.0),
+            DVec2::new(20.0, 20.0),
+        ];
+        let m = run(&with_scatter(points));
+        assert_eq!(m.count(ComponentClass::Dimer), 2);
+        assert_eq!(m.count(ComponentClass::Isolated), 401);
+        assert_eq!(m.mean_cluster_size(), Some(2.0));
+        assert_eq!(m.count(ComponentClass::Ring), 0);
+    }
+
+    #[test]
+    fn touching_is_decided_at_1_02_times_the_contact_distance() {
+        let contact = 2.0 * R;
+        for (factor, touching) in [(1.019, true), (1.021, false)] {
+            let points = vec![DVec2::ZERO, DVec2::new(factor * contact, 0.0)];
+            let m = run(&with_scatter(points));
+            assert_eq!(
+                m.count(ComponentClass::Dimer),
+                touching as u32,
+                "at {factor}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_ring_patch_with_two_snakes_of_known_length() {
+        // A close-packed band at radius 40-44 um (the ring), with two
+        // straight radial chains of 6 and 3 particles growing inward from it.
+        let mut points = Vec::new();
+        let mut radius = 44.0;
+        let mut innermost_row = 0;
+        while radius >= 40.0 {
+            innermost_row = (std::f64::consts::TAU * radius / 1.0).floor() as usize;
+            for k in 0..innermost_row {
+                let angle = std::f64::consts::TAU * k as f64 / innermost_row as f64;
+                points.push(DVec2::from_angle(angle) * radius);
+            }
+            radius -= 0.9;
+        }
+        let innermost = radius + 0.9;
+        // Each chain starts one diameter inside a particle of the innermost row.
+        let at = |k: usize| std::f64::consts::TAU * k as f64 / innermost_row as f64;
+        for (angle, length) in [(at(20), 6), (at(150), 3)] {
+            let direction = DVec2::from_angle(angle);
+            for k in 1..=length {
+                points.push(direction * (innermost - k as f64));
+            }
+        }
+        let m = run(&points);
+        assert_eq!(m.count(ComponentClass::Ring), 1);
+        let r_in = m.inner_front_um.unwrap();
+        assert!(
+            r_in > innermost - 2.0 && r_in < innermost + 0.5,
+            "r_in {r_in}"
+        );
+        let mut lengths = m.snake_lengths.clone();
+        lengths.sort();
+        // Each snake's tip is `length` hops from the ring, minus the chain
+        // particles that lie beyond r_in (counted as ring).
+        let beyond = |l: u32| (1..=l).filter(|k| innermost - *k as f64 >= r_in).count() as u32;
+        assert_eq!(lengths, [3 - beyond(3), 6 - beyond(6)]);
+    }
+
+    #[test]
+    fn box_counting_gives_two_for_a_filled_square_and_one_for_a_line() {
+        // Sides of 128 um: boxes of 1 to 32 um tile them exactly.
+        let square: Vec<DVec2> = (0..256 * 256)
+            .map(|k| DVec2::new((k % 256) as f64 * 0.5, (k / 256) as f64 * 0.5))
+            .collect();
+        let d = box_counting_dimension(&square, 1.0, 100.0).unwrap();
+        assert!((d.dimension - 2.0).abs() < 0.05, "{d:?}");
+        let line: Vec<DVec2> = (0..2560)
+            .map(|k| DVec2::new(k as f64 * 0.05, 0.0))
+            .collect();
+        let d = box_counting_dimension(&line, 1.0, 100.0).unwrap();
+        assert!((d.dimension - 1.0).abs() < 0.05, "{d:?}");
+        assert!(box_counting_dimension(&line[..5], 1.0, 100.0).is_none());
+    }
+}
