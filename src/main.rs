@@ -95,6 +95,26 @@ enum Command {
         #[arg(long)]
         write: Option<PathBuf>,
     },
+    /// The morphology (components, snakes, fractal dimension) and the order
+    /// profile of a deposit: a run folder, a run's particles-<k>.csv, or any
+    /// CSV with x_um, y_um (and radius_um) columns, e.g. from a micrograph.
+    Analyse {
+        /// A CSV file of particle centres, or a run folder.
+        path: PathBuf,
+        /// Radius of every particle, um, when the file has no radius_um column.
+        #[arg(long)]
+        radius_um: Option<f64>,
+        /// Centre of the deposit, um (default: a run's droplet axis, or the
+        /// centroid of the centres).
+        #[arg(long, value_name = "X,Y", value_parser = parse_point)]
+        centre: Option<glam::DVec2>,
+        /// Also write analysis.txt, morphology.csv and order_profile.csv here.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Replace --out if it is an earlier analysis folder.
+        #[arg(long)]
+        force: bool,
+    },
     /// Measure throughput, scaling, memory and parallel speed-up (prints Markdown).
     Bench {
         /// Shorten every part (a smoke test, not a measurement).
@@ -284,6 +304,13 @@ fn main() -> ExitCode {
             })
         }
         Command::Convergence(args) => convergence(args),
+        Command::Analyse {
+            path,
+            radius_um,
+            centre,
+            out,
+            force,
+        } => analyse(&path, radius_um, centre, out.as_deref(), force),
         Command::Compare {
             first,
             second,
@@ -558,6 +585,77 @@ fn run(args: RunArgs) -> Result<()> {
         &ensemble.summary,
         &dir,
     ));
+    Ok(())
+}
+
+fn parse_point(text: &str) -> Result<glam::DVec2, String> {
+    let parts: Vec<f64> = text
+        .split(',')
+        .map(|p| p.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| format!("`{text}` is not X,Y in um"))?;
+    match parts[..] {
+        [x, y] if x.is_finite() && y.is_finite() => Ok(glam::DVec2::new(x, y)),
+        _ => Err(format!("`{text}` is not X,Y in um")),
+    }
+}
+
+fn analyse(
+    path: &std::path::Path,
+    radius_um: Option<f64>,
+    centre: Option<glam::DVec2>,
+    out: Option<&std::path::Path>,
+    force: bool,
+) -> Result<()> {
+    use deposit::studies::analyse::{analyse_deposit, deposits_at, morphology_rows, report};
+    if let Some(r) = radius_um.filter(|r| !(r.is_finite() && *r > 0.0)) {
+        anyhow::bail!("--radius-um {r}: must be a positive number of um");
+    }
+    let (deposits, from_run) = deposits_at(path, radius_um)?;
+    let centre = centre.or(from_run.then_some(glam::DVec2::ZERO));
+    let (mut text, mut rows, mut profile) = (
+        String::new(),
+        String::from("file,class,size,count\n"),
+        String::new(),
+    );
+    profile.push_str("file,annulus,from_edge_dp,hexatic_order,area_fraction\n");
+    for deposit in &deposits {
+        let (c, m, order) = analyse_deposit(deposit, centre);
+        text.push_str(&report(deposit, c, &m, &order));
+        let name = deposit
+            .path
+            .file_name()
+            .unwrap_or_default()
+            .to_string_lossy()
+            .into_owned();
+        morphology_rows(&name, &m, &mut rows);
+        for (k, row) in order.iter().enumerate() {
+            let psi = row.hexatic_order.map(|v| v.to_string()).unwrap_or_default();
+            profile.push_str(&format!(
+                "{name},{k},{},{psi},{}\n",
+                k as f64 + 0.5,
+                row.area_fraction
+            ));
+        }
+    }
+    emit(&text);
+    if let Some(out) = out {
+        let folder = deposit::io::run_folder::RunFolder::create(
+            out,
+            force,
+            deposit::io::run_folder::FolderKind::Analysis,
+        )?;
+        for (name, body) in [
+            ("analysis.txt", &text),
+            ("morphology.csv", &rows),
+            ("order_profile.csv", &profile),
+        ] {
+            std::fs::write(folder.file(name), body)
+                .with_context(|| format!("cannot write {}", folder.file(name).display()))?;
+        }
+        let dir = folder.commit()?;
+        emit(&format!("written to {}\n", dir.display()));
+    }
     Ok(())
 }
 

@@ -184,7 +184,7 @@ pub fn for_each_pair_within(
     reach: f64,
     mut visit: impl FnMut(usize, usize, f64),
 ) {
-    if positions.is_empty() || !(reach > 0.0) {
+    if positions.is_empty() || reach.is_nan() || reach <= 0.0 {
         return;
     }
     let min = positions
@@ -281,8 +281,8 @@ pub fn analyse(positions: &[DVec2], radii: &[f64], centre: DVec2) -> Morphology 
         _ => ComponentClass::Chain,
     };
     let mut histogram = std::collections::BTreeMap::new();
-    for c in 0..count as usize {
-        *histogram.entry((class(c), size[c])).or_insert(0u32) += 1;
+    for (c, &s) in size.iter().enumerate() {
+        *histogram.entry((class(c), s)).or_insert(0u32) += 1;
     }
     let class_of: Vec<ComponentClass> = component.iter().map(|&c| class(c as usize)).collect();
     let inner_front_um = ring.map(|_| dense_inner_front(positions, radii, centre));
@@ -441,7 +441,7 @@ pub fn box_counting_dimension(
     smallest_um: f64,
     extent_um: f64,
 ) -> Option<BoxDimension> {
-    if points.len() < 10 || !(smallest_um > 0.0) {
+    if points.len() < 10 || smallest_um.is_nan() || smallest_um <= 0.0 {
         return None;
     }
     let mut sizes = Vec::new();

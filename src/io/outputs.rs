@@ -92,7 +92,10 @@ fn write_morphology_csv(folder: &RunFolder, repeats: &[RepeatOutput]) -> Result<
 }
 
 /// Per annulus from the outer edge: `|psi6|` and area fraction over repeats.
-type OrderProfileStats = Vec<(Option<Stat>, Stat)>;
+type OrderProfileStats = Vec<OrderProfileRow>;
+
+/// `|psi6|` (absent where no particle has a neighbour) and area fraction.
+type OrderProfileRow = (Option<Stat>, Stat);
 
 fn order_profile_stats(repeats: &[RepeatOutput]) -> OrderProfileStats {
     let annuli = repeats
@@ -178,7 +181,7 @@ fn write_morphology_pictures(
         categories: Some(Categories { of: &of, legend }),
     };
     structure.write_png(&folder.file("morphology.png"))?;
-    let series = |name: &str, pick: &dyn Fn(&(Option<Stat>, Stat)) -> Option<Stat>| {
+    let series = |name: &str, pick: &dyn Fn(&OrderProfileRow) -> Option<Stat>| {
         // Drawn where the ring is: the first 40 diameters from the edge.
         let points = profile
             .iter()

@@ -30,6 +30,8 @@ pub enum FolderKind {
     /// `deposit sweep`: `sweep.ron` (written first, so a sweep that failed
     /// half-way can be rerun with `--force`).
     Sweep,
+    /// `deposit analyse --out`: `analysis.txt`.
+    Analysis,
 }
 
 impl FolderKind {
@@ -39,6 +41,7 @@ impl FolderKind {
             Self::Run => &["scene.ron", "summary.json"],
             Self::Convergence => &["convergence.csv"],
             Self::Sweep => &["sweep.ron"],
+            Self::Analysis => &["analysis.txt"],
         }
     }
 
@@ -47,6 +50,7 @@ impl FolderKind {
             Self::Run => "run folder",
             Self::Convergence => "convergence folder",
             Self::Sweep => "sweep folder",
+            Self::Analysis => "analysis folder",
         }
     }
 

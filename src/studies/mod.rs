@@ -1,9 +1,11 @@
 //! Tools built on runs: the validity assessment of `deposit check`
 //! ([`validity`]), time-step convergence ([`convergence`]) with its reference
 //! solution ([`reference`]), parameter sweeps ([`sweep`]) and benchmarks
-//! ([`bench`], with the counting allocator [`alloc_counter`]).
+//! ([`bench`], with the counting allocator [`alloc_counter`]), and the
+//! morphology of any deposit file ([`analyse`]).
 
 pub mod alloc_counter;
+pub mod analyse;
 pub mod bench;
 pub mod check;
 pub mod compare;
