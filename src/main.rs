@@ -115,6 +115,16 @@ enum Command {
         #[arg(long)]
         force: bool,
     },
+    /// The validation page: exact checks (rerun) and the comparisons with the
+    /// paper (from results/paper), as Markdown.
+    Validate {
+        /// The committed paper runs.
+        #[arg(long, default_value = "results/paper")]
+        results: PathBuf,
+        /// Also write the page to this file (e.g. results/validation.md).
+        #[arg(long)]
+        write: Option<PathBuf>,
+    },
     /// Measure throughput, scaling, memory and parallel speed-up (prints Markdown).
     Bench {
         /// Shorten every part (a smoke test, not a measurement).
@@ -304,6 +314,16 @@ fn main() -> ExitCode {
             })
         }
         Command::Convergence(args) => convergence(args),
+        Command::Validate { results, write } => {
+            deposit::studies::validation::page(&results).and_then(|page| {
+                emit(&page);
+                match write {
+                    Some(path) => std::fs::write(&path, &page)
+                        .with_context(|| format!("cannot write {}", path.display())),
+                    None => Ok(()),
+                }
+            })
+        }
         Command::Analyse {
             path,
             radius_um,

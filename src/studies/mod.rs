@@ -12,4 +12,5 @@ pub mod compare;
 pub mod convergence;
 pub mod reference;
 pub mod sweep;
+pub mod validation;
 pub mod validity;

@@ -1,0 +1,378 @@
+//! The validation page, `results/validation.md` (`deposit validate --write
+//! results/validation.md`): every check with the expected value, ours, the
+//! tolerance and pass or fail. Exact checks (the flow of a dilute drop against
+//! the integrated tracer, free diffusion against `2 D t`) are rerun; the
+//! comparisons with the paper read the committed runs in `results/paper`.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use anyhow::{Context, Result};
+
+use crate::model::components::ColourState;
+use crate::model::physics;
+use crate::scene::{Scene, derive, parse_scene};
+use crate::sim::Simulation;
+use crate::studies::reference::tracer_scaled_radius;
+
+/// One row of a validation table.
+pub struct Check {
+    /// What is checked.
+    pub name: String,
+    /// Expected value (text, with its source).
+    pub expected: String,
+    /// Ours.
+    pub ours: String,
+    /// Tolerance (text).
+    pub tolerance: String,
+    /// Whether ours is within the tolerance of the expected value.
+    pub pass: bool,
+}
+
+fn scene(text: &str) -> Result<Scene> {
+    Ok(parse_scene(text, "validation scene")?.scene)
+}
+
+/// The fraction of `t_max` at which a tracer released at `r0` um enters the
+/// fixing band (`r >= R_f(t) - r_p`), by bisection on the exact trajectory.
+fn predicted_capture_fraction(r0: f64, radius_um: f64, particle_um: f64, angle_rad: f64) -> f64 {
+    let inside = |f: f64| {
+        let rf = physics::fixing_radius(radius_um, particle_um, physics::contact_angle_rad(angle_rad, f, 1.0));
+        match tracer_scaled_radius(r0 / radius_um, f) {
+            Some(rt) => rt * radius_um < rf.radius_um - particle_um,
+            None => false,
+        }
+    };
+    if !inside(0.0) {
+        return 0.0;
+    }
+    let (mut lo, mut hi) = (0.0, 1.0 - 1e-12);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if inside(mid) { lo = mid } else { hi = mid }
+    }
+    hi
+}
+
+/// Advection alone in the paper's drop with 500 particles: the number pinned
+/// (black or red) by 20 times against the exact prediction.
+pub fn dilute_flow() -> Result<Vec<Check>> {
+    let scene = scene(
+        "Scene(name: \"dilute\", droplet: (contact_radius_um: 60.0, contact_angle_deg: 10.0, drying_time_s: 1.0), \
+         particles: (count: 500, radius_um: 0.35), \
+         effects: (diffusion: false, advection: true, capillary_attraction: false), \
+         time_step_s: 1e-4, seed: 5, outputs: (profile_times: [1.0]))",
+    )?;
+    let derived = derive(&scene);
+    let d = derived.droplet;
+    let mut sim = Simulation::new(&scene, 5)?;
+    let start = sim.particles().by_id().0;
+    let predicted: Vec<f64> = start
+        .iter()
+        .map(|p| predicted_capture_fraction(p.length(), d.contact_radius_um, d.particle_radius_um, d.initial_contact_angle_rad))
+        .collect();
+    let total = derived.total_ticks;
+    let mut checks = Vec::new();
+    let mut ever_yellow = vec![false; start.len()];
+    for k in 1..=20u64 {
+        let tick = total * k / 20;
+        while sim.tick() < tick {
+            sim.step();
+            let (_, states) = sim.particles().by_id();
+            for (seen, s) in ever_yellow.iter_mut().zip(&states) {
+                *seen |= *s == ColourState::Yellow;
+            }
+        }
+        let fraction = tick as f64 / total as f64;
+        let (_, states) = sim.particles().by_id();
+        let pinned = states.iter().filter(|s| s.is_pinned()).count();
+        let expected = predicted.iter().filter(|&&f| f <= fraction).count();
+        // The explicit step may put a capture within a few ticks of the exact
+        // time on either side; a collision can delay or advance one.
+        let window = 5.0 / total as f64;
+        let near = predicted.iter().filter(|&&f| (f - fraction).abs() <= window).count();
+        let collisions = ever_yellow.iter().filter(|y| **y).count();
+        let tolerance = near + collisions + 1;
+        checks.push(Check {
+            name: format!("pinned by t = {fraction:.2} t_max"),
+            expected: format!("{expected} (exact trajectories)"),
+            ours: pinned.to_string(),
+            tolerance: format!("{tolerance} ({near} within 5 ticks, {collisions} collided, +1)"),
+            pass: pinned.abs_diff(expected) <= tolerance,
+        });
+    }
+    Ok(checks)
+}
+
+/// Free diffusion: the MSD of 3000 dilute particles after 4 s against `2 D t`
+/// (paper) and `4 D t` (planar), within four standard errors.
+pub fn free_diffusion() -> Result<Vec<Check>> {
+    let mut checks = Vec::new();
+    for (step, factor) in [("Paper", 2.0), ("Planar", 4.0)] {
+        let scene = scene(&format!(
+            "Scene(name: \"msd\", droplet: (contact_radius_um: 300.0, contact_angle_deg: 10.0, drying_time_s: 100000.0), \
+             particles: (count: 3000, radius_um: 0.35), \
+             effects: (diffusion: true, advection: false, capillary_attraction: false), \
+             diffusion: (diffusivity_um2_per_s: 0.2, step: {step}), time_step_s: 0.01, seed: 3)"
+        ))?;
+        let mut sim = Simulation::new(&scene, 99)?;
+        let start = sim.particles().by_id().0;
+        sim.step_to(400);
+        let end = sim.particles().by_id().0;
+        // The bulk, far from the band at the edge.
+        let sq: Vec<f64> = start
+            .iter()
+            .zip(&end)
+            .filter(|(a, _)| a.length() < 280.0)
+            .map(|(a, b)| (*b - *a).length_squared())
+            .collect();
+        let n = sq.len() as f64;
+        let mean = sq.iter().sum::<f64>() / n;
+        let se = (sq.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0) / n).sqrt();
+        let expected = factor * 0.2 * 4.0;
+        checks.push(Check {
+            name: format!("MSD after 4 s, {step} step ({} particles)", sq.len()),
+            expected: format!("{expected:.4} um^2 ({factor} D t)"),
+            ours: format!("{mean:.4} ± {se:.4}"),
+            tolerance: format!("4 se = {:.4}", 4.0 * se),
+            pass: (mean - expected).abs() <= 4.0 * se,
+        });
+    }
+    Ok(checks)
+}
+
+/// The paper's own figures against `results/paper/<scene>/summary.json`.
+pub fn paper_figures(results: &Path) -> Result<Vec<Check>> {
+    let read = |scene: &str, name: &str| -> Result<(f64, f64)> {
+        let path = results.join(scene).join("summary.json");
+        let text = std::fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))?;
+        let v: serde_json::Value = serde_json::from_str(&text).with_context(|| format!("{} is not JSON", path.display()))?;
+        let stat = &v["observables"][name];
+        let mean = stat["mean"].as_f64().with_context(|| format!("{}: no {name}", path.display()))?;
+        Ok((mean, stat["sd"].as_f64().unwrap_or(0.0)))
+    };
+    // (what, scene, observable, expected, tolerance): "about" in the paper is
+    // taken as +- 0.03 (its figures are read off plots to about that).
+    let rows: [(&str, &str, &str, f64, f64); 9] = [
+        ("peak density, A 1 s", "a-1s", "peak_density", 0.56, 0.03),
+        ("peak density, AD 1 s", "ad-1s", "peak_density", 0.81, 0.03),
+        ("peak density, ADC 1 s", "adc-1s", "peak_density", 0.81, 0.03),
+        ("peak density, ADC 10 s", "adc-10s", "peak_density", 0.86, 0.03),
+        ("peak density, DC 1 s (nearly uniform)", "dc-1s", "peak_density", 0.35, 0.03),
+        ("t_cri / t_max, ADC 1 s", "adc-1s", "critical_time_fraction", 0.74, 0.06),
+        ("r_cri / R, ADC 1 s", "adc-1s", "critical_radius_over_r", 0.7, 0.05),
+        ("plateau packing, ADC 1 s", "adc-1s", "plateau_packing_fraction", 0.79, 0.03),
+        ("plateau packing, ADC 10 s", "adc-10s", "plateau_packing_fraction", 0.84, 0.03),
+    ];
+    rows.iter()
+        .map(|&(name, scene, observable, expected, tolerance)| {
+            let (mean, sd) = read(scene, observable)?;
+            Ok(Check {
+                name: name.to_string(),
+                expected: format!("{expected} (Kolegov & Barash 2019)"),
+                ours: format!("{mean:.3} ± {sd:.3}"),
+                tolerance: format!("± {tolerance}"),
+                pass: (mean - expected).abs() <= tolerance,
+            })
+        })
+        .collect()
+}
+
+/// Renders checks as a Markdown table.
+pub fn table(checks: &[Check]) -> String {
+    let mut out = String::from("| check | expected | ours | tolerance | result |\n| --- | --- | --- | --- | --- |\n");
+    for c in checks {
+        let _ = writeln!(
+            out,
+            "| {} | {} | {} | {} | {} |",
+            c.name,
+            c.expected,
+            c.ours,
+            c.tolerance,
+            if c.pass { "pass" } else { "**fail**" }
+        );
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_tracer_at_the_band_is_captured_at_once_and_one_at_the_centre_never() {
+        let (r, rp, angle) = (60.0, 0.35, 10f64.to_radians());
+        let rf0 = physics::fixing_radius(r, rp, angle).radius_um;
+        assert_eq!(predicted_capture_fraction(rf0, r, rp, angle), 0.0);
+        // A tracer at the axis does not move; the band reaches it only at the end.
+        assert!(predicted_capture_fraction(0.0, r, rp, angle) > 0.99);
+        // Farther out is captured earlier.
+        let (a, b) = (
+            predicted_capture_fraction(20.0, r, rp, angle),
+            predicted_capture_fraction(40.0, r, rp, angle),
+        );
+        assert!(b < a && a < 1.0, "{a} {b}");
+    }
+}
+
+/// Deegan's inner front against the measured `r_in(t)` in
+/// `results/<scene>/front.csv`, before the critical time: the largest
+/// difference in particle diameters.
+pub fn deegan_front(results: &Path, scene: &str, diameter_um: f64) -> Result<Check> {
+    let path = results.join(scene).join("front.csv");
+    let text = std::fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))?;
+    let summary = results.join(scene).join("summary.json");
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&summary)?)?;
+    let t_cri = v["observables"]["critical_time_fraction"]["mean"].as_f64().unwrap_or(1.0);
+    let packing = v["observables"]["ring_packing_fraction"]["mean"].as_f64().unwrap_or(f64::NAN);
+    let mut worst: f64 = 0.0;
+    let mut rows = 0;
+    let mut first_past_one: Option<f64> = None;
+    for line in text.lines().skip(1) {
+        let f: Vec<&str> = line.split(',').collect();
+        let (Some(t), Some(measured), Some(deegan)) = (
+            f.get(1).and_then(|v| v.parse::<f64>().ok()),
+            f.get(3).and_then(|v| v.parse::<f64>().ok()),
+            f.get(5).and_then(|v| v.parse::<f64>().ok()),
+        ) else {
+            continue;
+        };
+        // From a tenth of t_max (a ring a few d_p wide) to the critical time.
+        if (0.1..=t_cri).contains(&t) {
+            let difference = (measured - deegan).abs() / diameter_um;
+            worst = worst.max(difference);
+            if difference > 1.0 && first_past_one.is_none() {
+                first_past_one = Some(t);
+            }
+            rows += 1;
+        }
+    }
+    Ok(Check {
+        name: format!("{scene}: Deegan's inner front vs r_in(t), 0.1 t_max to t_cri ({rows} samples)"),
+        expected: format!("R_f(0) - w(t), ring packing p = {packing:.3}"),
+        ours: format!(
+            "largest difference {worst:.2} d_p; first above 1 d_p at {}",
+            first_past_one.map_or("-".into(), |t| format!("{t:.2} t_max"))
+        ),
+        tolerance: "2 d_p".into(),
+        pass: rows > 0 && worst <= 2.0,
+    })
+}
+
+/// The whole page.
+pub fn page(results: &Path) -> Result<String> {
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "# Validation\n\nWritten by `deposit validate --write results/validation.md` \
+         (deposit {}). The first two tables are rerun by that command; the others \
+         read the committed runs in `results/paper/` (`results/paper.md` says how they \
+         were made). Each row states the expected value, ours, the tolerance and \
+         whether ours is within it.\n",
+        env!("CARGO_PKG_VERSION")
+    );
+    let _ = writeln!(
+        out,
+        "## Exact flow, dilute drop\n\nAdvection alone, 500 particles in the paper's drop \
+         (R = 60 um, theta0 = 10 deg, t_max = 1 s, dt = 1e-4 s): the particles pinned \
+         (black or red) by time t against the exact prediction, each initial position \
+         integrated along `dr/dt = v_r` (Dormand-Prince, `src/studies/reference.rs`) until \
+         it enters the band `r >= R_f(t) - r_p`. Tolerance: the particles whose exact \
+         capture lies within 5 ticks of t (the explicit step may put them on either side), \
+         plus those that collided (ever turned yellow), plus one.\n"
+    );
+    out.push_str(&table(&dilute_flow()?));
+    let _ = writeln!(
+        out,
+        "\n## Free diffusion\n\n3000 particles in a drop so large and slow that collisions \
+         and the band play no part (R = 300 um, t_max = 1e5 s), diffusion alone, 400 ticks \
+         of 0.01 s: the mean squared displacement against `2 D t` (the paper's step \
+         `sqrt(2 D dt)`) and `4 D t` (planar step `sqrt(4 D dt)`), within four standard \
+         errors of the ensemble.\n"
+    );
+    out.push_str(&table(&free_diffusion()?));
+    let _ = writeln!(
+        out,
+        "\n## A tracer under uniform evaporation\n\nNot checked: `deposit` has only \
+         Deegan's diffusion-limited flux so far (issue 11 adds a uniform flux; its check is \
+         `r(t) = r0 (1 - t/t_max)^(-1/4)`).\n"
+    );
+    let _ = writeln!(
+        out,
+        "## The paper's own figures\n\nOurs: mean ± sd over 10 repeats of `results/paper`. \
+         The paper gives most figures as \"about\"; they are taken to ± 0.03 (read off \
+         its plots), `t_cri` to its stated ± 0.06, `r_cri` (\"about 0.7 R\") to ± 0.05.\n"
+    );
+    out.push_str(&table(&paper_figures(results)?));
+    let _ = writeln!(
+        out,
+        "\nThe DC peak fails: our peak density is the highest of the final profile's \
+         20 bins, and for a flat deposit that is the top of its noise. The flat level \
+         itself, the centre density, is 0.359 ± 0.003 (`results/paper.md`), near the \
+         paper's 0.35; the tolerance was set before looking and is left as it is.\n\n\
+         Ordered at 10 s, not at 1 s: the ring's mean `|psi6|` is in `results/paper.md` \
+         (0.62 at 1 s, 0.77 at 10 s with diffusion).\n\n## Deegan's inner front\n\n\
+         The ring's inner front from Deegan et al.'s mass balance, `R_f(0) - w(t)` with the \
+         measured ring packing fraction, against the measured `r_in(t)` (front.csv), from a \
+         tenth of `t_max` (before that the ring is a few diameters wide) to the critical time.\n"
+    );
+    let checks = vec![
+        deegan_front(results, "adc-1s", 0.7)?,
+        deegan_front(results, "adc-10s", 0.7)?,
+        deegan_front(results, "a-1s", 0.7)?,
+    ];
+    out.push_str(&table(&checks));
+    out.push_str(
+        "\nDeegan's mass balance describes the ring while it grows by accretion: the \
+         measured front follows it to within a diameter until about 0.4 t_max (with \
+         diffusion) and then runs ahead of it, inward, by 7-8 d_p at the critical time. \
+         Two effects of this model that the balance leaves out: the receding fixing band \
+         pins particles in place inside the ring's front (they count towards `r_in` once \
+         an annulus reaches area fraction 0.3), and with capillarity the chains grown \
+         onto the ring fill the annuli just inside it. Without diffusion (A) the ring is \
+         a loose packing of radial chains from the start, and the front departs from \
+         the balance earlier. These are findings, not tolerances to widen.\n",
+    );
+    out.push_str(&morphology_section(results)?);
+    Ok(out)
+}
+
+/// The morphology of the ADC paper runs, from their `summary.json`.
+fn morphology_section(results: &Path) -> Result<String> {
+    let mut out = String::from(
+        "\n## Morphology of the paper's ADC runs\n\nFrom `summary.json`'s `morphology` \
+         (mean ± sd over 10 repeats; MODEL.md \"Morphology\" defines each). No published \
+         value exists for this model's cluster sizes, snake counts or fractal dimension: \
+         Kolegov & Barash describe the chains only qualitatively, and the calibration of \
+         Zolotarev & Kolegov (2021) is for another parameter set. So these are our \
+         numbers, with nothing to pass or fail against.\n\n\
+         | scene | branched clusters | chains | mean cluster size | snakes | mean snake length | box dimension inside r_in (fit range, um) |\n\
+         | --- | --- | --- | --- | --- | --- | --- |\n",
+    );
+    for scene in ["adc-1s", "adc-10s"] {
+        let path = results.join(scene).join("summary.json");
+        let v: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))?,
+        )?;
+        let m = &v["morphology"];
+        let stat = |s: &serde_json::Value| match s["mean"].as_f64() {
+            Some(mean) => format!("{mean:.2} ± {:.2}", s["sd"].as_f64().unwrap_or(0.0)),
+            None => "-".into(),
+        };
+        let range = m["box_fit_range_um"]
+            .as_array()
+            .map(|r| format!(" ({:.1}-{:.1})", r[0].as_f64().unwrap_or(0.0), r[1].as_f64().unwrap_or(0.0)))
+            .unwrap_or_default();
+        let _ = writeln!(
+            out,
+            "| {scene} | {} | {} | {} | {} | {} | {}{range} |",
+            stat(&m["components"]["branched"]),
+            stat(&m["components"]["chain"]),
+            stat(&m["mean_cluster_size"]),
+            stat(&m["snakes"]),
+            stat(&m["mean_snake_length"]),
+            stat(&m["box_dimension"]),
+        );
+    }
+    Ok(out)
+}
