@@ -314,16 +314,15 @@ fn main() -> ExitCode {
             })
         }
         Command::Convergence(args) => convergence(args),
-        Command::Validate { results, write } => {
-            deposit::studies::validation::page(&results).and_then(|page| {
+        Command::Validate { results, write } => deposit::studies::validation::page(&results)
+            .and_then(|page| {
                 emit(&page);
                 match write {
                     Some(path) => std::fs::write(&path, &page)
                         .with_context(|| format!("cannot write {}", path.display())),
                     None => Ok(()),
                 }
-            })
-        }
+            }),
         Command::Analyse {
             path,
             radius_um,

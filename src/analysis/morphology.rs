@@ -15,9 +15,15 @@ use serde::{Deserialize, Serialize};
 /// their radii: moves stop up to about 1% of a diameter short of contact.
 pub const CONTACT_FACTOR: f64 = 1.02;
 
-/// The component holding the outermost particle is the ring only if it holds
-/// at least this fraction of all particles (otherwise there is no ring).
+/// The ring's components together must hold at least this fraction of all
+/// particles (otherwise there is no ring).
 pub const RING_MIN_FRACTION: f64 = 0.05;
+
+/// A ring component reaches into the outermost this many diameters.
+pub const RING_EDGE_DP: f64 = 2.0;
+
+/// Fewest particles of a ring component (a straggler pinned at the edge is not the ring).
+pub const RING_MIN_SIZE: u32 = 10;
 
 /// Area fraction an annulus of width `d_p` must reach to count as dense ring
 /// (the same threshold as the inner front of the run's observables).
@@ -35,7 +41,9 @@ pub enum ComponentClass {
     Chain,
     /// Three or more, at least one with three or more contacts.
     Branched,
-    /// The component holding the outermost particle (with what grew onto it).
+    /// A component of at least 10 particles reaching the deposit's outer
+    /// 2 diameters, with what grew onto it (a large drop's ring may be a
+    /// few arcs).
     Ring,
 }
 
@@ -272,9 +280,10 @@ pub fn analyse(positions: &[DVec2], radii: &[f64], centre: DVec2) -> Morphology 
         size[c as usize] += 1;
         branched[c as usize] |= degree[i] >= 3;
     }
-    let ring = ring_component(positions, centre, &component, &size);
+    let ring = ring_components(positions, radii, centre, &component, &size);
+    let has_ring = ring.iter().any(|r| *r);
     let class = |c: usize| match size[c] {
-        _ if Some(c as u32) == ring => ComponentClass::Ring,
+        _ if ring[c] => ComponentClass::Ring,
         1 => ComponentClass::Isolated,
         2 => ComponentClass::Dimer,
         _ if branched[c] => ComponentClass::Branched,
@@ -285,10 +294,10 @@ pub fn analyse(positions: &[DVec2], radii: &[f64], centre: DVec2) -> Morphology 
         *histogram.entry((class(c), s)).or_insert(0u32) += 1;
     }
     let class_of: Vec<ComponentClass> = component.iter().map(|&c| class(c as usize)).collect();
-    let inner_front_um = ring.map(|_| dense_inner_front(positions, radii, centre));
-    let snake_lengths = match (ring, inner_front_um) {
-        (Some(ring), Some(r_in)) => snakes(&graph, positions, centre, &component, ring, r_in),
-        _ => Vec::new(),
+    let inner_front_um = has_ring.then(|| dense_inner_front(positions, radii, centre));
+    let snake_lengths = match inner_front_um {
+        Some(r_in) => snakes(&graph, positions, centre, &component, &ring, r_in),
+        None => Vec::new(),
     };
     let box_dimension = inner_front_um.and_then(|r_in| {
         let mean_radius = radii.iter().sum::<f64>() / radii.len() as f64;
@@ -309,35 +318,54 @@ pub fn analyse(positions: &[DVec2], radii: &[f64], centre: DVec2) -> Morphology 
     }
 }
 
-/// The component of the particle farthest from `centre`, if it holds at
-/// least [`RING_MIN_FRACTION`] of the particles.
-fn ring_component(
+/// Whether each component is part of the ring: at least [`RING_MIN_SIZE`]
+/// particles with one of them in the outermost [`RING_EDGE_DP`] diameters of
+/// the deposit (a large drop's ring may be a few arcs); all `false` unless
+/// those components hold at least [`RING_MIN_FRACTION`] of the particles.
+fn ring_components(
     positions: &[DVec2],
+    radii: &[f64],
     centre: DVec2,
     component: &[u32],
     size: &[u32],
-) -> Option<u32> {
-    let outermost = (0..positions.len()).max_by(|&a, &b| {
-        let (da, db) = (
-            (positions[a] - centre).length(),
-            (positions[b] - centre).length(),
-        );
-        da.total_cmp(&db)
-    })?;
-    let c = component[outermost];
-    (size[c as usize] as f64 >= RING_MIN_FRACTION * positions.len() as f64 && size[c as usize] >= 3)
-        .then_some(c)
+) -> Vec<bool> {
+    let mut ring = vec![false; size.len()];
+    let rings = annuli(positions, radii, centre);
+    let edge = rings.outer_um - RING_EDGE_DP * rings.width_um;
+    for (p, &c) in positions.iter().zip(component) {
+        if (*p - centre).length() >= edge && size[c as usize] >= RING_MIN_SIZE {
+            ring[c as usize] = true;
+        }
+    }
+    let held: u64 = ring
+        .iter()
+        .zip(size)
+        .filter(|(r, _)| **r)
+        .map(|(_, &s)| s as u64)
+        .sum();
+    if (held as f64) < RING_MIN_FRACTION * positions.len() as f64 {
+        ring.iter_mut().for_each(|r| *r = false);
+    }
+    ring
 }
 
 /// `r_in` of the dense ring: annuli of width `d_p` (twice the mean radius)
 /// are cut inward from the outermost disc edge; `r_in` is the inner edge of
-/// the last annulus of the unbroken run from the outside whose area fraction
-/// is at least [`DENSE_AREA_FRACTION`].
+/// the last annulus of the unbroken run of annuli whose area fraction is at
+/// least [`DENSE_AREA_FRACTION`], the run starting in one of the outermost
+/// `RING_EDGE_DP + 1` annuli (the outer edge if none is dense).
 pub fn dense_inner_front(positions: &[DVec2], radii: &[f64], centre: DVec2) -> f64 {
     let profile = annuli(positions, radii, centre);
-    let mut front = profile.outer_um;
-    for k in 0..profile.area.len() {
-        if profile.area_fraction(k) < DENSE_AREA_FRACTION {
+    let dense = |k: usize| profile.area_fraction(k) >= DENSE_AREA_FRACTION;
+    // The run may start up to RING_EDGE_DP annuli in: a few stragglers
+    // beyond the ring's edge leave the outermost annulus sparse.
+    let reach = (RING_EDGE_DP as usize + 1).min(profile.area.len());
+    let Some(first) = (0..reach).find(|&k| dense(k)) else {
+        return profile.outer_um;
+    };
+    let mut front = profile.inner_edge(first);
+    for k in first..profile.area.len() {
+        if !dense(k) {
             break;
         }
         front = profile.inner_edge(k);
@@ -403,7 +431,7 @@ fn snakes(
     positions: &[DVec2],
     centre: DVec2,
     component: &[u32],
-    ring: u32,
+    ring: &[bool],
     r_in: f64,
 ) -> Vec<u32> {
     let inside = |i: usize| (positions[i] - centre).length() < r_in;
@@ -412,7 +440,7 @@ fn snakes(
     // A breadth-first search from every ring particle at or beyond r_in at
     // once gives each inner particle its hops to the dense ring.
     for i in 0..graph.len() {
-        if component[i] == ring && !inside(i) {
+        if ring[component[i] as usize] && !inside(i) {
             distance[i] = 0;
             queue.push_back(i);
         }
@@ -427,7 +455,7 @@ fn snakes(
         }
     }
     (0..graph.len())
-        .filter(|&i| component[i] == ring && inside(i) && graph.of(i).len() == 1)
+        .filter(|&i| ring[component[i] as usize] && inside(i) && graph.of(i).len() == 1)
         .map(|i| distance[i])
         .collect()
 }
@@ -498,15 +526,10 @@ mod tests {
     #[test]
     fn a_straight_chain_of_five_is_one_chain() {
         let m = run(&line(5, DVec2::ZERO, DVec2::X));
-        // The outermost particle's component holds everything: with five
-        // particles it would be the ring; the centre is put far away.
-        let m2 = analyse(
-            &line(5, DVec2::ZERO, DVec2::X),
-            &[R; 5],
-            DVec2::new(0.0, -1000.0),
-        );
         assert_eq!(m.degree, [1, 2, 2, 2, 1]);
-        assert_eq!(m2.count(ComponentClass::Ring), 1);
+        // Five particles are too few to be a ring.
+        assert_eq!(m.count(ComponentClass::Ring), 0);
+        assert_eq!(m.count(ComponentClass::Chain), 1);
         // Without a ring (more particles elsewhere), it is a chain.
         let mut points = line(5, DVec2::ZERO, DVec2::X);
         points.extend(
@@ -600,8 +623,13 @@ mod tests {
                 points.push(direction * (innermost - k as f64));
             }
         }
+        // A straggler just beyond the ring's edge, touching nothing (it made
+        // a 900k-particle drop's ring vanish when the ring was the component
+        // of the outermost particle).
+        points.push(DVec2::new(0.0, 44.0 + 1.05));
         let m = run(&points);
         assert_eq!(m.count(ComponentClass::Ring), 1);
+        assert_eq!(m.count(ComponentClass::Isolated), 1);
         let r_in = m.inner_front_um.unwrap();
         assert!(
             r_in > innermost - 2.0 && r_in < innermost + 0.5,

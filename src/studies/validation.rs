@@ -37,7 +37,11 @@ fn scene(text: &str) -> Result<Scene> {
 /// fixing band (`r >= R_f(t) - r_p`), by bisection on the exact trajectory.
 fn predicted_capture_fraction(r0: f64, radius_um: f64, particle_um: f64, angle_rad: f64) -> f64 {
     let inside = |f: f64| {
-        let rf = physics::fixing_radius(radius_um, particle_um, physics::contact_angle_rad(angle_rad, f, 1.0));
+        let rf = physics::fixing_radius(
+            radius_um,
+            particle_um,
+            physics::contact_angle_rad(angle_rad, f, 1.0),
+        );
         match tracer_scaled_radius(r0 / radius_um, f) {
             Some(rt) => rt * radius_um < rf.radius_um - particle_um,
             None => false,
@@ -69,7 +73,14 @@ pub fn dilute_flow() -> Result<Vec<Check>> {
     let start = sim.particles().by_id().0;
     let predicted: Vec<f64> = start
         .iter()
-        .map(|p| predicted_capture_fraction(p.length(), d.contact_radius_um, d.particle_radius_um, d.initial_contact_angle_rad))
+        .map(|p| {
+            predicted_capture_fraction(
+                p.length(),
+                d.contact_radius_um,
+                d.particle_radius_um,
+                d.initial_contact_angle_rad,
+            )
+        })
         .collect();
     let total = derived.total_ticks;
     let mut checks = Vec::new();
@@ -90,7 +101,10 @@ pub fn dilute_flow() -> Result<Vec<Check>> {
         // The explicit step may put a capture within a few ticks of the exact
         // time on either side; a collision can delay or advance one.
         let window = 5.0 / total as f64;
-        let near = predicted.iter().filter(|&&f| (f - fraction).abs() <= window).count();
+        let near = predicted
+            .iter()
+            .filter(|&&f| (f - fraction).abs() <= window)
+            .count();
         let collisions = ever_yellow.iter().filter(|y| **y).count();
         let tolerance = near + collisions + 1;
         checks.push(Check {
@@ -145,10 +159,14 @@ pub fn free_diffusion() -> Result<Vec<Check>> {
 pub fn paper_figures(results: &Path) -> Result<Vec<Check>> {
     let read = |scene: &str, name: &str| -> Result<(f64, f64)> {
         let path = results.join(scene).join("summary.json");
-        let text = std::fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))?;
-        let v: serde_json::Value = serde_json::from_str(&text).with_context(|| format!("{} is not JSON", path.display()))?;
+        let text = std::fs::read_to_string(&path)
+            .with_context(|| format!("cannot read {}", path.display()))?;
+        let v: serde_json::Value = serde_json::from_str(&text)
+            .with_context(|| format!("{} is not JSON", path.display()))?;
         let stat = &v["observables"][name];
-        let mean = stat["mean"].as_f64().with_context(|| format!("{}: no {name}", path.display()))?;
+        let mean = stat["mean"]
+            .as_f64()
+            .with_context(|| format!("{}: no {name}", path.display()))?;
         Ok((mean, stat["sd"].as_f64().unwrap_or(0.0)))
     };
     // (what, scene, observable, expected, tolerance): "about" in the paper is
@@ -156,13 +174,55 @@ pub fn paper_figures(results: &Path) -> Result<Vec<Check>> {
     let rows: [(&str, &str, &str, f64, f64); 9] = [
         ("peak density, A 1 s", "a-1s", "peak_density", 0.56, 0.03),
         ("peak density, AD 1 s", "ad-1s", "peak_density", 0.81, 0.03),
-        ("peak density, ADC 1 s", "adc-1s", "peak_density", 0.81, 0.03),
-        ("peak density, ADC 10 s", "adc-10s", "peak_density", 0.86, 0.03),
-        ("peak density, DC 1 s (nearly uniform)", "dc-1s", "peak_density", 0.35, 0.03),
-        ("t_cri / t_max, ADC 1 s", "adc-1s", "critical_time_fraction", 0.74, 0.06),
-        ("r_cri / R, ADC 1 s", "adc-1s", "critical_radius_over_r", 0.7, 0.05),
-        ("plateau packing, ADC 1 s", "adc-1s", "plateau_packing_fraction", 0.79, 0.03),
-        ("plateau packing, ADC 10 s", "adc-10s", "plateau_packing_fraction", 0.84, 0.03),
+        (
+            "peak density, ADC 1 s",
+            "adc-1s",
+            "peak_density",
+            0.81,
+            0.03,
+        ),
+        (
+            "peak density, ADC 10 s",
+            "adc-10s",
+            "peak_density",
+            0.86,
+            0.03,
+        ),
+        (
+            "peak density, DC 1 s (nearly uniform)",
+            "dc-1s",
+            "peak_density",
+            0.35,
+            0.03,
+        ),
+        (
+            "t_cri / t_max, ADC 1 s",
+            "adc-1s",
+            "critical_time_fraction",
+            0.74,
+            0.06,
+        ),
+        (
+            "r_cri / R, ADC 1 s",
+            "adc-1s",
+            "critical_radius_over_r",
+            0.7,
+            0.05,
+        ),
+        (
+            "plateau packing, ADC 1 s",
+            "adc-1s",
+            "plateau_packing_fraction",
+            0.79,
+            0.03,
+        ),
+        (
+            "plateau packing, ADC 10 s",
+            "adc-10s",
+            "plateau_packing_fraction",
+            0.84,
+            0.03,
+        ),
     ];
     rows.iter()
         .map(|&(name, scene, observable, expected, tolerance)| {
@@ -180,7 +240,9 @@ pub fn paper_figures(results: &Path) -> Result<Vec<Check>> {
 
 /// Renders checks as a Markdown table.
 pub fn table(checks: &[Check]) -> String {
-    let mut out = String::from("| check | expected | ours | tolerance | result |\n| --- | --- | --- | --- | --- |\n");
+    let mut out = String::from(
+        "| check | expected | ours | tolerance | result |\n| --- | --- | --- | --- | --- |\n",
+    );
     for c in checks {
         let _ = writeln!(
             out,
@@ -204,8 +266,11 @@ mod tests {
         let (r, rp, angle) = (60.0, 0.35, 10f64.to_radians());
         let rf0 = physics::fixing_radius(r, rp, angle).radius_um;
         assert_eq!(predicted_capture_fraction(rf0, r, rp, angle), 0.0);
-        // A tracer at the axis does not move; the band reaches it only at the end.
-        assert!(predicted_capture_fraction(0.0, r, rp, angle) > 0.99);
+        // A tracer at the axis does not move; the band reaches it when R_f
+        // has shrunk to r_p, at theta = 4 r_p / R: t = 1 - 4 r_p / (R theta0).
+        let at_axis = predicted_capture_fraction(0.0, r, rp, angle);
+        let clamp = 1.0 - 4.0 * rp / (r * angle);
+        assert!((at_axis - clamp).abs() < 1e-3, "{at_axis} vs {clamp}");
         // Farther out is captured earlier.
         let (a, b) = (
             predicted_capture_fraction(20.0, r, rp, angle),
@@ -220,11 +285,16 @@ mod tests {
 /// difference in particle diameters.
 pub fn deegan_front(results: &Path, scene: &str, diameter_um: f64) -> Result<Check> {
     let path = results.join(scene).join("front.csv");
-    let text = std::fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))?;
+    let text = std::fs::read_to_string(&path)
+        .with_context(|| format!("cannot read {}", path.display()))?;
     let summary = results.join(scene).join("summary.json");
     let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&summary)?)?;
-    let t_cri = v["observables"]["critical_time_fraction"]["mean"].as_f64().unwrap_or(1.0);
-    let packing = v["observables"]["ring_packing_fraction"]["mean"].as_f64().unwrap_or(f64::NAN);
+    let t_cri = v["observables"]["critical_time_fraction"]["mean"]
+        .as_f64()
+        .unwrap_or(1.0);
+    let packing = v["observables"]["ring_packing_fraction"]["mean"]
+        .as_f64()
+        .unwrap_or(f64::NAN);
     let mut worst: f64 = 0.0;
     let mut rows = 0;
     let mut first_past_one: Option<f64> = None;
@@ -248,7 +318,9 @@ pub fn deegan_front(results: &Path, scene: &str, diameter_um: f64) -> Result<Che
         }
     }
     Ok(Check {
-        name: format!("{scene}: Deegan's inner front vs r_in(t), 0.1 t_max to t_cri ({rows} samples)"),
+        name: format!(
+            "{scene}: Deegan's inner front vs r_in(t), 0.1 t_max to t_cri ({rows} samples)"
+        ),
         expected: format!("R_f(0) - w(t), ring packing p = {packing:.3}"),
         ours: format!(
             "largest difference {worst:.2} d_p; first above 1 d_p at {}",
@@ -352,7 +424,8 @@ fn morphology_section(results: &Path) -> Result<String> {
     for scene in ["adc-1s", "adc-10s"] {
         let path = results.join(scene).join("summary.json");
         let v: serde_json::Value = serde_json::from_str(
-            &std::fs::read_to_string(&path).with_context(|| format!("cannot read {}", path.display()))?,
+            &std::fs::read_to_string(&path)
+                .with_context(|| format!("cannot read {}", path.display()))?,
         )?;
         let m = &v["morphology"];
         let stat = |s: &serde_json::Value| match s["mean"].as_f64() {
@@ -361,7 +434,13 @@ fn morphology_section(results: &Path) -> Result<String> {
         };
         let range = m["box_fit_range_um"]
             .as_array()
-            .map(|r| format!(" ({:.1}-{:.1})", r[0].as_f64().unwrap_or(0.0), r[1].as_f64().unwrap_or(0.0)))
+            .map(|r| {
+                format!(
+                    " ({:.1}-{:.1})",
+                    r[0].as_f64().unwrap_or(0.0),
+                    r[1].as_f64().unwrap_or(0.0)
+                )
+            })
             .unwrap_or_default();
         let _ = writeln!(
             out,
