@@ -7,6 +7,9 @@
 //! 2. [`apply_transitions`]: the colour-state rules;
 //! 3. [`diffuse`]: fixed-length random steps of green and yellow particles;
 //! 4. [`advect`]: radial capillary-flow steps of green particles;
+//!
+//!    4b. [`adsorb`]: green and yellow particles adsorb onto the substrate
+//!    (beyond the paper; only with an `adsorption` section);
 //! 5. [`attract_capillary`]: black particles snap to their nearest black or red
 //!    neighbour.
 //!
@@ -19,6 +22,7 @@
 //! This folder sits beside `src/` and is compiled into the `deposit` library
 //! through `#[path]` in `src/lib.rs` (see the README's architecture section).
 
+pub mod adsorb;
 pub mod advect;
 pub mod apply_transitions;
 pub mod attract_capillary;
@@ -29,6 +33,7 @@ pub mod sort_rows_by_domain;
 pub mod sweep;
 pub mod update_fixing_radius;
 
+pub use adsorb::adsorb;
 pub use advect::advect;
 pub use apply_transitions::apply_transitions;
 pub use attract_capillary::attract_capillary;

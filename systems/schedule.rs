@@ -5,7 +5,7 @@
 use bevy_ecs::prelude::*;
 use bevy_ecs::schedule::{LogLevel, ScheduleBuildSettings, SingleThreadedExecutor};
 
-use crate::scene::Effects;
+use crate::scene::Scene;
 use crate::systems;
 
 /// The steps of one tick, in order.
@@ -22,6 +22,8 @@ pub enum TickSystems {
     Diffusion,
     /// 4. Advection of green particles.
     Advection,
+    /// 4b. Adsorption onto the substrate (beyond the paper).
+    Adsorption,
     /// 5. Capillary attraction of black particles.
     CapillaryAttraction,
 }
@@ -30,11 +32,12 @@ pub enum TickSystems {
 #[derive(bevy_ecs::schedule::ScheduleLabel, Debug, Clone, PartialEq, Eq, Hash)]
 pub struct Tick;
 
-/// One tick's schedule for the given effects: single-threaded (the systems run
+/// One tick's schedule for the scene's effects: single-threaded (the systems run
 /// one after another, each using every core inside its own sweep, and they all
 /// share the grid), with ambiguity detection as an error so that two systems
 /// touching the same data without an order cannot slip in.
-pub fn build_schedule(effects: &Effects) -> Schedule {
+pub fn build_schedule(scene: &Scene) -> Schedule {
+    let effects = &scene.effects;
     let mut schedule = Schedule::new(Tick);
     schedule.set_executor(SingleThreadedExecutor::new());
     schedule.set_build_settings(ScheduleBuildSettings {
@@ -48,6 +51,7 @@ pub fn build_schedule(effects: &Effects) -> Schedule {
             TickSystems::Transitions,
             TickSystems::Diffusion,
             TickSystems::Advection,
+            TickSystems::Adsorption,
             TickSystems::CapillaryAttraction,
         )
             .chain(),
@@ -60,6 +64,9 @@ pub fn build_schedule(effects: &Effects) -> Schedule {
     }
     if effects.advection {
         schedule.add_systems(systems::advect.in_set(TickSystems::Advection));
+    }
+    if scene.adsorption.is_some() {
+        schedule.add_systems(systems::adsorb.in_set(TickSystems::Adsorption));
     }
     if effects.capillary_attraction {
         schedule.add_systems(systems::attract_capillary.in_set(TickSystems::CapillaryAttraction));

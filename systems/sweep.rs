@@ -421,6 +421,10 @@ pub fn finish_sweep(
             .largest_displacement_squared_um2
             .max(tally.largest_displacement_squared_um2);
         activity.changes += tally.changes;
+        let [green, yellow] = tally.adsorbed;
+        activity.counts[ColourState::Green as usize] -= green;
+        activity.counts[ColourState::Yellow as usize] -= yellow;
+        activity.counts[ColourState::Red as usize] += green + yellow;
         if tally.left_home {
             domains.renumber_due = true;
         }

@@ -4,15 +4,19 @@
 mod common;
 
 use deposit::model::clearance::Clearances;
-use deposit::model::resources::{CapillaryReach, DiffusionStep, DomainStreams};
+use deposit::model::resources::{Adsorption, CapillaryReach, DiffusionStep, DomainStreams};
 use deposit::sim::setup::build_world;
 use deposit::systems::schedule::{build_schedule, system_names};
 
 #[test]
 fn schedule_has_exactly_the_enabled_systems_in_paper_order() {
-    for effects in ["", "a", "d", "c", "ad", "ac", "dc", "adc"] {
-        let loaded = common::small_scene(12.0, 20, 1.0, 1e-3, effects);
-        let mut schedule = build_schedule(&loaded.scene.effects);
+    // `s`: with a substrate adsorption section (beyond the paper).
+    for effects in ["", "a", "d", "c", "ad", "ac", "dc", "adc", "as", "adcs"] {
+        let mut loaded = common::small_scene(12.0, 20, 1.0, 1e-3, effects);
+        if effects.contains('s') {
+            loaded.scene.adsorption = Some(deposit::scene::AdsorptionSpec { rate_per_s: 1.0 });
+        }
+        let mut schedule = build_schedule(&loaded.scene);
         let mut world = build_world(&loaded.scene, 1).unwrap();
         schedule.initialize(&mut world).unwrap();
         let mut expected = vec![
@@ -26,6 +30,9 @@ fn schedule_has_exactly_the_enabled_systems_in_paper_order() {
         if effects.contains('a') {
             expected.push("advect");
         }
+        if effects.contains('s') {
+            expected.push("adsorb");
+        }
         if effects.contains('c') {
             expected.push("attract_capillary");
         }
@@ -37,8 +44,13 @@ fn schedule_has_exactly_the_enabled_systems_in_paper_order() {
         );
         assert_eq!(
             world.contains_resource::<DomainStreams>(),
-            effects.contains('d'),
-            "{effects:?}: random streams only for diffusion"
+            effects.contains('d') || effects.contains('s'),
+            "{effects:?}: random streams only for diffusion and adsorption"
+        );
+        assert_eq!(
+            world.contains_resource::<Adsorption>(),
+            effects.contains('s'),
+            "{effects:?}"
         );
         assert_eq!(
             world.contains_resource::<Clearances>(),

@@ -49,6 +49,8 @@ pub struct DomainTally {
     pub band_stops: u64,
     /// Accepted capillary jumps.
     pub capillary_jumps: u64,
+    /// Green, then yellow, particles adsorbed onto the substrate (now red).
+    pub adsorbed: [u64; 2],
     /// Square of the largest displacement asked for, um^2.
     pub largest_displacement_squared_um2: f64,
     /// Longest accepted move of the sweep, um (for the clearance certificates).

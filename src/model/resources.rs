@@ -94,6 +94,15 @@ pub struct DiffusionStep {
     pub length_um: f64,
 }
 
+/// Substrate adsorption; present only when the scene has an `adsorption`
+/// section.
+#[derive(Resource, Debug, Clone, Copy, PartialEq)]
+pub struct Adsorption {
+    /// Probability that a green or yellow particle adsorbs in one tick,
+    /// `1 - exp(-k dt)`.
+    pub probability_per_tick: f64,
+}
+
 /// Capillary attraction parameters; present only when capillarity is on.
 #[derive(Resource, Debug, Clone, Copy, PartialEq)]
 pub struct CapillaryReach {

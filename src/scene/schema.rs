@@ -22,6 +22,10 @@ pub struct Scene {
     /// Capillary attraction parameters; required when `effects.capillary_attraction` is true.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub capillary: Option<CapillarySpec>,
+    /// Substrate adsorption (beyond the paper; MODEL.md "Substrate
+    /// adsorption"): absent, no particle adsorbs.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub adsorption: Option<AdsorptionSpec>,
     /// Time step `dt`, s (paper: 1e-4). The run has `round(t_max / dt)` ticks.
     pub time_step_s: f64,
     /// Seed of the Mersenne Twister; repeat `k` uses a seed derived from it
@@ -160,6 +164,15 @@ impl StepConvention {
 pub struct CapillarySpec {
     /// Reach `R_n` of the attraction, um, at least `2 r_p` (paper: 20 r_p = 7).
     pub reach_um: f64,
+}
+
+/// Substrate adsorption parameters.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AdsorptionSpec {
+    /// Rate `k` at which a free (green or yellow) particle adsorbs onto the
+    /// substrate, 1/s: probability `1 - exp(-k dt)` per tick.
+    pub rate_per_s: f64,
 }
 
 /// What a run measures and writes. A missing field takes its value from

@@ -75,6 +75,14 @@ pub(super) fn validate(scene: &Scene, origin: &str, source: &str) -> Checked {
     time_step(&c, scene)?;
     diffusion(&c, scene)?;
     capillary(&c, scene)?;
+    if let Some(a) = &scene.adsorption {
+        c.in_range(
+            "adsorption.rate_per_s",
+            a.rate_per_s,
+            |k| (0.0..=1e12).contains(&k),
+            "between 0 and 1e12 per s",
+        )?;
+    }
     if scene.repeats == 0 {
         return c.fail("repeats", "is 0; must be at least 1".into());
     }

@@ -93,6 +93,13 @@ fn empty_world(scene: &Scene, derived: &Derived, count: usize, seed: u64) -> Wor
         world.insert_resource(DiffusionStep {
             length_um: derived.diffusion_step_um,
         });
+    }
+    if let Some(a) = scene.adsorption {
+        world.insert_resource(Adsorption {
+            probability_per_tick: -(-a.rate_per_s * scene.time_step_s).exp_m1(),
+        });
+    }
+    if scene.effects.diffusion || scene.adsorption.is_some() {
         world.insert_resource(DomainStreams::seeded(seed, domains.count()));
     }
     if scene.effects.diffusion || scene.effects.advection {

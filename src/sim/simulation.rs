@@ -59,7 +59,7 @@ impl Simulation {
     pub fn new(scene: &Scene, seed: u64) -> Result<Self, SetupError> {
         Ok(Self::from_parts(
             build_world(scene, seed)?,
-            build_schedule(&scene.effects),
+            build_schedule(scene),
         ))
     }
 

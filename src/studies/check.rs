@@ -23,7 +23,7 @@ macro_rules! say {
 pub fn report(loaded: &LoadedScene) -> anyhow::Result<String> {
     let scene = &loaded.scene;
     let d = derive(scene);
-    let mut schedule = build_schedule(&scene.effects);
+    let mut schedule = build_schedule(scene);
     schedule
         .initialize(&mut World::new())
         .map_err(|e| anyhow::anyhow!("schedule does not build: {e:?}"))?;

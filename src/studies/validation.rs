@@ -406,6 +406,63 @@ pub fn page(results: &Path) -> Result<String> {
          the balance earlier. These are findings, not tolerances to widen.\n",
     );
     out.push_str(&morphology_section(results)?);
+    out.push_str(&order_section(results)?);
+    Ok(out)
+}
+
+/// The ring's order profile of the ADC paper runs, from `order_profile.csv`,
+/// the first 16 annuli from the outer edge.
+fn order_section(results: &Path) -> Result<String> {
+    let mut out = String::from(
+        "\n## The ring's order profile (Marin et al., PRL 107, 085502, 2011)\n\n\
+         Mean `|psi6|` ± sd over 10 repeats and the area fraction, per annulus of width \
+         `d_p` from the deposit's outer edge (`order_profile.csv`). Marin et al. saw the \
+         ring ordered at its outer edge and disordered inside.\n\n\
+         | from edge, d_p | ADC 1 s `|psi6|` | area fraction | ADC 10 s `|psi6|` | area fraction |\n\
+         | ---: | --- | ---: | --- | ---: |\n",
+    );
+    let read = |scene: &str| -> Result<Vec<Vec<String>>> {
+        let path = results.join(scene).join("order_profile.csv");
+        let text = std::fs::read_to_string(&path)
+            .with_context(|| format!("cannot read {}", path.display()))?;
+        Ok(text
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').map(str::to_string).collect())
+            .collect())
+    };
+    let (short, long) = (read("adc-1s")?, read("adc-10s")?);
+    let cell = |row: Option<&Vec<String>>| -> (String, String) {
+        let Some(r) = row else {
+            return ("-".into(), "-".into());
+        };
+        let num = |k: usize| r.get(k).and_then(|v| v.parse::<f64>().ok());
+        let psi = match (num(2), num(3)) {
+            (Some(m), Some(sd)) => format!("{m:.3} ± {sd:.3}"),
+            (Some(m), None) => format!("{m:.3}"),
+            _ => "-".into(),
+        };
+        (psi, num(4).map_or("-".into(), |a| format!("{a:.3}")))
+    };
+    for k in 0..16 {
+        let ((p1, a1), (p10, a10)) = (cell(short.get(k)), cell(long.get(k)));
+        let _ = writeln!(out, "| {}.5 | {p1} | {a1} | {p10} | {a10} |", k);
+    }
+    out.push_str(
+        "\nWhat it says (for the runs committed with this page). **At 1 s the answer is \
+         no**: apart from the outermost row, lined up along the band's edge (0.71), \
+         `|psi6|` is 0.60-0.64 across the whole ring, with no ordered outer part: \
+         particles arrive faster than they can rattle into place (`t_max` < `d_p^2/D`). \
+         **At 10 s, yes, in part**: the ring is ordered, `|psi6|` about 0.84, from 4 to 10 \
+         `d_p` from the edge, and disordered, about 0.6, in its innermost 2-3 diameters; \
+         the crossover (`|psi6|` halfway between) sits at about 12 `d_p` from the edge, \
+         one or two diameters before the ring ends (area fraction falling through 0.7). \
+         The inner rows are the ones deposited last, when the flow speeds up towards \
+         `t_max` and particles arrive too fast to order, which is the mechanism Marin et \
+         al. proposed (the \"rush hour\"); this model has no flow singularity inside the \
+         band, and its outermost two rows are slightly less ordered than the middle of \
+         the ring, which their experiments did not show.\n",
+    );
     Ok(out)
 }
 

@@ -1,0 +1,160 @@
+//! Substrate adsorption (beyond the paper; MODEL.md "Substrate adsorption"),
+//! tick step 4b, after advection and before capillary attraction: each green
+//! or yellow particle adsorbs onto the substrate with probability
+//! `1 - exp(-k dt)` per tick and turns red where it stands. The draws come
+//! from the domains' random streams, in the sweep order.
+
+use bevy_ecs::prelude::*;
+
+use crate::model::components::ColourState;
+use crate::model::resources::{Adsorption, CaptureTicks, Clock, DomainStreams};
+use crate::model::stream::RandomStream;
+use crate::systems::{MoveContext, ParticleColumns, with_columns};
+
+/// A uniform number in `[0, 1)` from the top 53 bits of one draw.
+#[inline]
+pub fn uniform(rng: &mut RandomStream) -> f64 {
+    (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+}
+
+/// Pins each green or yellow particle with the tick's adsorption probability.
+pub fn adsorb(
+    (adsorption, clock): (Res<Adsorption>, Res<Clock>),
+    mut streams: ResMut<DomainStreams>,
+    mut capture: Option<ResMut<CaptureTicks>>,
+    mut context: MoveContext,
+    mut particles: ParticleColumns,
+) {
+    let p = adsorption.probability_per_tick;
+    // Nothing moves: the sweep needs no halo and adds no drift.
+    context.sweep(&mut particles, 0.0, &mut streams.0, false, |task, rng| {
+        for row in task.rows() {
+            let from = match task.state(row) {
+                ColourState::Green => 0,
+                ColourState::Yellow => 1,
+                _ => continue,
+            };
+            if uniform(rng) < p {
+                task.set_state(row, ColourState::Red);
+                task.tally.adsorbed[from] += 1;
+                task.tally.changes += 1;
+            }
+        }
+    });
+    // With a trajectory: the tick each newly red particle was captured.
+    if let Some(capture) = capture.as_mut() {
+        let tick = clock.tick as u32;
+        with_columns(&mut particles, |_, states| {
+            for (c, s) in capture.0.iter_mut().zip(states.iter()) {
+                if *s == ColourState::Red && *c == u32::MAX {
+                    *c = tick;
+                }
+            }
+        });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use bevy_ecs::system::RunSystemOnce;
+
+    use super::*;
+    use crate::model::components::ColourState::*;
+    use crate::model::resources::TickActivity;
+    use crate::systems::test_support::*;
+
+    /// A world of `n` green discs on a grid, with adsorption at probability
+    /// `p` per tick.
+    fn world_of(n: usize, p: f64, seed: u64) -> World {
+        let discs: Vec<(f64, f64, ColourState)> = (0..n)
+            .map(|k| {
+                (
+                    -14.0 + 1.5 * (k % 19) as f64,
+                    -14.0 + 1.5 * (k / 19) as f64,
+                    Green,
+                )
+            })
+            .collect();
+        let mut world = world_with(25.0, &discs);
+        world.insert_resource(TickActivity {
+            counts: [n as u64, 0, 0, 0],
+            changes: 0,
+        });
+        world.insert_resource(Adsorption {
+            probability_per_tick: p,
+        });
+        world.insert_resource(DomainStreams::seeded(seed, 1));
+        world
+    }
+
+    fn red_count(world: &mut World) -> usize {
+        particles(world).iter().filter(|(_, s)| *s == Red).count()
+    }
+
+    #[test]
+    fn no_rate_pins_nobody_and_a_huge_one_pins_everybody_at_once() {
+        let mut world = world_of(300, 0.0, 1);
+        world.run_system_once(adsorb).unwrap();
+        assert_eq!(red_count(&mut world), 0);
+        assert_eq!(world.resource::<TickActivity>().changes, 0);
+        // k dt = 1e12 x 1e-4: probability 1 - exp(-1e8) = 1.
+        let mut world = world_of(300, 1.0 - (-1e8f64).exp(), 1);
+        let before = particles(&mut world);
+        world.run_system_once(adsorb).unwrap();
+        let after = particles(&mut world);
+        assert!(after.iter().all(|(_, s)| *s == Red));
+        // They turn red where they stand.
+        assert!(before.iter().zip(&after).all(|(a, b)| a.0 == b.0));
+        let activity = world.resource::<TickActivity>();
+        assert_eq!(activity.counts, [0, 0, 0, 300]);
+        assert_eq!(activity.changes, 300);
+    }
+
+    #[test]
+    fn black_and_red_particles_are_left_alone_and_yellow_ones_adsorb() {
+        let mut world = world_with(
+            25.0,
+            &[(0.0, 0.0, Black), (3.0, 0.0, Red), (6.0, 0.0, Yellow)],
+        );
+        world.insert_resource(TickActivity {
+            counts: [0, 1, 1, 1],
+            changes: 0,
+        });
+        world.insert_resource(Adsorption {
+            probability_per_tick: 1.0,
+        });
+        world.insert_resource(DomainStreams::seeded(3, 1));
+        world.run_system_once(adsorb).unwrap();
+        let states: Vec<ColourState> = particles(&mut world).iter().map(|p| p.1).collect();
+        assert_eq!(states, [Black, Red, Red]);
+        assert_eq!(world.resource::<TickActivity>().counts, [0, 0, 1, 2]);
+    }
+
+    #[test]
+    fn the_fraction_pinned_follows_one_minus_exp_of_minus_k_t() {
+        // k = 50 / s, dt = 1e-3 s: after 20 ticks, 1 - exp(-1) = 0.632 of
+        // 361 particles, within four binomial standard errors.
+        let (k, dt, ticks, n) = (50.0, 1e-3, 20, 361);
+        let mut world = world_of(n, 1.0 - (-k * dt as f64).exp(), 7);
+        for _ in 0..ticks {
+            world.run_system_once(adsorb).unwrap();
+        }
+        let expected = 1.0 - (-k * dt * ticks as f64).exp();
+        let fraction = red_count(&mut world) as f64 / n as f64;
+        let se = (expected * (1.0 - expected) / n as f64).sqrt();
+        assert!(
+            (fraction - expected).abs() < 4.0 * se,
+            "{fraction} vs {expected} (se {se})"
+        );
+    }
+
+    #[test]
+    fn uniform_numbers_lie_in_the_unit_interval_with_mean_one_half() {
+        let mut rng = RandomStream::seeded(9);
+        let draws: Vec<f64> = (0..100_000).map(|_| uniform(&mut rng)).collect();
+        assert!(draws.iter().all(|u| (0.0..1.0).contains(u)));
+        let mean = draws.iter().sum::<f64>() / draws.len() as f64;
+        // sd of the mean: 1 / sqrt(12 n) = 9.1e-4.
+        assert!((mean - 0.5).abs() < 4.0 * 9.1e-4, "{mean}");
+    }
+}
