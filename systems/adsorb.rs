@@ -134,8 +134,8 @@ mod tests {
     fn the_fraction_pinned_follows_one_minus_exp_of_minus_k_t() {
         // k = 50 / s, dt = 1e-3 s: after 20 ticks, 1 - exp(-1) = 0.632 of
         // 361 particles, within four binomial standard errors.
-        let (k, dt, ticks, n) = (50.0, 1e-3, 20, 361);
-        let mut world = world_of(n, 1.0 - (-k * dt as f64).exp(), 7);
+        let (k, dt, ticks, n): (f64, f64, u32, usize) = (50.0, 1e-3, 20, 361);
+        let mut world = world_of(n, 1.0 - (-k * dt).exp(), 7);
         for _ in 0..ticks {
             world.run_system_once(adsorb).unwrap();
         }

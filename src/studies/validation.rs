@@ -257,29 +257,6 @@ pub fn table(checks: &[Check]) -> String {
     out
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn a_tracer_at_the_band_is_captured_at_once_and_one_at_the_centre_never() {
-        let (r, rp, angle) = (60.0, 0.35, 10f64.to_radians());
-        let rf0 = physics::fixing_radius(r, rp, angle).radius_um;
-        assert_eq!(predicted_capture_fraction(rf0, r, rp, angle), 0.0);
-        // A tracer at the axis does not move; the band reaches it when R_f
-        // has shrunk to r_p, at theta = 4 r_p / R: t = 1 - 4 r_p / (R theta0).
-        let at_axis = predicted_capture_fraction(0.0, r, rp, angle);
-        let clamp = 1.0 - 4.0 * rp / (r * angle);
-        assert!((at_axis - clamp).abs() < 1e-3, "{at_axis} vs {clamp}");
-        // Farther out is captured earlier.
-        let (a, b) = (
-            predicted_capture_fraction(20.0, r, rp, angle),
-            predicted_capture_fraction(40.0, r, rp, angle),
-        );
-        assert!(b < a && a < 1.0, "{a} {b}");
-    }
-}
-
 /// Deegan's inner front against the measured `r_in(t)` in
 /// `results/<scene>/front.csv`, before the critical time: the largest
 /// difference in particle diameters.
@@ -511,4 +488,27 @@ fn morphology_section(results: &Path) -> Result<String> {
         );
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_tracer_at_the_band_is_captured_at_once_and_one_at_the_centre_never() {
+        let (r, rp, angle) = (60.0, 0.35, 10f64.to_radians());
+        let rf0 = physics::fixing_radius(r, rp, angle).radius_um;
+        assert_eq!(predicted_capture_fraction(rf0, r, rp, angle), 0.0);
+        // A tracer at the axis does not move; the band reaches it when R_f
+        // has shrunk to r_p, at theta = 4 r_p / R: t = 1 - 4 r_p / (R theta0).
+        let at_axis = predicted_capture_fraction(0.0, r, rp, angle);
+        let clamp = 1.0 - 4.0 * rp / (r * angle);
+        assert!((at_axis - clamp).abs() < 1e-3, "{at_axis} vs {clamp}");
+        // Farther out is captured earlier.
+        let (a, b) = (
+            predicted_capture_fraction(20.0, r, rp, angle),
+            predicted_capture_fraction(40.0, r, rp, angle),
+        );
+        assert!(b < a && a < 1.0, "{a} {b}");
+    }
 }
