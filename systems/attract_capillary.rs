@@ -162,6 +162,39 @@ mod tests {
     }
 
     #[test]
+    fn a_jump_clears_certificates_within_2_25_contacts_of_its_landing_only() {
+        // r_p = 0.35 um (a contact of 0.7 um, so 2.25 contacts = 1.575 um is
+        // told apart from 2.25 + contact and 2.25 / contact): the black disc
+        // at the origin jumps onto the red one at (2, 0), landing at (1.3, 0).
+        let mut scene = test_scene(4);
+        scene.particles.radius_um = 0.35;
+        let discs = [
+            DVec2::ZERO,
+            DVec2::new(2.0, 0.0),
+            DVec2::new(1.3, 1.5),  // 1.5 um from the landing: cleared
+            DVec2::new(1.3, -2.0), // 2.0 um from it: kept
+        ];
+        let states = [Black, Red, Green, Green];
+        let mut world = crate::sim::setup::build_world_with(&scene, &discs, &states, 1).unwrap();
+        world.resource_mut::<crate::model::resources::Clock>().tick = 1;
+        world
+            .resource_mut::<crate::model::resources::FixingRadius>()
+            .radius_um = 15.0;
+        {
+            let mut clearances = world.resource_mut::<crate::model::clearance::Clearances>();
+            let (_, certificates) = clearances.parts_mut();
+            certificates.budget_um.copy_from_slice(&[0.3; 4]);
+        }
+        world.run_system_once(attract_capillary).unwrap();
+        assert_eq!(particles(&mut world)[0].0, DVec2::new(1.3, 0.0));
+        let mut clearances = world.resource_mut::<crate::model::clearance::Clearances>();
+        let (_, certificates) = clearances.parts_mut();
+        let none = crate::model::clearance::NO_CERTIFICATE;
+        // The red partner, 0.7 um from the landing, is within reach too.
+        assert_eq!(certificates.budget_um, &[none, none, none, 0.3]);
+    }
+
+    #[test]
     fn reach_is_inclusive() {
         let after = attract_once(&[(0.0, 0.0, Black), (-7.0, 0.0, Red)], 7.0);
         assert_eq!(after[0].0, DVec2::new(-6.0, 0.0));

@@ -286,6 +286,21 @@ mod tests {
     }
 
     #[test]
+    fn a_move_is_split_exactly_when_it_is_longer_than_one_sub_step() {
+        // Sub-steps of 0.25 um: a 0.5 um move takes two; one of exactly 0.25 um
+        // is a single step.
+        for (length, split) in [(0.5, 1), (0.25, 0), (0.26, 1)] {
+            let (result, _, tally) = displace_first(
+                &[(0.0, 0.0, ColourState::Green)],
+                15.0,
+                DVec2::new(length, 0.0),
+            );
+            assert_eq!(result.end, DVec2::new(length, 0.0));
+            assert_eq!(tally.substepped_moves, split, "a move of {length} um");
+        }
+    }
+
+    #[test]
     fn short_move_is_all_or_nothing() {
         let (result, after, tally) = displace_first(
             &[

@@ -88,3 +88,32 @@ pub fn system_names(schedule: &Schedule) -> Vec<String> {
         })
         .unwrap_or_default()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::resources::Clock;
+    use crate::systems::test_support::*;
+
+    #[test]
+    fn a_system_touching_the_tick_data_without_an_order_is_refused() {
+        // A system that writes the clock but is in no set: it could run
+        // before or after `update_fixing_radius`, which reads it. The
+        // schedule must refuse to build rather than pick one.
+        let scene = test_scene(3);
+        let mut world = world_with(
+            15.0,
+            &[(0.0, 0.0, crate::model::components::ColourState::Green)],
+        );
+        let mut schedule = build_schedule(&scene);
+        schedule.add_systems(|mut clock: ResMut<Clock>| clock.tick += 1);
+        let Err(error) = schedule.initialize(&mut world) else {
+            panic!("an ambiguous schedule was built");
+        };
+        let text = format!("{error:?}").to_lowercase();
+        assert!(text.contains("ambigu"), "{text}");
+        // The schedule as built is unambiguous.
+        let mut schedule = build_schedule(&scene);
+        schedule.initialize(&mut world).unwrap();
+    }
+}
