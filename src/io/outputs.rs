@@ -30,6 +30,19 @@ fn sd_field(s: &Stat) -> String {
     s.sd.map(|v| v.to_string()).unwrap_or_default()
 }
 
+/// The picture of a repeat's final deposit, coloured by state.
+fn final_picture<'a>(scene: &Scene, repeat: &'a RepeatOutput, title: String) -> Structure<'a> {
+    Structure {
+        positions: &repeat.final_positions,
+        states: &repeat.final_states,
+        contact_radius_um: scene.droplet.contact_radius_um,
+        particle_radius_um: scene.particles.radius_um,
+        title,
+        pixels_per_contact_radius: 1200.0,
+        categories: None,
+    }
+}
+
 /// The structure picture of one snapshot.
 fn snapshot_picture<'a>(
     scene: &Scene,
@@ -165,20 +178,16 @@ fn write_morphology_pictures(
         ("ring", RGBColor(120, 120, 120)),
     ];
     let m = &first.morphology;
+    let title = format!(
+        "{}: components of the final deposit, repeat 0 ({} snakes, mean cluster {})",
+        scene.name,
+        m.snake_lengths.len(),
+        m.mean_cluster_size()
+            .map_or("-".into(), |v| format!("{v:.1}"))
+    );
     let structure = Structure {
-        positions: &first.final_positions,
-        states: &first.final_states,
-        contact_radius_um: scene.droplet.contact_radius_um,
-        particle_radius_um: scene.particles.radius_um,
-        title: format!(
-            "{}: components of the final deposit, repeat 0 ({} snakes, mean cluster {})",
-            scene.name,
-            m.snake_lengths.len(),
-            m.mean_cluster_size()
-                .map_or("-".into(), |v| format!("{v:.1}"))
-        ),
-        pixels_per_contact_radius: 1200.0,
         categories: Some(Categories { of: &of, legend }),
+        ..final_picture(scene, first, title)
     };
     structure.write_png(&folder.file("morphology.png"))?;
     let series = |name: &str, pick: &dyn Fn(&OrderProfileRow) -> Option<Stat>| {
@@ -294,18 +303,11 @@ fn write_pictures(
     ensemble: &Ensemble,
 ) -> Result<()> {
     let first = &repeats[0];
-    let structure = Structure {
-        positions: &first.final_positions,
-        states: &first.final_states,
-        contact_radius_um: scene.droplet.contact_radius_um,
-        particle_radius_um: scene.particles.radius_um,
-        title: format!(
-            "{}: final deposit, repeat 0 (seed {})",
-            scene.name, first.seed
-        ),
-        pixels_per_contact_radius: 1200.0,
-        categories: None,
-    };
+    let title = format!(
+        "{}: final deposit, repeat 0 (seed {})",
+        scene.name, first.seed
+    );
+    let structure = final_picture(scene, first, title);
     structure.write_png(&folder.file("final.png"))?;
     // A density map (millions of discs) has no vector form worth writing.
     if structure.resolves_discs() {
