@@ -264,6 +264,11 @@ struct RunArgs {
     output: OutputArgs,
     #[command(flatten)]
     limits: LimitArgs,
+    /// If a stopped run of the same scene and target is waiting beside
+    /// --out, take it up instead of starting again (so that one command in a
+    /// job script or a row workflow starts or continues a run).
+    #[arg(long)]
+    resume: bool,
     /// Number of repeats (overrides the scene).
     #[arg(long)]
     repeats: Option<u32>,
@@ -569,7 +574,19 @@ fn run(args: RunArgs) -> Result<()> {
     let target = args.output.target(&scene.name);
     let threads = args.output.threads();
     let total = deposit::scene::derive(scene).total_ticks * scene.repeats as u64;
-    for stopped in deposit::io::run_folder::stopped_runs_beside(&target) {
+    let stopped = deposit::io::run_folder::stopped_runs_beside(&target);
+    if let (true, Some(dir)) = (args.resume, stopped.last()) {
+        let waiting = deposit::sim::repeats::stopped_run_scene(dir)?;
+        use deposit::sim::checkpoint::fingerprint;
+        if fingerprint(&waiting) != fingerprint(scene) {
+            anyhow::bail!(
+                "--resume: the stopped run in {} is of another scene (or deposit version); resume it with `deposit resume`, or delete it",
+                dir.display()
+            );
+        }
+        return resume(dir, &args.limits, args.output.threads);
+    }
+    for stopped in &stopped {
         eprintln!(
             "note: a stopped run with this target is in {}; `deposit resume {}` would take it up",
             stopped.display(),

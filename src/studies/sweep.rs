@@ -339,7 +339,9 @@ fn workflow_toml(sweep: &Sweep, points: &[Point], deposit_exe: &Path) -> Result<
     writeln!(toml, "[[action]]\nname = \"run\"")?;
     writeln!(
         toml,
-        "command = \"{exe} run workspace/{{directory}}/scene.ron --out workspace/{{directory}}/run --force\""
+        // A point that reaches the job's wall time stops with a checkpoint
+        // (exit 75, no product); `row submit` again takes it up (--resume).
+        "command = \"{exe} run workspace/{{directory}}/scene.ron --out workspace/{{directory}}/run --force --resume --walltime 03:50:00\""
     )?;
     writeln!(toml, "products = [\"run/summary.json\"]")?;
     writeln!(
