@@ -289,6 +289,8 @@ struct RunArgs {
     animate: Option<u32>,
 }
 
+/// Parses the command line and dispatches, one arm per subcommand (longer
+/// than a screen only because there are that many subcommands).
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli

@@ -71,6 +71,40 @@ pub(crate) fn static_halo_um(scene: &Scene, derived: &Derived, cell_um: f64) -> 
     capillary.max(derived.diffusion_step_um + GridGeometry::block_reach_for(cell_um))
 }
 
+/// The resources of the scene's effects, each only when its effect is on.
+fn insert_effect_resources(
+    world: &mut World,
+    scene: &Scene,
+    derived: &Derived,
+    domain_count: usize,
+    count: usize,
+    seed: u64,
+) {
+    if scene.effects.diffusion {
+        world.insert_resource(DiffusionStep {
+            length_um: derived.diffusion_step_um,
+        });
+    }
+    if let Some(a) = scene.adsorption {
+        world.insert_resource(Adsorption {
+            probability_per_tick: -(-a.rate_per_s * scene.time_step_s).exp_m1(),
+        });
+    }
+    if scene.effects.diffusion || scene.adsorption.is_some() {
+        world.insert_resource(DomainStreams::seeded(seed, domain_count));
+    }
+    if scene.effects.diffusion || scene.effects.advection {
+        world.insert_resource(Clearances::new(count, domain_count));
+    }
+    if scene.effects.capillary_attraction {
+        let reach = scene
+            .capillary
+            .expect("validated: capillary section present")
+            .reach_um;
+        world.insert_resource(CapillaryReach { reach_um: reach });
+    }
+}
+
 /// A world with every resource of the scene (the core ones always, each
 /// effect's only when the effect is on) and `count` particles spawned with
 /// ids `0..count`, all green at the origin, ready to be placed. Resources go in
@@ -89,29 +123,7 @@ fn empty_world(scene: &Scene, derived: &Derived, count: usize, seed: u64) -> Wor
     );
     let halo_um = static_halo_um(scene, derived, grid.geometry().side_um());
     let domains = Domains::new(grid.geometry(), halo_um, count);
-    if scene.effects.diffusion {
-        world.insert_resource(DiffusionStep {
-            length_um: derived.diffusion_step_um,
-        });
-    }
-    if let Some(a) = scene.adsorption {
-        world.insert_resource(Adsorption {
-            probability_per_tick: -(-a.rate_per_s * scene.time_step_s).exp_m1(),
-        });
-    }
-    if scene.effects.diffusion || scene.adsorption.is_some() {
-        world.insert_resource(DomainStreams::seeded(seed, domains.count()));
-    }
-    if scene.effects.diffusion || scene.effects.advection {
-        world.insert_resource(Clearances::new(count, domains.count()));
-    }
-    if scene.effects.capillary_attraction {
-        let reach = scene
-            .capillary
-            .expect("validated: capillary section present")
-            .reach_um;
-        world.insert_resource(CapillaryReach { reach_um: reach });
-    }
+    insert_effect_resources(&mut world, scene, derived, domains.count(), count, seed);
     world.insert_resource(grid);
     world.insert_resource(domains);
     world.insert_resource(droplet);

@@ -58,21 +58,7 @@ pub fn read_deposit_csv(path: &Path, radius_um: Option<f64>) -> Result<DepositFi
             path.display()
         );
     };
-    let names: Vec<&str> = header.split(',').map(str::trim).collect();
-    let column = |name: &str| names.iter().position(|n| *n == name);
-    let (Some(x), Some(y)) = (column("x_um"), column("y_um")) else {
-        bail!(
-            "{}:1: the header `{header}` lacks the column x_um or y_um (centres in um)",
-            path.display()
-        );
-    };
-    let r = column("radius_um");
-    if r.is_none() && radius_um.is_none() {
-        bail!(
-            "{}:1: no radius_um column; give the particles' radius with --radius-um",
-            path.display()
-        );
-    }
+    let (x, y, r) = columns(path, header, radius_um)?;
     let mut deposit = DepositFile {
         path: path.to_path_buf(),
         positions: Vec::new(),
@@ -115,6 +101,30 @@ pub fn read_deposit_csv(path: &Path, radius_um: Option<f64>) -> Result<DepositFi
     }
     check_overlaps(&deposit)?;
     Ok(deposit)
+}
+
+/// The columns of `x_um`, `y_um` and `radius_um` (if any) in the header.
+fn columns(
+    path: &Path,
+    header: &str,
+    radius_um: Option<f64>,
+) -> Result<(usize, usize, Option<usize>)> {
+    let names: Vec<&str> = header.split(',').map(str::trim).collect();
+    let column = |name: &str| names.iter().position(|n| *n == name);
+    let (Some(x), Some(y)) = (column("x_um"), column("y_um")) else {
+        bail!(
+            "{}:1: the header `{header}` lacks the column x_um or y_um (centres in um)",
+            path.display()
+        );
+    };
+    let r = column("radius_um");
+    if r.is_none() && radius_um.is_none() {
+        bail!(
+            "{}:1: no radius_um column; give the particles' radius with --radius-um",
+            path.display()
+        );
+    }
+    Ok((x, y, r))
 }
 
 /// Refuses discs overlapping by more than [`OVERLAP_TOLERANCE`].
@@ -236,21 +246,7 @@ pub fn report(
         m.snake_lengths.len(),
         show(m.mean_snake_length())
     );
-    match m.box_dimension {
-        Some(b) => {
-            let _ = writeln!(
-                out,
-                "  box-counting dimension inside r_in: {:.3} (boxes {:.3} to {:.3} um)",
-                b.dimension, b.fit_range_um.0, b.fit_range_um.1
-            );
-        }
-        None => {
-            let _ = writeln!(
-                out,
-                "  box-counting dimension inside r_in: - (too few particles or no ring)"
-            );
-        }
-    }
+    out.push_str(&box_line(m));
     let edge: Vec<String> = profile
         .iter()
         .take(6)
@@ -262,6 +258,17 @@ pub fn report(
         edge.join("  ")
     );
     out
+}
+
+/// The box-counting line of a report.
+fn box_line(m: &Morphology) -> String {
+    match m.box_dimension {
+        Some(b) => format!(
+            "  box-counting dimension inside r_in: {:.3} (boxes {:.3} to {:.3} um)\n",
+            b.dimension, b.fit_range_um.0, b.fit_range_um.1
+        ),
+        None => "  box-counting dimension inside r_in: - (too few particles or no ring)\n".into(),
+    }
 }
 
 /// `morphology.csv` rows of one deposit (`file,class,size,count`).

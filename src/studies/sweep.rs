@@ -89,28 +89,9 @@ fn is_identifier(text: &str) -> bool {
         && text.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
 }
 
-/// Loads a sweep file and expands it into its points (validated scenes).
-pub fn load(path: &Path) -> Result<(Sweep, Vec<Point>)> {
-    let text = std::fs::read_to_string(path)
-        .with_context(|| format!("cannot read the sweep file {}", path.display()))?;
-    // Enum variants among the values (`[Planar, Paper]`) are read as names:
-    // a generic RON value would keep only `()` of them.
-    let text = crate::scene::overrides::quote_variants(&text);
-    let sweep: Sweep = crate::scene::ron_options().from_str(&text).map_err(|e| {
-        anyhow::anyhow!(
-            "{}:{}:{}: {}",
-            path.display(),
-            e.span.start.line,
-            e.span.start.col,
-            e.code
-        )
-    })?;
-    if sweep.fields.is_empty() || sweep.fields.iter().any(|f| f.values.is_empty()) {
-        bail!(
-            "{}: field `fields`: list at least one field with at least one value",
-            path.display()
-        );
-    }
+/// Refuses plot names that are no observable, and more than [`MAX_POINTS`]
+/// combinations.
+fn check_plot_and_size(path: &Path, sweep: &Sweep) -> Result<()> {
     if let Some(bad) = sweep
         .plot
         .iter()
@@ -137,6 +118,32 @@ pub fn load(path: &Path) -> Result<(Sweep, Vec<Point>)> {
             path.display()
         );
     }
+    Ok(())
+}
+
+/// Loads a sweep file and expands it into its points (validated scenes).
+pub fn load(path: &Path) -> Result<(Sweep, Vec<Point>)> {
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("cannot read the sweep file {}", path.display()))?;
+    // Enum variants among the values (`[Planar, Paper]`) are read as names:
+    // a generic RON value would keep only `()` of them.
+    let text = crate::scene::overrides::quote_variants(&text);
+    let sweep: Sweep = crate::scene::ron_options().from_str(&text).map_err(|e| {
+        anyhow::anyhow!(
+            "{}:{}:{}: {}",
+            path.display(),
+            e.span.start.line,
+            e.span.start.col,
+            e.code
+        )
+    })?;
+    if sweep.fields.is_empty() || sweep.fields.iter().any(|f| f.values.is_empty()) {
+        bail!(
+            "{}: field `fields`: list at least one field with at least one value",
+            path.display()
+        );
+    }
+    check_plot_and_size(path, &sweep)?;
     let base = base_scene(path, &sweep)?;
     let mut combos: Vec<Vec<(String, String)>> = vec![Vec::new()];
     for field in &sweep.fields {
@@ -201,16 +208,7 @@ pub fn run_local(
     )?;
     std::fs::write(out.join("sweep.ron"), sweep_text(sweep)?)
         .with_context(|| format!("cannot write {}", out.join("sweep.ron").display()))?;
-    // Every point must fit before the first one runs.
-    for point in points {
-        let scene = &point.scene.scene;
-        let preflight = crate::sim::preflight::Preflight::of(scene);
-        if let Some(available) = crate::sim::preflight::available_memory_bytes() {
-            preflight
-                .fits(preflight.threads(threads), available)
-                .map_err(|e| anyhow::anyhow!("sweep {}: point {}: {e}", sweep.name, point.name))?;
-        }
-    }
+    preflight_points(sweep, points, threads)?;
     let mut finished = Vec::new();
     for point in points {
         eprintln!(
@@ -250,6 +248,19 @@ pub fn run_local(
     }
     collect_into(sweep, &summary_rows(&finished, out), out)?;
     Ok(out.to_path_buf())
+}
+
+/// Every point must fit in memory before the first one runs.
+fn preflight_points(sweep: &Sweep, points: &[Point], threads: usize) -> Result<()> {
+    for point in points {
+        let preflight = crate::sim::preflight::Preflight::of(&point.scene.scene);
+        if let Some(available) = crate::sim::preflight::available_memory_bytes() {
+            preflight
+                .fits(preflight.threads(threads), available)
+                .map_err(|e| anyhow::anyhow!("sweep {}: point {}: {e}", sweep.name, point.name))?;
+        }
+    }
+    Ok(())
 }
 
 /// `(swept values, summary.json path)` of each point.

@@ -155,6 +155,63 @@ pub fn free_diffusion() -> Result<Vec<Check>> {
     Ok(checks)
 }
 
+/// The paper's figures: (what, scene, observable, expected, tolerance).
+/// "About" in the paper is taken as +- 0.03 (its figures are read off plots
+/// to about that).
+const PAPER_FIGURES: [(&str, &str, &str, f64, f64); 9] = [
+    ("peak density, A 1 s", "a-1s", "peak_density", 0.56, 0.03),
+    ("peak density, AD 1 s", "ad-1s", "peak_density", 0.81, 0.03),
+    (
+        "peak density, ADC 1 s",
+        "adc-1s",
+        "peak_density",
+        0.81,
+        0.03,
+    ),
+    (
+        "peak density, ADC 10 s",
+        "adc-10s",
+        "peak_density",
+        0.86,
+        0.03,
+    ),
+    (
+        "peak density, DC 1 s (nearly uniform)",
+        "dc-1s",
+        "peak_density",
+        0.35,
+        0.03,
+    ),
+    (
+        "t_cri / t_max, ADC 1 s",
+        "adc-1s",
+        "critical_time_fraction",
+        0.74,
+        0.06,
+    ),
+    (
+        "r_cri / R, ADC 1 s",
+        "adc-1s",
+        "critical_radius_over_r",
+        0.7,
+        0.05,
+    ),
+    (
+        "plateau packing, ADC 1 s",
+        "adc-1s",
+        "plateau_packing_fraction",
+        0.79,
+        0.03,
+    ),
+    (
+        "plateau packing, ADC 10 s",
+        "adc-10s",
+        "plateau_packing_fraction",
+        0.84,
+        0.03,
+    ),
+];
+
 /// The paper's own figures against `results/paper/<scene>/summary.json`.
 pub fn paper_figures(results: &Path) -> Result<Vec<Check>> {
     let read = |scene: &str, name: &str| -> Result<(f64, f64)> {
@@ -169,62 +226,8 @@ pub fn paper_figures(results: &Path) -> Result<Vec<Check>> {
             .with_context(|| format!("{}: no {name}", path.display()))?;
         Ok((mean, stat["sd"].as_f64().unwrap_or(0.0)))
     };
-    // (what, scene, observable, expected, tolerance): "about" in the paper is
-    // taken as +- 0.03 (its figures are read off plots to about that).
-    let rows: [(&str, &str, &str, f64, f64); 9] = [
-        ("peak density, A 1 s", "a-1s", "peak_density", 0.56, 0.03),
-        ("peak density, AD 1 s", "ad-1s", "peak_density", 0.81, 0.03),
-        (
-            "peak density, ADC 1 s",
-            "adc-1s",
-            "peak_density",
-            0.81,
-            0.03,
-        ),
-        (
-            "peak density, ADC 10 s",
-            "adc-10s",
-            "peak_density",
-            0.86,
-            0.03,
-        ),
-        (
-            "peak density, DC 1 s (nearly uniform)",
-            "dc-1s",
-            "peak_density",
-            0.35,
-            0.03,
-        ),
-        (
-            "t_cri / t_max, ADC 1 s",
-            "adc-1s",
-            "critical_time_fraction",
-            0.74,
-            0.06,
-        ),
-        (
-            "r_cri / R, ADC 1 s",
-            "adc-1s",
-            "critical_radius_over_r",
-            0.7,
-            0.05,
-        ),
-        (
-            "plateau packing, ADC 1 s",
-            "adc-1s",
-            "plateau_packing_fraction",
-            0.79,
-            0.03,
-        ),
-        (
-            "plateau packing, ADC 10 s",
-            "adc-10s",
-            "plateau_packing_fraction",
-            0.84,
-            0.03,
-        ),
-    ];
-    rows.iter()
+    PAPER_FIGURES
+        .iter()
         .map(|&(name, scene, observable, expected, tolerance)| {
             let (mean, sd) = read(scene, observable)?;
             Ok(Check {
@@ -236,6 +239,54 @@ pub fn paper_figures(results: &Path) -> Result<Vec<Check>> {
             })
         })
         .collect()
+}
+
+/// The page's head and the rerun checks: the dilute flow, free diffusion,
+/// the tracer under uniform evaporation (not yet), and the paper's intro.
+fn exact_sections() -> Result<String> {
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "# Validation\n\nWritten by `deposit validate --write results/validation.md` \
+         (deposit {}). The first two tables are rerun by that command; the others \
+         read the committed runs in `results/paper/` (`results/paper.md` says how they \
+         were made). Each row states the expected value, ours, the tolerance and \
+         whether ours is within it.\n",
+        env!("CARGO_PKG_VERSION")
+    );
+    let _ = writeln!(
+        out,
+        "## Exact flow, dilute drop\n\nAdvection alone, 500 particles in the paper's drop \
+         (R = 60 um, theta0 = 10 deg, t_max = 1 s, dt = 1e-4 s): the particles pinned \
+         (black or red) by time t against the exact prediction, each initial position \
+         integrated along `dr/dt = v_r` (Dormand-Prince, `src/studies/reference.rs`) until \
+         it enters the band `r >= R_f(t) - r_p`. Tolerance: the particles whose exact \
+         capture lies within 5 ticks of t (the explicit step may put them on either side), \
+         plus those that collided (ever turned yellow), plus one.\n"
+    );
+    out.push_str(&table(&dilute_flow()?));
+    let _ = writeln!(
+        out,
+        "\n## Free diffusion\n\n3000 particles in a drop so large and slow that collisions \
+         and the band play no part (R = 300 um, t_max = 1e5 s), diffusion alone, 400 ticks \
+         of 0.01 s: the mean squared displacement against `2 D t` (the paper's step \
+         `sqrt(2 D dt)`) and `4 D t` (planar step `sqrt(4 D dt)`), within four standard \
+         errors of the ensemble.\n"
+    );
+    out.push_str(&table(&free_diffusion()?));
+    let _ = writeln!(
+        out,
+        "\n## A tracer under uniform evaporation\n\nNot checked: `deposit` has only \
+         Deegan's diffusion-limited flux so far (issue 11 adds a uniform flux; its check is \
+         `r(t) = r0 (1 - t/t_max)^(-1/4)`).\n"
+    );
+    let _ = writeln!(
+        out,
+        "## The paper's own figures\n\nOurs: mean ± sd over 10 repeats of `results/paper`. \
+         The paper gives most figures as \"about\"; they are taken to ± 0.03 (read off \
+         its plots), `t_cri` to its stated ± 0.06, `r_cri` (\"about 0.7 R\") to ± 0.05.\n"
+    );
+    Ok(out)
 }
 
 /// Renders checks as a Markdown table.
@@ -310,48 +361,7 @@ pub fn deegan_front(results: &Path, scene: &str, diameter_um: f64) -> Result<Che
 
 /// The whole page.
 pub fn page(results: &Path) -> Result<String> {
-    let mut out = String::new();
-    let _ = writeln!(
-        out,
-        "# Validation\n\nWritten by `deposit validate --write results/validation.md` \
-         (deposit {}). The first two tables are rerun by that command; the others \
-         read the committed runs in `results/paper/` (`results/paper.md` says how they \
-         were made). Each row states the expected value, ours, the tolerance and \
-         whether ours is within it.\n",
-        env!("CARGO_PKG_VERSION")
-    );
-    let _ = writeln!(
-        out,
-        "## Exact flow, dilute drop\n\nAdvection alone, 500 particles in the paper's drop \
-         (R = 60 um, theta0 = 10 deg, t_max = 1 s, dt = 1e-4 s): the particles pinned \
-         (black or red) by time t against the exact prediction, each initial position \
-         integrated along `dr/dt = v_r` (Dormand-Prince, `src/studies/reference.rs`) until \
-         it enters the band `r >= R_f(t) - r_p`. Tolerance: the particles whose exact \
-         capture lies within 5 ticks of t (the explicit step may put them on either side), \
-         plus those that collided (ever turned yellow), plus one.\n"
-    );
-    out.push_str(&table(&dilute_flow()?));
-    let _ = writeln!(
-        out,
-        "\n## Free diffusion\n\n3000 particles in a drop so large and slow that collisions \
-         and the band play no part (R = 300 um, t_max = 1e5 s), diffusion alone, 400 ticks \
-         of 0.01 s: the mean squared displacement against `2 D t` (the paper's step \
-         `sqrt(2 D dt)`) and `4 D t` (planar step `sqrt(4 D dt)`), within four standard \
-         errors of the ensemble.\n"
-    );
-    out.push_str(&table(&free_diffusion()?));
-    let _ = writeln!(
-        out,
-        "\n## A tracer under uniform evaporation\n\nNot checked: `deposit` has only \
-         Deegan's diffusion-limited flux so far (issue 11 adds a uniform flux; its check is \
-         `r(t) = r0 (1 - t/t_max)^(-1/4)`).\n"
-    );
-    let _ = writeln!(
-        out,
-        "## The paper's own figures\n\nOurs: mean ± sd over 10 repeats of `results/paper`. \
-         The paper gives most figures as \"about\"; they are taken to ± 0.03 (read off \
-         its plots), `t_cri` to its stated ± 0.06, `r_cri` (\"about 0.7 R\") to ± 0.05.\n"
-    );
+    let mut out = exact_sections()?;
     out.push_str(&table(&paper_figures(results)?));
     let _ = writeln!(
         out,

@@ -119,7 +119,16 @@ impl Structure<'_> {
         } else {
             self.draw_density(root, centre, scale)?;
         }
-        // Legend and scale bar.
+        self.draw_legend_and_scale_bar(root, side, scale)
+    }
+
+    /// The legend (states or categories) and a scale bar under the picture.
+    fn draw_legend_and_scale_bar<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        side: u32,
+        scale: f64,
+    ) -> anyhow::Result<()> {
         let mut x = 20;
         let y = side as i32 + 20;
         let legend: Vec<(&str, RGBColor)> = match &self.categories {
