@@ -422,7 +422,19 @@ fn convergence(args: ConvergenceArgs) -> Result<()> {
     };
     if let Some(csv) = &args.replot {
         let rows = read_csv(csv)?;
+        if rows.is_empty() {
+            anyhow::bail!(
+                "{}: no rows to plot (the header alone, or an empty file)",
+                csv.display()
+            );
+        }
         let png = csv.with_file_name("convergence.png");
+        if png.exists() && !args.output.force {
+            anyhow::bail!(
+                "{} exists; pass --force to replace it with the re-plot",
+                png.display()
+            );
+        }
         write_png(&png, "error against run time", &rows)?;
         emit(&format!(
             "re-plotted {} rows into {}\n",

@@ -34,6 +34,8 @@ pub fn adsorb(
                 ColourState::Yellow => 1,
                 _ => continue,
             };
+            // `<` and `<=` differ only when the draw equals `p` exactly
+            // (probability 2^-53): an equivalent mutant.
             if uniform(rng) < p {
                 task.set_state(row, ColourState::Red);
                 task.tally.adsorbed[from] += 1;
@@ -128,6 +130,23 @@ mod tests {
         let states: Vec<ColourState> = particles(&mut world).iter().map(|p| p.1).collect();
         assert_eq!(states, [Black, Red, Red]);
         assert_eq!(world.resource::<TickActivity>().counts, [0, 0, 1, 2]);
+    }
+
+    #[test]
+    fn an_adsorbed_particle_records_its_capture_tick_and_an_earlier_red_keeps_its_own() {
+        let mut world = world_with(25.0, &[(0.0, 0.0, Green), (3.0, 0.0, Red)]);
+        world.insert_resource(TickActivity {
+            counts: [1, 0, 0, 1],
+            changes: 0,
+        });
+        world.insert_resource(Adsorption {
+            probability_per_tick: 1.0,
+        });
+        world.insert_resource(DomainStreams::seeded(3, 1));
+        world.insert_resource(CaptureTicks(vec![u32::MAX, 5]));
+        world.resource_mut::<Clock>().tick = 7;
+        world.run_system_once(adsorb).unwrap();
+        assert_eq!(world.resource::<CaptureTicks>().0, [7, 5]);
     }
 
     #[test]

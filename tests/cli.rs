@@ -226,3 +226,48 @@ fn force_never_replaces_what_is_not_an_earlier_run_folder() {
     assert_eq!(names, ["earlier", "parent.txt", "sandbox", "unrelated"]);
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+#[test]
+fn collect_and_replot_refuse_what_is_not_theirs() {
+    let tmp = std::env::temp_dir().join(format!("deposit-cli-refuse-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&tmp);
+    std::fs::create_dir_all(&tmp).unwrap();
+    // Regression: `collect` took a summary.json of `[]` and wrote an empty table.
+    let ws = tmp.join("ws");
+    let out = deposit(&[
+        "sweep",
+        "tests/sweeps/tiny.ron",
+        "--workspace",
+        ws.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let point = std::fs::read_dir(ws.join("workspace"))
+        .unwrap()
+        .next()
+        .unwrap()
+        .unwrap()
+        .path();
+    std::fs::create_dir_all(point.join("run")).unwrap();
+    std::fs::write(point.join("run/summary.json"), "[]").unwrap();
+    let out = deposit(&["collect", ws.to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && stderr.contains("not a summary.json"),
+        "{stderr}"
+    );
+    // Regression: `convergence --replot` of an empty table overwrote the picture.
+    let csv = tmp.join("convergence.csv");
+    std::fs::write(&csv, "").unwrap();
+    std::fs::write(tmp.join("convergence.png"), "a picture").unwrap();
+    let out = deposit(&["convergence", "--replot", csv.to_str().unwrap()]);
+    assert!(!out.status.success(), "an empty table was re-plotted");
+    assert_eq!(
+        std::fs::read(tmp.join("convergence.png")).unwrap(),
+        b"a picture"
+    );
+    std::fs::remove_dir_all(&tmp).unwrap();
+}

@@ -67,6 +67,16 @@ fn a_single_particle_runs() {
         let states = run_checked(&loaded, 1);
         assert_eq!(states.len(), 1);
         assert!(pinned_at_end(&states));
+        // Regression: one particle counted as a ring whose quantities were null.
+        let (repeats, performance) =
+            deposit::sim::repeats::run_scene(&loaded.scene, 1, &|_| {}).unwrap();
+        let ensemble = deposit::analysis::ensemble::aggregate(&loaded.scene, &repeats, performance);
+        let ring_density = ensemble.summary.observables.get("ring_density");
+        assert_eq!(
+            ensemble.summary.repeats_with_ring > 0,
+            ring_density.is_some(),
+            "{effects}: a ring is counted exactly when its quantities exist"
+        );
     }
 }
 

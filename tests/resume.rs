@@ -171,7 +171,7 @@ fn damaged_or_foreign_checkpoints_are_refused_by_name() {
 }
 
 #[test]
-fn sigint_stops_with_exit_code_75_and_resume_finishes_the_same_run() {
+fn sigint_stops_with_exit_code_75_and_run_resume_finishes_the_same_run() {
     let tmp = scratch("sigint");
     let deposit = env!("CARGO_BIN_EXE_deposit");
     // About ten seconds of work on two threads: long enough to be
@@ -213,8 +213,15 @@ fn sigint_stops_with_exit_code_75_and_resume_finishes_the_same_run() {
         })
         .expect("the stopped run's folder");
     assert!(stderr.contains("deposit resume"), "{stderr}");
+    // The same command with --resume takes the stopped run up (on one
+    // thread), instead of starting again.
+    let mut again = args(&tmp.join("cut"));
+    let threads = again.iter().position(|a| a == "--threads").unwrap();
+    again[threads + 1] = "1".into();
+    again.push("--resume".into());
     let resumed = Command::new(deposit)
-        .args(["resume", &left.display().to_string(), "--threads", "1"])
+        .args(&again)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
         .unwrap();
     assert!(
@@ -222,6 +229,7 @@ fn sigint_stops_with_exit_code_75_and_resume_finishes_the_same_run() {
         "{}",
         String::from_utf8_lossy(&resumed.stderr)
     );
+    assert!(!left.exists(), "the stopped run's folder became the target");
     let whole = Command::new(deposit)
         .args(args(&tmp.join("whole")))
         .current_dir(env!("CARGO_MANIFEST_DIR"))

@@ -195,6 +195,10 @@ pub fn measure(
         .map(|k| profile[k])
         .collect();
     let centre_density = centre.iter().sum::<f64>() / centre.len().max(1) as f64;
+    let inner_front_um = front
+        .last()
+        .map(|f| f.inner_front_um)
+        .unwrap_or(droplet.initial_fixing_radius_um);
     let context = MeasureContext {
         droplet,
         count: positions.len() as f64,
@@ -205,11 +209,11 @@ pub fn measure(
         front,
         peak_density,
         centre_density,
-        has_ring: peak_density >= RING_CONTRAST * centre_density,
-        inner_front_um: front
-            .last()
-            .map(|f| f.inner_front_um)
-            .unwrap_or(droplet.initial_fixing_radius_um),
+        // A ring needs the contrast and a detected front: one particle at
+        // the edge has the contrast but no ring to measure.
+        has_ring: peak_density >= RING_CONTRAST * centre_density
+            && inner_front_um < droplet.initial_fixing_radius_um,
+        inner_front_um,
     };
     Observables {
         values: OBSERVABLES.map(|o| (o.compute)(&context)),

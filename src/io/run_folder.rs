@@ -187,6 +187,33 @@ fn check_target(target: &Path, shown: &Path, force: bool, kind: FolderKind) -> R
     Ok(true)
 }
 
+/// Removes the temporary folders `.<name>.partial-<pid>` in `parent` left by
+/// processes that are gone (a crash, a kill -9) and that hold no checkpoint:
+/// they are this program's own half-written output, and nobody can resume
+/// them. A folder with a checkpoint is kept for `deposit resume`; one whose
+/// process still runs (a concurrent run) is left alone.
+fn reclaim_dead_partials(parent: &Path, name: &str) {
+    let prefix = format!(".{name}.partial-");
+    let Ok(entries) = fs::read_dir(parent) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let file_name = entry.file_name().to_string_lossy().into_owned();
+        let Some(pid) = file_name
+            .strip_prefix(&prefix)
+            .and_then(|p| p.parse::<u32>().ok())
+        else {
+            continue;
+        };
+        let path = entry.path();
+        let is_dir = entry.file_type().is_ok_and(|t| t.is_dir());
+        let alive = Path::new("/proc").join(pid.to_string()).exists();
+        if is_dir && !alive && !path.join("checkpoint").exists() {
+            let _ = fs::remove_dir_all(&path);
+        }
+    }
+}
+
 /// Temporary folders of stopped runs with the target `target`
 /// (`.<name>.partial-<pid>` beside it, holding a checkpoint).
 pub fn stopped_runs_beside(target: &Path) -> Vec<PathBuf> {
@@ -235,6 +262,7 @@ impl RunFolder {
             .expect("a canonical non-root path has a last component")
             .to_string_lossy()
             .into_owned();
+        reclaim_dead_partials(parent, &name);
         let partial = parent.join(format!(".{name}.partial-{}", std::process::id()));
         if partial.join("checkpoint").exists() {
             bail!(
@@ -393,7 +421,13 @@ mod tests {
         fs::create_dir_all(dir.join(".big.partial-42")).unwrap();
         fs::create_dir_all(dir.join(".bigger.partial-43/checkpoint")).unwrap();
         fs::write(dir.join(".bigger.partial-43/checkpoint/scene.ron"), "").unwrap();
-        assert_eq!(stopped_runs_beside(&dir.join("big")), [stopped]);
+        assert_eq!(stopped_runs_beside(&dir.join("big")), std::slice::from_ref(&stopped));
+        // A dead process's half-written folder without a checkpoint is
+        // reclaimed by the next run; the stopped run is not.
+        let dead = dir.join(".big.partial-4000000000");
+        fs::create_dir_all(&dead).unwrap();
+        drop(RunFolder::create(&dir.join("big"), false, FolderKind::Run).unwrap());
+        assert!(!dead.exists() && stopped.exists());
         // And a new run with this process's id does not delete one.
         let own = dir.join(format!(".big.partial-{}", std::process::id()));
         fs::create_dir_all(own.join("checkpoint")).unwrap();

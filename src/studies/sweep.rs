@@ -419,8 +419,14 @@ fn collect_into(
     for (values, path) in rows {
         let text = std::fs::read_to_string(path)
             .with_context(|| format!("cannot read {}", path.display()))?;
-        let summary = serde_json::from_str(&text)
+        let summary: serde_json::Value = serde_json::from_str(&text)
             .with_context(|| format!("{} is not a summary.json of deposit", path.display()))?;
+        if !summary["observables"].is_object() {
+            bail!(
+                "{} is not a summary.json of deposit (no `observables` object)",
+                path.display()
+            );
+        }
         table.push((values.clone(), summary));
     }
     let observables: Vec<String> = table
