@@ -150,6 +150,71 @@ fn exercise(text: &str) -> bool {
     small
 }
 
+/// Fields a `--set` list may name (and a few that do not exist).
+const FIELDS: &[&str] = &[
+    "droplet.contact_radius_um",
+    "droplet.contact_angle_deg",
+    "droplet.drying_time_s",
+    "particles.count",
+    "particles.radius_um",
+    "diffusion.diffusivity_um2_per_s",
+    "diffusion.step",
+    "capillary.reach_um",
+    "time_step_s",
+    "seed",
+    "repeats",
+    "outputs.profile_bins",
+    "outputs.front_samples",
+    "outputs.profile_times",
+    "outputs.trajectory.every_ticks",
+    "outputs.trajectory.formats",
+    "numerics.max_substep_rp",
+    "adsorption.rate_per_s",
+    "effects.diffusion",
+    "name",
+    "nosuch.field",
+    "droplet",
+];
+
+#[test]
+fn random_set_lists_are_refused_or_accepted_but_never_panic() {
+    let mut rng = Mt64::new(7);
+    let values: Vec<String> = EXTREMES
+        .iter()
+        .map(|v| v.to_string())
+        .chain(
+            [
+                "inf",
+                "-inf",
+                "NaN",
+                "(1",
+                "[Xyz, Gsd]",
+                "\"/abs\"",
+                "\"../x\"",
+                "-1e-320",
+            ]
+            .map(String::from),
+        )
+        .collect();
+    for case in 0..3000 {
+        let sets: Vec<String> = (0..rng.random_range(1..4))
+            .map(|_| {
+                let field = FIELDS[rng.random_range(0..FIELDS.len())];
+                let value = &values[rng.random_range(0..values.len())];
+                format!("{field}={value}")
+            })
+            .collect();
+        let outcome = catch_unwind(AssertUnwindSafe(|| {
+            let mut loaded = deposit::scene::load_scene(None).unwrap();
+            if deposit::scene::apply_overrides(&mut loaded, &sets).is_ok() {
+                let preflight = Preflight::of(&loaded.scene);
+                assert!(preflight.peak_bytes(1).is_finite());
+            }
+        }));
+        assert!(outcome.is_ok(), "case {case}: --set {sets:?} panicked");
+    }
+}
+
 #[test]
 fn mutated_scenes_are_refused_or_run_but_never_panic_or_hang() {
     let mut sources = vec![(

@@ -421,7 +421,10 @@ mod tests {
         fs::create_dir_all(dir.join(".big.partial-42")).unwrap();
         fs::create_dir_all(dir.join(".bigger.partial-43/checkpoint")).unwrap();
         fs::write(dir.join(".bigger.partial-43/checkpoint/scene.ron"), "").unwrap();
-        assert_eq!(stopped_runs_beside(&dir.join("big")), std::slice::from_ref(&stopped));
+        assert_eq!(
+            stopped_runs_beside(&dir.join("big")),
+            std::slice::from_ref(&stopped)
+        );
         // A dead process's half-written folder without a checkpoint is
         // reclaimed by the next run; the stopped run is not.
         let dead = dir.join(".big.partial-4000000000");
