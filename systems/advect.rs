@@ -6,7 +6,7 @@ use bevy_ecs::prelude::*;
 use glam::DVec2;
 
 use crate::model::components::ColourState;
-use crate::model::physics::{radial_velocity, radial_velocity_over_radius};
+use crate::model::physics::{flow_velocity, flow_velocity_over_radius};
 use crate::model::resources::{Clock, DiffusionStep, Droplet, FixingRadius};
 use crate::systems::movement::{FixingBand, apply_move, displace};
 use crate::systems::{MoveContext, ParticleColumns};
@@ -36,7 +36,8 @@ pub fn advect(
                 continue;
             }
             let from = task.position(row);
-            let rate = radial_velocity_over_radius(
+            let rate = flow_velocity_over_radius(
+                droplet.evaporation,
                 from.length_squared() * inverse_radius_squared,
                 time_s,
                 droplet.drying_time_s,
@@ -71,7 +72,14 @@ fn longest_step_um(
     if r >= droplet.contact_radius_um {
         return f64::INFINITY;
     }
-    radial_velocity(r, droplet.contact_radius_um, time_s, droplet.drying_time_s) * dt
+    // For both fluxes v_r grows with r.
+    flow_velocity(
+        droplet.evaporation,
+        r,
+        droplet.contact_radius_um,
+        time_s,
+        droplet.drying_time_s,
+    ) * dt
 }
 
 #[cfg(test)]
@@ -82,6 +90,7 @@ mod tests {
     use super::*;
     use crate::model::components::ColourState::*;
     use crate::model::physics::radial_velocity;
+    use crate::model::resources::Clock;
     use crate::model::resources::TickActivity;
     use crate::systems::test_support::*;
 
@@ -108,6 +117,37 @@ mod tests {
             );
             assert_eq!(after[k].1, Green);
         }
+    }
+
+    #[test]
+    fn a_uniform_flux_moves_exactly_r_over_4_t_max_minus_t_dt() {
+        // Uniform evaporation: v_r = r / (4 (t_max - t)) at every radius.
+        let start = [(6.0, 8.0, Green), (-3.0, 0.0, Green), (0.0, 0.0, Green)];
+        let mut world = world_with(18.0, &start);
+        world.resource_mut::<Clock>().tick = 501;
+        world
+            .resource_mut::<crate::model::resources::Droplet>()
+            .evaporation = crate::model::physics::EvaporationFlux::Uniform;
+        world.run_system_once(advect).unwrap();
+        let after = particles(&mut world);
+        for (k, &(x, y, _)) in start.iter().enumerate() {
+            let p0 = DVec2::new(x, y);
+            let expected = p0 * (1e-3 / (4.0 * (1.0 - 0.5)));
+            assert!(
+                ((after[k].0 - p0) - expected).length() < 1e-15,
+                "particle {k}"
+            );
+        }
+        // Slower than Deegan's flow near the edge, faster near the axis.
+        let r = 10.0;
+        let uniform = crate::model::physics::flow_velocity(
+            crate::model::physics::EvaporationFlux::Uniform,
+            r,
+            20.0,
+            0.5,
+            1.0,
+        );
+        assert_eq!(uniform, r / 2.0);
     }
 
     #[test]

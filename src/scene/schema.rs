@@ -2,6 +2,7 @@
 //! outputs, with units in the field names (MODEL.md's parameters). Every
 //! default is written once, in the `Default` of its section.
 
+pub use crate::model::physics::EvaporationFlux;
 use serde::{Deserialize, Serialize};
 
 /// One run: droplet, particles, effects, numerics and outputs.
@@ -91,6 +92,9 @@ pub struct DropletSpec {
     pub contact_angle_deg: f64,
     /// Drying time `t_max`, s (paper: 1 and 10).
     pub drying_time_s: f64,
+    /// The evaporation flux: `Deegan` (the paper's, the default) or `Uniform`.
+    #[serde(default, skip_serializing_if = "EvaporationFlux::is_deegan")]
+    pub evaporation: EvaporationFlux,
 }
 
 /// The particles.
@@ -297,6 +301,7 @@ pub fn expected_value(field: &str) -> Option<&'static str> {
         "outputs.profile_times" => "a list of fractions of t_max in [0, 1]: [0.5, 1.0]",
         "outputs.trajectory.formats" => "a list of Xyz and Gsd: [Xyz, Gsd]",
         "diffusion.step" => "Paper or Planar",
+        "droplet.evaporation" => "Deegan or Uniform",
         "effects.diffusion"
         | "effects.advection"
         | "effects.capillary_attraction"

@@ -77,9 +77,11 @@ fn movement(out: &mut String, scene: &Scene, d: &Derived) {
     if scene.effects.advection {
         let dt = scene.time_step_s;
         let t_max = d.droplet.drying_time_s;
-        let mid = physics::radial_velocity(0.5 * r, r, 0.0, t_max) * dt;
+        let flux = d.droplet.evaporation;
+        let mid = physics::flow_velocity(flux, 0.5 * r, r, 0.0, t_max) * dt;
         let edge =
-            physics::radial_velocity(d.droplet.initial_fixing_radius_um - rp, r, 0.0, t_max) * dt;
+            physics::flow_velocity(flux, d.droplet.initial_fixing_radius_um - rp, r, 0.0, t_max)
+                * dt;
         say!(
             out,
             "  advection step at t = 0     {mid:.4e} um at r = R/2, {edge:.4e} um = {:.4} r_p at the band",

@@ -118,6 +118,60 @@ pub fn dilute_flow() -> Result<Vec<Check>> {
     Ok(checks)
 }
 
+/// The largest relative error of free tracers at `t_max / 2` under a
+/// uniform flux, against `r0 (1 - t/t_max)^(-1/4)`, and how many were compared.
+fn uniform_tracer_error(time_step_s: f64) -> Result<(f64, usize)> {
+    let scene = scene(&format!(
+        "Scene(name: \"uniform\", droplet: (contact_radius_um: 60.0, contact_angle_deg: 10.0, drying_time_s: 1.0, evaporation: Uniform), \
+         particles: (count: 200, radius_um: 0.35), \
+         effects: (diffusion: false, advection: true, capillary_attraction: false), \
+         time_step_s: {time_step_s}, seed: 5, outputs: (profile_times: [1.0]))"
+    ))?;
+    let total = derive(&scene).total_ticks;
+    let mut sim = Simulation::new(&scene, 5)?;
+    let start = sim.particles().by_id().0;
+    let mut collided = vec![false; start.len()];
+    while sim.tick() < total / 2 {
+        sim.step();
+        let (_, states) = sim.particles().by_id();
+        for (c, s) in collided.iter_mut().zip(&states) {
+            *c |= *s != ColourState::Green;
+        }
+    }
+    let (end, _) = sim.particles().by_id();
+    let factor = 0.5f64.powf(-0.25);
+    let errors: Vec<f64> = (0..start.len())
+        .filter(|&k| !collided[k] && start[k].length() > 1.0)
+        .map(|k| {
+            (end[k].length() - start[k].length() * factor).abs() / (start[k].length() * factor)
+        })
+        .collect();
+    Ok((errors.iter().copied().fold(0.0, f64::max), errors.len()))
+}
+
+/// The uniform-flux tracer check at `dt` = 1e-4 s and 5e-5 s.
+pub fn uniform_tracers() -> Result<Vec<Check>> {
+    let (coarse, n) = uniform_tracer_error(1e-4)?;
+    let (fine, _) = uniform_tracer_error(5e-5)?;
+    let ratio = coarse / fine;
+    Ok(vec![
+        Check {
+            name: format!("largest relative error of r(t_max/2), dt = 1e-4 s ({n} tracers)"),
+            expected: "0 (exact trajectory)".into(),
+            ours: format!("{coarse:.2e}"),
+            tolerance: "1e-3 (ten times dt / t_max)".into(),
+            pass: n > 50 && coarse <= 1e-3,
+        },
+        Check {
+            name: "error ratio, dt = 1e-4 s over 5e-5 s".into(),
+            expected: "2 (first order)".into(),
+            ours: format!("{ratio:.3}"),
+            tolerance: "± 0.1".into(),
+            pass: (ratio - 2.0).abs() <= 0.1,
+        },
+    ])
+}
+
 /// Free diffusion: the MSD of 3000 dilute particles after 4 s against `2 D t`
 /// (paper) and `4 D t` (planar), within four standard errors.
 pub fn free_diffusion() -> Result<Vec<Check>> {
@@ -276,13 +330,17 @@ fn exact_sections() -> Result<String> {
     out.push_str(&table(&free_diffusion()?));
     let _ = writeln!(
         out,
-        "\n## A tracer under uniform evaporation\n\nNot checked: `deposit` has only \
-         Deegan's diffusion-limited flux so far (issue 11 adds a uniform flux; its check is \
-         `r(t) = r0 (1 - t/t_max)^(-1/4)`).\n"
+        "\n## A tracer under uniform evaporation\n\nAdvection alone with \
+         `evaporation: Uniform`, 200 particles in the paper's drop: at `t = t_max / 2` \
+         every particle that is still free and never collided should sit at \
+         `r0 (1 - t/t_max)^(-1/4)` (exact for `v_r = r / (4 (t_max - t))`). The explicit \
+         step is first order: the largest relative error at two time steps, and its \
+         ratio (2 for first order).\n"
     );
+    out.push_str(&table(&uniform_tracers()?));
     let _ = writeln!(
         out,
-        "## The paper's own figures\n\nOurs: mean ± sd over 10 repeats of `results/paper`. \
+        "\n## The paper's own figures\n\nOurs: mean ± sd over 10 repeats of `results/paper`. \
          The paper gives most figures as \"about\"; they are taken to ± 0.03 (read off \
          its plots), `t_cri` to its stated ± 0.06, `r_cri` (\"about 0.7 R\") to ± 0.05.\n"
     );

@@ -54,8 +54,10 @@ pub fn largest_advection_step_um(scene: &Scene) -> f64 {
             break;
         }
         let r = (rf.radius_um - dr.particle_radius_um).max(0.0);
-        largest = largest
-            .max(physics::radial_velocity(r, dr.contact_radius_um, t, dr.drying_time_s) * dt);
+        largest = largest.max(
+            physics::flow_velocity(dr.evaporation, r, dr.contact_radius_um, t, dr.drying_time_s)
+                * dt,
+        );
         tick += stride;
     }
     largest
