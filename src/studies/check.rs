@@ -84,8 +84,19 @@ fn movement(out: &mut String, scene: &Scene, d: &Derived) {
                 * dt;
         say!(
             out,
-            "  advection step at t = 0     {mid:.4e} um at r = R/2, {edge:.4e} um = {:.4} r_p at the band",
-            edge / rp
+            "  advection step at t = 0     {mid:.4e} um at r = R/2, {edge:.4e} um = {:.4} r_p at the band ({flux:?} flux: v_r(R/2) = {:.4e} um/s)",
+            edge / rp,
+            mid / dt
+        );
+    }
+    if let Some(a) = scene.adsorption {
+        let t_max = d.droplet.drying_time_s;
+        say!(
+            out,
+            "  adsorption                  k = {} /s: {:.4e} per tick; {:.4} of the free particles adsorbed by t_max if nothing else happened",
+            a.rate_per_s,
+            -(-a.rate_per_s * scene.time_step_s).exp_m1(),
+            -(-a.rate_per_s * t_max).exp_m1()
         );
     }
     if let Some(diffusion) = scene.diffusion.filter(|_| scene.effects.diffusion) {
