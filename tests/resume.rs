@@ -249,3 +249,46 @@ fn sigint_stops_with_exit_code_75_and_run_resume_finishes_the_same_run() {
     }
     std::fs::remove_dir_all(&tmp).unwrap();
 }
+
+#[test]
+fn a_wall_time_limit_stops_with_exit_code_75_and_the_same_command_finishes() {
+    let tmp = scratch("walltime");
+    let deposit = env!("CARGO_BIN_EXE_deposit");
+    let out = tmp.join("run");
+    let run = |extra: &[&str]| {
+        let mut args = vec![
+            "run",
+            "scenes/paper/adc-1s.ron",
+            "--set",
+            "repeats=2",
+            "--out",
+            out.to_str().unwrap(),
+            "--resume",
+        ];
+        args.extend(extra);
+        Command::new(deposit)
+            .args(&args)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .output()
+            .unwrap()
+    };
+    // One second is far less than the run needs (several seconds here).
+    let stopped = run(&["--walltime", "1"]);
+    let stderr = String::from_utf8_lossy(&stopped.stderr);
+    assert_eq!(stopped.status.code(), Some(EXIT_INTERRUPTED), "{stderr}");
+    assert!(
+        !out.exists(),
+        "nothing in the target before the run is done"
+    );
+    // The same command, without the limit, takes it up and finishes.
+    let finished = run(&[]);
+    assert!(
+        finished.status.success(),
+        "{}",
+        String::from_utf8_lossy(&finished.stderr)
+    );
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["performance"]["resumed"], true);
+    std::fs::remove_dir_all(&tmp).unwrap();
+}
