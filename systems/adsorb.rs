@@ -77,11 +77,13 @@ mod tests {
                 )
             })
             .collect();
-        let mut world = world_with(25.0, &discs);
-        world.insert_resource(TickActivity {
-            counts: [n as u64, 0, 0, 0],
-            changes: 0,
-        });
+        adsorbing_world(&discs, p, seed)
+    }
+
+    /// The test droplet with `discs` (states counted by the setup), adsorbing
+    /// with probability `p` per tick, one random stream seeded `seed`.
+    fn adsorbing_world(discs: &[(f64, f64, ColourState)], p: f64, seed: u64) -> World {
+        let mut world = world_with(25.0, discs);
         world.insert_resource(Adsorption {
             probability_per_tick: p,
         });
@@ -114,18 +116,9 @@ mod tests {
 
     #[test]
     fn black_and_red_particles_are_left_alone_and_yellow_ones_adsorb() {
-        let mut world = world_with(
-            25.0,
-            &[(0.0, 0.0, Black), (3.0, 0.0, Red), (6.0, 0.0, Yellow)],
-        );
-        world.insert_resource(TickActivity {
-            counts: [0, 1, 1, 1],
-            changes: 0,
-        });
-        world.insert_resource(Adsorption {
-            probability_per_tick: 1.0,
-        });
-        world.insert_resource(DomainStreams::seeded(3, 1));
+        let discs = [(0.0, 0.0, Black), (3.0, 0.0, Red), (6.0, 0.0, Yellow)];
+        let mut world = adsorbing_world(&discs, 1.0, 3);
+        assert_eq!(world.resource::<TickActivity>().counts, [0, 1, 1, 1]);
         world.run_system_once(adsorb).unwrap();
         let states: Vec<ColourState> = particles(&mut world).iter().map(|p| p.1).collect();
         assert_eq!(states, [Black, Red, Red]);
@@ -134,15 +127,7 @@ mod tests {
 
     #[test]
     fn an_adsorbed_particle_records_its_capture_tick_and_an_earlier_red_keeps_its_own() {
-        let mut world = world_with(25.0, &[(0.0, 0.0, Green), (3.0, 0.0, Red)]);
-        world.insert_resource(TickActivity {
-            counts: [1, 0, 0, 1],
-            changes: 0,
-        });
-        world.insert_resource(Adsorption {
-            probability_per_tick: 1.0,
-        });
-        world.insert_resource(DomainStreams::seeded(3, 1));
+        let mut world = adsorbing_world(&[(0.0, 0.0, Green), (3.0, 0.0, Red)], 1.0, 3);
         world.insert_resource(CaptureTicks(vec![u32::MAX, 5]));
         world.resource_mut::<Clock>().tick = 7;
         world.run_system_once(adsorb).unwrap();

@@ -100,6 +100,17 @@ pub fn ring_packing_fraction(
     Some(count as f64 * std::f64::consts::PI * particle_radius_um * particle_radius_um / area)
 }
 
+/// `exp(6 i theta)` of a bond along the unit vector `u`, as (real,
+/// imaginary): `(cos t + i sin t)^6` by repeated multiplication, without
+/// trigonometry. A bond and its reverse give the same value.
+#[inline]
+pub fn sixfold_bond(u: DVec2) -> (f64, f64) {
+    let (c, s) = (u.x, u.y);
+    let (c2, s2) = (c * c - s * s, 2.0 * c * s);
+    let (c3, s3) = (c2 * c - s2 * s, c2 * s + s2 * c);
+    (c3 * c3 - s3 * s3, 2.0 * c3 * s3)
+}
+
 /// Mean hexatic order `|psi6|` of the particles with `r >= r_in`: for each,
 /// `|(1/n) sum_j exp(6 i theta_j)|` over its `n >= 1` neighbours within
 /// `1.4 d_p`; particles without neighbours are left out. `None` if none counts.
@@ -119,13 +130,9 @@ pub fn mean_ring_hexatic_order(
         }
         let (mut re, mut im, mut n) = (0.0, 0.0, 0u32);
         grid.for_each_within(neighbours, i as u32, *p, reach, |_, offset| {
-            let u = offset / offset.length();
-            // (cos t + i sin t)^6 by repeated multiplication: exp(6 i t) without trig.
-            let (c, s) = (u.x, u.y);
-            let (c2, s2) = (c * c - s * s, 2.0 * c * s);
-            let (c3, s3) = (c2 * c - s2 * s, c2 * s + s2 * c);
-            re += c3 * c3 - s3 * s3;
-            im += 2.0 * c3 * s3;
+            let (r6, i6) = sixfold_bond(offset / offset.length());
+            re += r6;
+            im += i6;
             n += 1;
         });
         if n > 0 {

@@ -8,6 +8,7 @@ use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
 use crate::analysis::morphology::{annuli, for_each_pair_within};
+use crate::analysis::observe::sixfold_bond;
 
 /// Neighbours of the bond-order parameter: centres within this many
 /// diameters (the same reach as the run's ring `|psi6|`).
@@ -30,13 +31,8 @@ pub fn hexatic_order(positions: &[DVec2], radii: &[f64]) -> Vec<Option<f64>> {
     let mean_diameter = 2.0 * radii.iter().sum::<f64>() / radii.len().max(1) as f64;
     let mut sums = vec![(0.0f64, 0.0f64, 0u32); positions.len()];
     for_each_pair_within(positions, NEIGHBOUR_REACH_DP * mean_diameter, |i, j, _| {
-        let u = (positions[j] - positions[i]).normalize();
-        // exp(6 i theta) by repeated multiplication; the bond j -> i has the
-        // opposite direction, whose sixth power is the same.
-        let (c, s) = (u.x, u.y);
-        let (c2, s2) = (c * c - s * s, 2.0 * c * s);
-        let (c3, s3) = (c2 * c - s2 * s, c2 * s + s2 * c);
-        let (re, im) = (c3 * c3 - s3 * s3, 2.0 * c3 * s3);
+        // The bond j -> i has the opposite direction and the same sixth power.
+        let (re, im) = sixfold_bond((positions[j] - positions[i]).normalize());
         for k in [i, j] {
             sums[k].0 += re;
             sums[k].1 += im;

@@ -151,8 +151,13 @@ pub fn radial_velocity(
     time_s: f64,
     drying_time_s: f64,
 ) -> f64 {
-    let rt = radius_um / contact_radius_um;
-    radius_um * radial_velocity_over_radius(rt * rt, time_s, drying_time_s)
+    flow_velocity(
+        EvaporationFlux::Deegan,
+        radius_um,
+        contact_radius_um,
+        time_s,
+        drying_time_s,
+    )
 }
 
 /// Deegan's ring width `w(t) = R sqrt(phi / (4 p)) [1 - (1 - t/t_max)^(3/4)]^(2/3)`

@@ -231,16 +231,7 @@ fn parallel(md: &mut String, ticks: u64, max_particles: u32, m: &mut Measured) -
     };
     let (one, all) = (timed(1)?, timed(cores())?);
     m.repeat_speedup = one / all;
-    writeln!(
-        md,
-        "| threads | wall s | speed-up |\n| ---: | ---: | ---: |"
-    )?;
-    writeln!(
-        md,
-        "| 1 | {one:.2} | 1.00 |\n| {} | {all:.2} | {:.2} |",
-        cores(),
-        one / all
-    )?;
+    speedup_table(md, one, all)?;
     let count = max_particles.min(900_000);
     writeln!(
         md,
@@ -254,6 +245,12 @@ fn parallel(md: &mut String, ticks: u64, max_particles: u32, m: &mut Measured) -
     let one = time_ticks(&scene, ticks, 1, 1)?;
     let all = time_ticks(&scene, ticks, 1, cores())?;
     m.large_speedup = one / all;
+    speedup_table(md, one, all)?;
+    Ok(())
+}
+
+/// The table of a speed-up: wall seconds on one thread and on all cores.
+fn speedup_table(md: &mut String, one: f64, all: f64) -> Result<()> {
     writeln!(
         md,
         "| threads | wall s | speed-up |\n| ---: | ---: | ---: |"
