@@ -6,17 +6,19 @@ use bevy_ecs::prelude::*;
 use glam::DVec2;
 
 use crate::model::components::ColourState;
-use crate::model::physics::{flow_velocity, flow_velocity_over_radius};
+use crate::model::flow::Flow;
 use crate::model::resources::{Clock, DiffusionStep, Droplet, FixingRadius};
 use crate::systems::movement::{FixingBand, apply_move, displace};
 use crate::systems::{MoveContext, ParticleColumns};
 
-/// Moves each green particle radially outward by `v_r(r, t) dt` (um), with
-/// `v_r = R / (4 rt (t_max - t)) [1/sqrt(1 - rt^2) - (1 - rt^2)]` evaluated at
-/// the tick's time `t = (j - 1) dt`, unless the new disc would overlap another;
-/// blocked by a black or red disc, it turns yellow. Exactly zero on the axis.
+/// Moves each green particle radially by `v_r(r, t) dt` (um), with the
+/// [`Flow`] of the scene's evaporation flux (Deegan's: `v_r = R / (4 rt
+/// (t_max - t)) [1/sqrt(1 - rt^2) - (1 - rt^2)]`) evaluated at the tick's time
+/// `t = (j - 1) dt`, unless the new disc would overlap another; blocked by a
+/// black or red disc, it turns yellow. Exactly zero on the axis.
 pub fn advect(
     clock: Res<Clock>,
+    flow: Res<Flow>,
     diffusion: Option<Res<DiffusionStep>>,
     mut context: MoveContext,
     mut particles: ParticleColumns,
@@ -27,7 +29,14 @@ pub fn advect(
     let time_s = clock.tick_time_s();
     let dt = clock.time_step_s;
     let inverse_radius_squared = 1.0 / (droplet.contact_radius_um * droplet.contact_radius_um);
-    let longest_um = longest_step_um(&droplet, &context.fixing, diffusion.as_deref(), time_s, dt);
+    let longest_um = longest_step_um(
+        &droplet,
+        &flow,
+        &context.fixing,
+        diffusion.as_deref(),
+        time_s,
+        dt,
+    );
     let halo_um = longest_um + context.grid.geometry().block_reach_um();
     let mut units = vec![(); context.domains.count()];
     context.sweep(&mut particles, halo_um, &mut units, true, |task, _| {
@@ -36,8 +45,7 @@ pub fn advect(
                 continue;
             }
             let from = task.position(row);
-            let rate = flow_velocity_over_radius(
-                droplet.evaporation,
+            let rate = flow.velocity_over_radius(
                 from.length_squared() * inverse_radius_squared,
                 time_s,
                 droplet.drying_time_s,
@@ -58,9 +66,10 @@ pub fn advect(
 
 /// An upper bound of this tick's advection steps, um: a green particle lies
 /// inside the band's inner edge after the transitions (else it would be black
-/// or red), plus at most one diffusion step, and `v_r` grows with `r`.
+/// or red), plus at most one diffusion step.
 fn longest_step_um(
     droplet: &Droplet,
+    flow: &Flow,
     fixing: &FixingRadius,
     diffusion: Option<&DiffusionStep>,
     time_s: f64,
@@ -72,14 +81,7 @@ fn longest_step_um(
     if r >= droplet.contact_radius_um {
         return f64::INFINITY;
     }
-    // For both fluxes v_r grows with r.
-    flow_velocity(
-        droplet.evaporation,
-        r,
-        droplet.contact_radius_um,
-        time_s,
-        droplet.drying_time_s,
-    ) * dt
+    flow.fastest_within(r, droplet.contact_radius_um, time_s, droplet.drying_time_s) * dt
 }
 
 #[cfg(test)]
@@ -92,6 +94,7 @@ mod tests {
     use crate::model::physics::radial_velocity;
     use crate::model::resources::Clock;
     use crate::model::resources::TickActivity;
+    use crate::scene::Evaporation;
     use crate::systems::test_support::*;
 
     fn advect_once(start: &[(f64, f64, ColourState)], tick: u64) -> Vec<(DVec2, ColourState)> {
@@ -123,31 +126,42 @@ mod tests {
     fn a_uniform_flux_moves_exactly_r_over_4_t_max_minus_t_dt() {
         // Uniform evaporation: v_r = r / (4 (t_max - t)) at every radius.
         let start = [(6.0, 8.0, Green), (-3.0, 0.0, Green), (0.0, 0.0, Green)];
-        let mut world = world_with(18.0, &start);
-        world.resource_mut::<Clock>().tick = 501;
-        world
-            .resource_mut::<crate::model::resources::Droplet>()
-            .evaporation = crate::model::physics::EvaporationFlux::Uniform;
-        world.run_system_once(advect).unwrap();
-        let after = particles(&mut world);
-        for (k, &(x, y, _)) in start.iter().enumerate() {
-            let p0 = DVec2::new(x, y);
-            let expected = p0 * (1e-3 / (4.0 * (1.0 - 0.5)));
-            assert!(
-                ((after[k].0 - p0) - expected).length() < 1e-15,
-                "particle {k}"
-            );
+        for flow in [
+            Flow::Uniform,
+            Evaporation::Profile {
+                flux: vec![(0.0, 3.0), (1.0, 3.0)],
+            }
+            .flow(),
+        ] {
+            let mut world = world_with(18.0, &start);
+            world.resource_mut::<Clock>().tick = 501;
+            world.insert_resource(flow.clone());
+            world.run_system_once(advect).unwrap();
+            let after = particles(&mut world);
+            for (k, &(x, y, _)) in start.iter().enumerate() {
+                let p0 = DVec2::new(x, y);
+                let expected = p0 * (1e-3 / (4.0 * (1.0 - 0.5)));
+                assert!(
+                    ((after[k].0 - p0) - expected).length() < 1e-15,
+                    "{flow:?} particle {k}"
+                );
+            }
         }
-        // Slower than Deegan's flow near the edge, faster near the axis.
-        let r = 10.0;
-        let uniform = crate::model::physics::flow_velocity(
-            crate::model::physics::EvaporationFlux::Uniform,
-            r,
-            20.0,
-            0.5,
-            1.0,
-        );
-        assert_eq!(uniform, r / 2.0);
+    }
+
+    #[test]
+    fn a_flux_concentrated_on_the_axis_drives_the_liquid_inward_there() {
+        // j = 10 within rt = 0.2, 1 beyond: g(0) = 2 - j(0) / (2 I) < 0.
+        let flux = vec![(0.0, 10.0), (0.2, 10.0), (0.21, 1.0), (1.0, 1.0)];
+        let flow = Evaporation::Profile { flux }.flow();
+        let start = [(2.0, 0.0, Green)];
+        let mut world = world_with(18.0, &start);
+        world.insert_resource(flow.clone());
+        world.run_system_once(advect).unwrap();
+        let moved = particles(&mut world)[0].0.x - 2.0;
+        let expected = flow.velocity(2.0, 20.0, 0.0, 1.0) * 1e-3;
+        assert!(expected < 0.0);
+        assert!((moved - expected).abs() < 1e-15, "{moved} vs {expected}");
     }
 
     #[test]

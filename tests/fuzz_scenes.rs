@@ -170,6 +170,7 @@ const FIELDS: &[&str] = &[
     "outputs.trajectory.formats",
     "numerics.max_substep_rp",
     "adsorption.rate_per_s",
+    "droplet.evaporation",
     "effects.diffusion",
     "name",
     "nosuch.field",
@@ -192,6 +193,10 @@ fn random_set_lists_are_refused_or_accepted_but_never_panic() {
                 "\"/abs\"",
                 "\"../x\"",
                 "-1e-320",
+                "Uniform",
+                "Profile(flux: [(0.0, 1.0), (0.5, 1e-300), (1.0, 1e300)])",
+                "Profile(flux: [(0.2, 1.0), (0.1, 1.0)])",
+                "Profile(flux: [])",
             ]
             .map(String::from),
         )

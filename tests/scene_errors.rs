@@ -169,6 +169,43 @@ fn impossible_values_name_field_line_and_valid_range() {
 }
 
 #[test]
+fn bad_flux_tables_name_the_point_and_what_is_valid() {
+    let at = "drying_time_s: 1.0,";
+    let cases: &[(&str, &[&str])] = &[
+        ("[]", &["0 points", "2 to 10000"]),
+        ("[(0.0, 1.0)]", &["1 points", "2 to 10000"]),
+        (
+            "[(0.0, 1.0), (1.5, 1.0)]",
+            &["flux point 2", "rt 1.5", "[0, 1]"],
+        ),
+        (
+            "[(0.0, 1.0), (0.6, 1.0), (0.5, 1.0)]",
+            &["flux point 3", "strictly increasing", "0.6"],
+        ),
+        (
+            "[(0.0, 1.0), (0.5, 1.0), (0.5, 2.0)]",
+            &["flux point 3", "strictly increasing"],
+        ),
+        (
+            "[(0.0, 1.0), (1.0, 0.0)]",
+            &["flux point 2", "positive and finite"],
+        ),
+        (
+            "[(0.0, -1.0), (1.0, 1.0)]",
+            &["flux point 1", "positive and finite"],
+        ),
+    ];
+    for (table, parts) in cases {
+        let e = error_for(at, &format!("{at} evaporation: Profile(flux: {table}),"));
+        assert!(e.starts_with("bad.ron:6:"), "{e}");
+        assert_mentions(&e, &["droplet.evaporation"]);
+        assert_mentions(&e, parts);
+    }
+    let e = error_for(at, &format!("{at} evaporation: Masked,"));
+    assert_mentions(&e, &["bad.ron:6:", "Profile(flux: [(rt, relative_flux)"]);
+}
+
+#[test]
 fn too_many_particles_says_how_many_fit() {
     let text = GOOD.replacen("count: 100", "count: 40000", 1);
     let e = parse_scene(&text, "crowded.ron").unwrap_err().to_string();

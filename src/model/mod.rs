@@ -6,6 +6,7 @@
 pub mod clearance;
 pub mod components;
 pub mod domains;
+pub mod flow;
 pub mod grid;
 pub mod physics;
 pub mod resources;

@@ -95,69 +95,16 @@ pub fn radial_velocity_over_radius(
     (1.0 / (s * (1.0 + s)) + 1.0) / (4.0 * (drying_time_s - time_s))
 }
 
-/// The evaporation flux over the drop's surface, which sets the capillary
-/// flow (MODEL.md "The evaporation profile").
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
-pub enum EvaporationFlux {
-    /// Deegan's diffusion-limited flux, `J ~ (1 - rt^2)^(-1/2)` (the paper's).
-    #[default]
-    Deegan,
-    /// The same flux everywhere: `v_r = r / (4 (t_max - t))`.
-    Uniform,
-}
-
-impl EvaporationFlux {
-    /// Whether this is the paper's flux (then the scene text leaves it out).
-    pub fn is_deegan(&self) -> bool {
-        *self == Self::Deegan
-    }
-}
-
-/// `v_r / r`, 1/s, for the flux `flux` (see [`radial_velocity_over_radius`]
-/// for Deegan's). For a uniform flux, mass conservation in the thin drop
-/// `h = h0(t) (1 - rt^2)` with `h0` falling linearly gives
-/// `v_r = r / (4 (t_max - t))` at every radius.
-#[inline]
-pub fn flow_velocity_over_radius(
-    flux: EvaporationFlux,
-    scaled_radius_squared: f64,
-    time_s: f64,
-    drying_time_s: f64,
-) -> f64 {
-    match flux {
-        EvaporationFlux::Deegan => {
-            radial_velocity_over_radius(scaled_radius_squared, time_s, drying_time_s)
-        }
-        EvaporationFlux::Uniform => 1.0 / (4.0 * (drying_time_s - time_s)),
-    }
-}
-
-/// `v_r(r, t)` in um/s for the flux `flux`.
-pub fn flow_velocity(
-    flux: EvaporationFlux,
-    radius_um: f64,
-    contact_radius_um: f64,
-    time_s: f64,
-    drying_time_s: f64,
-) -> f64 {
-    let rt = radius_um / contact_radius_um;
-    radius_um * flow_velocity_over_radius(flux, rt * rt, time_s, drying_time_s)
-}
-
-/// Radial velocity `v_r(r, t)` in um/s (see [`radial_velocity_over_radius`]).
+/// Radial velocity `v_r(r, t)` of Deegan's flux in um/s (see
+/// [`radial_velocity_over_radius`]).
 pub fn radial_velocity(
     radius_um: f64,
     contact_radius_um: f64,
     time_s: f64,
     drying_time_s: f64,
 ) -> f64 {
-    flow_velocity(
-        EvaporationFlux::Deegan,
-        radius_um,
-        contact_radius_um,
-        time_s,
-        drying_time_s,
-    )
+    let rt = radius_um / contact_radius_um;
+    radius_um * radial_velocity_over_radius(rt * rt, time_s, drying_time_s)
 }
 
 /// Deegan's ring width `w(t) = R sqrt(phi / (4 p)) [1 - (1 - t/t_max)^(3/4)]^(2/3)`

@@ -23,8 +23,6 @@ pub struct Droplet {
     pub particle_radius_um: f64,
     /// `R_f(0)`, um.
     pub initial_fixing_radius_um: f64,
-    /// The evaporation flux, which sets the flow.
-    pub evaporation: crate::model::physics::EvaporationFlux,
 }
 
 /// Tick counter, advanced only by [`Simulation::step`](crate::sim::Simulation::step).

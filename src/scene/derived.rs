@@ -47,7 +47,6 @@ pub fn derive(scene: &Scene) -> Derived {
             drying_time_s: scene.droplet.drying_time_s,
             particle_radius_um: rp,
             initial_fixing_radius_um: rf0,
-            evaporation: scene.droplet.evaporation,
         },
         total_ticks: (scene.droplet.drying_time_s / scene.time_step_s)
             .round()

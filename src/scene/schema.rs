@@ -2,7 +2,6 @@
 //! outputs, with units in the field names (MODEL.md's parameters). Every
 //! default is written once, in the `Default` of its section.
 
-pub use crate::model::physics::EvaporationFlux;
 use serde::{Deserialize, Serialize};
 
 /// One run: droplet, particles, effects, numerics and outputs.
@@ -82,8 +81,43 @@ impl Default for Materials {
     }
 }
 
+/// The evaporation flux over the drop's surface, which sets the capillary
+/// flow (MODEL.md "The evaporation profile").
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+pub enum Evaporation {
+    /// Deegan's diffusion-limited flux, `J ~ (1 - rt^2)^(-1/2)` (the paper's).
+    #[default]
+    Deegan,
+    /// The same flux everywhere: `v_r = r / (4 (t_max - t))`.
+    Uniform,
+    /// A tabulated flux shape for masked evaporation: `(rt, relative_flux)`
+    /// points, `rt` strictly increasing in `[0, 1]`, linear between them and
+    /// constant beyond; only the shape matters.
+    Profile {
+        /// The `(rt, relative_flux)` points.
+        flux: Vec<(f64, f64)>,
+    },
+}
+
+impl Evaporation {
+    /// Whether this is the paper's flux (then the scene text leaves it out).
+    pub fn is_deegan(&self) -> bool {
+        *self == Self::Deegan
+    }
+
+    /// The flow this flux drives (the table built for a profile).
+    pub fn flow(&self) -> crate::model::flow::Flow {
+        use crate::model::flow::{Flow, FlowTable};
+        match self {
+            Evaporation::Deegan => Flow::Deegan,
+            Evaporation::Uniform => Flow::Uniform,
+            Evaporation::Profile { flux } => Flow::Tabulated(FlowTable::new(flux)),
+        }
+    }
+}
+
 /// Droplet geometry (MODEL.md "Geometry and units").
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DropletSpec {
     /// Pinned contact-line radius `R`, um (paper: 60).
@@ -92,9 +126,10 @@ pub struct DropletSpec {
     pub contact_angle_deg: f64,
     /// Drying time `t_max`, s (paper: 1 and 10).
     pub drying_time_s: f64,
-    /// The evaporation flux: `Deegan` (the paper's, the default) or `Uniform`.
-    #[serde(default, skip_serializing_if = "EvaporationFlux::is_deegan")]
-    pub evaporation: EvaporationFlux,
+    /// The evaporation flux: `Deegan` (the paper's, the default), `Uniform`
+    /// or `Profile(flux: [(rt, relative_flux), ...])`.
+    #[serde(default, skip_serializing_if = "Evaporation::is_deegan")]
+    pub evaporation: Evaporation,
 }
 
 /// The particles.
@@ -301,7 +336,9 @@ pub fn expected_value(field: &str) -> Option<&'static str> {
         "outputs.profile_times" => "a list of fractions of t_max in [0, 1]: [0.5, 1.0]",
         "outputs.trajectory.formats" => "a list of Xyz and Gsd: [Xyz, Gsd]",
         "diffusion.step" => "Paper or Planar",
-        "droplet.evaporation" => "Deegan or Uniform",
+        "droplet.evaporation" => {
+            "Deegan, Uniform or Profile(flux: [(rt, relative_flux), ...]): Profile(flux: [(0.0, 1.0), (0.5, 0.2), (1.0, 1.0)])"
+        }
         "effects.diffusion"
         | "effects.advection"
         | "effects.capillary_attraction"

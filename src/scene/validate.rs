@@ -154,7 +154,58 @@ fn droplet(c: &Checker, d: &DropletSpec) -> Checked {
         |v| v > 0.0 && v < 90.0,
         "strictly between 0 and 90 degrees (thin-cap model)",
     )?;
-    c.positive("droplet.drying_time_s", d.drying_time_s, "seconds")
+    c.positive("droplet.drying_time_s", d.drying_time_s, "seconds")?;
+    match &d.evaporation {
+        Evaporation::Profile { flux } => flux_profile(c, flux),
+        Evaporation::Deegan | Evaporation::Uniform => Ok(()),
+    }
+}
+
+/// Most points a tabulated flux may have (its table is read once at setup).
+const MAX_FLUX_POINTS: usize = 10_000;
+
+/// A tabulated flux: 2 to [`MAX_FLUX_POINTS`] points, `rt` strictly
+/// increasing in `[0, 1]`, every relative flux positive and finite.
+fn flux_profile(c: &Checker, flux: &[(f64, f64)]) -> Checked {
+    const FIELD: &str = "droplet.evaporation";
+    if !(2..=MAX_FLUX_POINTS).contains(&flux.len()) {
+        return c.fail(
+            FIELD,
+            format!(
+                "has a flux table of {} points; Profile(flux: [(rt, relative_flux), ...]) needs 2 to {MAX_FLUX_POINTS}",
+                flux.len()
+            ),
+        );
+    }
+    let mut previous_rt = f64::NEG_INFINITY;
+    for (k, &(rt, relative)) in flux.iter().enumerate() {
+        let point = format!(
+            "flux point {} (rt {}, relative_flux {})",
+            k + 1,
+            show_number(rt),
+            show_number(relative)
+        );
+        if !(0.0..=1.0).contains(&rt) {
+            return c.fail(FIELD, format!("{point}: rt must lie in [0, 1] (r / R)"));
+        }
+        if rt <= previous_rt {
+            return c.fail(
+                FIELD,
+                format!(
+                    "{point}: rt must be strictly increasing, above the previous point's {}",
+                    show_number(previous_rt)
+                ),
+            );
+        }
+        if !(relative.is_finite() && relative > 0.0) {
+            return c.fail(
+                FIELD,
+                format!("{point}: relative_flux must be positive and finite (a shape: masked regions get a small positive value)"),
+            );
+        }
+        previous_rt = rt;
+    }
+    Ok(())
 }
 
 fn particles(c: &Checker, p: &ParticleSpec) -> Checked {

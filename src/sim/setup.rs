@@ -96,6 +96,9 @@ fn insert_effect_resources(
     if scene.effects.diffusion || scene.effects.advection {
         world.insert_resource(Clearances::new(count, domain_count));
     }
+    if scene.effects.advection {
+        world.insert_resource(scene.droplet.evaporation.flow());
+    }
     if scene.effects.capillary_attraction {
         let reach = scene
             .capillary

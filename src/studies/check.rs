@@ -7,7 +7,6 @@ use std::fmt::Write as _;
 
 use bevy_ecs::prelude::World;
 
-use crate::model::physics;
 use crate::scene::{Derived, LoadedScene, Scene, derive};
 use crate::studies::validity;
 use crate::systems::schedule::{build_schedule, system_names};
@@ -77,14 +76,13 @@ fn movement(out: &mut String, scene: &Scene, d: &Derived) {
     if scene.effects.advection {
         let dt = scene.time_step_s;
         let t_max = d.droplet.drying_time_s;
-        let flux = d.droplet.evaporation;
-        let mid = physics::flow_velocity(flux, 0.5 * r, r, 0.0, t_max) * dt;
-        let edge =
-            physics::flow_velocity(flux, d.droplet.initial_fixing_radius_um - rp, r, 0.0, t_max)
-                * dt;
+        let flow = scene.droplet.evaporation.flow();
+        let flux = flow.label();
+        let mid = flow.velocity(0.5 * r, r, 0.0, t_max) * dt;
+        let edge = flow.velocity(d.droplet.initial_fixing_radius_um - rp, r, 0.0, t_max) * dt;
         say!(
             out,
-            "  advection step at t = 0     {mid:.4e} um at r = R/2, {edge:.4e} um = {:.4} r_p at the band ({flux:?} flux: v_r(R/2) = {:.4e} um/s)",
+            "  advection step at t = 0     {mid:.4e} um at r = R/2, {edge:.4e} um = {:.4} r_p at the band ({flux} flux: v_r(R/2) = {:.4e} um/s)",
             edge / rp,
             mid / dt
         );

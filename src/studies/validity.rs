@@ -44,6 +44,7 @@ pub fn largest_advection_step_um(scene: &Scene) -> f64 {
     let dr = d.droplet;
     let dt = scene.time_step_s;
     let stride = (d.total_ticks / 100_000).max(1);
+    let flow = scene.droplet.evaporation.flow();
     let mut largest: f64 = 0.0;
     let mut tick = 1;
     while tick <= d.total_ticks {
@@ -54,10 +55,8 @@ pub fn largest_advection_step_um(scene: &Scene) -> f64 {
             break;
         }
         let r = (rf.radius_um - dr.particle_radius_um).max(0.0);
-        largest = largest.max(
-            physics::flow_velocity(dr.evaporation, r, dr.contact_radius_um, t, dr.drying_time_s)
-                * dt,
-        );
+        largest =
+            largest.max(flow.fastest_within(r, dr.contact_radius_um, t, dr.drying_time_s) * dt);
         tick += stride;
     }
     largest

@@ -1,0 +1,357 @@
+//! The capillary flow that an evaporation profile drives (MODEL.md tick step 4
+//! and "The evaporation profile"): Deegan's flux (the paper's), a uniform
+//! flux, or a tabulated shape `j(rt)` whose velocity is tabulated once at
+//! setup with its time factor separated out.
+//!
+//! Only `+ - * /` and `sqrt` are used, so the tables and the velocities are
+//! bit-identical on every machine.
+
+use bevy_ecs::prelude::Resource;
+
+use crate::model::physics::radial_velocity_over_radius;
+
+/// Equal steps in `x^2 = rt^2` of the tabulated velocity shape: the
+/// interpolation error of a smooth `g` is then below 1e-7 relative.
+pub const FLOW_TABLE_STEPS: usize = 4096;
+
+/// The flow of one evaporation flux; a resource only when advection runs.
+#[derive(Resource, Debug, Clone, PartialEq)]
+pub enum Flow {
+    /// Deegan's diffusion-limited flux, `J ~ (1 - rt^2)^(-1/2)` (the paper's).
+    Deegan,
+    /// The same flux everywhere: `v_r = r / (4 (t_max - t))`.
+    Uniform,
+    /// A tabulated flux shape (masked evaporation).
+    Tabulated(FlowTable),
+}
+
+impl Flow {
+    /// `v_r / r`, 1/s, at `x^2 = (r / R)^2 < 1` and time `t`.
+    #[inline]
+    pub fn velocity_over_radius(
+        &self,
+        scaled_radius_squared: f64,
+        time_s: f64,
+        drying_time_s: f64,
+    ) -> f64 {
+        match self {
+            Flow::Deegan => {
+                radial_velocity_over_radius(scaled_radius_squared, time_s, drying_time_s)
+            }
+            Flow::Uniform => 1.0 / (4.0 * (drying_time_s - time_s)),
+            Flow::Tabulated(table) => {
+                table.shape(scaled_radius_squared) / (4.0 * (drying_time_s - time_s))
+            }
+        }
+    }
+
+    /// `v_r(r, t)`, um/s.
+    pub fn velocity(
+        &self,
+        radius_um: f64,
+        contact_radius_um: f64,
+        time_s: f64,
+        drying_time_s: f64,
+    ) -> f64 {
+        let rt = radius_um / contact_radius_um;
+        radius_um * self.velocity_over_radius(rt * rt, time_s, drying_time_s)
+    }
+
+    /// An upper bound of `|v_r|` over `[0, radius_um]`, um/s: `v_r` itself at
+    /// `radius_um` for Deegan's and the uniform flux (both grow with `r`), the
+    /// table's running maximum for a tabulated one.
+    pub fn fastest_within(
+        &self,
+        radius_um: f64,
+        contact_radius_um: f64,
+        time_s: f64,
+        drying_time_s: f64,
+    ) -> f64 {
+        match self {
+            Flow::Tabulated(table) => {
+                let rt = radius_um / contact_radius_um;
+                contact_radius_um * table.fastest_within(rt * rt) / (4.0 * (drying_time_s - time_s))
+            }
+            _ => self.velocity(radius_um, contact_radius_um, time_s, drying_time_s),
+        }
+    }
+
+    /// A short name for reports.
+    pub fn label(&self) -> &'static str {
+        match self {
+            Flow::Deegan => "Deegan",
+            Flow::Uniform => "Uniform",
+            Flow::Tabulated(_) => "tabulated",
+        }
+    }
+}
+
+/// The shape `g(x^2) = 4 (t_max - t) v_r / r` of a tabulated flux's velocity
+/// on [`FLOW_TABLE_STEPS`] equal steps of `x^2` in `[0, 1]`, and for each
+/// step a bound of `x |g|` over it and every step before it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FlowTable {
+    shape: Vec<f64>,
+    running_bound: Vec<f64>,
+}
+
+impl FlowTable {
+    /// Tabulates the velocity of the flux shape `points` (`(rt, j)`, `rt`
+    /// strictly increasing in `[0, 1]`, `j > 0`, at least 2 points: validated
+    /// with the scene).
+    pub fn new(points: &[(f64, f64)]) -> Self {
+        let flux = FluxShape::new(points);
+        let steps = FLOW_TABLE_STEPS;
+        let shape: Vec<f64> = (0..=steps)
+            .map(|k| flux.velocity_shape(k as f64 / steps as f64))
+            .collect();
+        let mut running_bound = Vec::with_capacity(steps);
+        let mut bound: f64 = 0.0;
+        for k in 0..steps {
+            let upper_x = ((k + 1) as f64 / steps as f64).sqrt();
+            // On a step, |g| lies below its larger end (linear) and x below its upper end.
+            bound = bound.max(upper_x * shape[k].abs().max(shape[k + 1].abs()));
+            running_bound.push(bound);
+        }
+        Self {
+            shape,
+            running_bound,
+        }
+    }
+
+    /// `g` at `x^2`, linear between the nodes (clamped to `[0, 1]`).
+    #[inline]
+    pub fn shape(&self, scaled_radius_squared: f64) -> f64 {
+        let (step, weight) = self.locate(scaled_radius_squared);
+        self.shape[step] + weight * (self.shape[step + 1] - self.shape[step])
+    }
+
+    /// A bound of `x |g(x^2)|` over `[0, x^2]`.
+    pub fn fastest_within(&self, scaled_radius_squared: f64) -> f64 {
+        self.running_bound[self.locate(scaled_radius_squared).0]
+    }
+
+    fn locate(&self, scaled_radius_squared: f64) -> (usize, f64) {
+        let steps = self.running_bound.len();
+        let f = scaled_radius_squared.clamp(0.0, 1.0) * steps as f64;
+        let step = (f as usize).min(steps - 1);
+        (step, f - step as f64)
+    }
+}
+
+/// A piecewise-linear flux shape `j(u)` on `[0, 1]`, constant beyond its
+/// first and last points, with the prefix integrals of `j u` at its points.
+struct FluxShape {
+    points: Vec<(f64, f64)>,
+    /// `H` at each point.
+    head: Vec<f64>,
+    /// `T` at each point, summed from the end.
+    tail: Vec<f64>,
+    /// `I = H(1)`.
+    total: f64,
+}
+
+impl FluxShape {
+    fn new(table: &[(f64, f64)]) -> Self {
+        let mut points = Vec::with_capacity(table.len() + 2);
+        if table[0].0 > 0.0 {
+            points.push((0.0, table[0].1));
+        }
+        points.extend_from_slice(table);
+        let last = table[table.len() - 1];
+        if last.0 < 1.0 {
+            points.push((1.0, last.1));
+        }
+        let mut head = vec![0.0];
+        for pair in points.windows(2) {
+            let so_far = head[head.len() - 1];
+            head.push(so_far + segment_integral(pair[0], pair[1]));
+        }
+        let mut tail = vec![0.0; points.len()];
+        for k in (0..points.len() - 1).rev() {
+            tail[k] = tail[k + 1] + segment_integral(points[k], points[k + 1]);
+        }
+        let total = head[head.len() - 1];
+        Self {
+            points,
+            head,
+            tail,
+            total,
+        }
+    }
+
+    /// `j` at `u` and the index of the segment holding `u`.
+    fn at(&self, u: f64) -> (f64, usize) {
+        let k = self
+            .points
+            .partition_point(|p| p.0 <= u)
+            .clamp(1, self.points.len() - 1)
+            - 1;
+        let (a, ja) = self.points[k];
+        let (b, jb) = self.points[k + 1];
+        (ja + (jb - ja) * ((u - a) / (b - a)), k)
+    }
+
+    /// `H(x) = integral_0^x j u du`.
+    fn head_integral(&self, x: f64) -> f64 {
+        let (jx, k) = self.at(x);
+        self.head[k] + segment_integral(self.points[k], (x, jx))
+    }
+
+    /// `T(x) = integral_x^1 j u du`, summed from `x` (no cancellation).
+    fn tail_integral(&self, x: f64) -> f64 {
+        let (jx, k) = self.at(x);
+        segment_integral((x, jx), self.points[k + 1]) + self.tail[k + 1]
+    }
+
+    /// `g(x^2)` (MODEL.md "The evaporation profile"): the head form below
+    /// `x^2 = 1/2`, the tail form above, the limits at 0 and 1.
+    fn velocity_shape(&self, y: f64) -> f64 {
+        let i = self.total;
+        if y <= 0.0 {
+            return 2.0 - self.points[0].1 / (2.0 * i);
+        }
+        if y >= 1.0 {
+            return self.points[self.points.len() - 1].1 / (2.0 * i);
+        }
+        let x = y.sqrt();
+        if y < 0.5 {
+            (2.0 * y - y * y - self.head_integral(x) / i) / (y * (1.0 - y))
+        } else {
+            (self.tail_integral(x) / (i * (1.0 - y)) - (1.0 - y)) / y
+        }
+    }
+}
+
+/// `integral_a^b j(u) u du` for `j` linear from `j_a` to `j_b` (Simpson's
+/// rule, exact for this quadratic integrand).
+fn segment_integral((a, ja): (f64, f64), (b, jb): (f64, f64)) -> f64 {
+    (b - a) * (ja * (2.0 * a + b) + jb * (a + 2.0 * b)) / 6.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A masked flux: 1 everywhere but 0.2 on the annulus 0.5 <= rt <= 0.7.
+    fn masked() -> Vec<(f64, f64)> {
+        vec![
+            (0.0, 1.0),
+            (0.48, 1.0),
+            (0.5, 0.2),
+            (0.7, 0.2),
+            (0.72, 1.0),
+            (1.0, 1.0),
+        ]
+    }
+
+    #[test]
+    fn a_constant_flux_is_the_uniform_flow() {
+        let table = FlowTable::new(&[(0.1, 7.0), (0.9, 7.0)]);
+        for k in 0..=1000 {
+            let y = k as f64 / 1000.0;
+            assert!(
+                (table.shape(y) - 1.0).abs() < 1e-13,
+                "g({y}) = {}",
+                table.shape(y)
+            );
+        }
+        let flow = Flow::Tabulated(table);
+        let v = flow.velocity(12.0, 60.0, 0.25, 1.0);
+        assert!((v - Flow::Uniform.velocity(12.0, 60.0, 0.25, 1.0)).abs() < 1e-12);
+    }
+
+    /// Largest relative error against the paper's velocity, for `rt <= 0.9`,
+    /// of a Deegan-shaped table of `points` points at `rt = sin(pi k / (2
+    /// points))` (denser towards the singular edge; the last below 1).
+    fn deegan_table_error(points: usize) -> f64 {
+        let flux: Vec<(f64, f64)> = (0..points)
+            .map(|k| {
+                let u = (std::f64::consts::FRAC_PI_2 * k as f64 / points as f64).sin();
+                (u, 1.0 / (1.0 - u * u).sqrt())
+            })
+            .collect();
+        let table = Flow::Tabulated(FlowTable::new(&flux));
+        (1..=90)
+            .map(|k| {
+                let r = 60.0 * k as f64 / 100.0;
+                let exact = Flow::Deegan.velocity(r, 60.0, 0.0, 1.0);
+                ((table.velocity(r, 60.0, 0.0, 1.0) - exact) / exact).abs()
+            })
+            .fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn a_deegan_shaped_flux_gives_the_papers_velocity_to_the_tables_resolution() {
+        // The table cannot hold the flux's singularity at rt = 1: it misses
+        // about a quarter of the last angular step of the flux's integral,
+        // so the error is first order in the spacing (measured 5.8e-3 at 100
+        // points, 1.4e-3 at 400).
+        let coarse = deegan_table_error(100);
+        let fine = deegan_table_error(400);
+        assert!(coarse < 7e-3, "100 points: {coarse}");
+        assert!(fine < coarse / 3.5, "{coarse} -> {fine}");
+    }
+
+    #[test]
+    fn the_velocity_satisfies_mass_conservation_in_the_thin_drop() {
+        // With R = 1, h0 = 1, t_max = 1 at t = 0: the flux through the circle r,
+        // q = r h v_r = x^2 (1 - x^2) g / 4, obeys dq/dx = -x (J/rho + dh/dt)
+        // = -x (j / (4 I) - (1 - x^2)) (MODEL.md), checked by finite differences.
+        let points = masked();
+        let shape = FluxShape::new(&points);
+        let table = FlowTable::new(&points);
+        let q = |x: f64| x * x * (1.0 - x * x) * table.shape(x * x) / 4.0;
+        for &x in &[0.1, 0.3, 0.45, 0.6, 0.8, 0.95] {
+            let h = 1e-4;
+            let dq = (q(x + h) - q(x - h)) / (2.0 * h);
+            let source = -x * (shape.at(x).0 / (4.0 * shape.total) - (1.0 - x * x));
+            assert!((dq - source).abs() < 1e-5, "x = {x}: {dq} vs {source}");
+        }
+    }
+
+    #[test]
+    fn the_integrals_of_a_linear_flux_are_exact() {
+        // j = 1 + u: H(x) = x^2 / 2 + x^3 / 3, I = 5 / 6.
+        let shape = FluxShape::new(&[(0.0, 1.0), (1.0, 2.0)]);
+        assert!((shape.total - 5.0 / 6.0).abs() < 1e-15);
+        for &x in &[0.0_f64, 0.25, 0.5, 0.9] {
+            let head = x * x / 2.0 + x.powi(3) / 3.0;
+            assert!((shape.head_integral(x) - head).abs() < 1e-15, "H({x})");
+            assert!(
+                (shape.tail_integral(x) - (5.0 / 6.0 - head)).abs() < 1e-15,
+                "T({x})"
+            );
+        }
+    }
+
+    #[test]
+    fn head_and_tail_forms_and_the_limits_agree() {
+        let shape = FluxShape::new(&masked());
+        let i = shape.total;
+        for &y in &[0.3_f64, 0.5, 0.7] {
+            let x = y.sqrt();
+            let head = (2.0 * y - y * y - shape.head_integral(x) / i) / (y * (1.0 - y));
+            let tail = (shape.tail_integral(x) / (i * (1.0 - y)) - (1.0 - y)) / y;
+            assert!((head - tail).abs() < 1e-12, "y = {y}: {head} vs {tail}");
+        }
+        assert!((shape.velocity_shape(1e-10) - shape.velocity_shape(0.0)).abs() < 1e-8);
+        assert!((shape.velocity_shape(1.0 - 1e-10) - shape.velocity_shape(1.0)).abs() < 1e-8);
+    }
+
+    #[test]
+    fn the_running_bound_holds_every_speed_below_it() {
+        let table = FlowTable::new(&[(0.0, 10.0), (0.2, 10.0), (0.21, 1.0), (1.0, 1.0)]);
+        assert!(table.shape(0.0) < 0.0, "inward near the axis");
+        let mut fastest: f64 = 0.0;
+        for k in 0..=20_000 {
+            let y = k as f64 / 20_000.0;
+            fastest = fastest.max(y.sqrt() * table.shape(y).abs());
+            assert!(table.fastest_within(y) >= fastest, "y = {y}");
+        }
+        // and it is tight to the table's step: x changes by dy / (2 x), 0.3% of
+        // x at the fastest point here (x = 0.2).
+        let bound = table.fastest_within(1.0);
+        assert!(bound < fastest * 1.005, "{bound} vs {fastest}");
+    }
+}
