@@ -26,9 +26,17 @@ fn set_overrides_fields_and_is_validated_like_the_file() {
             "outputs.trajectory.every_ticks=5".into(),
             // Enum variants inside a list (they became `null`).
             "outputs.trajectory.formats=[Xyz, Gsd]".into(),
+            // A variant with fields (its name was dropped: "unknown variant `flux`").
+            "droplet.evaporation=Profile(flux: [(0.0, 1.0), (1.0, 2.0)])".into(),
         ],
     )
     .unwrap();
+    assert_eq!(
+        loaded.scene.droplet.evaporation,
+        deposit::scene::Evaporation::Profile {
+            flux: vec![(0.0, 1.0), (1.0, 2.0)]
+        }
+    );
     assert_eq!(loaded.scene.droplet.drying_time_s, 2.5);
     assert_eq!(
         loaded.scene.diffusion.unwrap().step,

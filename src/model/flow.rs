@@ -131,6 +131,29 @@ impl FlowTable {
         self.running_bound[self.locate(scaled_radius_squared).0]
     }
 
+    /// The ranges of `rt` over which the flow points inward (`g < 0` at the
+    /// table's nodes), for reports.
+    pub fn inward_ranges(&self) -> Vec<(f64, f64)> {
+        let steps = self.running_bound.len() as f64;
+        let rt = |k: usize| (k as f64 / steps).sqrt();
+        let mut ranges = Vec::new();
+        let mut start = None;
+        for (k, &g) in self.shape.iter().enumerate() {
+            match (g < 0.0, start) {
+                (true, None) => start = Some(k),
+                (false, Some(first)) => {
+                    ranges.push((rt(first), rt(k - 1)));
+                    start = None;
+                }
+                _ => {}
+            }
+        }
+        if let Some(first) = start {
+            ranges.push((rt(first), 1.0));
+        }
+        ranges
+    }
+
     fn locate(&self, scaled_radius_squared: f64) -> (usize, f64) {
         let steps = self.running_bound.len();
         let f = scaled_radius_squared.clamp(0.0, 1.0) * steps as f64;
@@ -353,5 +376,15 @@ mod tests {
         // x at the fastest point here (x = 0.2).
         let bound = table.fastest_within(1.0);
         assert!(bound < fastest * 1.005, "{bound} vs {fastest}");
+        // Inward from the axis to just beyond the edge of the strong flux.
+        let inward = table.inward_ranges();
+        assert_eq!(inward.len(), 1, "{inward:?}");
+        assert_eq!(inward[0].0, 0.0);
+        let end = inward[0].1;
+        assert!(
+            table.shape(end * end) < 0.0 && table.shape(end * end + 1e-3) > 0.0,
+            "{end}"
+        );
+        assert!((0..1000).all(|k| table.shape(end * end * k as f64 / 1000.0) < 0.0));
     }
 }

@@ -70,7 +70,7 @@ fn override_value(text: &str) -> Result<Value, String> {
         }
         return Ok(Value::String(text.to_string()));
     }
-    let text = &quote_variants(text);
+    let text = &tag_variants(&quote_variants(text));
     let parsed: ron::Value = ron_options()
         .from_str(text)
         .map_err(|e| format!("`{text}` is not a valid RON value ({e}); quote text as \"...\""))?;
@@ -136,6 +136,65 @@ pub fn quote_variants(text: &str) -> String {
             out.push('"');
         }
         k = end;
+    }
+    out
+}
+
+/// `text` with each named value `Name(...)` (an enum variant with fields,
+/// such as `Profile(flux: [...])`) written as the map `{"Name": (...)}`: a
+/// generic RON value drops the name, and serde reads such a variant from a
+/// one-key map. `Some(...)` and text inside strings are left alone.
+fn tag_variants(text: &str) -> String {
+    let chars: Vec<char> = text.chars().collect();
+    let mut out = String::with_capacity(text.len() + 16);
+    // For each open parenthesis: whether it opened a tagged variant.
+    let mut open: Vec<bool> = Vec::new();
+    let mut in_string = false;
+    let mut k = 0;
+    while k < chars.len() {
+        let c = chars[k];
+        if in_string {
+            out.push(c);
+            if c == '\\' && k + 1 < chars.len() {
+                out.push(chars[k + 1]);
+                k += 1;
+            } else if c == '"' {
+                in_string = false;
+            }
+            k += 1;
+            continue;
+        }
+        let starts_word = c.is_ascii_alphabetic()
+            && (k == 0 || !(chars[k - 1].is_ascii_alphanumeric() || chars[k - 1] == '_'));
+        if starts_word {
+            let end = (k..chars.len())
+                .find(|&j| !(chars[j].is_ascii_alphanumeric() || chars[j] == '_'))
+                .unwrap_or(chars.len());
+            let word: String = chars[k..end].iter().collect();
+            let paren = (end..chars.len()).find(|&j| !chars[j].is_whitespace());
+            if word != "Some" && paren.is_some_and(|j| chars[j] == '(') {
+                let paren = paren.expect("checked");
+                out.push_str(&format!("{{\"{word}\": ("));
+                open.push(true);
+                k = paren + 1;
+                continue;
+            }
+            out.push_str(&word);
+            k = end;
+            continue;
+        }
+        match c {
+            '"' => in_string = true,
+            '(' => open.push(false),
+            ')' if open.pop() == Some(true) => {
+                out.push_str(")}");
+                k += 1;
+                continue;
+            }
+            _ => {}
+        }
+        out.push(c);
+        k += 1;
     }
     out
 }

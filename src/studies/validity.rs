@@ -3,9 +3,10 @@
 //! the model's own domain of validity (the estimates the paper uses to justify
 //! its simplifications), each with numbers and what to change.
 
+use crate::model::flow::{FLOW_TABLE_STEPS, Flow};
 use crate::model::physics;
-use crate::scene::Scene;
 use crate::scene::derive;
+use crate::scene::{Evaporation, Scene};
 
 /// Boltzmann constant, J/K.
 const BOLTZMANN_J_PER_K: f64 = 1.380_649e-23;
@@ -66,6 +67,8 @@ pub fn largest_advection_step_um(scene: &Scene) -> f64 {
 pub fn assess(scene: &Scene) -> Vec<Finding> {
     let mut findings = Vec::new();
     findings.extend(advection_step(scene));
+    findings.extend(evaporation_profile(scene));
+    findings.extend(adsorption_per_tick(scene));
     findings.extend(diffusion_step(scene));
     findings.extend(sedimentation(scene));
     findings.extend(stokes_einstein(scene));
@@ -98,6 +101,66 @@ fn advection_step(scene: &Scene) -> Option<Finding> {
              (below {:.2e} s for steps under r_p)",
             scene.numerics.max_substep_rp,
             scene.time_step_s * rp / step
+        ))
+    } else {
+        note(text)
+    })
+}
+
+/// A tabulated flux: where its flow points inward, and whether the velocity
+/// table (4096 steps in `rt^2`) resolves its narrowest segment.
+fn evaporation_profile(scene: &Scene) -> Vec<Finding> {
+    let Evaporation::Profile { flux } = &scene.droplet.evaporation else {
+        return Vec::new();
+    };
+    if !scene.effects.advection {
+        return Vec::new();
+    }
+    let mut findings = Vec::new();
+    let Flow::Tabulated(table) = scene.droplet.evaporation.flow() else {
+        unreachable!("a profile tabulates its flow")
+    };
+    let inward: Vec<String> = table
+        .inward_ranges()
+        .iter()
+        .map(|(a, b)| format!("{a:.3}-{b:.3}"))
+        .collect();
+    findings.push(note(format!(
+        "tabulated flux of {} points over rt = {}..{} (constant beyond); the flow points {}",
+        flux.len(),
+        flux[0].0,
+        flux[flux.len() - 1].0,
+        if inward.is_empty() {
+            "outward everywhere".to_string()
+        } else {
+            format!("inward over rt = {}", inward.join(", "))
+        }
+    )));
+    let step = 1.0 / FLOW_TABLE_STEPS as f64;
+    if let Some(pair) = flux
+        .windows(2)
+        .find(|p| p[1].0 * p[1].0 - p[0].0 * p[0].0 < step)
+    {
+        findings.push(warn(format!(
+            "the flux segment rt = {}..{} spans less than one step of the velocity table (1/{FLOW_TABLE_STEPS} in rt^2): the flow smooths it over about {:.1e} in rt there",
+            pair[0].0,
+            pair[1].0,
+            step / (2.0 * pair[1].0.max(step.sqrt()))
+        )));
+    }
+    findings
+}
+
+/// Adsorption: a per-tick probability near 1 means the order of the moves
+/// within a tick decides which particles adsorb where.
+fn adsorption_per_tick(scene: &Scene) -> Option<Finding> {
+    let a = scene.adsorption?;
+    let per_tick = -(-a.rate_per_s * scene.time_step_s).exp_m1();
+    let text = format!("adsorption probability per tick 1 - exp(-k dt) = {per_tick:.3e}");
+    Some(if per_tick > 0.1 {
+        warn(format!(
+            "{text}: most free particles adsorb within a few ticks, so where they stop depends on the time step; a time_step_s below {:.2e} s keeps it under 0.1",
+            0.1 / a.rate_per_s
         ))
     } else {
         note(text)
