@@ -68,12 +68,16 @@ fn time_ticks(scene: &Scene, ticks: u64, seed: u64, threads: usize) -> Result<f6
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()?;
-    pool.install(|| {
-        let mut sim = Simulation::new(scene, seed)?;
-        let started = Instant::now();
-        sim.step_to(ticks);
-        Ok(started.elapsed().as_secs_f64())
-    })
+    pool.install(|| step_ticks(scene, ticks, seed))
+}
+
+/// Seconds to step a fresh world of `scene` through `ticks` ticks in the
+/// current pool (as a run's repeats share the run's pool).
+fn step_ticks(scene: &Scene, ticks: u64, seed: u64) -> Result<f64> {
+    let mut sim = Simulation::new(scene, seed)?;
+    let started = Instant::now();
+    sim.step_to(ticks);
+    Ok(started.elapsed().as_secs_f64())
 }
 
 fn cores() -> usize {
@@ -225,7 +229,10 @@ fn parallel(md: &mut String, ticks: u64, max_particles: u32, m: &mut Measured) -
             use rayon::prelude::*;
             (0..repeats)
                 .into_par_iter()
-                .try_for_each(|k| time_ticks(&scene, ticks, k as u64, 1).map(|_| ()))
+                // In this pool, as `deposit run` does: a pool per repeat made
+                // here would let a worker waiting on it start other repeats'
+                // pools, running them all at once whatever `threads` says.
+                .try_for_each(|k| step_ticks(&scene, ticks, k as u64).map(|_| ()))
         })?;
         Ok(started.elapsed().as_secs_f64())
     };
