@@ -119,10 +119,11 @@ pub fn dilute_flow() -> Result<Vec<Check>> {
 }
 
 /// The largest relative error of free tracers at `t_max / 2` under a
-/// uniform flux, against `r0 (1 - t/t_max)^(-1/4)`, and how many were compared.
-fn uniform_tracer_error(time_step_s: f64) -> Result<(f64, usize)> {
+/// uniform flux (`evaporation`: `Uniform`, or a constant table), against
+/// `r0 (1 - t/t_max)^(-1/4)`, and how many were compared.
+fn uniform_tracer_error(time_step_s: f64, evaporation: &str) -> Result<(f64, usize)> {
     let scene = scene(&format!(
-        "Scene(name: \"uniform\", droplet: (contact_radius_um: 60.0, contact_angle_deg: 10.0, drying_time_s: 1.0, evaporation: Uniform), \
+        "Scene(name: \"uniform\", droplet: (contact_radius_um: 60.0, contact_angle_deg: 10.0, drying_time_s: 1.0, evaporation: {evaporation}), \
          particles: (count: 200, radius_um: 0.35), \
          effects: (diffusion: false, advection: true, capillary_attraction: false), \
          time_step_s: {time_step_s}, seed: 5, outputs: (profile_times: [1.0]))"
@@ -151,8 +152,9 @@ fn uniform_tracer_error(time_step_s: f64) -> Result<(f64, usize)> {
 
 /// The uniform-flux tracer check at `dt` = 1e-4 s and 5e-5 s.
 pub fn uniform_tracers() -> Result<Vec<Check>> {
-    let (coarse, n) = uniform_tracer_error(1e-4)?;
-    let (fine, _) = uniform_tracer_error(5e-5)?;
+    let (coarse, n) = uniform_tracer_error(1e-4, "Uniform")?;
+    let (fine, _) = uniform_tracer_error(5e-5, "Uniform")?;
+    let (table, m) = uniform_tracer_error(1e-4, "Profile(flux: [(0.0, 2.0), (1.0, 2.0)])")?;
     let ratio = coarse / fine;
     Ok(vec![
         Check {
@@ -168,6 +170,15 @@ pub fn uniform_tracers() -> Result<Vec<Check>> {
             ours: format!("{ratio:.3}"),
             tolerance: "± 0.1".into(),
             pass: (ratio - 2.0).abs() <= 0.1,
+        },
+        Check {
+            name: format!(
+                "the same through a tabulated constant flux, `Profile(flux: [(0.0, 2.0), (1.0, 2.0)])`, dt = 1e-4 s ({m} tracers)"
+            ),
+            expected: format!("{coarse:.2e} (Uniform's)"),
+            ours: format!("{table:.2e}"),
+            tolerance: "1e-9 relative (the table is 1 to rounding)".into(),
+            pass: m == n && (table - coarse).abs() <= 1e-9 * coarse,
         },
     ])
 }
@@ -296,7 +307,7 @@ pub fn paper_figures(results: &Path) -> Result<Vec<Check>> {
 }
 
 /// The page's head and the rerun checks: the dilute flow, free diffusion,
-/// the tracer under uniform evaporation (not yet), and the paper's intro.
+/// the tracer under uniform evaporation, and the paper's intro.
 fn exact_sections() -> Result<String> {
     let mut out = String::new();
     let _ = writeln!(
@@ -335,7 +346,7 @@ fn exact_sections() -> Result<String> {
          every particle that is still free and never collided should sit at \
          `r0 (1 - t/t_max)^(-1/4)` (exact for `v_r = r / (4 (t_max - t))`). The explicit \
          step is first order: the largest relative error at two time steps, and its \
-         ratio (2 for first order).\n"
+         ratio (2 for first order); a constant tabulated flux must give the same.\n"
     );
     out.push_str(&table(&uniform_tracers()?));
     let _ = writeln!(
