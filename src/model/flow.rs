@@ -363,6 +363,28 @@ mod tests {
     }
 
     #[test]
+    fn the_fastest_tabulated_flow_bounds_every_speed_inside() {
+        // Inward (negative) near the axis: the bound is of |v_r|, over [0, r].
+        let flow = Flow::Tabulated(FlowTable::new(&[
+            (0.0, 10.0),
+            (0.2, 10.0),
+            (0.21, 1.0),
+            (1.0, 1.0),
+        ]));
+        for k in 1..=50 {
+            let r = 60.0 * k as f64 / 51.0;
+            let bound = flow.fastest_within(r, 60.0, 0.3, 1.0);
+            for j in 0..=k {
+                let inside = 60.0 * j as f64 / 51.0;
+                assert!(
+                    bound >= flow.velocity(inside, 60.0, 0.3, 1.0).abs(),
+                    "r = {r}, {inside}"
+                );
+            }
+        }
+    }
+
+    #[test]
     fn the_running_bound_holds_every_speed_below_it() {
         let table = FlowTable::new(&[(0.0, 10.0), (0.2, 10.0), (0.21, 1.0), (1.0, 1.0)]);
         assert!(table.shape(0.0) < 0.0, "inward near the axis");
