@@ -88,6 +88,16 @@ fn check_accepts_set_and_scenes_lists_the_paper_scenes() {
         String::from_utf8_lossy(&out.stderr)
     );
     assert!(String::from_utf8_lossy(&out.stdout).contains("ticks                       100000"));
+    // The masked example: the flux named, where it drives the liquid inward.
+    let out = deposit(&["check", "scenes/examples/adc-1s-masked.ron"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{text}");
+    for part in [
+        "(tabulated flux: v_r(R/2) = 4.8",
+        "the flow points inward over rt = 0.7",
+    ] {
+        assert!(text.contains(part), "{part:?} missing from\n{text}");
+    }
     let out = deposit(&["scenes"]);
     assert!(out.status.success());
     let text = String::from_utf8_lossy(&out.stdout);

@@ -374,12 +374,14 @@ mod tests {
         for k in 1..=50 {
             let r = 60.0 * k as f64 / 51.0;
             let bound = flow.fastest_within(r, 60.0, 0.3, 1.0);
-            for j in 0..=k {
-                let inside = 60.0 * j as f64 / 51.0;
-                assert!(
-                    bound >= flow.velocity(inside, 60.0, 0.3, 1.0).abs(),
-                    "r = {r}, {inside}"
-                );
+            let fastest = (0..=500)
+                .map(|j| flow.velocity(r * j as f64 / 500.0, 60.0, 0.3, 1.0).abs())
+                .fold(0.0, f64::max);
+            assert!(bound >= fastest, "r = {r}: {bound} < {fastest}");
+            // and tight to the table's step (and this sampling) where the step
+            // in rt^2, 1/4096, is small against rt^2 (the slack is dy / (2 y)).
+            if k >= 6 {
+                assert!(bound <= fastest * 1.02, "r = {r}: {bound} vs {fastest}");
             }
         }
     }
