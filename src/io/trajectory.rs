@@ -3,9 +3,10 @@
 //!
 //! * extended XYZ (`trajectory-<k>.xyz`, OVITO, ASE): per frame the particle
 //!   count, then a comment line with `Lattice=`, `Origin=`, `Properties=`,
-//!   `Time=` (s) and `Step=` (tick); per particle `x y z` in um (z = 0), the
-//!   state as an integer (`state`: 0 green, 1 yellow, 2 black, 3 red) and by
-//!   name (`state_name`). There is no `species` column: ASE accepts only
+//!   `Time=` (s) and `Step=` (tick); per particle `x y z` in um (z = 0), its
+//!   `radius` in um (OVITO draws the discs to scale from it), the state as an
+//!   integer (`state`: 0 green, 1 yellow, 2 black, 3 red) and by name
+//!   (`state_name`). There is no `species` column: ASE accepts only
 //!   chemical symbols there, so the state's name has a column of its own;
 //! * GSD with the HOOMD schema (`trajectory-<k>.gsd`, OVITO, freud, the `gsd`
 //!   Python package), written with the `hoomd-gsd` crate:
@@ -237,12 +238,13 @@ impl TrajectoryWriter {
             writeln!(
                 out,
                 "Lattice=\"{l} 0.0 0.0 0.0 {l} 0.0 0.0 0.0 1.0\" Origin=\"{} {} -0.5\" \
-                 Properties=pos:R:3:state:I:1:state_name:S:1 Time={time_s:?} Step={tick} pbc=\"F F F\"",
+                 Properties=pos:R:3:radius:R:1:state:I:1:state_name:S:1 Time={time_s:?} Step={tick} pbc=\"F F F\"",
                 -l / 2.0,
                 -l / 2.0
             )?;
+            let radius = self.diameter_um / 2.0;
             for (p, s) in positions.iter().zip(states) {
-                writeln!(out, "{} {} 0 {} {}", p.x, p.y, *s as u8, s.name())?;
+                writeln!(out, "{} {} 0 {radius} {} {}", p.x, p.y, *s as u8, s.name())?;
             }
         }
         self.gsd_frames += 1;

@@ -1,7 +1,7 @@
 """Reads a run's trajectories with the real clients (ASE for extended XYZ, the
 `gsd` package for GSD) and checks them against what the simulator reports:
 frame count, particle count, final positions and states (particles-0.csv),
-times, box, dimensions, type names and capture ticks.
+times, box, dimensions, type names, radii and diameters, and capture ticks.
 
 Usage: python3 check_trajectories.py RUN_DIR EVERY_TICKS TOTAL_TICKS DT_S
 """
@@ -35,6 +35,8 @@ def main(run_dir, every, total, dt):
     assert np.array_equal(last.positions[:, :2], final_xy), "XYZ final positions differ"
     assert np.array_equal(last.arrays["state"], final_state), "XYZ final states differ"
     assert list(last.arrays["state_name"]) == [STATES[s] for s in final_state]
+    radius = last.arrays["radius"]
+    assert np.all(radius == radius[0]) and radius[0] > 0, "one radius, positive"
     assert np.all(frames[0].arrays["state"] == 0), "every particle starts green"
 
     with gsd.hoomd.open(f"{run_dir}/trajectory-0.gsd") as traj:
@@ -46,6 +48,7 @@ def main(run_dir, every, total, dt):
             assert abs(frame.log["time_s"][0] - tick * dt) < 1e-12
         f = traj[-1]
         assert list(f.particles.types) == STATES
+        assert np.allclose(f.particles.diameter, 2 * radius[0]), "GSD diameters are the XYZ radii doubled"
         assert np.allclose(f.particles.position[:, :2], final_xy, rtol=0, atol=1e-4), "GSD positions differ"
         assert np.array_equal(f.particles.typeid, final_state), "GSD states differ"
         box = f.configuration.box
