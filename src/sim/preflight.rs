@@ -18,9 +18,17 @@ const BYTES_PER_CELL: f64 = 4.0 + 1.0 / 8.0;
 const BYTES_PER_DOMAIN: f64 = 2600.0;
 /// Bytes per particle of a kept configuration (position and state, by id).
 const BYTES_PER_KEPT_PARTICLE: f64 = 17.0;
-/// Particle-steps per second of one thread, for the time estimate (the paper's
-/// ADC scene runs at 1.7e7, larger drops at about 6e6: `BENCHMARKS.md`).
-const STEPS_PER_SECOND_PER_THREAD: f64 = 1.0e7;
+/// Thread-nanoseconds per particle-step of a 9000-particle scene, for the
+/// time estimate, with and without the flow and diffusion together (the ten
+/// paper runs on 2 threads, `results/paper.md`: 31-43 ns for A, DC and AC,
+/// 60-77 ns for AD and ADC).
+const NS_PER_STEP_SIMPLE: f64 = 35.0;
+const NS_PER_STEP_FLOW_AND_DIFFUSION: f64 = 70.0;
+/// The growth of the cost with the particle count when the flow runs, fitted
+/// to ADC at 9k and 900k (`docs/SCALING.md`): `61 ns + 0.10 ns sqrt(N_p)`.
+fn flow_cost_growth(count: f64) -> f64 {
+    (61.0 + 0.10 * count.sqrt()) / (61.0 + 0.10 * 9000f64.sqrt())
+}
 /// The most threads a run starts, whatever is asked.
 pub const MAX_THREADS: usize = 256;
 
@@ -43,6 +51,25 @@ pub struct Preflight {
     pub particle_steps: f64,
     /// Repeats.
     pub repeats: usize,
+    /// Estimated thread-nanoseconds per particle-step.
+    pub ns_per_step: f64,
+}
+
+/// Thread-nanoseconds per particle-step of `scene`, from the measured runs
+/// (within about 25% of them on this project's 2-core machine: the paper
+/// scenes, and 700 against 885-937 s for `scenes/large/adc-900k-1s.ron`).
+fn estimated_ns_per_step(scene: &Scene) -> f64 {
+    let e = scene.effects;
+    let base = if e.advection && e.diffusion {
+        NS_PER_STEP_FLOW_AND_DIFFUSION
+    } else {
+        NS_PER_STEP_SIMPLE
+    };
+    if e.advection {
+        base * flow_cost_growth(scene.particles.count as f64)
+    } else {
+        base
+    }
 }
 
 impl Preflight {
@@ -78,6 +105,7 @@ impl Preflight {
             ticks: derived.total_ticks,
             particle_steps: n * derived.total_ticks as f64 * scene.repeats as f64,
             repeats: scene.repeats as usize,
+            ns_per_step: estimated_ns_per_step(scene),
         }
     }
 
@@ -99,7 +127,7 @@ impl Preflight {
 
     /// About how long the run takes on `threads` threads, s.
     pub fn estimated_seconds(&self, threads: usize) -> f64 {
-        self.particle_steps / (STEPS_PER_SECOND_PER_THREAD * threads.max(1) as f64)
+        self.particle_steps * self.ns_per_step * 1e-9 / threads.max(1) as f64
     }
 
     /// `Err` with the numbers and the field to change when the run would
@@ -192,6 +220,23 @@ mod tests {
                 .fits(2, 2e9)
                 .is_ok()
         );
+    }
+
+    #[test]
+    fn the_time_estimate_follows_the_measured_costs() {
+        let scene = |name: &str| {
+            load_scene(Some(std::path::Path::new(&format!("scenes/{name}.ron"))))
+                .unwrap()
+                .scene
+        };
+        // 10 repeats on 2 threads: measured 32 s (ADC 1 s) and 14 s (A 1 s).
+        let adc = Preflight::of(&scene("paper/adc-1s")).estimated_seconds(2);
+        let a = Preflight::of(&scene("paper/a-1s")).estimated_seconds(2);
+        assert!((25.0..40.0).contains(&adc), "{adc}");
+        assert!((11.0..18.0).contains(&a), "{a}");
+        // One repeat of 900k on 2 threads: measured 885-937 s.
+        let large = Preflight::of(&scene("large/adc-900k-1s")).estimated_seconds(2);
+        assert!((600.0..1000.0).contains(&large), "{large}");
     }
 
     #[test]

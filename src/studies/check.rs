@@ -162,8 +162,9 @@ fn needs(out: &mut String, scene: &Scene) {
     );
     say!(
         out,
-        "  run time                    about {:.0} s on {threads} threads (at 1e7 particle-steps/s per thread)",
-        p.estimated_seconds(threads)
+        "  run time                    about {:.0} s on {threads} threads (at about {:.0} ns per particle-step per thread, from the measured runs)",
+        p.estimated_seconds(threads),
+        p.ns_per_step
     );
     if let Some(Err(e)) = available_memory_bytes().map(|a| p.fits(threads, a)) {
         say!(out, "  WARNING: `deposit run` would refuse it: {e}");
