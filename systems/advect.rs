@@ -91,7 +91,6 @@ mod tests {
 
     use super::*;
     use crate::model::components::ColourState::*;
-    use crate::model::physics::radial_velocity;
     use crate::model::resources::Clock;
     use crate::model::resources::TickActivity;
     use crate::scene::Evaporation;
@@ -111,7 +110,7 @@ mod tests {
         let after = advect_once(&start, 501);
         for (k, &(x, y, _)) in start.iter().enumerate() {
             let p0 = DVec2::new(x, y);
-            let v = radial_velocity(p0.length(), 20.0, 0.5, 1.0);
+            let v = Flow::Deegan.velocity(p0.length(), 20.0, 0.5, 1.0);
             let moved = after[k].0 - p0;
             assert!((moved.length() - v * 1e-3).abs() < 1e-15, "particle {k}");
             assert!(

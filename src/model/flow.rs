@@ -269,6 +269,24 @@ mod tests {
     }
 
     #[test]
+    fn deegans_velocity_is_zero_on_axis_and_matches_closed_form_elsewhere() {
+        assert_eq!(Flow::Deegan.velocity(0.0, 60.0, 0.0, 1.0), 0.0);
+        // (the direct form loses digits to cancellation below r ~ 0.1 um, which is why it is not used)
+        for &r in &[0.3, 12.0, 30.0, 55.0, 59.9] {
+            let rt: f64 = r / 60.0;
+            let direct = 60.0 / (4.0 * rt * 1.0) * (1.0 / (1.0 - rt * rt).sqrt() - (1.0 - rt * rt));
+            let stable = Flow::Deegan.velocity(r, 60.0, 0.0, 1.0);
+            assert!(
+                (stable - direct).abs() <= 1e-9 * direct.abs().max(1e-12),
+                "r={r}: {stable} vs {direct}"
+            );
+        }
+        // small-rt limit 3 r / (8 (t_max - t))
+        let v = Flow::Deegan.velocity(1e-9, 60.0, 0.5, 1.0);
+        assert!((v - 3.0e-9 / 4.0).abs() < 1e-20);
+    }
+
+    #[test]
     fn a_constant_flux_is_the_uniform_flow() {
         let table = FlowTable::new(&[(0.1, 7.0), (0.9, 7.0)]);
         for k in 0..=1000 {

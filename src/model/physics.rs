@@ -95,18 +95,6 @@ pub fn radial_velocity_over_radius(
     (1.0 / (s * (1.0 + s)) + 1.0) / (4.0 * (drying_time_s - time_s))
 }
 
-/// Radial velocity `v_r(r, t)` of Deegan's flux in um/s (see
-/// [`radial_velocity_over_radius`]).
-pub fn radial_velocity(
-    radius_um: f64,
-    contact_radius_um: f64,
-    time_s: f64,
-    drying_time_s: f64,
-) -> f64 {
-    let rt = radius_um / contact_radius_um;
-    radius_um * radial_velocity_over_radius(rt * rt, time_s, drying_time_s)
-}
-
 /// Deegan's ring width `w(t) = R sqrt(phi / (4 p)) [1 - (1 - t/t_max)^(3/4)]^(2/3)`
 /// in um, with `phi` the particle volume fraction of the drop and `p` the ring's
 /// packing fraction. Output only (uses `powf`).
@@ -166,24 +154,6 @@ mod tests {
         let rf = fixing_radius(60.0, 0.35, 84.0 / 3599.95);
         assert!(rf.clamped);
         assert_eq!(rf.radius_um, 0.35);
-    }
-
-    #[test]
-    fn velocity_is_zero_on_axis_and_matches_closed_form_elsewhere() {
-        assert_eq!(radial_velocity(0.0, 60.0, 0.0, 1.0), 0.0);
-        // (the direct form loses digits to cancellation below r ~ 0.1 um, which is why it is not used)
-        for &r in &[0.3, 12.0, 30.0, 55.0, 59.9] {
-            let rt: f64 = r / 60.0;
-            let direct = 60.0 / (4.0 * rt * 1.0) * (1.0 / (1.0 - rt * rt).sqrt() - (1.0 - rt * rt));
-            let stable = radial_velocity(r, 60.0, 0.0, 1.0);
-            assert!(
-                (stable - direct).abs() <= 1e-9 * direct.abs().max(1e-12),
-                "r={r}: {stable} vs {direct}"
-            );
-        }
-        // small-rt limit 3 r / (8 (t_max - t))
-        let v = radial_velocity(1e-9, 60.0, 0.5, 1.0);
-        assert!((v - 3.0e-9 / 4.0).abs() < 1e-20);
     }
 
     #[test]

@@ -94,19 +94,7 @@ pub fn quote_variants(text: &str) -> String {
     while k < chars.len() {
         let c = chars[k];
         if c == '"' {
-            // Copy a string literal whole, escapes included.
-            out.push(c);
-            k += 1;
-            while k < chars.len() {
-                out.push(chars[k]);
-                k += 1;
-                if chars[k - 1] == '\\' && k < chars.len() {
-                    out.push(chars[k]);
-                    k += 1;
-                } else if chars[k - 1] == '"' {
-                    break;
-                }
-            }
+            k = copy_string_literal(&chars, k, &mut out);
             continue;
         }
         let starts_word = (c.is_ascii_alphabetic() || c == '_')
@@ -149,19 +137,11 @@ fn tag_variants(text: &str) -> String {
     let mut out = String::with_capacity(text.len() + 16);
     // For each open parenthesis: whether it opened a tagged variant.
     let mut open: Vec<bool> = Vec::new();
-    let mut in_string = false;
     let mut k = 0;
     while k < chars.len() {
         let c = chars[k];
-        if in_string {
-            out.push(c);
-            if c == '\\' && k + 1 < chars.len() {
-                out.push(chars[k + 1]);
-                k += 1;
-            } else if c == '"' {
-                in_string = false;
-            }
-            k += 1;
+        if c == '"' {
+            k = copy_string_literal(&chars, k, &mut out);
             continue;
         }
         let starts_word = c.is_ascii_alphabetic()
@@ -184,7 +164,6 @@ fn tag_variants(text: &str) -> String {
             continue;
         }
         match c {
-            '"' => in_string = true,
             '(' => open.push(false),
             ')' if open.pop() == Some(true) => {
                 out.push_str(")}");
@@ -197,6 +176,24 @@ fn tag_variants(text: &str) -> String {
         k += 1;
     }
     out
+}
+
+/// Copies the string literal that opens at `chars[start]` (a `"`) whole,
+/// escapes included, onto `out`; returns the index just past it.
+fn copy_string_literal(chars: &[char], start: usize, out: &mut String) -> usize {
+    out.push(chars[start]);
+    let mut k = start + 1;
+    while k < chars.len() {
+        out.push(chars[k]);
+        k += 1;
+        if chars[k - 1] == '\\' && k < chars.len() {
+            out.push(chars[k]);
+            k += 1;
+        } else if chars[k - 1] == '"' {
+            break;
+        }
+    }
+    k
 }
 
 /// Whether every number inside a parsed RON value is finite.

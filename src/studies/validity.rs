@@ -110,16 +110,14 @@ fn advection_step(scene: &Scene) -> Option<Finding> {
 /// A tabulated flux: where its flow points inward, and whether the velocity
 /// table (4096 steps in `rt^2`) resolves its narrowest segment.
 fn evaporation_profile(scene: &Scene) -> Vec<Finding> {
-    let Evaporation::Profile { flux } = &scene.droplet.evaporation else {
+    let evaporation = &scene.droplet.evaporation;
+    let (true, Evaporation::Profile { flux }) = (scene.effects.advection, evaporation) else {
         return Vec::new();
     };
-    if !scene.effects.advection {
+    let Flow::Tabulated(table) = evaporation.flow() else {
         return Vec::new();
-    }
+    };
     let mut findings = Vec::new();
-    let Flow::Tabulated(table) = scene.droplet.evaporation.flow() else {
-        unreachable!("a profile tabulates its flow")
-    };
     let inward: Vec<String> = table
         .inward_ranges()
         .iter()
