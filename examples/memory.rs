@@ -18,7 +18,7 @@ fn main() {
     scene.particles.count = count;
     // Keep the paper's area fraction: R_f(0) grows as sqrt(N_p).
     scene.droplet.contact_radius_um = deposit::studies::bench::scaled_radius(count);
-    let n = scene.particles.count as f64;
+    let n = scene.particles.total_count() as f64;
     let base = live_bytes();
     reset_peak();
     let mut sim = deposit::sim::Simulation::new(&scene, 1).unwrap();

@@ -46,7 +46,7 @@ pub fn adsorb(
     // With a trajectory: the tick each newly red particle was captured.
     if let Some(capture) = capture.as_mut() {
         let tick = clock.tick as u32;
-        with_columns(&mut particles, |_, states| {
+        with_columns(&mut particles, |(_, states, _)| {
             for (c, s) in capture.0.iter_mut().zip(states.iter()) {
                 if *s == ColourState::Red && *c == u32::MAX {
                     *c = tick;

@@ -7,8 +7,9 @@ use glam::DVec2;
 
 use crate::model::components::ColourState;
 use crate::model::flow::Flow;
-use crate::model::resources::{Clock, DiffusionStep, Droplet, FixingRadius};
-use crate::systems::movement::{FixingBand, apply_move, displace};
+use crate::model::resources::{Clock, DiffusionStep, Droplet};
+use crate::model::species::{SizeBands, StepLengths};
+use crate::systems::movement::{apply_move, displace};
 use crate::systems::{MoveContext, ParticleColumns};
 
 /// Moves each green particle radially by `v_r(r, t) dt` (um), with the
@@ -24,19 +25,16 @@ pub fn advect(
     mut particles: ParticleColumns,
 ) {
     let droplet = *context.droplet;
-    let band = FixingBand::new(context.fixing.radius_um, droplet.particle_radius_um);
+    let bands = context.bands();
+    let sizes = SizeBands::of(&droplet, &context.fixing, context.species.as_deref());
+    let diffusion_um = diffusion.map_or(0.0, |d| {
+        StepLengths::of(d.length_um, context.species.as_deref()).longest_um()
+    });
     let max_substep_um = context.limits.max_substep_um;
     let time_s = clock.tick_time_s();
     let dt = clock.time_step_s;
     let inverse_radius_squared = 1.0 / (droplet.contact_radius_um * droplet.contact_radius_um);
-    let longest_um = longest_step_um(
-        &droplet,
-        &flow,
-        &context.fixing,
-        diffusion.as_deref(),
-        time_s,
-        dt,
-    );
+    let longest_um = longest_step_um(&droplet, &flow, &sizes, diffusion_um, time_s, dt);
     let halo_um = longest_um + context.grid.geometry().block_reach_um();
     let mut units = vec![(); context.domains.count()];
     context.sweep(&mut particles, halo_um, &mut units, true, |task, _| {
@@ -58,6 +56,7 @@ pub fn advect(
                 displacement.length() <= longest_um * (1.0 + 1e-12),
                 "advection step beyond its bound"
             );
+            let band = bands.of_species(task.species(row));
             let result = displace(task, band, max_substep_um, row, from, displacement);
             apply_move(task, row, from, result);
         }
@@ -65,18 +64,17 @@ pub fn advect(
 }
 
 /// An upper bound of this tick's advection steps, um: a green particle lies
-/// inside the band's inner edge after the transitions (else it would be black
-/// or red), plus at most one diffusion step.
+/// inside its band's inner edge after the transitions (else it would be black
+/// or red), plus at most one diffusion step (`diffusion_um`, the longest).
 fn longest_step_um(
     droplet: &Droplet,
     flow: &Flow,
-    fixing: &FixingRadius,
-    diffusion: Option<&DiffusionStep>,
+    sizes: &SizeBands,
+    diffusion_um: f64,
     time_s: f64,
     dt: f64,
 ) -> f64 {
-    let reach =
-        fixing.radius_um - droplet.particle_radius_um + diffusion.map_or(0.0, |d| d.length_um);
+    let reach = sizes.widest_inner_edge_um() + diffusion_um;
     let r = reach.clamp(0.0, droplet.contact_radius_um);
     if r >= droplet.contact_radius_um {
         return f64::INFINITY;

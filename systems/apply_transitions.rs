@@ -7,10 +7,11 @@ use bevy_ecs::system::SystemParam;
 
 use rayon::prelude::*;
 
-use crate::model::components::{ColourState, Position};
+use crate::model::components::{ColourState, Position, Species};
 use crate::model::resources::{
     CaptureTicks, Clock, Droplet, FixingRadius, NumericsCounters, TickActivity,
 };
+use crate::model::species::{SizeBands, SpeciesTable};
 
 /// How far inside the band, in particle diameters, a blocked (yellow)
 /// particle must have diffused to rejoin the flow (MODEL.md rule 3: `5 d_p`).
@@ -82,17 +83,19 @@ impl ChunkTally {
 /// Applies [`next_state`] to the non-red particles of one chunk of rows,
 /// recording the tick of each capture when `capture` is given.
 fn transition_chunk(
-    positions: &[Position],
+    (positions, species): (&[Position], &[Species]),
     states: &mut [ColourState],
     mut capture: Option<&mut [u32]>,
-    band: (f64, f64),
+    bands: &SizeBands,
     tick: u32,
 ) -> ChunkTally {
-    let (rf, rp) = band;
     let mut tally = ChunkTally::default();
     for (row, (position, state)) in positions.iter().zip(states.iter_mut()).enumerate() {
         let old = *state;
         if old != ColourState::Red {
+            // Each particle's own band (one band for one species).
+            let band = bands.get(species.get(row).map_or(0, |s| s.0 as usize));
+            let (rf, rp) = (band.fixing_radius_um, band.particle_radius_um);
             let new = next_state(old, position.0.length(), rf, rp);
             if new != old {
                 if new == ColourState::Red {
@@ -121,27 +124,39 @@ pub fn apply_transitions(
     droplet: Res<Droplet>,
     fixing: Res<FixingRadius>,
     clock: Res<Clock>,
+    species: Option<Res<SpeciesTable>>,
     mut records: TransitionRecords,
-    mut particles: Query<(&Position, &mut ColourState)>,
+    mut particles: Query<(&Position, &mut ColourState, Option<&Species>)>,
 ) {
-    let band = (fixing.radius_um, droplet.particle_radius_um);
+    let bands = SizeBands::of(&droplet, &fixing, species.as_deref());
     let tick = clock.tick as u32;
     let mut total = ChunkTally::default();
     let mut tables = particles
         .contiguous_iter_mut()
         .expect("particle components are table components");
-    if let Some((positions, mut states)) = tables.next() {
+    if let Some((positions, mut states, kinds)) = tables.next() {
         let states = states.bypass_change_detection();
+        // One chunk of the species column per chunk of rows (none for one species).
+        let kinds = kinds.unwrap_or(&[]);
+        let kind_chunk = |k: usize| {
+            kinds
+                .get(k * CHUNK_ROWS..)
+                .map_or(&[][..], |rest| &rest[..rest.len().min(CHUNK_ROWS)])
+        };
         let chunks = positions
             .par_chunks(CHUNK_ROWS)
-            .zip(states.par_chunks_mut(CHUNK_ROWS));
+            .zip(states.par_chunks_mut(CHUNK_ROWS))
+            .enumerate();
+        let bands = &bands;
         total = match records.capture.as_mut() {
             Some(capture) => chunks
                 .zip(capture.0.par_chunks_mut(CHUNK_ROWS))
-                .map(|((p, s), c)| transition_chunk(p, s, Some(c), band, tick))
+                .map(|((k, (p, s)), c)| {
+                    transition_chunk((p, kind_chunk(k)), s, Some(c), bands, tick)
+                })
                 .reduce(ChunkTally::default, ChunkTally::add),
             None => chunks
-                .map(|(p, s)| transition_chunk(p, s, None, band, tick))
+                .map(|(k, (p, s))| transition_chunk((p, kind_chunk(k)), s, None, bands, tick))
                 .reduce(ChunkTally::default, ChunkTally::add),
         };
     }
@@ -303,5 +318,30 @@ mod tests {
         assert_eq!(activity.changes, 5);
         // Green and yellow straight to red pass over the band; black to red does not.
         assert_eq!(world.resource::<NumericsCounters>().band_passovers, 2);
+    }
+
+    #[test]
+    fn each_species_is_captured_by_its_own_band() {
+        // Small (r 0.25) band around 10, large (r 0.5) band around 9: at r =
+        // 9.4 a large disc is black (|9.4 - 9| <= 0.5) and a small one green;
+        // at r = 9.55 + 0.5 (beyond 9 + 0.5) a large one is red, a small one
+        // black (|10.05 - 10| <= 0.25).
+        let start = [
+            (9.4, 0.0, Green),
+            (0.0, 9.4, Green),
+            (-10.05, 0.0, Green),
+            (0.0, -10.05, Green),
+        ];
+        let mut world = sized_world_with([10.0, 9.0], &start, &[1, 0, 1, 0]);
+        world.run_system_once(apply_transitions).unwrap();
+        assert_eq!(particles_of(&mut world), vec![Black, Green, Red, Black]);
+        // Yellow turns green five of its own diameters inside its band.
+        let start = [
+            (10.0 - 2.5 - EPS, 0.0, Yellow),
+            (0.0, 9.0 - 5.0 + EPS, Yellow),
+        ];
+        let mut world = sized_world_with([10.0, 9.0], &start, &[0, 1]);
+        world.run_system_once(apply_transitions).unwrap();
+        assert_eq!(particles_of(&mut world), vec![Green, Yellow]);
     }
 }

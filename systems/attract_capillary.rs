@@ -5,44 +5,54 @@
 use bevy_ecs::prelude::*;
 
 use crate::model::components::ColourState;
-use crate::model::grid::OVERLAP_TOLERANCE;
+use crate::model::grid::{GridGeometry, OVERLAP_TOLERANCE};
 use crate::model::resources::CapillaryReach;
+use crate::systems::sweep::DomainTask;
 use crate::systems::{MoveContext, ParticleColumns};
 
-/// Radius, in contact distances `2 r_p`, around a capillary landing point
-/// within which clearance certificates are dropped. A certificate made at `q`
-/// promises no other centre within the contact distance plus its clearance,
-/// and a clearance is at most `r_p` (the scan certifies no farther than the
-/// edge of its 3 x 3 block, at most `3 r_p` from `q`); its particle has moved
-/// less than the clearance since. So only certificates of particles within
-/// `2 r_p + r_p + r_p = 4 r_p = 2 contacts` can cover the landing point; 2.25
-/// keeps a margin.
+/// Radius, in units of `r_max + r_min` (one contact distance `2 r_p` for one
+/// size), around a capillary landing point within which clearance
+/// certificates are dropped. A certificate made at `q` promises no other
+/// centre within the contact distance plus its clearance, and a clearance is
+/// at most `r_min`; its particle has moved less than the clearance since. So
+/// only certificates of particles within `r_max + r_max + r_min + r_min`
+/// (`4 r_p = 2` contacts) can cover the landing point; 2.25 keeps a margin.
 pub const CERTIFICATE_REACH_CONTACTS: f64 = 2.25;
+
+/// The radius around a landing point whose certificates a jump drops, um.
+pub fn certificate_reach_um(grid: &GridGeometry) -> f64 {
+    CERTIFICATE_REACH_CONTACTS * (grid.largest_radius_um() + grid.certificate_cap_um())
+}
 
 /// How far (along each axis) a capillary jump reads or writes from the
 /// particle it moves, um: the reach, plus the landing's block or the
 /// certificates cleared around it, whichever reaches farther.
-pub fn capillary_halo_um(reach_um: f64, contact_um: f64, cell_um: f64) -> f64 {
-    let block = crate::model::grid::GridGeometry::block_reach_for(cell_um);
-    reach_um + (CERTIFICATE_REACH_CONTACTS * contact_um + cell_um).max(block) + cell_um
+pub fn capillary_halo_um(reach_um: f64, grid: &GridGeometry) -> f64 {
+    let cell_um = grid.side_um();
+    let block = grid.block_reach_um();
+    reach_um + (certificate_reach_um(grid) + cell_um).max(block) + cell_um
 }
 
 /// For each black particle `i`, finds the nearest other black or red particle
 /// `j` with centre distance `<= R_n`. If there is one and they do not already
-/// touch, the trial position is `p_j + 2 r_p unit(p_i - p_j)` (touching `j` on
-/// the line between them); it is accepted if it overlaps no disc but `j`.
+/// touch, the trial position is `p_j + (r_i + r_j) unit(p_i - p_j)` (`2 r_p`
+/// for one size: touching `j` on the line between them); it is accepted if it
+/// overlaps no disc but `j`.
 pub fn attract_capillary(
     reach: Res<CapillaryReach>,
     mut context: MoveContext,
     mut particles: ParticleColumns,
 ) {
     let reach_um = reach.reach_um;
-    let contact_um = 2.0 * context.droplet.particle_radius_um;
-    let touching_um = contact_um * (1.0 + OVERLAP_TOLERANCE);
-    let clear_um = CERTIFICATE_REACH_CONTACTS * contact_um;
+    let geometry = *context.grid.geometry();
+    // Centre distance of touching discs (the rows' radii summed; `2 r_p`).
+    let contact_of = |task: &DomainTask, a: usize, b: usize| {
+        geometry.radius_of(task.species(a)) + geometry.radius_of(task.species(b))
+    };
+    let clear_um = certificate_reach_um(&geometry);
     // A jump reads within R_n (the ring walk one cell beyond), checks its
     // landing's block and clears certificates around it.
-    let halo_um = capillary_halo_um(reach_um, contact_um, context.grid.geometry().side_um());
+    let halo_um = capillary_halo_um(reach_um, &geometry);
     let mut units = vec![(); context.domains.count()];
     context.sweep(&mut particles, halo_um, &mut units, false, |task, _| {
         for row in task.rows() {
@@ -55,6 +65,7 @@ pub fn attract_capillary(
             // touched last tick (pinned for good) usually still does.
             if let Some(w) = task.witness(row) {
                 let d2 = (task.position(w as usize) - p).length_squared();
+                let touching_um = contact_of(task, row, w as usize) * (1.0 + OVERLAP_TOLERANCE);
                 if task.state(w as usize).is_pinned() && d2 <= touching_um * touching_um {
                     continue;
                 }
@@ -69,7 +80,8 @@ pub fn attract_capillary(
             ) else {
                 continue;
             };
-            if distance <= touching_um {
+            let contact_um = contact_of(task, row, partner as usize);
+            if distance <= contact_um * (1.0 + OVERLAP_TOLERANCE) {
                 task.set_witness(row, partner);
                 continue;
             }
@@ -240,5 +252,35 @@ mod tests {
         for (k, &(x, y, s)) in start.iter().enumerate() {
             assert_eq!(after[k], (DVec2::new(x, y), s), "particle {k}");
         }
+    }
+
+    #[test]
+    fn a_small_disc_lands_touching_a_large_one_at_the_sum_of_the_radii() {
+        // Small black at the origin, large red 4 um away: it lands 0.75 um
+        // (0.25 + 0.5) from the red centre; then a large black lands 1.0 um
+        // from the other large red one.
+        let start = [
+            (0.0, 0.0, Black),
+            (4.0, 0.0, Red),
+            (0.0, -6.0, Red),
+            (3.0, -6.0, Black),
+        ];
+        let mut world = sized_world_with([10.0, 10.0], &start, &[0, 1, 1, 1]);
+        world.insert_resource(CapillaryReach { reach_um: 5.0 });
+        world.run_system_once(attract_capillary).unwrap();
+        let after = particles(&mut world);
+        assert!(
+            (after[0].0 - DVec2::new(3.25, 0.0)).length() < 1e-12,
+            "{:?}",
+            after[0].0
+        );
+        assert!(
+            (after[3].0 - DVec2::new(1.0, -6.0)).length() < 1e-12,
+            "{:?}",
+            after[3].0
+        );
+        // Touching now: a second pass moves nobody.
+        world.run_system_once(attract_capillary).unwrap();
+        assert_eq!(particles(&mut world), after);
     }
 }

@@ -6,8 +6,9 @@ use glam::DVec2;
 
 use crate::model::components::ColourState;
 use crate::model::resources::{DiffusionStep, DomainStreams};
+use crate::model::species::StepLengths;
 use crate::model::stream::RandomStream;
-use crate::systems::movement::{FixingBand, apply_move, displace};
+use crate::systems::movement::{apply_move, displace};
 use crate::systems::{MoveContext, ParticleColumns};
 
 /// Scale of a signed 32-bit integer to `[-1, 1)`.
@@ -32,7 +33,8 @@ pub fn random_direction(rng: &mut RandomStream) -> DVec2 {
 }
 
 /// Moves each green or yellow particle `sqrt(2 D dt)` um (or `sqrt(4 D dt)`
-/// with the planar convention) in a uniform random direction drawn from its
+/// with the planar convention; `D_i`, its species', with several sizes) in
+/// a uniform random direction drawn from its
 /// domain's stream, unless the new disc would overlap another. A green
 /// particle blocked by a black or red disc turns yellow.
 pub fn diffuse(
@@ -41,10 +43,10 @@ pub fn diffuse(
     mut context: MoveContext,
     mut particles: ParticleColumns,
 ) {
-    let band = FixingBand::new(context.fixing.radius_um, context.droplet.particle_radius_um);
+    let bands = context.bands();
     let max_substep_um = context.limits.max_substep_um;
-    let length = step.length_um;
-    let halo_um = length + context.grid.geometry().block_reach_um();
+    let lengths = StepLengths::of(step.length_um, context.species.as_deref());
+    let halo_um = lengths.longest_um() + context.grid.geometry().block_reach_um();
     context.sweep(
         &mut particles,
         halo_um,
@@ -56,7 +58,9 @@ pub fn diffuse(
                     continue;
                 }
                 let from = task.position(row);
-                let displacement = random_direction(rng) * length;
+                let species = task.species(row);
+                let displacement = random_direction(rng) * lengths.get(species);
+                let band = bands.of_species(species);
                 let result = displace(task, band, max_substep_um, row, from, displacement);
                 apply_move(task, row, from, result);
             }
@@ -216,5 +220,35 @@ mod tests {
         }
         let se = (0.5 / n as f64).sqrt();
         assert!((sx / n as f64).abs() < 5.0 * se && (sy / n as f64).abs() < 5.0 * se);
+    }
+
+    #[test]
+    fn each_species_steps_its_own_length() {
+        use crate::model::species::SpeciesTable;
+        let start = [(0.0, 0.0, Green), (5.0, 0.0, Green)];
+        let mut world = sized_world_with([15.0, 15.0], &start, &[0, 1]);
+        world.insert_resource(DiffusionStep { length_um: STEP });
+        world.resource_mut::<SpeciesTable>().diffusion_step_um = vec![0.2, 0.1];
+        world.insert_resource(DomainStreams::seeded(3, 1));
+        world.run_system_once(diffuse).unwrap();
+        let after = particles(&mut world);
+        let moved = |k: usize| (after[k].0 - DVec2::new(start[k].0, start[k].1)).length();
+        assert!((moved(0) - 0.2).abs() < 1e-12, "small moved {}", moved(0));
+        assert!((moved(1) - 0.1).abs() < 1e-12, "large moved {}", moved(1));
+    }
+
+    #[test]
+    fn stokes_einstein_sets_the_species_steps() {
+        // D = 0.2 um^2/s for the first species (r 0.25), so 0.1 for r 0.5:
+        // steps sqrt(2 D dt) with dt = 1e-3 s.
+        let world = sized_world_with([15.0, 15.0], &[(0.0, 0.0, Green)], &[0]);
+        let table = world.resource::<crate::model::species::SpeciesTable>();
+        let expected = [(2.0f64 * 0.2 * 1e-3).sqrt(), (2.0f64 * 0.1 * 1e-3).sqrt()];
+        for (k, e) in expected.iter().enumerate() {
+            assert!(
+                (table.diffusion_step_um[k] - e).abs() < 1e-15,
+                "species {k}"
+            );
+        }
     }
 }

@@ -45,30 +45,42 @@ use bevy_ecs::prelude::*;
 use bevy_ecs::system::SystemParam;
 
 use crate::model::clearance::Clearances;
-use crate::model::components::{ColourState, Position};
+use crate::model::components::{ColourState, Position, Species};
 use crate::model::domains::Domains;
 use crate::model::grid::CellGrid;
 use crate::model::resources::{Droplet, FixingRadius, MoveLimits, NumericsCounters, TickActivity};
+use crate::model::species::{SizeBands, SpeciesTable};
+use crate::systems::movement::FixingBands;
 use crate::systems::sweep::{DomainTask, SweepView, finish_sweep, sweep_domains};
 
-/// The positions and states of the particles, read and written as columns.
-pub type ParticleColumns<'w, 's> = Query<'w, 's, (&'static mut Position, &'static mut ColourState)>;
+/// The positions and states of the particles, read and written as columns,
+/// and their species (in worlds of several species).
+pub type ParticleColumns<'w, 's> = Query<
+    'w,
+    's,
+    (
+        &'static mut Position,
+        &'static mut ColourState,
+        Option<&'static Species>,
+    ),
+>;
 
-/// Runs `f` on the particle columns (all particles are in one table: they are
-/// spawned in one batch and never change archetype); does nothing in a world
-/// without particles.
+/// Runs `f` on the particle columns, the species column empty with one
+/// species (all particles are in one table: they are spawned in one batch
+/// and never change archetype); does nothing in a world without particles.
 pub fn with_columns(
     particles: &mut ParticleColumns,
-    f: impl FnOnce(&mut [Position], &mut [ColourState]),
+    f: impl FnOnce((&mut [Position], &mut [ColourState], &[Species])),
 ) {
     let mut tables = particles
         .contiguous_iter_mut()
         .expect("particle components are table components");
-    if let Some((mut positions, mut states)) = tables.next() {
-        f(
+    if let Some((mut positions, mut states, species)) = tables.next() {
+        f((
             positions.bypass_change_detection(),
             states.bypass_change_detection(),
-        );
+            species.unwrap_or(&[]),
+        ));
     }
     assert!(tables.next().is_none(), "particles span several tables");
 }
@@ -93,9 +105,20 @@ pub struct MoveContext<'w> {
     pub counters: ResMut<'w, NumericsCounters>,
     /// Changes of the tick, for the fixed-point stop.
     pub activity: ResMut<'w, TickActivity>,
+    /// The species, in worlds of several.
+    pub species: Option<Res<'w, SpeciesTable>>,
 }
 
 impl MoveContext<'_> {
+    /// Every species' band of the tick.
+    pub fn bands(&self) -> FixingBands {
+        FixingBands::new(&SizeBands::of(
+            &self.droplet,
+            &self.fixing,
+            self.species.as_deref(),
+        ))
+    }
+
     /// One sweep of `visit` over every domain (see [`sweep`]); `halo_um` is
     /// how far an update may reach, `extras` one value per domain. The
     /// sweep's longest move counts in the certificates' drift when
@@ -110,7 +133,7 @@ impl MoveContext<'_> {
         visit: impl Fn(&mut DomainTask, &mut E) + Sync,
     ) {
         let context = &mut *self;
-        with_columns(particles, |positions, states| {
+        with_columns(particles, |columns| {
             let (drift_um, certificates) = match context.clearances.as_deref_mut() {
                 Some(c) => {
                     let (drift, certificates) = c.parts_mut();
@@ -118,7 +141,7 @@ impl MoveContext<'_> {
                 }
                 None => (&[][..], None),
             };
-            let view = SweepView::new(positions, states, &mut context.grid, certificates);
+            let view = SweepView::new(columns, &mut context.grid, certificates);
             sweep_domains(
                 &mut context.domains,
                 &view,
@@ -150,7 +173,7 @@ pub(crate) mod test_support {
     use bevy_ecs::prelude::*;
     use glam::DVec2;
 
-    use crate::model::components::{ColourState, ParticleId, Position};
+    use crate::model::components::{ColourState, ParticleId, Position, Species};
     use crate::model::grid::CellGrid;
     use crate::model::resources::*;
     use crate::scene::{Scene, parse_scene};
@@ -196,6 +219,48 @@ pub(crate) mod test_support {
         world
     }
 
+    /// Radii of the two species of the sized test worlds, um.
+    pub const SMALL: f64 = 0.25;
+    /// See [`SMALL`].
+    pub const LARGE: f64 = 0.5;
+
+    /// The test droplet with two species, `small` (0.25 um) and `large`
+    /// (0.5 um), `count` particles of each.
+    pub fn sized_test_scene(count: usize) -> Scene {
+        let n = count.max(1);
+        let text = format!(
+            "Scene(name: \"unit\", droplet: (contact_radius_um: {R}, contact_angle_deg: {THETA0_DEG}, drying_time_s: 1.0), \
+             particles: (species: [(name: \"small\", count: {n}, radius_um: {SMALL}), (name: \"large\", count: {n}, radius_um: {LARGE})]), \
+             effects: (diffusion: true, advection: true, capillary_attraction: true), \
+             diffusion: (diffusivity_um2_per_s: 0.2), capillary: (reach_um: 7.0), time_step_s: 1e-3, seed: 1)"
+        );
+        parse_scene(&text, "unit test").unwrap().scene
+    }
+
+    /// A sized test world: particle `k` of `particles` is of species
+    /// `species[k]` (0 small, 1 large); the species' fixing radii set by
+    /// hand to `fixing_radii_um`.
+    pub fn sized_world_with(
+        fixing_radii_um: [f64; 2],
+        particles: &[(f64, f64, ColourState)],
+        species: &[u8],
+    ) -> World {
+        use crate::model::species::SpeciesTable;
+        let positions: Vec<DVec2> = particles
+            .iter()
+            .map(|&(x, y, _)| DVec2::new(x, y))
+            .collect();
+        let states: Vec<ColourState> = particles.iter().map(|&(_, _, s)| s).collect();
+        let scene = sized_test_scene(particles.len());
+        let mut world =
+            crate::sim::setup::build_world_with_species(&scene, &positions, &states, species, 1)
+                .expect("test particles overlap");
+        world.resource_mut::<Clock>().tick = 1;
+        world.resource_mut::<FixingRadius>().radius_um = fixing_radii_um[0];
+        world.resource_mut::<SpeciesTable>().fixing_radius_um = fixing_radii_um.to_vec();
+        world
+    }
+
     /// Positions and states of all particles, by particle id, after checking
     /// that the grid agrees with the columns.
     pub fn particles(world: &mut World) -> Vec<(DVec2, ColourState)> {
@@ -225,8 +290,8 @@ pub(crate) mod test_support {
         let mut clearances = world.remove_resource::<Clearances>();
         let f = std::sync::Mutex::new(Some(f));
         let out = std::sync::Mutex::new(None);
-        let mut query = world.query::<(&mut Position, &mut ColourState)>();
-        for (mut p, mut s) in query.contiguous_iter_mut(world).unwrap() {
+        let mut query = world.query::<(&mut Position, &mut ColourState, Option<&Species>)>();
+        for (mut p, mut s, species) in query.contiguous_iter_mut(world).unwrap() {
             let (drift, certificates) = match clearances.as_mut() {
                 Some(c) => {
                     let (drift, certificates) = c.parts_mut();
@@ -234,12 +299,12 @@ pub(crate) mod test_support {
                 }
                 None => (&[][..], None),
             };
-            let view = SweepView::new(
+            let columns = (
                 p.bypass_change_detection(),
                 s.bypass_change_detection(),
-                &mut grid,
-                certificates,
+                species.unwrap_or(&[]),
             );
+            let view = SweepView::new(columns, &mut grid, certificates);
             let mut units = vec![(); domains.count()];
             sweep_domains(&mut domains, &view, drift, 0.0, &mut units, |task, _| {
                 if let Some(f) = f.lock().unwrap().take() {

@@ -20,8 +20,30 @@
 use glam::DVec2;
 
 use crate::model::components::ColourState;
-use crate::model::grid::Blocker;
+use crate::model::grid::{Blocker, Candidate, MAX_SPECIES};
+use crate::model::species::SizeBands;
 use crate::systems::sweep::DomainTask;
+
+/// Every species' [`FixingBand`] of the tick (species 0 alone for one size).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FixingBands([FixingBand; MAX_SPECIES]);
+
+impl FixingBands {
+    /// The annuli of `sizes`' bands.
+    pub fn new(sizes: &SizeBands) -> Self {
+        let mut bands = [FixingBand::new(0.0, 0.0); MAX_SPECIES];
+        for (band, b) in bands.iter_mut().zip(sizes.all()) {
+            *band = FixingBand::new(b.fixing_radius_um, b.particle_radius_um);
+        }
+        Self(bands)
+    }
+
+    /// The band of species `species`.
+    #[inline]
+    pub fn of_species(&self, species: usize) -> FixingBand {
+        self.0[species]
+    }
+}
 
 /// The annulus `|r - R_f| <= r_p` of the current tick, as squared radii.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -156,7 +178,7 @@ fn substepped_end(
     let substeps = (displacement.length() / max_substep_um).ceil();
     // The discs near the whole path, gathered once (the grid does not change
     // while the particle walks); a very long path scans at every sub-step.
-    let mut near = [(DVec2::ZERO, false); 48];
+    let mut near = [Candidate::default(); 48];
     let gathered = task.grid().gather_along(
         task.neighbours(),
         row as u32,

@@ -9,7 +9,7 @@
 use bevy_ecs::prelude::*;
 
 use crate::model::clearance::Clearances;
-use crate::model::components::{ColourState, ParticleId, Position};
+use crate::model::components::{ColourState, ParticleId, Position, Species};
 use crate::model::domains::{Domains, RowMover};
 use crate::model::grid::CellGrid;
 use crate::model::resources::CaptureTicks;
@@ -19,17 +19,20 @@ struct ParticleRows<'a> {
     ids: &'a mut [ParticleId],
     positions: &'a mut [Position],
     states: &'a mut [ColourState],
+    species: Option<&'a mut [Species]>,
     capture: Option<&'a mut [u32]>,
-    saved: (ParticleId, Position, ColourState, u32),
+    saved: (ParticleId, Position, ColourState, Species, u32),
 }
 
 impl RowMover for ParticleRows<'_> {
     fn save(&mut self, row: usize) {
         let capture = self.capture.as_ref().map_or(0, |c| c[row]);
+        let species = self.species.as_ref().map_or(Species(0), |s| s[row]);
         self.saved = (
             self.ids[row],
             self.positions[row],
             self.states[row],
+            species,
             capture,
         );
     }
@@ -38,16 +41,22 @@ impl RowMover for ParticleRows<'_> {
         self.ids[dst] = self.ids[src];
         self.positions[dst] = self.positions[src];
         self.states[dst] = self.states[src];
+        if let Some(s) = self.species.as_mut() {
+            s[dst] = s[src];
+        }
         if let Some(c) = self.capture.as_mut() {
             c[dst] = c[src];
         }
     }
 
     fn restore(&mut self, dst: usize) {
-        let (id, position, state, capture) = self.saved;
+        let (id, position, state, species, capture) = self.saved;
         self.ids[dst] = id;
         self.positions[dst] = position;
         self.states[dst] = state;
+        if let Some(s) = self.species.as_mut() {
+            s[dst] = species;
+        }
         if let Some(c) = self.capture.as_mut() {
             c[dst] = capture;
         }
@@ -78,6 +87,7 @@ pub type RenumberParams<'w, 's> = (
             &'static mut ParticleId,
             &'static mut Position,
             &'static mut ColourState,
+            Option<&'static mut Species>,
         ),
     >,
 );
@@ -101,7 +111,7 @@ pub fn renumber(
     let mut tables = particles
         .contiguous_iter_mut()
         .expect("particle components are table components");
-    if let Some((mut ids, mut positions, mut states)) = tables.next() {
+    if let Some((mut ids, mut positions, mut states, mut species)) = tables.next() {
         let positions = positions.bypass_change_detection();
         match order {
             RowOrder::Spatial => domains.plan_spatial_renumbering(|cell| grid.occupant(cell)),
@@ -111,6 +121,7 @@ pub fn renumber(
             ids: ids.bypass_change_detection(),
             positions,
             states: states.bypass_change_detection(),
+            species: species.as_mut().map(|s| s.bypass_change_detection()),
             capture: capture.as_mut().map(|c| c.0.as_mut_slice()),
             saved: Default::default(),
         };

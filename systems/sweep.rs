@@ -21,7 +21,7 @@ use glam::DVec2;
 use rayon::prelude::*;
 
 use crate::model::clearance::{self, Certificates, Clearances, NO_CERTIFICATE, NO_PARTNER};
-use crate::model::components::{ColourState, Position};
+use crate::model::components::{ColourState, Position, Species};
 use crate::model::domains::{DomainTally, Domains};
 use crate::model::grid::{Blocker, CellGrid, EMPTY, GridGeometry, Occupancy, Scan};
 use crate::model::resources::{NumericsCounters, TickActivity};
@@ -31,6 +31,8 @@ use crate::model::resources::{NumericsCounters, TickActivity};
 pub struct SweepView<'a> {
     positions: *mut Position,
     states: *mut ColourState,
+    /// Each row's species; null with one species.
+    species: *const Species,
     rows: usize,
     cells: *mut u32,
     cell_count: usize,
@@ -50,12 +52,13 @@ unsafe impl Sync for SweepView<'_> {}
 impl<'a> SweepView<'a> {
     /// The view over exclusive borrows of everything a sweep touches.
     pub fn new(
-        positions: &'a mut [Position],
-        states: &'a mut [ColourState],
+        (positions, states, species): (&'a mut [Position], &'a mut [ColourState], &'a [Species]),
         grid: &'a mut CellGrid,
         certificates: Option<Certificates<'a>>,
     ) -> Self {
         assert_eq!(positions.len(), states.len());
+        // Several sizes need every row's species; one size reads none.
+        assert!(species.len() == positions.len() || !grid.geometry().sized());
         let geometry = *grid.geometry();
         let (cells, bits) = grid.cells_mut();
         let (budgets, partners) = match certificates {
@@ -70,6 +73,11 @@ impl<'a> SweepView<'a> {
             rows: positions.len(),
             positions: positions.as_mut_ptr(),
             states: states.as_mut_ptr(),
+            species: if species.is_empty() {
+                std::ptr::null()
+            } else {
+                species.as_ptr()
+            },
             cell_count: cells.len(),
             cells: cells.as_mut_ptr(),
             bit_words: bits.len(),
@@ -125,6 +133,29 @@ impl Occupancy for SweepView<'_> {
         // SAFETY: as above.
         unsafe { *self.states.add(row as usize) }
     }
+    #[inline]
+    fn row_bits(&self, first: usize, width: usize) -> u64 {
+        let (word, offset) = (first / 64, first % 64);
+        assert!(word + 1 < self.bit_words && width <= crate::model::grid::MAX_BLOCK_CELLS);
+        // SAFETY: in bounds; atomic loads, as in `five_bits`.
+        let low = unsafe { (*self.bits.add(word)).load(Ordering::Relaxed) } >> offset;
+        let bits = if offset + width > 64 {
+            // SAFETY: as above (`word + 1` is in bounds).
+            low | unsafe { (*self.bits.add(word + 1)).load(Ordering::Relaxed) } << (64 - offset)
+        } else {
+            low
+        };
+        bits & ((1u64 << width) - 1)
+    }
+    #[inline]
+    fn species(&self, row: u32) -> usize {
+        if self.species.is_null() {
+            return 0;
+        }
+        assert!((row as usize) < self.rows);
+        // SAFETY: in bounds; species never change during a sweep.
+        unsafe { (*self.species.add(row as usize)).0 as usize }
+    }
 }
 
 /// One domain's share of a sweep.
@@ -167,6 +198,12 @@ impl DomainTask<'_, '_> {
     #[inline]
     pub fn state(&self, row: usize) -> ColourState {
         self.view.state(row as u32)
+    }
+
+    /// Species index of the particle in `row` (0 with one species).
+    #[inline]
+    pub fn species(&self, row: usize) -> usize {
+        self.view.species(row as u32)
     }
 
     #[inline]
@@ -258,7 +295,10 @@ impl DomainTask<'_, '_> {
             return Some(None);
         }
         let d2 = (self.view.position(partner) - trial).length_squared();
-        let contact = self.view.grid.contact_um();
+        let contact = self
+            .view
+            .grid
+            .contact_between(self.view, row as u32, partner);
         Some((d2 < contact * contact).then(|| {
             if self.view.state(partner).is_pinned() {
                 Blocker::Pinned

@@ -5,14 +5,17 @@ use bevy_ecs::prelude::*;
 
 use crate::model::physics;
 use crate::model::resources::{Clock, Droplet, FixingRadius};
+use crate::model::species::SpeciesTable;
 
 /// Sets [`FixingRadius`] to `theta(t) = theta0 (1 - t / t_max)` and
 /// `R_f(t) = sqrt(R^2 - 4 r_p R / theta)`, clamped to `r_p`, at the tick's
-/// time `t = (j - 1) dt`.
+/// time `t = (j - 1) dt`; with several species, each one's `R_f,i` of its
+/// own radius too (the first species' is [`FixingRadius`]).
 pub fn update_fixing_radius(
     droplet: Res<Droplet>,
     clock: Res<Clock>,
     mut fixing: ResMut<FixingRadius>,
+    species: Option<ResMut<SpeciesTable>>,
 ) {
     let angle = physics::contact_angle_rad(
         droplet.initial_contact_angle_rad,
@@ -26,6 +29,9 @@ pub fn update_fixing_radius(
         contact_angle_rad: angle,
         clamped: value.clamped,
     };
+    if let Some(mut table) = species {
+        table.update_fixing_radii(droplet.contact_radius_um, angle);
+    }
 }
 
 #[cfg(test)]

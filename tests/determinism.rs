@@ -65,6 +65,26 @@ fn one_repeat_over_many_domains_gives_the_same_bytes_on_one_and_two_threads() {
 }
 
 #[test]
+fn a_bidisperse_repeat_gives_the_same_bytes_on_one_and_two_threads() {
+    // Two species over 25 domains: the species column moves with the rows
+    // and the wider scans stay within the domains' reach.
+    let tmp = std::env::temp_dir().join(format!("deposit-sizes-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&tmp);
+    let mut scene = common::small_bidisperse_scene(120.0, 5000, 0.3, 2e-4, "adc").scene;
+    scene.repeats = 1;
+    let one = run(&scene, 1, &tmp.join("one"));
+    let two = run(&scene, 2, &tmp.join("two"));
+    assert!(one.contains_key("particles-0.csv"));
+    for (name, bytes) in &one {
+        assert!(
+            bytes == &two[name],
+            "{name} differs between 1 and 2 threads"
+        );
+    }
+    std::fs::remove_dir_all(&tmp).unwrap();
+}
+
+#[test]
 fn stopping_at_the_fixed_point_changes_no_output() {
     let tmp = std::env::temp_dir().join(format!("deposit-frozen-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&tmp);

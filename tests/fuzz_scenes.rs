@@ -140,7 +140,7 @@ fn exercise(text: &str) -> bool {
     assert!(bytes.is_finite() && bytes > 0.0, "memory estimate {bytes}");
     assert!(preflight.estimated_seconds(1).is_finite());
     // Build and step only what is cheap: the point is that nothing panics.
-    let small = bytes < 64e6 && scene.particles.count <= 3000;
+    let small = bytes < 64e6 && scene.particles.total_count() <= 3000;
     if small {
         let mut sim = Simulation::new(scene, 1).expect("a scene that parses can be built");
         for _ in 0..3 {

@@ -137,6 +137,26 @@ fn gsd_frames(path: &Path) -> Vec<GsdFrame> {
 }
 
 #[test]
+fn a_bidisperse_run_stopped_and_resumed_gives_the_same_bytes() {
+    // The species are not saved: they follow the ids from the placement the
+    // resumed world repeats.
+    let tmp = scratch("sizes");
+    let mut scene = common::small_bidisperse_scene(20.0, 300, 0.5, 2e-4, "adc").scene;
+    scene.repeats = 3;
+    let straight = tmp.join("straight");
+    run_to_folder(&scene, 2, &straight, false, &|_| {}).unwrap();
+    let target = tmp.join("resumed");
+    let partial = run_until_stopped(&scene, &target, &stop_after(700));
+    resume_folder(&partial, 1, &RunControl::default(), &|_| {}).unwrap();
+    let (a, b) = (outputs(&straight, false), outputs(&target, false));
+    assert_eq!(a.keys().collect::<Vec<_>>(), b.keys().collect::<Vec<_>>());
+    for (name, bytes) in &a {
+        assert!(bytes == &b[name], "{name} differs after the resume");
+    }
+    std::fs::remove_dir_all(&tmp).unwrap();
+}
+
+#[test]
 fn damaged_or_foreign_checkpoints_are_refused_by_name() {
     let tmp = scratch("damaged");
     let scene = scene();

@@ -286,7 +286,7 @@ fn front_rows(
     packing: Option<f64>,
 ) -> Vec<FrontRow> {
     let phi = physics::volume_fraction(
-        scene.particles.count as usize,
+        scene.particles.total_count() as usize,
         droplet.particle_radius_um,
         droplet.contact_radius_um,
         droplet.initial_contact_angle_rad,

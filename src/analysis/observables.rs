@@ -204,7 +204,7 @@ pub fn measure(
         count: positions.len() as f64,
         positions: Position::points(positions),
         grid,
-        view: grid.view(positions, states),
+        view: grid.view(positions, states, &[]),
         profile,
         front,
         peak_density,

@@ -202,7 +202,7 @@ mod tests {
         }
         let states = vec![ColourState::Red; positions.len()];
         let column: Vec<Position> = positions.iter().map(|p| Position(*p)).collect();
-        let view = grid.view(&column, &states);
+        let view = grid.view(&column, &states, &[]);
         let interior =
             mean_ring_hexatic_order(grid.geometry(), &view, &positions, rp, 0.0).unwrap();
         assert!(interior > 0.9, "{interior}");

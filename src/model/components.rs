@@ -31,6 +31,14 @@ impl Position {
 #[derive(Component, Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Default)]
 pub struct ParticleId(pub u32);
 
+/// Which of the scene's species a particle is (its index in
+/// `particles.species`; MODEL.md "Particle sizes"): its radius, diffusivity
+/// and fixing radius. Only in worlds of several species; with one, no
+/// particle has it and every size is the scene's one `r_p`.
+#[derive(Component, Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+#[repr(transparent)]
+pub struct Species(pub u8);
+
 /// The paper's colour of a particle: which mechanisms can move it
 /// (MODEL.md "Particle states"). Kept as one enum component so that a state
 /// change is a byte write, never an archetype move.

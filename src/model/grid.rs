@@ -18,14 +18,28 @@
 //! scan visit only the occupied ones (about five of the 25), without a branch
 //! per cell.
 //!
-//! The grid stores rows only: positions and states are read from the particle
-//! columns of the ECS, through the [`Occupancy`] trait (a plain borrow in
-//! observers, a shared view of the columns in the systems' sweeps).
+//! **Several sizes** (MODEL.md "Particle sizes"). One occupant per cell still
+//! holds when the cells are sized from the smallest radius `r_min`: two
+//! centres in one cell would be closer than `2 r_min`, below every contact
+//! distance `r_i + r_j`. So a cell stays one word and a move two stores, and
+//! nothing depends on how many discs of which size crowd together (a slot
+//! count per cell would have to be derived from the size ratio and would
+//! waste memory on the common small-disc cells). What grows is the scan: a
+//! centre within `r_i + r_max <= 2 r_max` of a point lies within `k` cells of
+//! its cell for `k = ceil(2 r_max / s)`, so the overlap scan reads the `(2k +
+//! 1)^2` block (49 cells for a size ratio of 2), row by row, and compares each
+//! candidate with its own contact distance. One species is `k = 2`, the 5 x 5
+//! block read above with one fixed contact distance: the single-size scans
+//! are those of a one-size grid, chosen once per call by one predictable branch.
+//!
+//! The grid stores rows only: positions, states and species are read from
+//! the particle columns of the ECS, through the [`Occupancy`] trait (a plain
+//! borrow in observers, a shared view of the columns in the systems' sweeps).
 
 use bevy_ecs::prelude::Resource;
 use glam::DVec2;
 
-use crate::model::components::{ColourState, Position};
+use crate::model::components::{ColourState, Position, Species};
 
 /// An empty cell.
 pub const EMPTY: u32 = 0;
@@ -34,9 +48,13 @@ pub const EMPTY: u32 = 0;
 /// closer than `2 r_p (1 - OVERLAP_TOLERANCE)`, so touching discs are allowed.
 pub const OVERLAP_TOLERANCE: f64 = 1e-9;
 
-/// Cells of empty margin on each side of the covered square (the 5 x 5 block
-/// reaches two cells out).
-const MARGIN_CELLS: usize = 2;
+/// Most species a scene may have (their radii live in the grid's geometry,
+/// which is copied into every sweep).
+pub const MAX_SPECIES: usize = 8;
+
+/// Widest block a scan reads, cells (its rows are read as one bit field of
+/// at most 57 bits, the most a shifted 64-bit read of two words can hold).
+pub const MAX_BLOCK_CELLS: usize = 57;
 
 /// Margin kept off every clearance for rounding, um (distances are exact to
 /// about 1e-14 um; steps are 1e-3 um and more).
@@ -63,6 +81,17 @@ pub struct Scan {
     pub margin_um: f64,
 }
 
+/// A disc near a long move's path (see [`GridGeometry::gather_along`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Candidate {
+    /// Its centre, um.
+    pub position: DVec2,
+    /// The square of its contact distance with the moving disc, um^2.
+    pub contact_squared: f64,
+    /// Black or red.
+    pub pinned: bool,
+}
+
 /// Read access to the grid and the particle columns it indexes.
 pub trait Occupancy {
     /// The occupant of cell `cell`: its row plus one, or [`EMPTY`].
@@ -74,6 +103,12 @@ pub trait Occupancy {
     fn position(&self, row: u32) -> DVec2;
     /// State of the particle in `row`.
     fn state(&self, row: u32) -> ColourState;
+    /// Which of the cells `first..first + width` are occupied, as the low
+    /// `width` bits (`width` at most [`MAX_BLOCK_CELLS`]); for blocks of
+    /// several sizes.
+    fn row_bits(&self, first: usize, width: usize) -> u64;
+    /// Species index of the particle in `row` (0 with one species).
+    fn species(&self, row: u32) -> usize;
 }
 
 /// Bits `bit..bit + 5` of a bitmap of `u64` words (one spare word at the end,
@@ -91,6 +126,20 @@ pub fn five_bits_of(words: &[u64], bit: usize) -> u32 {
     (bits & 0x1f) as u32
 }
 
+/// Bits `bit..bit + width` of a bitmap of `u64` words (`width` at most
+/// [`MAX_BLOCK_CELLS`], one spare word at the end).
+#[inline]
+pub fn row_bits_of(words: &[u64], bit: usize, width: usize) -> u64 {
+    let (word, offset) = (bit / 64, bit % 64);
+    let low = words[word] >> offset;
+    let bits = if offset + width > 64 {
+        low | words[word + 1] << (64 - offset)
+    } else {
+        low
+    };
+    bits & ((1u64 << width) - 1)
+}
+
 /// Words of the occupancy bitmap of `cells` cells.
 fn bitmap_words(cells: usize) -> usize {
     cells.div_ceil(64) + 1
@@ -100,29 +149,110 @@ fn bitmap_words(cells: usize) -> usize {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GridGeometry {
     origin_um: DVec2,
+    /// The smallest radius, um.
     particle_radius_um: f64,
     side_um: f64,
     inverse_side: f64,
     cells_per_side: usize,
+    /// Contact distance of two smallest discs (of the one size), um.
     contact_um: f64,
     contact_squared: f64,
+    /// Radius of each species, um (unused entries 0).
+    radii_um: [f64; MAX_SPECIES],
+    /// Number of species (1: the fixed 5 x 5 scans).
+    species: usize,
+    /// The largest radius, um.
+    largest_radius_um: f64,
+    /// How many cells out from its centre a scan's block reaches: 2 for one
+    /// size, `ceil(2 r_max / s)` for several; also the empty margin.
+    block_half: usize,
 }
 
 impl GridGeometry {
     /// Cells covering the square `[-half_width_um, half_width_um]^2`, plus the
     /// margin, for discs of radius `particle_radius_um`.
     pub fn new(half_width_um: f64, particle_radius_um: f64) -> Self {
-        let side_um = Self::cell_side_for(particle_radius_um);
-        let cells_per_side = (2.0 * half_width_um / side_um).ceil() as usize + 2 * MARGIN_CELLS;
-        let contact_um = 2.0 * particle_radius_um * (1.0 - OVERLAP_TOLERANCE);
+        Self::with_sizes(half_width_um, &[particle_radius_um])
+    }
+
+    /// Cells covering the square `[-half_width_um, half_width_um]^2`, plus the
+    /// margin, for discs of the radii `radii_um` (one per species, at most
+    /// [`MAX_SPECIES`], each positive; validated scenes keep the block within
+    /// [`MAX_BLOCK_CELLS`]).
+    pub fn with_sizes(half_width_um: f64, radii_um: &[f64]) -> Self {
+        assert!((1..=MAX_SPECIES).contains(&radii_um.len()));
+        let smallest = radii_um.iter().copied().fold(f64::INFINITY, f64::min);
+        let largest = radii_um.iter().copied().fold(0.0, f64::max);
+        let side_um = Self::cell_side_for(smallest);
+        let block_half = Self::block_half_for(radii_um);
+        assert!(
+            2 * block_half < MAX_BLOCK_CELLS,
+            "size ratio too large for the grid"
+        );
+        let cells_per_side = (2.0 * half_width_um / side_um).ceil() as usize + 2 * block_half;
+        let contact_um = 2.0 * smallest * (1.0 - OVERLAP_TOLERANCE);
+        let mut radii = [0.0; MAX_SPECIES];
+        radii[..radii_um.len()].copy_from_slice(radii_um);
         Self {
-            origin_um: DVec2::splat(-half_width_um - MARGIN_CELLS as f64 * side_um),
-            particle_radius_um,
+            origin_um: DVec2::splat(-half_width_um - block_half as f64 * side_um),
+            particle_radius_um: smallest,
             side_um,
             inverse_side: 1.0 / side_um,
             cells_per_side,
             contact_um,
             contact_squared: contact_um * contact_um,
+            radii_um: radii,
+            species: radii_um.len(),
+            largest_radius_um: largest,
+            block_half,
+        }
+    }
+
+    /// How many cells out a scan reads for discs of radii `radii_um`: 2 for
+    /// one size (a cell three away is more than `2 s > 2 r_p` away), else the
+    /// smallest `k` with `k s >= 2 r_max` (a cell `k + 1` away is more than
+    /// `k s` away), at least 2.
+    pub fn block_half_for(radii_um: &[f64]) -> usize {
+        if radii_um.len() <= 1 {
+            return 2;
+        }
+        let smallest = radii_um.iter().copied().fold(f64::INFINITY, f64::min);
+        let largest = radii_um.iter().copied().fold(0.0, f64::max);
+        let cells = (2.0 * largest / Self::cell_side_for(smallest)).ceil();
+        (cells.min(MAX_BLOCK_CELLS as f64) as usize).max(2)
+    }
+
+    /// Whether the discs have several sizes.
+    #[inline]
+    pub fn sized(&self) -> bool {
+        self.species > 1
+    }
+
+    /// Radius of species `species`, um.
+    #[inline]
+    pub fn radius_of(&self, species: usize) -> f64 {
+        self.radii_um[species]
+    }
+
+    /// The largest radius, um.
+    pub fn largest_radius_um(&self) -> f64 {
+        self.largest_radius_um
+    }
+
+    /// The smallest centre distance of discs of radii `a_um` and `b_um` that
+    /// is not an overlap, um.
+    #[inline]
+    pub fn contact_of_radii(a_um: f64, b_um: f64) -> f64 {
+        (a_um + b_um) * (1.0 - OVERLAP_TOLERANCE)
+    }
+
+    /// The contact distance of the particles in rows `a` and `b`, um.
+    #[inline]
+    pub fn contact_between(&self, o: &impl Occupancy, a: u32, b: u32) -> f64 {
+        if self.sized() {
+            Self::contact_of_radii(self.radii_um[o.species(a)], self.radii_um[o.species(b)])
+        } else {
+            self.contact_um
         }
     }
 
@@ -154,18 +284,21 @@ impl GridGeometry {
     }
 
     /// How far (along each axis) the overlap scan of a trial position reads,
-    /// um: its 5 x 5 block lies within three cells of the point.
+    /// um: its block (5 x 5 for one size) lies within `block_half + 1` cells
+    /// of the point.
     pub fn block_reach_um(&self) -> f64 {
-        Self::block_reach_for(self.side_um)
+        (self.block_half + 1) as f64 * self.side_um
     }
 
-    /// The largest margin a certificate may promise, um: `r_p`, so that a
-    /// capillary landing can break only certificates within `4 r_p` of it.
+    /// The largest margin a certificate may promise, um: `r_min` (`r_p` for
+    /// one size), so that a capillary landing can break only certificates
+    /// within `2 r_max + 2 r_min` of it (`4 r_p`).
     pub fn certificate_cap_um(&self) -> f64 {
         self.particle_radius_um
     }
 
-    /// The smallest centre distance that is not an overlap, um.
+    /// The smallest centre distance that is not an overlap of two smallest
+    /// discs, um (of any two, for one size).
     pub fn contact_um(&self) -> f64 {
         self.contact_um
     }
@@ -178,13 +311,13 @@ impl GridGeometry {
         (c.x.clamp(0.0, max) as usize, c.y.clamp(0.0, max) as usize)
     }
 
-    /// Cell coordinates clamped two cells inside the border, so that the 5 x 5
-    /// block around them always exists. The border cells are the empty margin,
-    /// so the block still covers every disc that can overlap the point.
+    /// Cell coordinates clamped `block_half` cells inside the border, so that
+    /// the block around them always exists. The border cells are the empty
+    /// margin, so the block still covers every disc that can overlap the point.
     #[inline]
     fn inner_coords(&self, p: DVec2) -> (usize, usize) {
-        let lo = MARGIN_CELLS as f64;
-        let hi = (self.cells_per_side - 1 - MARGIN_CELLS) as f64;
+        let lo = self.block_half as f64;
+        let hi = (self.cells_per_side - 1 - self.block_half) as f64;
         let c = (p - self.origin_um) * self.inverse_side;
         (c.x.clamp(lo, hi) as usize, c.y.clamp(lo, hi) as usize)
     }
@@ -228,6 +361,10 @@ impl GridGeometry {
         ignored: u32,
         trial: DVec2,
     ) -> Option<Blocker> {
+        if self.sized() {
+            let own_radius = self.radii_um[o.species(own)];
+            return self.sized_blocker(o, own_radius, (own, ignored), trial);
+        }
         let (first, mut mask, _) = self.block(o, trial);
         let (own, ignored) = (own.wrapping_add(1), ignored.wrapping_add(1));
         let mut found = None;
@@ -256,6 +393,9 @@ impl GridGeometry {
     /// certificate (see `crate::model::clearance`).
     #[inline]
     pub fn scan(&self, o: &impl Occupancy, row: u32, trial: DVec2, cap_um: f64) -> Scan {
+        if self.sized() {
+            return self.sized_scan(o, row, trial, cap_um);
+        }
         let (first, mut mask, (cx, cy)) = self.block(o, trial);
         let own = row.wrapping_add(1);
         let mut blocker = None;
@@ -304,20 +444,133 @@ impl GridGeometry {
         }
     }
 
+    /// The first (lowest, left) cell of the `(2k + 1)^2` block around `trial`
+    /// (`k = block_half`) and the cell coordinates of its centre.
+    #[inline]
+    fn wide_block(&self, trial: DVec2) -> (usize, (usize, usize)) {
+        let (cx, cy) = self.inner_coords(trial);
+        let k = self.block_half;
+        ((cy - k) * self.cells_per_side + cx - k, (cx, cy))
+    }
+
+    /// Calls `visit(slot, cell)` for every occupied cell of the wide block
+    /// whose first cell is `first`; stops when `visit` returns `false`.
+    #[inline]
+    fn visit_wide_block(
+        &self,
+        o: &impl Occupancy,
+        first: usize,
+        mut visit: impl FnMut(u32) -> bool,
+    ) {
+        let width = 2 * self.block_half + 1;
+        for dy in 0..width {
+            let row_first = first + dy * self.cells_per_side;
+            let mut bits = o.row_bits(row_first, width);
+            while bits != 0 {
+                let b = bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                if !visit(o.occupant(row_first + b)) {
+                    return;
+                }
+            }
+        }
+    }
+
+    /// [`blocker`](Self::blocker) with several sizes, for a disc of radius
+    /// `own_radius_um`: every disc of the wide block against its own contact
+    /// distance.
+    fn sized_blocker(
+        &self,
+        o: &impl Occupancy,
+        own_radius_um: f64,
+        (own, ignored): (u32, u32),
+        trial: DVec2,
+    ) -> Option<Blocker> {
+        let (own, ignored) = (own.wrapping_add(1), ignored.wrapping_add(1));
+        let mut found = None;
+        let (first, _) = self.wide_block(trial);
+        self.visit_wide_block(o, first, |slot| {
+            if slot == own || slot == ignored {
+                return true;
+            }
+            let other = slot - 1;
+            let contact = Self::contact_of_radii(own_radius_um, self.radii_um[o.species(other)]);
+            if (o.position(other) - trial).length_squared() < contact * contact {
+                if o.state(other).is_pinned() {
+                    found = Some(Blocker::Pinned);
+                    return false;
+                }
+                found = Some(Blocker::Free);
+            }
+            true
+        });
+        found
+    }
+
+    /// [`scan`](Self::scan) with several sizes: the nearest other disc is the
+    /// one with the smallest gap (centre distance less their contact
+    /// distance), and the margin is the second smallest gap, or the gap a
+    /// largest disc just beyond the block would leave.
+    fn sized_scan(&self, o: &impl Occupancy, row: u32, trial: DVec2, cap_um: f64) -> Scan {
+        let own_radius = self.radii_um[o.species(row)];
+        let own = row.wrapping_add(1);
+        let mut blocker = None;
+        let (mut nearest, mut nearest_gap, mut second_gap) = (EMPTY, f64::INFINITY, f64::INFINITY);
+        let (first, (cx, cy)) = self.wide_block(trial);
+        self.visit_wide_block(o, first, |slot| {
+            if slot == own {
+                return true;
+            }
+            let other = slot - 1;
+            let contact = Self::contact_of_radii(own_radius, self.radii_um[o.species(other)]);
+            let d2 = (o.position(other) - trial).length_squared();
+            if d2 < contact * contact && blocker != Some(Blocker::Pinned) {
+                blocker = Some(if o.state(other).is_pinned() {
+                    Blocker::Pinned
+                } else {
+                    Blocker::Free
+                });
+            }
+            let gap = d2.sqrt() - contact;
+            if gap < nearest_gap {
+                (second_gap, nearest_gap, nearest) = (nearest_gap, gap, slot);
+            } else if gap < second_gap {
+                second_gap = gap;
+            }
+            true
+        });
+        let k = self.block_half;
+        let lo = self.origin_um + DVec2::new((cx - k) as f64, (cy - k) as f64) * self.side_um;
+        let hi = lo + DVec2::splat((2 * k + 1) as f64 * self.side_um);
+        let to_edge = (trial - lo).min(hi - trial).min_element();
+        let beyond_gap = to_edge - Self::contact_of_radii(own_radius, self.largest_radius_um);
+        Scan {
+            blocker,
+            nearest: (nearest != EMPTY).then(|| nearest - 1),
+            margin_um: (second_gap.min(beyond_gap) - CLEARANCE_SAFETY_UM).clamp(0.0, cap_um),
+        }
+    }
+
     /// The discs (other than row `own`) that could overlap a disc anywhere on
     /// the segment from `from` to `to`: those in the cells of the segment's
-    /// bounding box widened by the contact distance, written into `out` as
-    /// `(position, pinned)`. Returns how many, or `None` when the box is too
-    /// wide for one word of the bitmap or they do not fit in `out` (then test
-    /// each point with [`blocker`](Self::blocker)).
+    /// bounding box widened by the largest contact distance, written into
+    /// `out` as `(position, squared contact distance with own, pinned)`.
+    /// Returns how many, or `None` when the box is too wide for one word of
+    /// the bitmap or they do not fit in `out` (then test each point with
+    /// [`blocker`](Self::blocker)).
     pub fn gather_along(
         &self,
         o: &impl Occupancy,
         own: u32,
         (from, to): (DVec2, DVec2),
-        out: &mut [(DVec2, bool)],
+        out: &mut [Candidate],
     ) -> Option<usize> {
-        let widen = DVec2::splat(self.contact_um);
+        let own_radius = self.radii_um[o.species(own)];
+        let widen = if self.sized() {
+            DVec2::splat(Self::contact_of_radii(own_radius, self.largest_radius_um))
+        } else {
+            DVec2::splat(self.contact_um)
+        };
         let (lo_x, lo_y) = self.coords(from.min(to) - widen);
         let (hi_x, hi_y) = self.coords(from.max(to) + widen);
         let width = hi_x - lo_x + 1;
@@ -343,7 +596,18 @@ impl GridGeometry {
                     if count == out.len() {
                         return None;
                     }
-                    out[count] = (o.position(slot - 1), o.state(slot - 1).is_pinned());
+                    let contact_squared = if self.sized() {
+                        let c =
+                            Self::contact_of_radii(own_radius, self.radii_um[o.species(slot - 1)]);
+                        c * c
+                    } else {
+                        self.contact_squared
+                    };
+                    out[count] = Candidate {
+                        position: o.position(slot - 1),
+                        contact_squared,
+                        pinned: o.state(slot - 1).is_pinned(),
+                    };
                     count += 1;
                 }
                 x += 5;
@@ -355,11 +619,11 @@ impl GridGeometry {
     /// What of `candidates` (from [`gather_along`](Self::gather_along))
     /// overlaps a disc at `trial`: like [`blocker`](Self::blocker).
     #[inline]
-    pub fn blocker_among(&self, candidates: &[(DVec2, bool)], trial: DVec2) -> Option<Blocker> {
+    pub fn blocker_among(&self, candidates: &[Candidate], trial: DVec2) -> Option<Blocker> {
         let mut found = None;
-        for &(p, pinned) in candidates {
-            if (p - trial).length_squared() < self.contact_squared {
-                if pinned {
+        for c in candidates {
+            if (c.position - trial).length_squared() < c.contact_squared {
+                if c.pinned {
                     return Some(Blocker::Pinned);
                 }
                 found = Some(Blocker::Free);
@@ -471,7 +735,17 @@ pub struct CellGrid {
 impl CellGrid {
     /// An empty grid covering `[-half_width_um, half_width_um]^2` plus the margin.
     pub fn new(half_width_um: f64, particle_radius_um: f64) -> Self {
-        let geometry = GridGeometry::new(half_width_um, particle_radius_um);
+        Self::with_sizes(half_width_um, &[particle_radius_um])
+    }
+
+    /// An empty grid for discs of the radii `radii_um`, one per species (see
+    /// [`GridGeometry::with_sizes`]).
+    pub fn with_sizes(half_width_um: f64, radii_um: &[f64]) -> Self {
+        Self::from_geometry(GridGeometry::with_sizes(half_width_um, radii_um))
+    }
+
+    /// An empty grid of the geometry `geometry`.
+    pub fn from_geometry(geometry: GridGeometry) -> Self {
         let n = geometry.cells_per_side;
         Self {
             geometry,
@@ -518,30 +792,46 @@ impl CellGrid {
         self.bits.fill(0);
     }
 
-    /// Whether a disc at `trial` would overlap one of the particles placed so
-    /// far (the rows of `placed`, all in the grid), whatever their states.
-    pub fn overlaps_placed(&self, placed: &[Position], trial: DVec2) -> bool {
+    /// Whether a disc of species `species` at `trial` would overlap one of
+    /// the particles placed so far (the rows of `placed`, of the species
+    /// `placed_species`, empty for one species; all in the grid), whatever
+    /// their states.
+    pub fn overlaps_placed(
+        &self,
+        (placed, placed_species): (&[Position], &[Species]),
+        trial: DVec2,
+        species: usize,
+    ) -> bool {
         let view = Placed {
             cells: &self.cells,
             bits: &self.bits,
             positions: placed,
+            species: placed_species,
         };
-        self.geometry
-            .blocker(&view, u32::MAX, u32::MAX, trial)
-            .is_some()
+        let g = &self.geometry;
+        if g.sized() {
+            let own = (u32::MAX, u32::MAX);
+            g.sized_blocker(&view, g.radius_of(species), own, trial)
+                .is_some()
+        } else {
+            g.blocker(&view, u32::MAX, u32::MAX, trial).is_some()
+        }
     }
 
-    /// A read view of the grid over the particle columns.
+    /// A read view of the grid over the particle columns (`species` empty
+    /// for one species).
     pub fn view<'a>(
         &'a self,
         positions: &'a [Position],
         states: &'a [ColourState],
+        species: &'a [Species],
     ) -> GridView<'a> {
         GridView {
             cells: &self.cells,
             bits: &self.bits,
             positions,
             states,
+            species,
         }
     }
 
@@ -581,6 +871,13 @@ pub struct GridView<'a> {
     bits: &'a [u64],
     positions: &'a [Position],
     states: &'a [ColourState],
+    species: &'a [Species],
+}
+
+/// The species of `row` in a column that is empty for one species.
+#[inline]
+fn species_in(column: &[Species], row: u32) -> usize {
+    column.get(row as usize).map_or(0, |s| s.0 as usize)
 }
 
 impl Occupancy for GridView<'_> {
@@ -600,6 +897,14 @@ impl Occupancy for GridView<'_> {
     fn state(&self, row: u32) -> ColourState {
         self.states[row as usize]
     }
+    #[inline]
+    fn row_bits(&self, first: usize, width: usize) -> u64 {
+        row_bits_of(self.bits, first, width)
+    }
+    #[inline]
+    fn species(&self, row: u32) -> usize {
+        species_in(self.species, row)
+    }
 }
 
 /// The grid over the positions placed so far (states do not matter there).
@@ -607,6 +912,7 @@ struct Placed<'a> {
     cells: &'a [u32],
     bits: &'a [u64],
     positions: &'a [Position],
+    species: &'a [Species],
 }
 
 impl Occupancy for Placed<'_> {
@@ -621,6 +927,12 @@ impl Occupancy for Placed<'_> {
     }
     fn state(&self, _row: u32) -> ColourState {
         ColourState::Green
+    }
+    fn row_bits(&self, first: usize, width: usize) -> u64 {
+        row_bits_of(self.bits, first, width)
+    }
+    fn species(&self, row: u32) -> usize {
+        species_in(self.species, row)
     }
 }
 
@@ -646,7 +958,7 @@ mod tests {
     #[test]
     fn touching_is_allowed_overlap_is_not() {
         let (grid, p, s) = grid_with(&[(0.0, 0.0, ColourState::Green)]);
-        let (g, v) = (grid.geometry(), grid.view(&p, &s));
+        let (g, v) = (grid.geometry(), grid.view(&p, &s, &[]));
         assert_eq!(g.blocker(&v, 99, 99, DVec2::new(1.0, 0.0)), None);
         assert_eq!(
             g.blocker(&v, 99, 99, DVec2::new(0.999, 0.0)),
@@ -673,7 +985,7 @@ mod tests {
     fn pinned_blocker_wins_over_free_one() {
         let (grid, p, s) =
             grid_with(&[(0.0, 0.0, ColourState::Green), (1.6, 0.0, ColourState::Red)]);
-        let (g, v) = (grid.geometry(), grid.view(&p, &s));
+        let (g, v) = (grid.geometry(), grid.view(&p, &s, &[]));
         assert_eq!(
             g.blocker(&v, 99, 99, DVec2::new(0.8, 0.0)),
             Some(Blocker::Pinned)
@@ -696,7 +1008,7 @@ mod tests {
             (0.0, 4.0, ColourState::Red),
             (0.0, -4.0, ColourState::Red),
         ]);
-        let (g, v) = (grid.geometry(), grid.view(&p, &s));
+        let (g, v) = (grid.geometry(), grid.view(&p, &s, &[]));
         let pinned = |s: ColourState| s.is_pinned();
         assert_eq!(
             g.nearest_within(&v, 0, DVec2::ZERO, 5.0, pinned),
@@ -717,5 +1029,145 @@ mod tests {
         p[0].0 = DVec2::new(5.0, -3.0);
         assert!(grid.insert(0, p[0].0));
         assert!(grid.consistency_error(&p).unwrap().contains("left behind"));
+    }
+
+    /// A grid of 0.25 um and 0.5 um discs with the given `(x, y, state,
+    /// species)` particles.
+    fn sized_grid_with(
+        points: &[(f64, f64, ColourState, u8)],
+    ) -> (CellGrid, Vec<Position>, Vec<ColourState>, Vec<Species>) {
+        let mut grid = CellGrid::with_sizes(10.0, &[0.25, 0.5]);
+        let positions: Vec<Position> = points
+            .iter()
+            .map(|&(x, y, _, _)| Position(DVec2::new(x, y)))
+            .collect();
+        let states = points.iter().map(|p| p.2).collect();
+        let species = points.iter().map(|p| Species(p.3)).collect();
+        for (row, p) in positions.iter().enumerate() {
+            assert!(grid.insert(row as u32, p.0));
+        }
+        (grid, positions, states, species)
+    }
+
+    #[test]
+    fn sized_grids_scan_a_block_reaching_the_largest_contact() {
+        // Cells of sqrt(2) 0.25 um; two large discs touch at 1.0 um = 2.83
+        // cells, so the block reaches three cells out (7 x 7).
+        assert_eq!(GridGeometry::block_half_for(&[0.25, 0.5]), 3);
+        assert_eq!(GridGeometry::block_half_for(&[0.35]), 2);
+        let g = GridGeometry::with_sizes(10.0, &[0.25, 0.5]);
+        assert!(g.sized());
+        assert!((g.block_reach_um() - 4.0 * g.side_um()).abs() < 1e-15);
+        assert!(!GridGeometry::new(10.0, 0.35).sized());
+    }
+
+    #[test]
+    fn each_pair_overlaps_below_its_own_contact_distance() {
+        // Row 0 small, row 1 large, both at the origin's neighbourhood in turn.
+        for (other_species, other_radius) in [(0u8, 0.25), (1u8, 0.5)] {
+            let (grid, p, s, sp) =
+                sized_grid_with(&[(0.0, 0.0, ColourState::Green, other_species)]);
+            let (g, v) = (grid.geometry(), grid.view(&p, &s, &sp));
+            for (own_species, own_radius) in [(0usize, 0.25), (1usize, 0.5)] {
+                let contact = other_radius + own_radius;
+                for k in 0..64 {
+                    let a = k as f64 * std::f64::consts::TAU / 64.0;
+                    let unit = DVec2::new(a.cos(), a.sin());
+                    let blocker = |d: f64| {
+                        g.sized_blocker(
+                            &v,
+                            g.radius_of(own_species),
+                            (u32::MAX, u32::MAX),
+                            unit * d,
+                        )
+                    };
+                    assert_eq!(
+                        blocker(contact * 0.999_999),
+                        Some(Blocker::Free),
+                        "angle {a}"
+                    );
+                    assert_eq!(blocker(contact * 1.000_001), None, "angle {a}");
+                }
+                // Placement asks the same question.
+                let placed = (&p[..], &sp[..]);
+                assert!(grid.overlaps_placed(
+                    placed,
+                    DVec2::new(contact * 0.999, 0.0),
+                    own_species
+                ));
+                assert!(!grid.overlaps_placed(
+                    placed,
+                    DVec2::new(contact * 1.001, 0.0),
+                    own_species
+                ));
+            }
+        }
+    }
+
+    #[test]
+    fn a_sized_scan_agrees_with_brute_force() {
+        // Random non-overlapping mixtures: the scan's blocker, nearest disc
+        // (smallest gap) and margin against every pair computed directly.
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand::rngs::StdRng::seed_from_u64(7);
+        for round in 0..200 {
+            let mut points: Vec<(f64, f64, ColourState, u8)> = Vec::new();
+            let radius = |s: u8| if s == 0 { 0.25 } else { 0.5 };
+            while points.len() < 40 {
+                let (x, y): (f64, f64) = (rng.random_range(-3.0..3.0), rng.random_range(-3.0..3.0));
+                let s = rng.random_range(0..2u8);
+                let state = if rng.random_range(0..3) == 0 {
+                    ColourState::Red
+                } else {
+                    ColourState::Green
+                };
+                let free = points.iter().all(|q| {
+                    (DVec2::new(q.0, q.1) - DVec2::new(x, y)).length() >= radius(q.3) + radius(s)
+                });
+                if free {
+                    points.push((x, y, state, s));
+                }
+            }
+            let (grid, p, st, sp) = sized_grid_with(&points);
+            let (g, v) = (grid.geometry(), grid.view(&p, &st, &sp));
+            let row = 0u32;
+            let trial =
+                p[0].0 + DVec2::new(rng.random_range(-0.3..0.3), rng.random_range(-0.3..0.3));
+            let scan = g.scan(&v, row, trial, 10.0);
+            let own = radius(points[0].3);
+            let mut gaps: Vec<(f64, u32)> = (1..points.len())
+                .map(|j| {
+                    let c = (own + radius(points[j].3)) * (1.0 - OVERLAP_TOLERANCE);
+                    ((p[j].0 - trial).length() - c, j as u32)
+                })
+                .collect();
+            gaps.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let overlapping: Vec<_> = gaps.iter().filter(|g| g.0 < 0.0).collect();
+            let expected_blocker = if overlapping.iter().any(|g| st[g.1 as usize].is_pinned()) {
+                Some(Blocker::Pinned)
+            } else if overlapping.is_empty() {
+                None
+            } else {
+                Some(Blocker::Free)
+            };
+            assert_eq!(scan.blocker, expected_blocker, "round {round}");
+            assert_eq!(
+                g.blocker(&v, row, row, trial),
+                expected_blocker,
+                "round {round}"
+            );
+            // The nearest (when in the block) is the smallest gap; the margin
+            // never exceeds the second smallest gap.
+            let in_block = |j: u32| (p[j as usize].0 - trial).length() < 3.0 * g.side_um();
+            if in_block(gaps[0].1) {
+                assert_eq!(scan.nearest, Some(gaps[0].1), "round {round}");
+            }
+            assert!(
+                scan.margin_um <= gaps[1].0.max(0.0) + 1e-12,
+                "round {round}: margin {} beyond gap {}",
+                scan.margin_um,
+                gaps[1].0
+            );
+        }
     }
 }

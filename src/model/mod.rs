@@ -10,4 +10,5 @@ pub mod flow;
 pub mod grid;
 pub mod physics;
 pub mod resources;
+pub mod species;
 pub mod stream;

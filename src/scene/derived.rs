@@ -25,15 +25,39 @@ pub struct Derived {
     pub rsa_capacity: u64,
 }
 
+/// The estimated RSA capacity of a drop of several species, in particles of
+/// its composition: the jamming fraction of the smallest species' disc
+/// `r <= R_f,i(0)` (the largest species' one), over the mean disc area.
+fn mixed_capacity(scene: &Scene, theta0: f64) -> u64 {
+    let kinds = scene.particles.kinds();
+    let disc = kinds
+        .iter()
+        .filter_map(|k| {
+            physics::initial_fixing_radius(scene.droplet.contact_radius_um, k.radius_um, theta0)
+        })
+        .fold(f64::INFINITY, f64::min);
+    let total: f64 = kinds.iter().map(|k| k.count as f64).sum();
+    let mean_square: f64 = kinds
+        .iter()
+        .map(|k| k.count as f64 * k.radius_um * k.radius_um)
+        .sum::<f64>()
+        / total.max(1.0);
+    (RSA_JAMMING_FRACTION * disc * disc / mean_square).floor() as u64
+}
+
 /// Derives the resources' numbers from a validated scene.
 pub fn derive(scene: &Scene) -> Derived {
     let theta0 = scene.droplet.contact_angle_deg.to_radians();
-    let rp = scene.particles.radius_um;
+    let rp = scene.particles.radius_um();
     let rf0 = physics::initial_fixing_radius(scene.droplet.contact_radius_um, rp, theta0)
         .expect("validated scenes have a real R_f(0)");
     let placement = rf0 - rp;
     // Discs may reach r_p beyond the centres' disc; count that area too.
-    let capacity = (RSA_JAMMING_FRACTION * (placement + rp).powi(2) / (rp * rp)).floor() as u64;
+    let capacity = if scene.particles.several() {
+        mixed_capacity(scene, theta0)
+    } else {
+        (RSA_JAMMING_FRACTION * (placement + rp).powi(2) / (rp * rp)).floor() as u64
+    };
     let diffusion_step_um = match (&scene.diffusion, scene.effects.diffusion) {
         (Some(d), true) => {
             (d.step.msd_factor() * d.diffusivity_um2_per_s * scene.time_step_s).sqrt()

@@ -230,7 +230,7 @@ pub fn describe(scene: &Scene) -> String {
         "{:<10} effects {:<3} N_p {:>7}  R {:>6} um  theta0 {:>4} deg  t_max {:>5} s  dt {:>7} s  {} repeats",
         scene.name,
         if effects.is_empty() { "-" } else { &effects },
-        scene.particles.count,
+        scene.particles.total_count(),
         scene.droplet.contact_radius_um,
         scene.droplet.contact_angle_deg,
         scene.droplet.drying_time_s,

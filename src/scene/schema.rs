@@ -133,13 +133,121 @@ pub struct DropletSpec {
 }
 
 /// The particles.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+/// Either one size, `(count, radius_um)`, or a list of `species` (MODEL.md
+/// "Particle sizes"); exactly one of the two forms.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ParticleSpec {
-    /// Number of particles `N_p`, at least 1 (paper: 9000).
+    /// Number of particles `N_p`, at least 1 (paper: 9000); one size only.
+    #[serde(default, skip_serializing_if = "is_zero_count")]
     pub count: u32,
-    /// Disc radius `r_p`, um (paper: 0.35).
+    /// Disc radius `r_p`, um (paper: 0.35); one size only.
+    #[serde(default, skip_serializing_if = "is_zero_radius")]
     pub radius_um: f64,
+    /// The species of a polydisperse drop, 1 to 8 of them (beyond the paper).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub species: Vec<SpeciesSpec>,
+}
+
+/// One species of a polydisperse drop.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpeciesSpec {
+    /// Short name, for the outputs' columns and legends.
+    pub name: String,
+    /// How many particles of it, at least 1.
+    pub count: u32,
+    /// Disc radius, um.
+    pub radius_um: f64,
+    /// Its diffusivity, um^2/s; when absent, Stokes-Einstein from the
+    /// scene's `diffusion.diffusivity_um2_per_s` (the first species'):
+    /// `D r_1 / r_i`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub diffusivity_um2_per_s: Option<f64>,
+}
+
+fn is_zero_count(count: &u32) -> bool {
+    *count == 0
+}
+
+fn is_zero_radius(radius: &f64) -> bool {
+    *radius == 0.0
+}
+
+/// The particles of one species as the simulation sees them (the single-size
+/// form is one species named "particles").
+#[derive(Debug, Clone, PartialEq)]
+pub struct Kind {
+    /// Its name.
+    pub name: String,
+    /// How many.
+    pub count: u32,
+    /// Radius, um.
+    pub radius_um: f64,
+    /// Its own diffusivity, um^2/s, if the scene sets one.
+    pub diffusivity_um2_per_s: Option<f64>,
+}
+
+impl ParticleSpec {
+    /// The species, in the scene's order: one for the single-size form.
+    pub fn kinds(&self) -> Vec<Kind> {
+        if self.species.is_empty() {
+            return vec![Kind {
+                name: "particles".into(),
+                count: self.count,
+                radius_um: self.radius_um,
+                diffusivity_um2_per_s: None,
+            }];
+        }
+        self.species
+            .iter()
+            .map(|s| Kind {
+                name: s.name.clone(),
+                count: s.count,
+                radius_um: s.radius_um,
+                diffusivity_um2_per_s: s.diffusivity_um2_per_s,
+            })
+            .collect()
+    }
+
+    /// Whether the drop has several species (then each particle carries a
+    /// [`Species`](crate::model::components::Species) component).
+    pub fn several(&self) -> bool {
+        self.species.len() > 1
+    }
+
+    /// Number of particles `N_p`, of every species.
+    pub fn total_count(&self) -> u32 {
+        if self.species.is_empty() {
+            self.count
+        } else {
+            self.species
+                .iter()
+                .map(|s| s.count)
+                .fold(0u32, u32::saturating_add)
+        }
+    }
+
+    /// The reference radius `r_p`, um: the one size, or the first species'
+    /// (the unit of the outputs' ring widths and of `max_substep_rp`).
+    pub fn radius_um(&self) -> f64 {
+        self.species.first().map_or(self.radius_um, |s| s.radius_um)
+    }
+
+    /// The radius of every species, um, in order.
+    pub fn radii_um(&self) -> Vec<f64> {
+        self.kinds().iter().map(|k| k.radius_um).collect()
+    }
+
+    /// The smallest radius, um.
+    pub fn smallest_radius_um(&self) -> f64 {
+        self.radii_um().into_iter().fold(f64::INFINITY, f64::min)
+    }
+
+    /// The largest radius, um.
+    pub fn largest_radius_um(&self) -> f64 {
+        self.radii_um().into_iter().fold(0.0, f64::max)
+    }
 }
 
 /// Effects to enable; a disabled effect's system is not in the schedule.

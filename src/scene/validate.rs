@@ -98,15 +98,26 @@ pub(super) fn validate(scene: &Scene, origin: &str, source: &str) -> Checked {
 /// more particles than that can be placed.
 fn fits_by_placement(c: &Checker, scene: &Scene) -> Checked {
     let d = super::derived::derive(scene);
-    if scene.particles.count as u64 <= d.rsa_capacity {
+    if scene.particles.total_count() as u64 <= d.rsa_capacity {
         return Ok(());
+    }
+    if scene.particles.several() {
+        return c.fail(
+            "particles.species",
+            format!(
+                "{} particles in all; random sequential addition places at most about {} discs of this \
+                 mixture in the droplet: lower the species' counts in proportion, or enlarge the droplet",
+                scene.particles.total_count(),
+                d.rsa_capacity
+            ),
+        );
     }
     c.fail(
         "particles.count",
         format!(
             "is {}; random sequential addition places at most about {} non-overlapping discs with \
              centres in r <= R_f(0) - r_p = {} um: lower particles.count to {} or fewer, or enlarge the droplet",
-            scene.particles.count,
+            scene.particles.total_count(),
             d.rsa_capacity,
             show_number((d.placement_radius_um * 1e3).round() / 1e3),
             d.rsa_capacity
@@ -209,6 +220,17 @@ fn flux_profile(c: &Checker, flux: &[(f64, f64)]) -> Checked {
 }
 
 fn particles(c: &Checker, p: &ParticleSpec) -> Checked {
+    if !p.species.is_empty() {
+        return species(c, p);
+    }
+    if p.count == 0 && p.radius_um == 0.0 {
+        return c.fail(
+            "particles",
+            "has neither `count` and `radius_um` (one size) nor `species` (several): \
+             (count: 9000, radius_um: 0.35) or (species: [(name: \"small\", count: 6000, radius_um: 0.25), ...])"
+                .into(),
+        );
+    }
     if p.count == 0 {
         return c.fail(
             "particles.count",
@@ -228,6 +250,93 @@ fn particles(c: &Checker, p: &ParticleSpec) -> Checked {
         |v| (1e-4..=1e4).contains(&v),
         "in [1e-4, 1e4] um (colloids: paper 0.35)",
     )
+}
+
+/// The largest ratio of two species' radii: the overlap scan reads a block
+/// of `(2 ceil(2 sqrt(2) ratio) + 1)^2` cells (MODEL.md "Particle sizes").
+pub const MAX_SIZE_RATIO: f64 = 10.0;
+
+/// The species list: 1 to 8 species, each named (distinct names of letters,
+/// digits, `-`, `_`), counted and sized, no single-size fields beside it.
+fn species(c: &Checker, p: &ParticleSpec) -> Checked {
+    const FIELD: &str = "particles.species";
+    if p.count != 0 || p.radius_um != 0.0 {
+        return c.fail(
+            "particles",
+            "has both `species` and the single-size `count`/`radius_um`; give one form: \
+             the species list with each species' count and radius_um"
+                .into(),
+        );
+    }
+    c.count_in(
+        FIELD,
+        p.species.len() as u64,
+        (1, crate::model::grid::MAX_SPECIES as u64),
+        "species",
+    )?;
+    for (k, s) in p.species.iter().enumerate() {
+        let at = format!("species {} (\"{}\")", k + 1, sanitize(&s.name, 40));
+        let valid_name = !s.name.is_empty()
+            && s.name.len() <= 40
+            && s.name
+                .chars()
+                .all(|ch| ch.is_ascii_alphanumeric() || "-_".contains(ch));
+        if !valid_name {
+            return c.fail(
+                FIELD,
+                format!(
+                    "{at}: name must be 1 to 40 letters, digits, - or _ (it names output columns)"
+                ),
+            );
+        }
+        if p.species[..k].iter().any(|o| o.name == s.name) {
+            return c.fail(
+                FIELD,
+                format!("{at}: the name is used twice; names must differ"),
+            );
+        }
+        if s.count == 0 {
+            return c.fail(
+                FIELD,
+                format!("{at}: count is 0; each species needs at least 1 particle"),
+            );
+        }
+        if !(s.radius_um.is_finite() && (1e-4..=1e4).contains(&s.radius_um)) {
+            return c.fail(
+                FIELD,
+                format!(
+                    "{at}: radius_um is {}; must be a positive number of um in [1e-4, 1e4] (paper: 0.35)",
+                    show_number(s.radius_um)
+                ),
+            );
+        }
+        if let Some(d) = s.diffusivity_um2_per_s
+            && !(d.is_finite() && d > 0.0)
+        {
+            return c.fail(
+                FIELD,
+                format!(
+                    "{at}: diffusivity_um2_per_s is {}; must be a positive, finite number of um^2/s \
+                     (or left out: Stokes-Einstein from diffusion.diffusivity_um2_per_s)",
+                    show_number(d)
+                ),
+            );
+        }
+    }
+    let (small, large) = (p.smallest_radius_um(), p.largest_radius_um());
+    if large > MAX_SIZE_RATIO * small {
+        return c.fail(
+            FIELD,
+            format!(
+                "radii from {} to {} um differ by more than {MAX_SIZE_RATIO} times; \
+                 the cell list's scans grow as the square of the ratio: keep it at most {MAX_SIZE_RATIO}",
+                show_number(small),
+                show_number(large)
+            ),
+        );
+    }
+    let total: u64 = p.species.iter().map(|s| s.count as u64).sum();
+    c.count_in(FIELD, total, (1, MAX_PARTICLES), "particles in all")
 }
 
 fn time_step(c: &Checker, scene: &Scene) -> Checked {
@@ -306,7 +415,7 @@ fn capillary(c: &Checker, scene: &Scene) -> Checked {
             "is true but the scene has no `capillary: (reach_um: ..)` section".into(),
         );
     };
-    let contact = 2.0 * scene.particles.radius_um;
+    let contact = 2.0 * scene.particles.largest_radius_um();
     // No pair of discs in the drop is farther apart than its diameter.
     let diameter = 2.0 * scene.droplet.contact_radius_um;
     if spec.reach_um.is_finite() && spec.reach_um >= contact && spec.reach_um <= diameter {
@@ -423,22 +532,28 @@ fn materials(c: &Checker, m: &Materials) -> Checked {
 /// `R_f(0)` must be real and at least `2 r_p`: otherwise the droplet is too
 /// thin for its particles (MODEL.md "The fixing radius").
 fn fixing_radius(c: &Checker, scene: &Scene) -> Checked {
-    let (d, p) = (&scene.droplet, &scene.particles);
+    // The largest particles are held farthest in: theirs is the binding R_f(0).
+    let (d, rp) = (&scene.droplet, scene.particles.largest_radius_um());
     let theta0 = d.contact_angle_deg.to_radians();
-    let value = physics::initial_fixing_radius(d.contact_radius_um, p.radius_um, theta0);
-    if value.is_some_and(|rf0| rf0 >= 2.0 * p.radius_um) {
+    let value = physics::initial_fixing_radius(d.contact_radius_um, rp, theta0);
+    if value.is_some_and(|rf0| rf0 >= 2.0 * rp) {
         return Ok(());
     }
+    let field = if scene.particles.species.is_empty() {
+        "particles.radius_um"
+    } else {
+        "particles.species"
+    };
     let shown = value
         .map(|v| format!("{} um", show_number((v * 1e4).round() / 1e4)))
         .unwrap_or_else(|| "not real".into());
     c.fail(
-        "particles.radius_um",
+        field,
         format!(
             "the droplet is too thin for its particles: R_f(0) = sqrt(R^2 - 4 r_p R / theta0) is {shown}, \
              below 2 r_p = {} um; use smaller particles (r_p < R theta0 / 4 = {:.4} um roughly), \
              a larger droplet.contact_angle_deg or a larger droplet.contact_radius_um",
-            2.0 * p.radius_um,
+            2.0 * rp,
             d.contact_radius_um * theta0 / 4.0
         ),
     )

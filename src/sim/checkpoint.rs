@@ -31,7 +31,7 @@ use serde::{Deserialize, Serialize, de::DeserializeOwned};
 use crate::analysis::repeat::{FrontSample, RepeatOutput, Snapshot};
 use crate::io::trajectory::TrajectoryMark;
 use crate::model::clearance::Clearances;
-use crate::model::components::{ColourState, ParticleId, Position};
+use crate::model::components::{ColourState, ParticleId, Position, Species};
 use crate::model::domains::Domains;
 use crate::model::grid::CellGrid;
 use crate::model::resources::{
@@ -161,24 +161,39 @@ impl WorldState {
     }
 }
 
-/// Writes the saved rows into the world's rows, in order.
+/// Writes the saved rows into the world's rows, in order. A particle's
+/// species is not saved: it is fixed at placement, which the fresh world of
+/// the same seed repeated, so it follows the particle's id.
 fn write_rows(
     world: &mut World,
     ids: &[u32],
     positions: &[DVec2],
     states: &[ColourState],
 ) -> Result<(), String> {
-    let mut query = world.query::<(&mut ParticleId, &mut Position, &mut ColourState)>();
-    for (row, (mut id, mut position, mut state)) in query.iter_mut(world).enumerate() {
-        *id = ParticleId(ids[row]);
-        *position = Position(positions[row]);
-        *state = states[row];
-    }
     let mut seen = vec![false; ids.len()];
     for &id in ids {
         match seen.get_mut(id as usize) {
             Some(s) if !*s => *s = true,
             _ => return Err(format!("particle id {id} is out of range or repeated")),
+        }
+    }
+    let mut species_by_id = vec![Species(0); ids.len()];
+    let mut placed = world.query::<(&ParticleId, &Species)>();
+    for (id, species) in placed.iter(world) {
+        species_by_id[id.0 as usize] = *species;
+    }
+    let mut query = world.query::<(
+        &mut ParticleId,
+        &mut Position,
+        &mut ColourState,
+        Option<&mut Species>,
+    )>();
+    for (row, (mut id, mut position, mut state, species)) in query.iter_mut(world).enumerate() {
+        *id = ParticleId(ids[row]);
+        *position = Position(positions[row]);
+        *state = states[row];
+        if let Some(mut species) = species {
+            *species = species_by_id[ids[row] as usize];
         }
     }
     Ok(())

@@ -5,9 +5,8 @@
 //! would not fit in the machine's available memory, naming the field to change.
 
 use crate::model::domains::Domains;
-use crate::model::grid::GridGeometry;
 use crate::scene::{Scene, derive};
-use crate::sim::setup::static_halo_um;
+use crate::sim::setup::{grid_geometry, static_halo_um};
 
 /// Heap bytes of one particle in a world (measured, `BENCHMARKS.md`: 139 at
 /// 900k; a margin for the smaller worlds' fixed share).
@@ -66,7 +65,7 @@ fn estimated_ns_per_step(scene: &Scene) -> f64 {
         NS_PER_STEP_SIMPLE
     };
     if e.advection {
-        base * flow_cost_growth(scene.particles.count as f64)
+        base * flow_cost_growth(scene.particles.total_count() as f64)
     } else {
         base
     }
@@ -76,14 +75,12 @@ impl Preflight {
     /// The estimate for `scene` (a validated one).
     pub fn of(scene: &Scene) -> Self {
         let derived = derive(scene);
-        let d = derived.droplet;
-        let half_width = d.initial_fixing_radius_um + 2.0 * d.particle_radius_um;
-        let side = GridGeometry::cell_side_for(d.particle_radius_um);
-        let cells_per_side = (2.0 * half_width / side).ceil() + 4.0;
+        let grid = grid_geometry(scene, &derived);
+        let (side, cells_per_side) = (grid.side_um(), grid.cells_per_side() as f64);
         let cells = cells_per_side * cells_per_side;
-        let halo = static_halo_um(scene, &derived, side);
+        let halo = static_halo_um(scene, &derived, &grid);
         let per_side = Domains::per_side_for(cells_per_side, side, halo);
-        let n = scene.particles.count as f64;
+        let n = scene.particles.total_count() as f64;
         let o = &scene.outputs;
         let kept = n * BYTES_PER_KEPT_PARTICLE;
         let frames = o.animation_frames.unwrap_or(0) as f64
@@ -141,7 +138,7 @@ impl Preflight {
         let parts = [
             (
                 in_flight * self.cells * BYTES_PER_CELL,
-                "the grid covers the droplet in cells of about r_p: lower droplet.contact_radius_um or raise particles.radius_um",
+                "the grid covers the droplet in cells of about r_p: lower droplet.contact_radius_um or raise particles.radius_um()",
             ),
             (
                 in_flight * (self.world_bytes - self.cells * BYTES_PER_CELL),

@@ -81,7 +81,8 @@ fn run_repeats(
         pool.install(|| (0..scene.repeats).into_par_iter().map(one).collect());
     let results = results?;
     let wall_time_s = started.elapsed().as_secs_f64();
-    let particle_steps = scene.particles.count as f64 * total_ticks as f64 * scene.repeats as f64;
+    let particle_steps =
+        scene.particles.total_count() as f64 * total_ticks as f64 * scene.repeats as f64;
     let performance = Performance {
         wall_time_s,
         threads,

@@ -90,7 +90,7 @@ impl<'a> RepeatRun<'a> {
         let seed = repeat_seed(scene.seed, repeat);
         let mut sim = Simulation::new(scene, seed)?;
         if scene.outputs.trajectory.is_some() && folder.is_some() {
-            let capture = CaptureTicks(vec![u32::MAX; scene.particles.count as usize]);
+            let capture = CaptureTicks(vec![u32::MAX; scene.particles.total_count() as usize]);
             sim.world_mut().insert_resource(capture);
         }
         let observer = Observer::new(scene, derived.droplet, repeat, derived.total_ticks);

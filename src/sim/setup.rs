@@ -13,11 +13,12 @@ use bevy_ecs::system::RunSystemOnce;
 use crate::systems::sort_rows_by_domain::{RenumberParams, RowOrder, renumber};
 
 use crate::model::clearance::Clearances;
-use crate::model::components::{ColourState, ParticleId, Position};
+use crate::model::components::{ColourState, ParticleId, Position, Species};
 use crate::model::domains::Domains;
 use crate::model::grid::{CellGrid, GridGeometry};
 use crate::model::physics;
 use crate::model::resources::*;
+use crate::model::species::SpeciesTable;
 use crate::scene::{Derived, Scene, derive};
 
 /// Consecutive rejected placement attempts after which placement gives up.
@@ -60,15 +61,78 @@ impl std::error::Error for SetupError {}
 /// whatever the tick, um: a capillary jump's reach and landing, or one
 /// diffusion step plus the overlap scan's block. The domains are sized for
 /// it (advection's reach depends on the tick and is checked at each sweep).
-pub(crate) fn static_halo_um(scene: &Scene, derived: &Derived, cell_um: f64) -> f64 {
-    let contact = 2.0 * scene.particles.radius_um;
+pub(crate) fn static_halo_um(scene: &Scene, derived: &Derived, grid: &GridGeometry) -> f64 {
     let capillary = match (scene.effects.capillary_attraction, scene.capillary) {
-        (true, Some(c)) => {
-            crate::systems::attract_capillary::capillary_halo_um(c.reach_um, contact, cell_um)
+        (true, Some(c)) => crate::systems::attract_capillary::capillary_halo_um(c.reach_um, grid),
+        _ => 0.0,
+    };
+    let step = species_table(scene, derived).map_or(derived.diffusion_step_um, |t| {
+        t.diffusion_step_um.iter().copied().fold(0.0, f64::max)
+    });
+    capillary.max(step + grid.block_reach_um())
+}
+
+/// The cell grid's geometry for a scene: cells from the smallest radius,
+/// covering every centre (each stays within `R_f,i(0) + r_i` of the axis,
+/// MODEL.md) with a margin of the largest radius.
+pub(crate) fn grid_geometry(scene: &Scene, derived: &Derived) -> GridGeometry {
+    let d = derived.droplet;
+    if !scene.particles.several() {
+        return GridGeometry::new(
+            d.initial_fixing_radius_um + 2.0 * d.particle_radius_um,
+            d.particle_radius_um,
+        );
+    }
+    let radii = scene.particles.radii_um();
+    let reach = radii
+        .iter()
+        .map(|&r| initial_fixing_radius_of(&d, r) + r)
+        .fold(0.0, f64::max);
+    GridGeometry::with_sizes(reach + scene.particles.largest_radius_um(), &radii)
+}
+
+/// `R_f,i(0)` of discs of radius `radius_um` in the droplet `d`, um (real
+/// for every species of a validated scene).
+pub(crate) fn initial_fixing_radius_of(d: &Droplet, radius_um: f64) -> f64 {
+    physics::initial_fixing_radius(d.contact_radius_um, radius_um, d.initial_contact_angle_rad)
+        .expect("validated: every species has a real R_f(0)")
+}
+
+/// The species table of a scene of several species (MODEL.md "Particle
+/// sizes"): diffusion steps from each species' own diffusivity, or by
+/// Stokes-Einstein from the scene's, `D_i = D r_1 / r_i`; `None` for one.
+pub(crate) fn species_table(scene: &Scene, derived: &Derived) -> Option<SpeciesTable> {
+    if !scene.particles.several() {
+        return None;
+    }
+    let kinds = scene.particles.kinds();
+    let r1 = kinds[0].radius_um;
+    let step = |k: &crate::scene::Kind| match (&scene.diffusion, scene.effects.diffusion) {
+        (Some(d), true) => {
+            let diffusivity = k
+                .diffusivity_um2_per_s
+                .unwrap_or(d.diffusivity_um2_per_s * r1 / k.radius_um);
+            (d.step.msd_factor() * diffusivity * scene.time_step_s).sqrt()
         }
         _ => 0.0,
     };
-    capillary.max(derived.diffusion_step_um + GridGeometry::block_reach_for(cell_um))
+    Some(SpeciesTable {
+        names: kinds.iter().map(|k| k.name.clone()).collect(),
+        radius_um: kinds.iter().map(|k| k.radius_um).collect(),
+        diffusion_step_um: kinds.iter().map(step).collect(),
+        fixing_radius_um: kinds
+            .iter()
+            .map(|k| {
+                let d = &derived.droplet;
+                physics::fixing_radius(
+                    d.contact_radius_um,
+                    k.radius_um,
+                    d.initial_contact_angle_rad,
+                )
+                .radius_um
+            })
+            .collect(),
+    })
 }
 
 /// The resources of the scene's effects, each only when its effect is on.
@@ -99,6 +163,9 @@ fn insert_effect_resources(
     if scene.effects.advection {
         world.insert_resource(scene.droplet.evaporation.flow());
     }
+    if let Some(table) = species_table(scene, derived) {
+        world.insert_resource(table);
+    }
     if scene.effects.capillary_attraction {
         let reach = scene
             .capillary
@@ -120,11 +187,8 @@ fn empty_world(scene: &Scene, derived: &Derived, count: usize, seed: u64) -> Wor
     world.init_resource::<bevy_ecs::schedule::Schedules>();
     // Every centre stays within R_f(0) + r_p (MODEL.md); the grid covers that
     // disc with a margin, not the whole contact disc.
-    let grid = CellGrid::new(
-        droplet.initial_fixing_radius_um + 2.0 * droplet.particle_radius_um,
-        droplet.particle_radius_um,
-    );
-    let halo_um = static_halo_um(scene, derived, grid.geometry().side_um());
+    let grid = CellGrid::from_geometry(grid_geometry(scene, derived));
+    let halo_um = static_halo_um(scene, derived, grid.geometry());
     let domains = Domains::new(grid.geometry(), halo_um, count);
     insert_effect_resources(&mut world, scene, derived, domains.count(), count, seed);
     world.insert_resource(grid);
@@ -145,45 +209,76 @@ fn empty_world(scene: &Scene, derived: &Derived, count: usize, seed: u64) -> Wor
         clamped: rf0.clamped,
     });
     world.insert_resource(MoveLimits {
-        max_substep_um: scene.numerics.max_substep_rp * droplet.particle_radius_um,
+        max_substep_um: scene.numerics.max_substep_rp * scene.particles.smallest_radius_um(),
     });
     world.insert_resource(NumericsCounters::default());
     world.insert_resource(TickActivity {
         counts: [count as u64, 0, 0, 0],
         changes: 0,
     });
-    world.spawn_batch(
-        (0..count as u32).map(|k| (ParticleId(k), Position::default(), ColourState::Green)),
-    );
+    let fresh = |k| (ParticleId(k), Position::default(), ColourState::Green);
+    if scene.particles.several() {
+        // Species 0 until placement draws each particle's.
+        world.spawn_batch((0..count as u32).map(|k| (fresh(k), Species(0))));
+    } else {
+        world.spawn_batch((0..count as u32).map(fresh));
+    }
     world
 }
 
-/// Runs `fill(grid, positions, states)` on the particle columns and the grid
-/// of a fresh world, counts the states, then groups the rows by domain (the
-/// first sweep order), ordered within a domain as `order` says.
+/// The particle columns being filled: positions, states and species (empty
+/// for one species).
+pub struct FillColumns<'a> {
+    /// Each row's position.
+    pub positions: &'a mut [Position],
+    /// Each row's state.
+    pub states: &'a mut [ColourState],
+    /// Each row's species (empty for one species).
+    pub species: &'a mut [Species],
+}
+
+/// Runs `fill(grid, columns)` on the particle columns and the grid of a
+/// fresh world, counts the states, then groups the rows by domain (the first
+/// sweep order), ordered within a domain as `order` says.
 fn fill_world<E>(
     world: &mut World,
     order: RowOrder,
-    fill: impl FnOnce(&mut CellGrid, &mut [Position], &mut [ColourState]) -> Result<(), E>,
+    fill: impl FnOnce(&mut CellGrid, FillColumns) -> Result<(), E>,
 ) -> Result<(), E> {
     let mut grid = world
         .remove_resource::<CellGrid>()
         .expect("inserted by empty_world");
-    let mut query = world.query::<(&mut Position, &mut ColourState)>();
+    let mut query = world.query::<(&mut Position, &mut ColourState, Option<&mut Species>)>();
     let mut counts = [0u64; 4];
     let mut tables = query
         .contiguous_iter_mut(world)
         .expect("particle components are table components");
     let result = match tables.next() {
-        Some((mut positions, mut states)) => {
+        Some((mut positions, mut states, species)) => {
             let states = states.bypass_change_detection();
-            let result = fill(&mut grid, positions.bypass_change_detection(), states);
+            let mut species = species;
+            let columns = FillColumns {
+                positions: positions.bypass_change_detection(),
+                states: &mut *states,
+                species: match species.as_mut() {
+                    Some(s) => s.bypass_change_detection(),
+                    None => &mut [],
+                },
+            };
+            let result = fill(&mut grid, columns);
             for s in states.iter() {
                 counts[*s as usize] += 1;
             }
             result
         }
-        None => fill(&mut grid, &mut [], &mut []),
+        None => fill(
+            &mut grid,
+            FillColumns {
+                positions: &mut [],
+                states: &mut [],
+                species: &mut [],
+            },
+        ),
     };
 
     world.insert_resource(grid);
@@ -195,17 +290,56 @@ fn fill_world<E>(
     Ok(())
 }
 
-/// Places green discs by random sequential addition with centres uniform in
-/// the disc `r <= placement_radius`, one per row of `positions`, into `grid`,
-/// using `rng`. Fails with the number placed when placement jams.
+/// What random sequential addition places: each species' count and the
+/// radius of the disc its centres are drawn in, `R_f,i(0) - r_i`, um.
+pub type PlacementPlan = Vec<(u64, f64)>;
+
+/// The placement plan of a scene, species by species.
+pub fn placement_plan(scene: &Scene, derived: &Derived) -> PlacementPlan {
+    if !scene.particles.several() {
+        return vec![(
+            scene.particles.total_count() as u64,
+            derived.placement_radius_um,
+        )];
+    }
+    scene
+        .particles
+        .kinds()
+        .iter()
+        .map(|k| {
+            let rf0 = initial_fixing_radius_of(&derived.droplet, k.radius_um);
+            (k.count as u64, rf0 - k.radius_um)
+        })
+        .collect()
+}
+
+/// Places green discs by random sequential addition, one per row, into
+/// `grid`, using `rng` (MODEL.md "Initial state", "Particle sizes"): each
+/// particle's species first, drawn with probability proportional to the
+/// counts still to be placed (one draw; none for one species), then its
+/// centre, uniform in its species' disc of `plan`, rejecting overlaps. Fails
+/// with the number placed when placement jams.
 pub fn place_particles(
     rng: &mut SimRng,
     grid: &mut CellGrid,
-    positions: &mut [Position],
-    placement_radius_um: f64,
+    columns: FillColumns,
+    plan: &[(u64, f64)],
 ) -> Result<(), u64> {
-    let rc = placement_radius_um;
+    let FillColumns {
+        positions, species, ..
+    } = columns;
+    let mut remaining: Vec<u64> = plan.iter().map(|k| k.0).collect();
+    let mut left: u64 = remaining.iter().sum();
+    assert_eq!(left, positions.len() as u64, "the plan places every row");
     for row in 0..positions.len() {
+        let kind = if species.is_empty() {
+            0
+        } else {
+            draw_species(rng, &remaining, left)
+        };
+        remaining[kind] -= 1;
+        left -= 1;
+        let rc = plan[kind].1;
         let mut rejections = 0u64;
         let p = loop {
             let x: f64 = rng.0.random_range(-rc..rc);
@@ -214,7 +348,8 @@ pub fn place_particles(
             if p.length_squared() > rc * rc {
                 continue;
             }
-            if grid.overlaps_placed(&positions[..row], p) {
+            let placed = (&positions[..row], &species[..row.min(species.len())]);
+            if grid.overlaps_placed(placed, p, kind) {
                 rejections += 1;
                 if rejections >= MAX_CONSECUTIVE_REJECTIONS {
                     return Err(row as u64);
@@ -224,9 +359,25 @@ pub fn place_particles(
             break p;
         };
         positions[row] = Position(p);
+        if !species.is_empty() {
+            species[row] = Species(kind as u8);
+        }
         assert!(grid.insert(row as u32, p), "a free position's cell is free");
     }
     Ok(())
+}
+
+/// A species index drawn with probability `remaining[k] / left` (one
+/// uniform integer in `[0, left)` of the placement stream).
+fn draw_species(rng: &mut SimRng, remaining: &[u64], left: u64) -> usize {
+    let mut draw = rng.0.random_range(0..left);
+    for (k, &n) in remaining.iter().enumerate() {
+        if draw < n {
+            return k;
+        }
+        draw -= n;
+    }
+    unreachable!("the draw is below the sum of the remaining counts")
 }
 
 /// The world of one repeat, seeded with `seed`: resources for the enabled
@@ -234,7 +385,7 @@ pub fn place_particles(
 /// addition, their rows sorted by domain.
 pub fn build_world(scene: &Scene, seed: u64) -> Result<World, SetupError> {
     let derived = derive(scene);
-    let count = scene.particles.count;
+    let count = scene.particles.total_count();
     let too_many = |fit| SetupError::TooManyParticles {
         requested: count,
         fit,
@@ -245,8 +396,9 @@ pub fn build_world(scene: &Scene, seed: u64) -> Result<World, SetupError> {
     }
     let mut world = empty_world(scene, &derived, count as usize, seed);
     let mut rng = SimRng::seeded(seed);
-    fill_world(&mut world, RowOrder::Spatial, |grid, positions, _| {
-        place_particles(&mut rng, grid, positions, derived.placement_radius_um)
+    let plan = placement_plan(scene, &derived);
+    fill_world(&mut world, RowOrder::Spatial, |grid, columns| {
+        place_particles(&mut rng, grid, columns, &plan)
     })
     .map_err(too_many)?;
     Ok(world)
@@ -262,17 +414,120 @@ pub fn build_world_with(
     states: &[ColourState],
     seed: u64,
 ) -> Result<World, usize> {
+    build_world_with_species(scene, positions, states, &[], seed)
+}
+
+/// [`build_world_with`] for a scene of several species, particle `k` of
+/// species `species[k]` (empty for one species).
+pub fn build_world_with_species(
+    scene: &Scene,
+    positions: &[DVec2],
+    states: &[ColourState],
+    species: &[u8],
+    seed: u64,
+) -> Result<World, usize> {
     let derived = derive(scene);
     let mut world = empty_world(scene, &derived, positions.len(), seed);
-    fill_world(&mut world, RowOrder::Kept, |grid, column, state_column| {
+    fill_world(&mut world, RowOrder::Kept, |grid, columns| {
+        assert_eq!(
+            columns.species.len(),
+            species.len(),
+            "one species per particle"
+        );
         for (k, (&p, &s)) in positions.iter().zip(states).enumerate() {
-            if grid.overlaps_placed(&column[..k], p) || !grid.insert(k as u32, p) {
+            if let Some(&kind) = species.get(k) {
+                columns.species[k] = Species(kind);
+            }
+            let kind = species.get(k).map_or(0, |&s| s as usize);
+            let placed = (
+                &columns.positions[..k],
+                &columns.species[..k.min(species.len())],
+            );
+            if grid.overlaps_placed(placed, p, kind) || !grid.insert(k as u32, p) {
                 return Err(k);
             }
-            column[k] = Position(p);
-            state_column[k] = s;
+            columns.positions[k] = Position(p);
+            columns.states[k] = s;
         }
         Ok(())
     })?;
     Ok(world)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::parse_scene;
+
+    /// A 40 um bidisperse drop with `small` 0.25 um and `large` 0.5 um discs.
+    fn bidisperse(small: u32, large: u32) -> Scene {
+        let text = format!(
+            "Scene(name: \"mix\", droplet: (contact_radius_um: 40.0, contact_angle_deg: 10.0, drying_time_s: 1.0), \
+             particles: (species: [(name: \"small\", count: {small}, radius_um: 0.25), (name: \"large\", count: {large}, radius_um: 0.5)]), \
+             effects: (diffusion: false, advection: true, capillary_attraction: false), time_step_s: 1e-3, seed: 4)"
+        );
+        parse_scene(&text, "test").unwrap().scene
+    }
+
+    /// (id, position, species) of every particle, by id.
+    fn placed(world: &mut World) -> Vec<(u32, DVec2, u8)> {
+        let mut q = world.query::<(&ParticleId, &Position, &Species)>();
+        let mut rows: Vec<_> = q.iter(world).map(|(i, p, s)| (i.0, p.0, s.0)).collect();
+        rows.sort_by_key(|r| r.0);
+        rows
+    }
+
+    #[test]
+    fn mixed_placement_places_each_species_count_in_its_own_disc_without_overlap() {
+        let scene = bidisperse(1500, 500);
+        let derived = derive(&scene);
+        let mut world = build_world(&scene, 9).unwrap();
+        let rows = placed(&mut world);
+        let count = |s: u8| rows.iter().filter(|r| r.2 == s).count();
+        assert_eq!((count(0), count(1)), (1500, 500));
+        let plan = placement_plan(&scene, &derived);
+        let radius = [0.25, 0.5];
+        for &(id, p, s) in &rows {
+            assert!(
+                p.length() <= plan[s as usize].1,
+                "particle {id} beyond its disc"
+            );
+        }
+        for (a, &(i, p, s)) in rows.iter().enumerate() {
+            for &(j, q, t) in &rows[a + 1..] {
+                let contact = (radius[s as usize] + radius[t as usize]) * (1.0 - 1e-9);
+                assert!((p - q).length() >= contact, "{i} and {j} overlap");
+            }
+        }
+        // The larger discs' disc is the smaller one (R_f falls with r).
+        assert!(plan[1].1 < plan[0].1);
+    }
+
+    #[test]
+    fn the_species_are_drawn_in_proportion_to_the_counts_left() {
+        // Drawing by the counts still to place mixes the species along the
+        // placement order: among the first half of the ids, the large ones
+        // follow the hypergeometric law (mean 250, sd about 9.7 for 500 of
+        // 2000 drawn 1000 times); a species placed after the other would put
+        // 0 or 500 there.
+        let scene = bidisperse(1500, 500);
+        let mut early = Vec::new();
+        for seed in 0..8 {
+            let mut world = build_world(&scene, seed).unwrap();
+            let rows = placed(&mut world);
+            early.push(rows[..1000].iter().filter(|r| r.2 == 1).count() as f64);
+        }
+        let sd = (1000.0 * 0.25 * 0.75 * (1000.0 / 1999.0)).sqrt();
+        for n in &early {
+            assert!(
+                (n - 250.0).abs() < 5.0 * sd,
+                "{n} large ones among the first 1000 ({early:?})"
+            );
+        }
+        let mean = early.iter().sum::<f64>() / early.len() as f64;
+        assert!(
+            (mean - 250.0).abs() < 4.0 * sd / (early.len() as f64).sqrt(),
+            "mean {mean}"
+        );
+    }
 }

@@ -5,7 +5,7 @@
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 
-use crate::model::components::{ColourState, ParticleId, Position};
+use crate::model::components::{ColourState, ParticleId, Position, Species};
 use crate::model::grid::{CellGrid, GridView};
 use crate::model::resources::{Clock, TickActivity};
 use crate::scene::Scene;
@@ -16,7 +16,12 @@ use crate::systems::schedule::build_schedule;
 pub struct Simulation {
     world: World,
     schedule: Schedule,
-    columns: QueryState<(&'static ParticleId, &'static Position, &'static ColourState)>,
+    columns: QueryState<(
+        &'static ParticleId,
+        &'static Position,
+        &'static ColourState,
+        Option<&'static Species>,
+    )>,
 }
 
 /// The particle columns of a world, row by row (the sweep order).
@@ -28,6 +33,8 @@ pub struct Particles<'a> {
     pub positions: &'a [Position],
     /// Each row's state.
     pub states: &'a [ColourState],
+    /// Each row's species (empty for one species).
+    pub species: &'a [Species],
 }
 
 impl<'a> Particles<'a> {
@@ -49,7 +56,7 @@ impl<'a> Particles<'a> {
 
     /// The grid over these columns, for neighbour queries.
     pub fn view(&self, grid: &'a CellGrid) -> GridView<'a> {
-        grid.view(self.positions, self.states)
+        grid.view(self.positions, self.states, self.species)
     }
 }
 
@@ -76,16 +83,7 @@ impl Simulation {
 
     /// The particle columns (empty in a world without particles).
     pub fn particles(&mut self) -> Particles<'_> {
-        let mut tables = self
-            .columns
-            .contiguous_iter(&self.world)
-            .expect("particle components are table components");
-        let (ids, positions, states) = tables.next().unwrap_or((&[], &[], &[]));
-        Particles {
-            ids,
-            positions,
-            states,
-        }
+        self.particles_and_world().0
     }
 
     /// The particle columns and the world (to read resources beside them).
@@ -94,12 +92,13 @@ impl Simulation {
             .columns
             .contiguous_iter(&self.world)
             .expect("particle components are table components");
-        let (ids, positions, states) = tables.next().unwrap_or((&[], &[], &[]));
+        let (ids, positions, states, species) = tables.next().unwrap_or((&[], &[], &[], None));
         (
             Particles {
                 ids,
                 positions,
                 states,
+                species: species.unwrap_or(&[]),
             },
             &self.world,
         )

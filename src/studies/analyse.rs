@@ -186,7 +186,7 @@ pub fn deposits_at(path: &Path, radius_um: Option<f64>) -> Result<(Vec<DepositFi
             path.display()
         );
     }
-    let radius = radius_um.unwrap_or(scene.particles.radius_um);
+    let radius = radius_um.unwrap_or(scene.particles.radius_um());
     let deposits = files
         .iter()
         .map(|(_, f)| read_deposit_csv(f, Some(radius)))

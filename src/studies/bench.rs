@@ -144,7 +144,7 @@ fn paper_scenes(md: &mut String, quick: bool, m: &mut Measured) -> Result<()> {
             scene.droplet.drying_time_s = 0.02;
         }
         let out = pool.install(|| run_repeat(&scene, 0, &|_| {}))?;
-        let steps = scene.particles.count as f64 * out.total_ticks as f64;
+        let steps = scene.particles.total_count() as f64 * out.total_ticks as f64;
         m.rates.insert(effects, steps / out.wall_s);
         writeln!(
             md,
@@ -293,12 +293,12 @@ fn large_scenes(md: &mut String, options: BenchOptions, m: &mut Measured) -> Res
         let mut scene = load_scene(Some(&path))
             .with_context(|| "run the bench from the project folder (it reads scenes/large/)")?
             .scene;
-        if scene.particles.count > options.max_particles {
+        if scene.particles.total_count() > options.max_particles {
             continue;
         }
         scene.outputs.picture = false;
         scene.outputs.final_positions = false;
-        let count = scene.particles.count as f64;
+        let count = scene.particles.total_count() as f64;
         let (wall, steps) = if options.full_large {
             let pool = rayon::ThreadPoolBuilder::new()
                 .num_threads(cores())

@@ -55,9 +55,10 @@ fn geometry(out: &mut String, scene: &Scene, d: &Derived) {
     say!(
         out,
         "  particles                   {} of at most ~{} by random sequential addition (area fraction {:.3})",
-        scene.particles.count,
+        scene.particles.total_count(),
         d.rsa_capacity,
-        scene.particles.count as f64 * rp * rp / (d.placement_radius_um * d.placement_radius_um)
+        scene.particles.total_count() as f64 * rp * rp
+            / (d.placement_radius_um * d.placement_radius_um)
     );
 }
 
@@ -125,7 +126,7 @@ fn movement(out: &mut String, scene: &Scene, d: &Derived) {
 
 /// Ticks and particle-steps.
 fn cost(out: &mut String, scene: &Scene, d: &Derived) {
-    let steps = d.total_ticks as f64 * scene.particles.count as f64;
+    let steps = d.total_ticks as f64 * scene.particles.total_count() as f64;
     say!(
         out,
         "  ticks                       {} (dt = {} s)",

@@ -88,7 +88,7 @@ fn advection_step(scene: &Scene) -> Option<Finding> {
     if !scene.effects.advection {
         return None;
     }
-    let rp = scene.particles.radius_um;
+    let rp = scene.particles.radius_um();
     let step = largest_advection_step_um(scene);
     let text = format!(
         "largest advection step (at the band, before R_f clamps) is {step:.3e} um = {:.3} r_p",
@@ -171,7 +171,7 @@ fn diffusion_step(scene: &Scene) -> Vec<Finding> {
         return Vec::new();
     };
     let mut findings = Vec::new();
-    let rp = scene.particles.radius_um;
+    let rp = scene.particles.radius_um();
     let dp = 2.0 * rp;
     let step = derive(scene).diffusion_step_um;
     if step > rp {
@@ -201,7 +201,7 @@ fn diffusion_step(scene: &Scene) -> Vec<Finding> {
 /// Stokes settling time over the centre height against the drying time.
 fn sedimentation(scene: &Scene) -> Option<Finding> {
     let m = &scene.materials;
-    let r_m = scene.particles.radius_um * 1e-6;
+    let r_m = scene.particles.radius_um() * 1e-6;
     let t_max = scene.droplet.drying_time_s;
     let h0_um = centre_height_um(scene);
     let stokes_m_s =
@@ -229,7 +229,7 @@ fn sedimentation(scene: &Scene) -> Option<Finding> {
 fn stokes_einstein(scene: &Scene) -> Option<Finding> {
     let diffusion = scene.diffusion.filter(|_| scene.effects.diffusion)?;
     let m = &scene.materials;
-    let r_m = scene.particles.radius_um * 1e-6;
+    let r_m = scene.particles.radius_um() * 1e-6;
     let se_um2_s = BOLTZMANN_J_PER_K * m.temperature_k
         / (6.0 * std::f64::consts::PI * m.viscosity_pa_s * r_m)
         * 1e12;
@@ -267,7 +267,7 @@ fn drying_time(scene: &Scene) -> Finding {
 /// Monolayer: the film must be a few particle diameters thick at the centre.
 fn monolayer(scene: &Scene) -> Finding {
     let h0_um = centre_height_um(scene);
-    let layers = h0_um / (2.0 * scene.particles.radius_um);
+    let layers = h0_um / (2.0 * scene.particles.radius_um());
     let text = format!("centre height h0 = {h0_um:.3} um = {layers:.2} d_p");
     if layers < 2.0 {
         warn(format!(

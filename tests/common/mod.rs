@@ -33,6 +33,27 @@ pub fn small_scene(
     parse_scene(&text, "test scene").unwrap()
 }
 
+/// [`small_scene`] with two species instead of the paper's one size: a
+/// third of the particles 0.5 um, the rest 0.25 um (about the paper's area
+/// fraction), with Stokes-Einstein diffusivities.
+pub fn small_bidisperse_scene(
+    radius_um: f64,
+    count: u32,
+    drying_time_s: f64,
+    time_step_s: f64,
+    effects: &str,
+) -> LoadedScene {
+    let mut loaded = small_scene(radius_um, count, drying_time_s, time_step_s, effects);
+    let large = count / 3;
+    let species = format!(
+        "(species: [(name: \"small\", count: {}, radius_um: 0.25), (name: \"large\", count: {large}, radius_um: 0.5)])",
+        count - large
+    );
+    deposit::scene::apply_overrides(&mut loaded, &[format!("particles={species}")])
+        .expect("a valid bidisperse scene");
+    loaded
+}
+
 /// Positions and states by particle index, read from the ECS components.
 pub fn snapshot(world: &mut World) -> (Vec<DVec2>, Vec<ColourState>) {
     let mut q = world.query::<(&ParticleId, &Position, &ColourState)>();
@@ -54,13 +75,27 @@ pub fn assert_valid_configuration(
     max_radius_um: f64,
     when: &str,
 ) {
-    let contact = 2.0 * particle_radius_um * (1.0 - OVERLAP_TOLERANCE);
+    let radii = vec![particle_radius_um; positions.len()];
+    let limits = vec![max_radius_um; positions.len()];
+    assert_valid_sized_configuration(positions, &radii, &limits, when);
+}
+
+/// Asserts no NaN, no overlap at `r_i + r_j` (brute force), and particle
+/// `i` no farther than `max_radius_um[i]` from the axis.
+pub fn assert_valid_sized_configuration(
+    positions: &[DVec2],
+    radii_um: &[f64],
+    max_radius_um: &[f64],
+    when: &str,
+) {
+    let largest = radii_um.iter().copied().fold(0.0, f64::max);
     for (i, p) in positions.iter().enumerate() {
         assert!(p.is_finite(), "{when}: particle {i} at {p:?}");
         assert!(
-            p.length() <= max_radius_um,
-            "{when}: particle {i} at r = {} > {max_radius_um}",
-            p.length()
+            p.length() <= max_radius_um[i],
+            "{when}: particle {i} at r = {} > {}",
+            p.length(),
+            max_radius_um[i]
         );
     }
     // Sort by x for an O(N log N + N k) overlap sweep.
@@ -68,16 +103,49 @@ pub fn assert_valid_configuration(
     order.sort_by(|&a, &b| positions[a].x.total_cmp(&positions[b].x));
     for (k, &i) in order.iter().enumerate() {
         for &j in &order[k + 1..] {
-            if positions[j].x - positions[i].x >= contact {
+            if positions[j].x - positions[i].x >= 2.0 * largest {
                 break;
             }
+            let contact = (radii_um[i] + radii_um[j]) * (1.0 - OVERLAP_TOLERANCE);
             let d = (positions[i] - positions[j]).length();
             assert!(
                 d >= contact,
-                "{when}: particles {i} and {j} overlap at distance {d}"
+                "{when}: particles {i} and {j} overlap at distance {d} < {contact}"
             );
         }
     }
+}
+
+/// Each particle's radius and its bound, by particle id, read from a world
+/// before its first tick: `R_f(0) + r_p` for one size; with several, the
+/// largest `R_f,i(0) + r_i` (that of the smallest species), for any species
+/// (MODEL.md "Particle sizes": a capillary jump may land a large disc beside
+/// a small one beyond its own band).
+pub fn radii_and_limits(world: &mut World) -> (Vec<f64>, Vec<f64>) {
+    use deposit::model::components::Species;
+    use deposit::model::resources::{Droplet, FixingRadius};
+    use deposit::model::species::SpeciesTable;
+    let table = world.get_resource::<SpeciesTable>().cloned();
+    let droplet = *world.resource::<Droplet>();
+    let rf0 = world.resource::<FixingRadius>().radius_um;
+    let mut q = world.query::<(&ParticleId, Option<&Species>)>();
+    let mut rows: Vec<(u32, usize)> = q
+        .iter(world)
+        .map(|(id, s)| (id.0, s.map_or(0, |s| s.0 as usize)))
+        .collect();
+    rows.sort();
+    let bound = match &table {
+        Some(t) => (0..t.len())
+            .map(|s| t.fixing_radius_um[s] + t.radius_um[s])
+            .fold(0.0, f64::max),
+        None => rf0 + droplet.particle_radius_um,
+    };
+    rows.iter()
+        .map(|&(_, s)| match &table {
+            Some(t) => (t.radius_um[s], bound),
+            None => (droplet.particle_radius_um, bound),
+        })
+        .unzip()
 }
 
 /// Whether the model allows a particle to go from `old` to `new` within one tick.
@@ -96,12 +164,11 @@ pub fn allowed_transition(old: ColourState, new: ColourState) -> bool {
 pub fn run_checked(loaded: &deposit::scene::LoadedScene, check_every: u64) -> Vec<ColourState> {
     let scene = &loaded.scene;
     let derived = derive(scene);
-    let rp = scene.particles.radius_um;
-    let limit = derived.droplet.initial_fixing_radius_um + rp;
     let mut sim = Simulation::new(scene, 5).unwrap();
+    let (radii, limits) = radii_and_limits(sim.world_mut());
     let (mut positions, mut states) = snapshot(sim.world_mut());
-    assert_eq!(positions.len(), scene.particles.count as usize);
-    assert_valid_configuration(&positions, rp, limit, "start");
+    assert_eq!(positions.len(), scene.particles.total_count() as usize);
+    assert_valid_sized_configuration(&positions, &radii, &limits, "start");
     assert!(states.iter().all(|s| *s == ColourState::Green));
     for tick in 1..=derived.total_ticks {
         sim.step();
@@ -126,7 +193,8 @@ pub fn run_checked(loaded: &deposit::scene::LoadedScene, check_every: u64) -> Ve
             }
         }
         if tick % check_every == 0 || tick == derived.total_ticks {
-            assert_valid_configuration(&new_positions, rp, limit, &format!("tick {tick}"));
+            let when = format!("tick {tick}");
+            assert_valid_sized_configuration(&new_positions, &radii, &limits, &when);
         }
         positions = new_positions;
         states = new_states;
