@@ -1,5 +1,5 @@
 //! The tick loop allocates nothing: after a warm-up, running the full schedule
-//! (every effect combination, on one and on two threads, as runs do inside
+//! (every effect combination, one size and two, on one and on two threads, as runs do inside
 //! their thread pool) for many ticks performs zero heap allocations.
 
 mod common;
@@ -21,8 +21,13 @@ fn ticks_do_not_allocate() {
         pool.install(|| {
             // One domain (R = 20 um) and nine (R = 60 um).
             for (radius, count) in [(20.0, 700), (60.0, 3000)] {
-                for effects in ["adc", "a", "dc"] {
-                    let scene = common::small_scene(radius, count, 1.0, 1e-4, effects).scene;
+                for effects in ["adc", "a", "dc", "adc with sizes"] {
+                    let scene = if effects.ends_with("sizes") {
+                        common::small_bidisperse_scene(radius + 10.0, count, 1.0, 1e-4, "adc")
+                    } else {
+                        common::small_scene(radius, count, 1.0, 1e-4, effects)
+                    }
+                    .scene;
                     let mut sim = Simulation::new(&scene, 3).unwrap();
                     sim.step_to(100);
                     let before = allocations();

@@ -5,6 +5,7 @@ use serde::Serialize;
 
 use crate::analysis::observables::OBSERVABLES;
 use crate::analysis::repeat::RepeatOutput;
+use crate::analysis::species::SpeciesPlacement;
 use crate::model::components::ColourState;
 use crate::model::physics;
 use crate::model::resources::Droplet;
@@ -150,8 +151,93 @@ pub struct Summary {
     pub morphology: MorphologyStats,
     /// Per-repeat numerical counters.
     pub numerics: Vec<RepeatNumerics>,
+    /// Where each species ended, with several species (MODEL.md "Particle
+    /// sizes").
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sizes: Option<SizeStats>,
     /// Timing.
     pub performance: Performance,
+}
+
+/// Where the species of a polydisperse drop ended, over repeats.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SizeStats {
+    /// Each species, in the scene's order.
+    pub species: Vec<SpeciesStats>,
+    /// `peak_rt` of the smallest species less that of the largest: positive
+    /// when the small particles ring nearer the contact line.
+    pub peak_gap_rt: Stat,
+    /// The same for the mean `rt`.
+    pub mean_gap_rt: Stat,
+    /// The same for the outer edge (`outer_rt`).
+    pub outer_gap_rt: Stat,
+}
+
+/// One species' placement over repeats.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SpeciesStats {
+    /// Its name.
+    pub name: String,
+    /// Its radius, um.
+    pub radius_um: f64,
+    /// How many particles of it.
+    pub count: u32,
+    /// `rt` of its densest annulus (0.005 R annuli, smoothed over five).
+    pub peak_rt: Stat,
+    /// Its mean `rt`.
+    pub mean_rt: Stat,
+    /// The `rt` within which 99% of it lies.
+    pub outer_rt: Stat,
+}
+
+impl SizeStats {
+    /// The statistics of `repeats` of a scene of several species; `None` for one.
+    fn of(scene: &Scene, repeats: &[RepeatOutput]) -> Option<Self> {
+        if repeats.iter().any(|r| r.species.is_empty()) {
+            return None;
+        }
+        let kinds = scene.particles.kinds();
+        let stat = |s: usize, f: fn(&SpeciesPlacement) -> f64| {
+            Stat::all(repeats.iter().map(|r| f(&r.species[s])))
+        };
+        let species = kinds
+            .iter()
+            .enumerate()
+            .map(|(s, k)| SpeciesStats {
+                name: k.name.clone(),
+                radius_um: k.radius_um,
+                count: k.count,
+                peak_rt: stat(s, |p| p.peak_rt),
+                mean_rt: stat(s, |p| p.mean_rt),
+                outer_rt: stat(s, |p| p.outer_rt),
+            })
+            .collect();
+        let by_radius = |pick: fn(f64, f64) -> bool| {
+            (0..kinds.len())
+                .reduce(|a, b| {
+                    if pick(kinds[b].radius_um, kinds[a].radius_um) {
+                        b
+                    } else {
+                        a
+                    }
+                })
+                .expect("several species")
+        };
+        let (small, large) = (by_radius(|a, b| a < b), by_radius(|a, b| a > b));
+        let gap = |f: fn(&SpeciesPlacement) -> f64| {
+            Stat::all(
+                repeats
+                    .iter()
+                    .map(|r| f(&r.species[small]) - f(&r.species[large])),
+            )
+        };
+        Some(Self {
+            species,
+            peak_gap_rt: gap(|p| p.peak_rt),
+            mean_gap_rt: gap(|p| p.mean_rt),
+            outer_gap_rt: gap(|p| p.outer_rt),
+        })
+    }
 }
 
 /// One row of the averaged front.
@@ -175,6 +261,8 @@ pub struct Ensemble {
     pub profiles: Vec<Vec<Stat>>,
     /// The averaged front.
     pub front: Vec<FrontRow>,
+    /// Per species (several only), per bin: the final profile.
+    pub species_profiles: Vec<Vec<Stat>>,
     /// `summary.json`.
     pub summary: Summary,
 }
@@ -197,6 +285,7 @@ pub fn aggregate(scene: &Scene, repeats: &[RepeatOutput], performance: Performan
     Ensemble {
         profiles: profile_stats(scene, repeats),
         front,
+        species_profiles: species_profile_stats(scene, repeats),
         summary: Summary {
             scene: scene.name.clone(),
             program_version: env!("CARGO_PKG_VERSION").to_string(),
@@ -209,6 +298,7 @@ pub fn aggregate(scene: &Scene, repeats: &[RepeatOutput], performance: Performan
                 .iter()
                 .map(|r| RepeatNumerics::of(r, &droplet))
                 .collect(),
+            sizes: SizeStats::of(scene, repeats),
             performance,
         },
     }
@@ -272,6 +362,21 @@ fn profile_stats(scene: &Scene, repeats: &[RepeatOutput]) -> Vec<Vec<Stat>> {
         .map(|k| {
             (0..bins)
                 .map(|b| Stat::all(repeats.iter().map(|r| r.profiles[k][b])))
+                .collect()
+        })
+        .collect()
+}
+
+/// The final profile of each species over repeats (empty for one species).
+fn species_profile_stats(scene: &Scene, repeats: &[RepeatOutput]) -> Vec<Vec<Stat>> {
+    if repeats.iter().any(|r| r.species.is_empty()) {
+        return Vec::new();
+    }
+    let bins = scene.outputs.profile_bins as usize;
+    (0..repeats[0].species.len())
+        .map(|s| {
+            (0..bins)
+                .map(|b| Stat::all(repeats.iter().map(|r| r.species[s].profile[b])))
                 .collect()
         })
         .collect()

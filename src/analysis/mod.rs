@@ -8,3 +8,4 @@ pub mod observables;
 pub mod observe;
 pub mod order_profile;
 pub mod repeat;
+pub mod species;

@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 use crate::analysis::morphology::Morphology;
 use crate::analysis::observables::Observables;
 use crate::analysis::order_profile::OrderRow;
+use crate::analysis::species::SpeciesPlacement;
 use crate::model::components::ColourState;
 use crate::model::resources::NumericsCounters;
 
@@ -68,4 +69,9 @@ pub struct RepeatOutput {
     pub order_profile: Vec<OrderRow>,
     /// Wall-clock seconds of this repeat.
     pub wall_s: f64,
+    /// Final species index of each particle, by particle index (empty for
+    /// one species).
+    pub final_species: Vec<u8>,
+    /// Where each species ended (empty for one species).
+    pub species: Vec<SpeciesPlacement>,
 }

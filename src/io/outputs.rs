@@ -30,23 +30,83 @@ fn sd_field(s: &Stat) -> String {
     s.sd.map(|v| v.to_string()).unwrap_or_default()
 }
 
-/// The picture of a repeat's final deposit, coloured by state.
-fn final_picture<'a>(scene: &Scene, repeat: &'a RepeatOutput, title: String) -> Structure<'a> {
+/// Colours of the species in the pictures, in the scene's order.
+const SPECIES_COLOURS: [RGBColor; 8] = [
+    RGBColor(30, 110, 220),
+    RGBColor(215, 60, 30),
+    RGBColor(20, 150, 80),
+    RGBColor(190, 40, 170),
+    RGBColor(230, 150, 20),
+    RGBColor(90, 90, 90),
+    RGBColor(20, 170, 190),
+    RGBColor(140, 90, 40),
+];
+
+/// The discs' sizes and species, for the pictures: empty for one species.
+struct DiscSizes {
+    /// Each particle's radius, um, by id.
+    radii: Vec<f64>,
+    /// Each particle's species, by id.
+    species: Vec<u8>,
+    /// Each species' name, size and colour.
+    legend: Vec<(String, RGBColor)>,
+    /// The smallest radius, um (the pictures' scale unit).
+    smallest_um: f64,
+}
+
+impl DiscSizes {
+    /// The sizes of `repeat`'s particles.
+    fn of(scene: &Scene, repeat: &RepeatOutput) -> Self {
+        let kinds = scene.particles.kinds();
+        Self {
+            radii: repeat
+                .final_species
+                .iter()
+                .map(|&s| kinds[s as usize].radius_um)
+                .collect(),
+            species: repeat.final_species.clone(),
+            legend: kinds
+                .iter()
+                .zip(SPECIES_COLOURS)
+                .map(|(k, c)| (format!("{} ({} um)", k.name, k.radius_um), c))
+                .collect(),
+            smallest_um: scene.particles.smallest_radius_um(),
+        }
+    }
+
+    /// The species as the picture's categories (none for one species).
+    fn categories(&self) -> Option<Categories<'_>> {
+        (!self.species.is_empty()).then(|| Categories {
+            of: &self.species,
+            legend: self.legend.clone(),
+        })
+    }
+}
+
+/// The picture of a repeat's final deposit, coloured by state (by species,
+/// each disc to its own size, with several).
+fn final_picture<'a>(
+    scene: &Scene,
+    repeat: &'a RepeatOutput,
+    sizes: &'a DiscSizes,
+    title: String,
+) -> Structure<'a> {
     Structure {
         positions: &repeat.final_positions,
         states: &repeat.final_states,
         contact_radius_um: scene.droplet.contact_radius_um,
-        particle_radius_um: scene.particles.radius_um(),
+        particle_radius_um: sizes.smallest_um,
+        radii: &sizes.radii,
         title,
         pixels_per_contact_radius: 1200.0,
-        categories: None,
+        categories: sizes.categories(),
     }
 }
 
-/// The structure picture of one snapshot.
+/// The structure picture of one snapshot, coloured by state.
 fn snapshot_picture<'a>(
     scene: &Scene,
-    snap: &'a Snapshot,
+    (snap, sizes): (&'a Snapshot, &'a DiscSizes),
     title: String,
     pixels_per_contact_radius: f64,
 ) -> Structure<'a> {
@@ -54,7 +114,8 @@ fn snapshot_picture<'a>(
         positions: &snap.positions,
         states: &snap.states,
         contact_radius_um: scene.droplet.contact_radius_um,
-        particle_radius_um: scene.particles.radius_um(),
+        particle_radius_um: sizes.smallest_um,
+        radii: &sizes.radii,
         title,
         pixels_per_contact_radius,
         categories: None,
@@ -78,7 +139,7 @@ pub fn write_outputs(
     })?;
     if scene.outputs.final_positions {
         for r in repeats {
-            write_particles_csv(folder, r)?;
+            write_particles_csv(folder, scene, r)?;
         }
     }
     write_morphology_csv(folder, repeats)?;
@@ -170,13 +231,15 @@ fn write_morphology_pictures(
         .iter()
         .map(|c| ComponentClass::ALL.iter().position(|k| k == c).unwrap_or(0) as u8)
         .collect();
-    let legend = vec![
+    let legend = [
         ("isolated", RGBColor(230, 140, 20)),
         ("dimer", RGBColor(200, 40, 160)),
         ("chain", RGBColor(30, 120, 220)),
         ("branched", RGBColor(20, 160, 90)),
         ("ring", RGBColor(120, 120, 120)),
-    ];
+    ]
+    .map(|(name, colour)| (name.to_string(), colour))
+    .to_vec();
     let m = &first.morphology;
     let title = format!(
         "{}: components of the final deposit, repeat 0 ({} snakes, mean cluster {})",
@@ -185,9 +248,10 @@ fn write_morphology_pictures(
         m.mean_cluster_size()
             .map_or("-".into(), |v| format!("{v:.1}"))
     );
+    let sizes = DiscSizes::of(scene, first);
     let structure = Structure {
         categories: Some(Categories { of: &of, legend }),
-        ..final_picture(scene, first, title)
+        ..final_picture(scene, first, &sizes, title)
     };
     structure.write_png(&folder.file("morphology.png"))?;
     let series = |name: &str, pick: &dyn Fn(&OrderProfileRow) -> Option<Stat>| {
@@ -233,6 +297,9 @@ fn write_scene(folder: &RunFolder, scene: &Scene, repeats: &[RepeatOutput]) -> R
 
 /// `profile.csv`: the density profile at every requested time, over repeats.
 fn write_profile_csv(folder: &RunFolder, scene: &Scene, ensemble: &Ensemble) -> Result<()> {
+    if !ensemble.species_profiles.is_empty() {
+        return write_species_profile_csv(folder, scene, ensemble);
+    }
     let bins = scene.outputs.profile_bins as usize;
     write_text(&folder.file("profile.csv"), |out| {
         writeln!(
@@ -250,6 +317,48 @@ fn write_profile_csv(folder: &RunFolder, scene: &Scene, ensemble: &Ensemble) -> 
                     s.mean,
                     sd_field(s)
                 )?;
+            }
+        }
+        Ok(())
+    })
+}
+
+/// `profile.csv` of several species: a `species` column, `all` for the
+/// profiles of every particle at the profile times, then each species' final
+/// profile (normalised by its own count) at time fraction 1.
+fn write_species_profile_csv(folder: &RunFolder, scene: &Scene, ensemble: &Ensemble) -> Result<()> {
+    let bins = scene.outputs.profile_bins as usize;
+    let t_max = scene.droplet.drying_time_s;
+    let row =
+        |out: &mut BufWriter<fs::File>, (fraction, species): (f64, &str), b: usize, s: &Stat| {
+            writeln!(
+                out,
+                "{fraction},{},{species},{b},{},{},{},{}",
+                fraction * t_max,
+                b as f64 / bins as f64,
+                (b + 1) as f64 / bins as f64,
+                s.mean,
+                sd_field(s)
+            )
+        };
+    write_text(&folder.file("profile.csv"), |out| {
+        writeln!(
+            out,
+            "time_fraction,time_s,species,bin,rt_low,rt_high,density_mean,density_sd"
+        )?;
+        for (fraction, profile) in scene.outputs.profile_times.iter().zip(&ensemble.profiles) {
+            for (b, s) in profile.iter().enumerate() {
+                row(out, (*fraction, "all"), b, s)?;
+            }
+        }
+        for (kind, profile) in scene
+            .particles
+            .kinds()
+            .iter()
+            .zip(&ensemble.species_profiles)
+        {
+            for (b, s) in profile.iter().enumerate() {
+                row(out, (1.0, &kind.name), b, s)?;
             }
         }
         Ok(())
@@ -281,14 +390,31 @@ fn write_front_csv(folder: &RunFolder, scene: &Scene, ensemble: &Ensemble) -> Re
     })
 }
 
-/// `particles-<k>.csv`: the final position and state of every particle.
-fn write_particles_csv(folder: &RunFolder, r: &RepeatOutput) -> Result<()> {
+/// `particles-<k>.csv`: the final position, state and radius of every
+/// particle, and its species' name when there are several.
+fn write_particles_csv(folder: &RunFolder, scene: &Scene, r: &RepeatOutput) -> Result<()> {
+    let kinds = scene.particles.kinds();
     write_text(
         &folder.file(&format!("particles-{}.csv", r.repeat)),
         |out| {
-            writeln!(out, "x_um,y_um,state")?;
-            for (p, s) in r.final_positions.iter().zip(&r.final_states) {
-                writeln!(out, "{},{},{}", p.x, p.y, s.name())?;
+            if r.final_species.is_empty() {
+                let radius = kinds[0].radius_um;
+                writeln!(out, "x_um,y_um,state,radius_um")?;
+                for (p, s) in r.final_positions.iter().zip(&r.final_states) {
+                    writeln!(out, "{},{},{},{radius}", p.x, p.y, s.name())?;
+                }
+                return Ok(());
+            }
+            writeln!(out, "x_um,y_um,state,radius_um,species")?;
+            for ((p, s), k) in r
+                .final_positions
+                .iter()
+                .zip(&r.final_states)
+                .zip(&r.final_species)
+            {
+                let kind = &kinds[*k as usize];
+                let (radius, name) = (kind.radius_um, &kind.name);
+                writeln!(out, "{},{},{},{radius},{name}", p.x, p.y, s.name())?;
             }
             Ok(())
         },
@@ -307,12 +433,14 @@ fn write_pictures(
         "{}: final deposit, repeat 0 (seed {})",
         scene.name, first.seed
     );
-    let structure = final_picture(scene, first, title);
+    let sizes = DiscSizes::of(scene, first);
+    let structure = final_picture(scene, first, &sizes, title);
     structure.write_png(&folder.file("final.png"))?;
     // A density map (millions of discs) has no vector form worth writing.
     if structure.resolves_discs() {
         structure.write_svg(&folder.file("final.svg"))?;
     }
+    write_species_profile_png(folder, scene, ensemble)?;
     if !scene.outputs.profile_times.is_empty() {
         plot::write_profile_png(
             &folder.file("profile.png"),
@@ -329,7 +457,7 @@ fn write_pictures(
             .iter()
             .map(|snap| {
                 let title = format!("t = {} t_max", snap.time_fraction);
-                snapshot_picture(scene, snap, title, 400.0)
+                snapshot_picture(scene, (snap, &sizes), title, 400.0)
             })
             .collect();
         Structure::write_panels_png(&panels, &folder.file("evolution.png"))?;
@@ -351,17 +479,50 @@ fn write_pictures(
     )
 }
 
+/// `species_profile.png`: each species' final density profile (normalised
+/// by its own count), mean +- sd over repeats; only with several species.
+fn write_species_profile_png(folder: &RunFolder, scene: &Scene, ensemble: &Ensemble) -> Result<()> {
+    if ensemble.species_profiles.is_empty() {
+        return Ok(());
+    }
+    let bins = scene.outputs.profile_bins as f64;
+    let series: Vec<_> = scene
+        .particles
+        .kinds()
+        .iter()
+        .zip(&ensemble.species_profiles)
+        .map(|(kind, profile)| {
+            let points = profile
+                .iter()
+                .enumerate()
+                .map(|(b, s)| ((b as f64 + 0.5) / bins, s.mean, s.sd_or_zero()))
+                .collect();
+            (format!("{} ({} um)", kind.name, kind.radius_um), points)
+        })
+        .collect();
+    plot::write_sweep_png(
+        &folder.file("species_profile.png"),
+        &format!(
+            "{}: final density of each species (per its own count), {} repeats",
+            scene.name, ensemble.summary.repeats
+        ),
+        "r / R",
+        &series,
+    )
+}
+
 /// `animation.gif` of repeat 0, when the scene asked for frames.
 fn write_animation(folder: &RunFolder, scene: &Scene, first: &RepeatOutput) -> Result<()> {
     if first.animation.is_empty() {
         return Ok(());
     }
+    let sizes = DiscSizes::of(scene, first);
     let frames: Vec<Structure> = first
         .animation
         .iter()
         .map(|snap| {
             let title = format!("{}: t = {:.2} t_max", scene.name, snap.time_fraction);
-            snapshot_picture(scene, snap, title, 300.0)
+            snapshot_picture(scene, (snap, &sizes), title, 300.0)
         })
         .collect();
     Structure::write_gif(&frames, &folder.file("animation.gif"), 120)

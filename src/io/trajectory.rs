@@ -40,6 +40,26 @@ pub struct TrajectoryMark {
     pub gsd_frames: u64,
 }
 
+/// The discs' radii of a trajectory, um.
+#[derive(Debug, Clone, PartialEq)]
+pub enum DiscRadii {
+    /// Every disc's (one species).
+    One(f64),
+    /// Each disc's, by particle id (several species).
+    ById(Vec<f64>),
+}
+
+impl DiscRadii {
+    /// The radius of particle `id`, um.
+    #[inline]
+    pub fn of(&self, id: usize) -> f64 {
+        match self {
+            Self::One(r) => *r,
+            Self::ById(radii) => radii[id],
+        }
+    }
+}
+
 /// Open trajectory files of one repeat.
 pub struct TrajectoryWriter {
     xyz: Option<BufWriter<File>>,
@@ -51,7 +71,7 @@ pub struct TrajectoryWriter {
     /// deterministic, so they are the frames it would write.
     gsd_frames_present: u64,
     box_side_um: f64,
-    diameter_um: f64,
+    radii: DiscRadii,
     every_ticks: u64,
     total_ticks: u64,
     /// The frame in particle-id order (reused).
@@ -94,12 +114,10 @@ impl TrajectoryWriter {
         dir: &Path,
         repeat: u32,
         spec: &TrajectorySpec,
-        contact_radius_um: f64,
-        particle_radius_um: f64,
+        (contact_radius_um, radii): (f64, DiscRadii),
         total_ticks: u64,
     ) -> Result<Self> {
-        let mut writer =
-            Self::create_none(spec, contact_radius_um, particle_radius_um, total_ticks);
+        let mut writer = Self::create_none(spec, contact_radius_um, radii, total_ticks);
         if spec.formats.contains(&TrajectoryFormat::Xyz) {
             let path = dir.join(format!("trajectory-{repeat}.xyz"));
             let file =
@@ -123,12 +141,11 @@ impl TrajectoryWriter {
         dir: &Path,
         repeat: u32,
         spec: &TrajectorySpec,
-        (contact_radius_um, particle_radius_um): (f64, f64),
+        (contact_radius_um, radii): (f64, DiscRadii),
         total_ticks: u64,
         mark: TrajectoryMark,
     ) -> Result<Self> {
-        let mut writer =
-            Self::create_none(spec, contact_radius_um, particle_radius_um, total_ticks);
+        let mut writer = Self::create_none(spec, contact_radius_um, radii, total_ticks);
         if spec.formats.contains(&TrajectoryFormat::Xyz) {
             let path = dir.join(format!("trajectory-{repeat}.xyz"));
             let reopen = || -> std::io::Result<File> {
@@ -167,7 +184,7 @@ impl TrajectoryWriter {
     fn create_none(
         spec: &TrajectorySpec,
         contact_radius_um: f64,
-        particle_radius_um: f64,
+        radii: DiscRadii,
         total_ticks: u64,
     ) -> Self {
         Self {
@@ -176,7 +193,7 @@ impl TrajectoryWriter {
             gsd_frames: 0,
             gsd_frames_present: 0,
             box_side_um: 2.2 * contact_radius_um,
-            diameter_um: 2.0 * particle_radius_um,
+            radii,
             every_ticks: spec.every_ticks,
             total_ticks,
             frame: Frame::default(),
@@ -242,8 +259,8 @@ impl TrajectoryWriter {
                 -l / 2.0,
                 -l / 2.0
             )?;
-            let radius = self.diameter_um / 2.0;
-            for (p, s) in positions.iter().zip(states) {
+            for (k, (p, s)) in positions.iter().zip(states).enumerate() {
+                let radius = self.radii.of(k);
                 writeln!(out, "{} {} 0 {radius} {} {}", p.x, p.y, *s as u8, s.name())?;
             }
         }
@@ -268,7 +285,7 @@ impl TrajectoryWriter {
                 .map_err(gsd_error)?
                 .particles_types(ColourState::ALL.iter().map(|s| s.name()))
                 .map_err(gsd_error)?
-                .particles_diameter(std::iter::repeat_n(self.diameter_um, positions.len()))
+                .particles_diameter((0..positions.len()).map(|k| 2.0 * self.radii.of(k)))
                 .map_err(gsd_error)?
                 .log_scalar("time_s", time_s)
                 .map_err(gsd_error)?

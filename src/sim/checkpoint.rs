@@ -48,7 +48,7 @@ pub const CHECKPOINT_DIR: &str = "checkpoint";
 const MAGIC: &[u8] = b"deposit checkpoint\n";
 
 /// Bumped whenever the layout of a checkpoint changes.
-const FORMAT: u32 = 1;
+const FORMAT: u32 = 2;
 
 /// The world of a repeat between two ticks.
 #[derive(Serialize, Deserialize)]

@@ -14,10 +14,12 @@ use crate::analysis::observables::measure;
 use crate::analysis::observe;
 use crate::analysis::order_profile::order_profile;
 use crate::analysis::repeat::RepeatOutput;
-use crate::io::trajectory::{TrajectoryMark, TrajectoryWriter};
+use crate::analysis::species::species_placements;
+use crate::io::trajectory::{DiscRadii, TrajectoryMark, TrajectoryWriter};
 use crate::model::components::ColourState;
 use crate::model::grid::CellGrid;
 use crate::model::resources::{CaptureTicks, FixingRadius, NumericsCounters, TickActivity};
+use crate::model::species::SpeciesTable;
 use crate::scene::{Derived, Scene, derive, repeat_seed};
 use crate::sim::Simulation;
 use crate::sim::checkpoint::{self, RepeatState, WorldState};
@@ -75,13 +77,23 @@ impl<'a> RepeatRun<'a> {
                 dir,
                 repeat,
                 spec,
-                droplet.contact_radius_um,
-                droplet.particle_radius_um,
+                (droplet.contact_radius_um, run.disc_radii()),
                 run.derived.total_ticks,
             )?);
         }
         run.record(0)?;
         Ok(run)
+    }
+
+    /// The discs' radii for the trajectory: the one `r_p`, or each
+    /// particle's by id.
+    fn disc_radii(&mut self) -> DiscRadii {
+        let one = self.derived.droplet.particle_radius_um;
+        let (particles, world) = self.sim.particles_and_world();
+        match world.get_resource::<SpeciesTable>() {
+            Some(table) => DiscRadii::ById(particles.radii_by_id(Some(table), one)),
+            None => DiscRadii::One(one),
+        }
     }
 
     /// The repeat with its world freshly built (tick 0, nothing recorded).
@@ -124,7 +136,7 @@ impl<'a> RepeatRun<'a> {
         run.observer.restore(state.observer).map_err(damaged)?;
         if let Some(spec) = &scene.outputs.trajectory {
             let droplet = run.derived.droplet;
-            let radii = (droplet.contact_radius_um, droplet.particle_radius_um);
+            let radii = (droplet.contact_radius_um, run.disc_radii());
             let total = run.derived.total_ticks;
             run.trajectory = Some(TrajectoryWriter::reopen(
                 folder,
@@ -263,7 +275,18 @@ impl<'a> RepeatRun<'a> {
             &self.observer.front,
         );
         let (final_positions, final_states) = particles.by_id();
-        let radii = vec![droplet.particle_radius_um; final_positions.len()];
+        let table = world.get_resource::<SpeciesTable>();
+        let radii = particles.radii_by_id(table, droplet.particle_radius_um);
+        let final_species = particles.species_by_id();
+        let species = table.map_or_else(Vec::new, |t| {
+            species_placements(
+                &final_positions,
+                &final_species,
+                t.len(),
+                droplet.contact_radius_um,
+                self.scene.outputs.profile_bins as usize,
+            )
+        });
         let morphology = analyse_morphology(&final_positions, &radii, DVec2::ZERO);
         let order_profile = order_profile(&final_positions, &radii, DVec2::ZERO);
         Ok(RepeatOutput {
@@ -283,6 +306,8 @@ impl<'a> RepeatRun<'a> {
             morphology,
             order_profile,
             wall_s: 0.0,
+            final_species,
+            species,
         })
     }
 }

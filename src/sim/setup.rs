@@ -517,7 +517,7 @@ mod tests {
             let rows = placed(&mut world);
             early.push(rows[..1000].iter().filter(|r| r.2 == 1).count() as f64);
         }
-        let sd = (1000.0 * 0.25 * 0.75 * (1000.0 / 1999.0)).sqrt();
+        let sd = (1000.0f64 * 0.25 * 0.75 * (1000.0 / 1999.0)).sqrt();
         for n in &early {
             assert!(
                 (n - 250.0).abs() < 5.0 * sd,

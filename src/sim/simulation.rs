@@ -8,6 +8,7 @@ use glam::DVec2;
 use crate::model::components::{ColourState, ParticleId, Position, Species};
 use crate::model::grid::{CellGrid, GridView};
 use crate::model::resources::{Clock, TickActivity};
+use crate::model::species::SpeciesTable;
 use crate::scene::Scene;
 use crate::sim::setup::{SetupError, build_world};
 use crate::systems::schedule::build_schedule;
@@ -52,6 +53,28 @@ impl<'a> Particles<'a> {
             states[id.0 as usize] = *s;
         }
         (positions, states)
+    }
+
+    /// Each particle's species index in id order; empty for one species.
+    pub fn species_by_id(&self) -> Vec<u8> {
+        let mut species = vec![0; self.species.len()];
+        for (id, s) in self.ids.iter().zip(self.species) {
+            species[id.0 as usize] = s.0;
+        }
+        species
+    }
+
+    /// Each particle's radius in id order, um: `table`'s radius of its
+    /// species, or `one_um` for every particle of a one-species world.
+    pub fn radii_by_id(&self, table: Option<&SpeciesTable>, one_um: f64) -> Vec<f64> {
+        match table {
+            Some(t) => self
+                .species_by_id()
+                .iter()
+                .map(|&s| t.radius_um[s as usize])
+                .collect(),
+            None => vec![one_um; self.ids.len()],
+        }
     }
 
     /// The grid over these columns, for neighbour queries.

@@ -7,6 +7,7 @@ use std::fmt::Write as _;
 
 use bevy_ecs::prelude::World;
 
+use crate::model::grid::GridGeometry;
 use crate::scene::{Derived, LoadedScene, Scene, derive};
 use crate::studies::validity;
 use crate::systems::schedule::{build_schedule, system_names};
@@ -35,6 +36,7 @@ pub fn report(loaded: &LoadedScene) -> anyhow::Result<String> {
     );
     say!(out, "derived quantities:");
     geometry(&mut out, scene, &d);
+    species(&mut out, scene, &d);
     movement(&mut out, scene, &d);
     cost(&mut out, scene, &d);
     needs(&mut out, scene);
@@ -44,7 +46,6 @@ pub fn report(loaded: &LoadedScene) -> anyhow::Result<String> {
 
 /// `R_f(0)` and how many particles fit.
 fn geometry(out: &mut String, scene: &Scene, d: &Derived) {
-    let rp = d.droplet.particle_radius_um;
     let rf0 = d.droplet.initial_fixing_radius_um;
     let r = d.droplet.contact_radius_um;
     say!(
@@ -57,9 +58,48 @@ fn geometry(out: &mut String, scene: &Scene, d: &Derived) {
         "  particles                   {} of at most ~{} by random sequential addition (area fraction {:.3})",
         scene.particles.total_count(),
         d.rsa_capacity,
-        scene.particles.total_count() as f64 * rp * rp
+        scene
+            .particles
+            .kinds()
+            .iter()
+            .map(|k| k.count as f64 * k.radius_um * k.radius_um)
+            .sum::<f64>()
             / (d.placement_radius_um * d.placement_radius_um)
     );
+}
+
+/// Each species' fixing radius at `t = 0`, count and diffusion step (several
+/// species only; MODEL.md "Particle sizes").
+fn species(out: &mut String, scene: &Scene, d: &Derived) {
+    let Some(table) = crate::sim::setup::species_table(scene, d) else {
+        return;
+    };
+    let r = d.droplet.contact_radius_um;
+    let grid = crate::sim::setup::grid_geometry(scene, d);
+    say!(
+        out,
+        "  species                     {} (cells of {:.4} um from the smallest; overlap scans of {} x {} cells)",
+        table.len(),
+        grid.side_um(),
+        2 * GridGeometry::block_half_for(&table.radius_um) + 1,
+        2 * GridGeometry::block_half_for(&table.radius_um) + 1
+    );
+    for (k, kind) in scene.particles.kinds().iter().enumerate() {
+        let rf0 = table.fixing_radius_um[k];
+        let step = if scene.effects.diffusion {
+            format!(", diffusion step {:.4e} um", table.diffusion_step_um[k])
+        } else {
+            String::new()
+        };
+        say!(
+            out,
+            "    {:<24}  {} of r = {} um: R_f,i(0) = {rf0:.4} um = {:.4} R{step}",
+            kind.name,
+            kind.count,
+            kind.radius_um,
+            rf0 / r
+        );
+    }
 }
 
 /// Step lengths of the enabled effects, the ordering time and the reach.

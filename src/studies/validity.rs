@@ -264,11 +264,18 @@ fn drying_time(scene: &Scene) -> Finding {
     ))
 }
 
-/// Monolayer: the film must be a few particle diameters thick at the centre.
+/// Monolayer: the film must be a few particle diameters thick at the centre
+/// (of the largest particles, with several sizes).
 fn monolayer(scene: &Scene) -> Finding {
     let h0_um = centre_height_um(scene);
-    let layers = h0_um / (2.0 * scene.particles.radius_um());
-    let text = format!("centre height h0 = {h0_um:.3} um = {layers:.2} d_p");
+    let largest = scene.particles.largest_radius_um();
+    let layers = h0_um / (2.0 * largest);
+    let unit = if scene.particles.several() {
+        format!("largest d_p ({} um)", 2.0 * largest)
+    } else {
+        "d_p".to_string()
+    };
+    let text = format!("centre height h0 = {h0_um:.3} um = {layers:.2} {unit}");
     if layers < 2.0 {
         warn(format!(
             "{text}: thinner than two diameters; particles are pinned almost everywhere at once"

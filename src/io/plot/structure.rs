@@ -25,8 +25,12 @@ pub struct Structure<'a> {
     pub states: &'a [ColourState],
     /// Contact radius `R`, um.
     pub contact_radius_um: f64,
-    /// Particle radius `r_p`, um.
+    /// Particle radius `r_p`, um (the smallest, with several sizes: the
+    /// picture's scale is set so that it is a whole number of pixels).
     pub particle_radius_um: f64,
+    /// Each disc's radius, um, same order as the positions (empty: every
+    /// disc is `particle_radius_um`).
+    pub radii: &'a [f64],
     /// Caption.
     pub title: String,
     /// Drawing size: pixels per contact radius `R` (about; the disc radius is
@@ -42,7 +46,7 @@ pub struct Categories<'a> {
     /// Category index of each disc, same order as the positions.
     pub of: &'a [u8],
     /// Name and colour of each category, for the legend.
-    pub legend: Vec<(&'static str, RGBColor)>,
+    pub legend: Vec<(String, RGBColor)>,
 }
 
 /// Disc radius in pixels below which a picture is a density map.
@@ -71,6 +75,14 @@ impl Structure<'_> {
             .round()
             .clamp(1.0, 12.0);
         pixels / self.particle_radius_um
+    }
+
+    /// The radius of disc `k`, um.
+    fn radius_of(&self, k: usize) -> f64 {
+        self.radii
+            .get(k)
+            .copied()
+            .unwrap_or(self.particle_radius_um)
     }
 
     /// The colour of disc `k`: its category's, or its state's.
@@ -111,8 +123,8 @@ impl Structure<'_> {
         ))
         .map_err(plot_error)?;
         if self.resolves_discs() {
-            let radius = (self.particle_radius_um * scale).round() as i32;
             for (k, p) in self.positions.iter().enumerate() {
+                let radius = (self.radius_of(k) * scale).round() as i32;
                 root.draw(&Circle::new(to_px(*p), radius, self.colour(k).filled()))
                     .map_err(plot_error)?;
             }
@@ -131,14 +143,15 @@ impl Structure<'_> {
     ) -> anyhow::Result<()> {
         let mut x = 20;
         let y = side as i32 + 20;
-        let legend: Vec<(&str, RGBColor)> = match &self.categories {
+        let legend: Vec<(String, RGBColor)> = match &self.categories {
             Some(c) => c.legend.clone(),
             None => ColourState::ALL
                 .iter()
-                .map(|s| (s.name(), state_colour(*s)))
+                .map(|s| (s.name().to_string(), state_colour(*s)))
                 .collect(),
         };
         for (name, colour) in legend {
+            let width = 40 + 10 * name.chars().count() as i32;
             root.draw(&Circle::new((x, y), 8, colour.filled()))
                 .map_err(plot_error)?;
             root.draw(&Text::new(
@@ -147,7 +160,7 @@ impl Structure<'_> {
                 ("sans-serif", 18).into_font(),
             ))
             .map_err(plot_error)?;
-            x += 110;
+            x += width.max(110);
         }
         let bar_um = (self.contact_radius_um / 6.0).round().max(1.0);
         let bar_px = (bar_um * scale).round() as i32;
@@ -181,6 +194,9 @@ impl Structure<'_> {
             None => ColourState::ALL.iter().map(|s| state_colour(*s)).collect(),
         };
         let mut counts = vec![[0u32; 8]; n * n];
+        // Disc area per pixel beyond that of `r_p` discs (several sizes only).
+        let mut extra_area = vec![0.0f64; if self.radii.is_empty() { 0 } else { n * n }];
+        let disc_area_px = std::f64::consts::PI * (self.particle_radius_um * scale).powi(2);
         for (k, p) in self.positions.iter().enumerate() {
             let x = ((p.x + self.contact_radius_um) * scale) as usize;
             let y = ((self.contact_radius_um - p.y) * scale) as usize;
@@ -190,9 +206,12 @@ impl Structure<'_> {
             };
             if x < n && y < n {
                 counts[y * n + x][category.min(7)] += 1;
+                if let Some(extra) = extra_area.get_mut(y * n + x) {
+                    *extra +=
+                        std::f64::consts::PI * (self.radius_of(k) * scale).powi(2) - disc_area_px;
+                }
             }
         }
-        let disc_area_px = std::f64::consts::PI * (self.particle_radius_um * scale).powi(2);
         let x0 = (centre.0 - n as f64 / 2.0) as i32;
         let y0 = (centre.1 - n as f64 / 2.0) as i32;
         for (k, c) in counts.iter().enumerate() {
@@ -200,7 +219,8 @@ impl Structure<'_> {
             if total == 0 {
                 continue;
             }
-            let shade = (total as f64 * disc_area_px / 0.7).min(1.0);
+            let area = total as f64 * disc_area_px + extra_area.get(k).copied().unwrap_or(0.0);
+            let shade = (area / 0.7).min(1.0);
             let mut rgb = [0.0f64; 3];
             for (colour, count) in palette.iter().zip(c) {
                 let RGBColor(r, g, b) = *colour;
@@ -364,9 +384,11 @@ impl Structure<'_> {
             ("sans-serif", 18).into_font(),
         ))
         .map_err(plot_error)?;
-        let radius = (self.particle_radius_um * scale).round().max(1.0) as i32;
-        let half = window_um / 2.0 + self.particle_radius_um;
-        for (p, s) in self.positions.iter().zip(self.states) {
+        let largest = (0..self.positions.len())
+            .map(|k| self.radius_of(k))
+            .fold(self.particle_radius_um, f64::max);
+        let half = window_um / 2.0 + largest;
+        for (k, p) in self.positions.iter().enumerate() {
             let d = *p - centre;
             if d.x.abs() > half || d.y.abs() > half {
                 continue;
@@ -375,7 +397,8 @@ impl Structure<'_> {
                 (origin.0 + d.x * scale).round() as i32,
                 (origin.1 - d.y * scale).round() as i32,
             );
-            area.draw(&Circle::new(px, radius, state_colour(*s).filled()))
+            let radius = (self.radius_of(k) * scale).round().max(1.0) as i32;
+            area.draw(&Circle::new(px, radius, self.colour(k).filled()))
                 .map_err(plot_error)?;
         }
         let lo = (

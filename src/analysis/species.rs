@@ -1,0 +1,143 @@
+//! Where each species of a polydisperse drop ends (MODEL.md "Particle
+//! sizes", "What a run measures"): its own radial profile, the position of
+//! its densest annulus, its mean radius and its outer edge. Zolotarev &
+//! Kolegov (2021) find the small particles of a bidisperse drop nearer the
+//! contact line than the large ones; these numbers say by how much.
+
+use glam::DVec2;
+use serde::{Deserialize, Serialize};
+
+use crate::analysis::observe;
+
+/// Annuli of the fine profile from which a species' peak is read: 0.005 R
+/// wide (0.3 um for the paper's 60 um drop, under one diameter), so that
+/// two species' rings a few diameters apart are told apart.
+pub const PEAK_BINS: usize = 200;
+
+/// Half-width, in fine annuli, of the moving average the peak is read from
+/// (five annuli, 0.025 R): one annulus holds too few particles to have a
+/// stable maximum.
+pub const PEAK_SMOOTHING: usize = 2;
+
+/// Fraction of a species inside its outer edge.
+pub const OUTER_EDGE_FRACTION: f64 = 0.99;
+
+/// Where one species of one final deposit lies.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SpeciesPlacement {
+    /// Its final density profile, normalised by its own count (the
+    /// `profile_bins` annuli of the run's profile: `1 / pi` for a uniform
+    /// deposit over the whole disc).
+    pub profile: Vec<f64>,
+    /// `rt` of the middle of its densest annulus (fine profile, smoothed).
+    pub peak_rt: f64,
+    /// Its mean `rt`.
+    pub mean_rt: f64,
+    /// The `rt` within which [`OUTER_EDGE_FRACTION`] of it lies.
+    pub outer_rt: f64,
+}
+
+/// Each species' placement in the final deposit `positions` (by id, with
+/// `species` by id), in species order; a species with no particle gets
+/// zeros.
+pub fn species_placements(
+    positions: &[DVec2],
+    species: &[u8],
+    species_count: usize,
+    contact_radius_um: f64,
+    bins: usize,
+) -> Vec<SpeciesPlacement> {
+    (0..species_count)
+        .map(|s| {
+            let own: Vec<DVec2> = positions
+                .iter()
+                .zip(species)
+                .filter(|(_, k)| **k as usize == s)
+                .map(|(p, _)| *p)
+                .collect();
+            placement(&own, contact_radius_um, bins)
+        })
+        .collect()
+}
+
+/// The placement of one species' particles `own`.
+fn placement(own: &[DVec2], contact_radius_um: f64, bins: usize) -> SpeciesPlacement {
+    let mut profile = Vec::new();
+    observe::radial_profile(own, contact_radius_um, bins, &mut profile);
+    let mut fine = Vec::new();
+    observe::radial_profile(own, contact_radius_um, PEAK_BINS, &mut fine);
+    let smoothed: Vec<f64> = (0..PEAK_BINS)
+        .map(|k| {
+            let lo = k.saturating_sub(PEAK_SMOOTHING);
+            let hi = (k + PEAK_SMOOTHING).min(PEAK_BINS - 1);
+            fine[lo..=hi].iter().sum::<f64>() / (hi - lo + 1) as f64
+        })
+        .collect();
+    // The first of equal maxima: the innermost.
+    let peak = smoothed
+        .iter()
+        .enumerate()
+        .fold((0, f64::NEG_INFINITY), |best, (k, &v)| {
+            if v > best.1 { (k, v) } else { best }
+        })
+        .0;
+    let mut radii: Vec<f64> = own.iter().map(|p| p.length() / contact_radius_um).collect();
+    radii.sort_by(f64::total_cmp);
+    let n = radii.len();
+    let outer = if n == 0 {
+        0.0
+    } else {
+        radii[((OUTER_EDGE_FRACTION * n as f64).ceil() as usize).clamp(1, n) - 1]
+    };
+    SpeciesPlacement {
+        profile,
+        peak_rt: (peak as f64 + 0.5) / PEAK_BINS as f64,
+        mean_rt: radii.iter().sum::<f64>() / n.max(1) as f64,
+        outer_rt: outer,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn two_rings_are_told_apart_and_attributed_to_their_species() {
+        // Species 0 on a ring at 0.9 R, species 1 on a ring at 0.8 R (each
+        // spread evenly over +- 0.01 R), plus a sparse centre of species 1.
+        let r = 60.0;
+        let mut positions = Vec::new();
+        let mut species = Vec::new();
+        for k in 0..720 {
+            let a = k as f64 * std::f64::consts::TAU / 720.0;
+            let unit = DVec2::new(a.cos(), a.sin());
+            let spread = 0.01 * ((k % 21) as f64 / 10.0 - 1.0);
+            positions.push(unit * (0.9 + spread) * r);
+            species.push(0);
+            positions.push(unit * (0.8 + spread) * r);
+            species.push(1);
+            if k % 10 == 0 {
+                positions.push(unit * 0.1 * r);
+                species.push(1);
+            }
+        }
+        let p = species_placements(&positions, &species, 2, r, 20);
+        // Within the band's half-width.
+        assert!((p[0].peak_rt - 0.9).abs() <= 0.01, "{}", p[0].peak_rt);
+        assert!((p[1].peak_rt - 0.8).abs() <= 0.01, "{}", p[1].peak_rt);
+        assert!((p[0].mean_rt - 0.9).abs() < 1e-3);
+        // 720 at 0.8 and 72 at 0.1: the mean and the outer edge of species 1.
+        assert!((p[1].mean_rt - (720.0 * 0.8 + 72.0 * 0.1) / 792.0).abs() < 1e-3);
+        assert!((p[1].outer_rt - 0.81).abs() < 1e-3, "{}", p[1].outer_rt);
+        // Each profile is normalised by its own count: it integrates to 1.
+        for s in &p {
+            let total: f64 = s
+                .profile
+                .iter()
+                .enumerate()
+                .map(|(k, d)| d * std::f64::consts::PI * (2 * k + 1) as f64 / 400.0)
+                .sum();
+            assert!((total - 1.0).abs() < 1e-12, "{total}");
+        }
+    }
+}
