@@ -9,7 +9,8 @@ use crate::model::components::ColourState;
 use crate::model::flow::Flow;
 use crate::model::resources::{Clock, DiffusionStep, Droplet};
 use crate::model::species::{SizeBands, StepLengths};
-use crate::systems::movement::{apply_move, displace};
+use crate::systems::movement::{FixingBands, apply_move, displace_as};
+use crate::systems::sweep::DomainTask;
 use crate::systems::{MoveContext, ParticleColumns};
 
 /// Moves each green particle radially by `v_r(r, t) dt` (um), with the
@@ -36,31 +37,68 @@ pub fn advect(
     let inverse_radius_squared = 1.0 / (droplet.contact_radius_um * droplet.contact_radius_um);
     let longest_um = longest_step_um(&droplet, &flow, &sizes, diffusion_um, time_s, dt);
     let halo_um = longest_um + context.grid.geometry().block_reach_um();
+    let tick = AdvectionTick {
+        flow: &flow,
+        bands,
+        max_substep_um,
+        time_s,
+        dt,
+        drying_time_s: droplet.drying_time_s,
+        inverse_radius_squared,
+        longest_um,
+    };
     let mut units = vec![(); context.domains.count()];
     context.sweep(&mut particles, halo_um, &mut units, true, |task, _| {
-        for row in task.rows() {
-            if task.state(row) != ColourState::Green {
-                continue;
-            }
-            let from = task.position(row);
-            let rate = flow.velocity_over_radius(
-                from.length_squared() * inverse_radius_squared,
-                time_s,
-                droplet.drying_time_s,
-            );
-            let displacement = from * (rate * dt);
-            if displacement == DVec2::ZERO {
-                continue;
-            }
-            debug_assert!(
-                displacement.length() <= longest_um * (1.0 + 1e-12),
-                "advection step beyond its bound"
-            );
-            let band = bands.of_species(task.species(row));
-            let result = displace(task, band, max_substep_um, row, from, displacement);
-            apply_move(task, row, from, result);
+        if task.grid().sized() {
+            advect_domain::<true>(task, &tick);
+        } else {
+            advect_domain::<false>(task, &tick);
         }
     });
+}
+
+/// What one tick's advection needs besides the domain's task.
+struct AdvectionTick<'a> {
+    flow: &'a Flow,
+    bands: FixingBands,
+    max_substep_um: f64,
+    time_s: f64,
+    dt: f64,
+    drying_time_s: f64,
+    /// `1 / R^2`, 1/um^2.
+    inverse_radius_squared: f64,
+    /// The bound of the tick's steps, um.
+    longest_um: f64,
+}
+
+/// One domain's advection sweep, compiled for several sizes (`SIZED`: each
+/// particle's own band) or for one.
+#[inline]
+fn advect_domain<const SIZED: bool>(task: &mut DomainTask, tick: &AdvectionTick) {
+    for row in task.rows() {
+        if task.state(row) != ColourState::Green {
+            continue;
+        }
+        let from = task.position(row);
+        let rate = tick.flow.velocity_over_radius(
+            from.length_squared() * tick.inverse_radius_squared,
+            tick.time_s,
+            tick.drying_time_s,
+        );
+        let displacement = from * (rate * tick.dt);
+        if displacement == DVec2::ZERO {
+            continue;
+        }
+        debug_assert!(
+            displacement.length() <= tick.longest_um * (1.0 + 1e-12),
+            "advection step beyond its bound"
+        );
+        let band = tick
+            .bands
+            .of_species(if SIZED { task.species(row) } else { 0 });
+        let result = displace_as::<SIZED>(task, band, tick.max_substep_um, row, from, displacement);
+        apply_move(task, row, from, result);
+    }
 }
 
 /// An upper bound of this tick's advection steps, um: a green particle lies

@@ -85,6 +85,23 @@ impl ChunkTally {
 fn transition_chunk(
     (positions, species): (&[Position], &[Species]),
     states: &mut [ColourState],
+    capture: Option<&mut [u32]>,
+    bands: &SizeBands,
+    tick: u32,
+) -> ChunkTally {
+    if species.is_empty() {
+        transition_rows::<false>((positions, species), states, capture, bands, tick)
+    } else {
+        transition_rows::<true>((positions, species), states, capture, bands, tick)
+    }
+}
+
+/// [`transition_chunk`] compiled for several sizes (`SIZED`: each
+/// particle's own band) or for one.
+#[inline]
+fn transition_rows<const SIZED: bool>(
+    (positions, species): (&[Position], &[Species]),
+    states: &mut [ColourState],
     mut capture: Option<&mut [u32]>,
     bands: &SizeBands,
     tick: u32,
@@ -93,8 +110,7 @@ fn transition_chunk(
     for (row, (position, state)) in positions.iter().zip(states.iter_mut()).enumerate() {
         let old = *state;
         if old != ColourState::Red {
-            // Each particle's own band (one band for one species).
-            let band = bands.get(species.get(row).map_or(0, |s| s.0 as usize));
+            let band = bands.get(if SIZED { species[row].0 as usize } else { 0 });
             let (rf, rp) = (band.fixing_radius_um, band.particle_radius_um);
             let new = next_state(old, position.0.length(), rf, rp);
             if new != old {

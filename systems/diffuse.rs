@@ -8,7 +8,8 @@ use crate::model::components::ColourState;
 use crate::model::resources::{DiffusionStep, DomainStreams};
 use crate::model::species::StepLengths;
 use crate::model::stream::RandomStream;
-use crate::systems::movement::{apply_move, displace};
+use crate::systems::movement::{FixingBands, apply_move, displace_as};
+use crate::systems::sweep::DomainTask;
 use crate::systems::{MoveContext, ParticleColumns};
 
 /// Scale of a signed 32-bit integer to `[-1, 1)`.
@@ -53,19 +54,35 @@ pub fn diffuse(
         &mut streams.0,
         true,
         |task, rng| {
-            for row in task.rows() {
-                if !matches!(task.state(row), ColourState::Green | ColourState::Yellow) {
-                    continue;
-                }
-                let from = task.position(row);
-                let species = task.species(row);
-                let displacement = random_direction(rng) * lengths.get(species);
-                let band = bands.of_species(species);
-                let result = displace(task, band, max_substep_um, row, from, displacement);
-                apply_move(task, row, from, result);
+            let steps = (&bands, &lengths, max_substep_um);
+            if task.grid().sized() {
+                diffuse_domain::<true>(task, rng, steps);
+            } else {
+                diffuse_domain::<false>(task, rng, steps);
             }
         },
     );
+}
+
+/// One domain's diffusion sweep, compiled for several sizes (`SIZED`: each
+/// particle's own step and band) or for one.
+#[inline]
+fn diffuse_domain<const SIZED: bool>(
+    task: &mut DomainTask,
+    rng: &mut RandomStream,
+    (bands, lengths, max_substep_um): (&FixingBands, &StepLengths, f64),
+) {
+    for row in task.rows() {
+        if !matches!(task.state(row), ColourState::Green | ColourState::Yellow) {
+            continue;
+        }
+        let from = task.position(row);
+        let species = if SIZED { task.species(row) } else { 0 };
+        let displacement = random_direction(rng) * lengths.get(species);
+        let band = bands.of_species(species);
+        let result = displace_as::<SIZED>(task, band, max_substep_um, row, from, displacement);
+        apply_move(task, row, from, result);
+    }
 }
 
 #[cfg(test)]

@@ -83,8 +83,26 @@ pub struct MoveResult {
 /// Moves particle `row` (of the task's domain) from `from` by `displacement`
 /// (um) in collision-checked sub-steps no longer than `max_substep_um`,
 /// updating the columns, the grid and the task's tally.
-#[inline]
 pub fn displace(
+    task: &mut DomainTask,
+    band: FixingBand,
+    max_substep_um: f64,
+    row: usize,
+    from: DVec2,
+    displacement: DVec2,
+) -> MoveResult {
+    if task.grid().sized() {
+        displace_as::<true>(task, band, max_substep_um, row, from, displacement)
+    } else {
+        displace_as::<false>(task, band, max_substep_um, row, from, displacement)
+    }
+}
+
+/// [`displace`] in a grid known to be of several sizes (`SIZED`) or of one
+/// (the systems choose once per domain, so that each size's moves are
+/// compiled for it).
+#[inline]
+pub fn displace_as<const SIZED: bool>(
     task: &mut DomainTask,
     band: FixingBand,
     max_substep_um: f64,
@@ -98,11 +116,11 @@ pub fn displace(
         tally.largest_displacement_squared_um2 = length_squared;
     }
     if length_squared <= max_substep_um * max_substep_um {
-        return displace_in_one_step(task, row, from, from + displacement, length_squared);
+        return displace_in_one_step::<SIZED>(task, row, from, from + displacement, length_squared);
     }
     task.tally.substepped_moves += 1;
     let (end, blocked_by, band_stop) =
-        substepped_end(task, band, max_substep_um, row, from, displacement);
+        substepped_end::<SIZED>(task, band, max_substep_um, row, from, displacement);
     if band_stop {
         task.tally.band_stops += 1;
     }
@@ -119,7 +137,7 @@ pub fn displace(
 /// decides it (no scan); otherwise a scan decides it and certifies the
 /// particle afresh.
 #[inline]
-fn displace_in_one_step(
+fn displace_in_one_step<const SIZED: bool>(
     task: &mut DomainTask,
     row: usize,
     from: DVec2,
@@ -130,7 +148,7 @@ fn displace_in_one_step(
         end: trial,
         blocked_by: None,
     };
-    if let Some(blocked_by) = task.certified_outcome(row, trial, length_squared) {
+    if let Some(blocked_by) = task.certified_outcome_as::<SIZED>(row, trial, length_squared) {
         debug_assert_eq!(
             task.grid()
                 .blocker(task.neighbours(), row as u32, row as u32, trial),
@@ -150,7 +168,9 @@ fn displace_in_one_step(
     }
     let length = length_squared.sqrt();
     let cap = task.grid().certificate_cap_um();
-    let scan = task.grid().scan(task.neighbours(), row as u32, trial, cap);
+    let scan = task
+        .grid()
+        .scan_as::<SIZED>(task.neighbours(), row as u32, trial, cap);
     if scan.blocker.is_some() {
         // Certified around the trial point, `length` from the particle.
         task.certify(row, &scan, length);
@@ -167,7 +187,7 @@ fn displace_in_one_step(
 /// Walks a long move in `ceil(|d| / max_substep)` equal sub-steps, each end
 /// tested for overlap; returns the last free end, the blocker of the first
 /// rejected sub-step, and whether the walk stopped early on entering the band.
-fn substepped_end(
+fn substepped_end<const SIZED: bool>(
     task: &DomainTask,
     band: FixingBand,
     max_substep_um: f64,
@@ -191,9 +211,10 @@ fn substepped_end(
         let trial = from + displacement * (k as f64 / substeps);
         let blocker = match gathered {
             Some(count) => task.grid().blocker_among(&near[..count], trial),
-            None => task
-                .grid()
-                .blocker(task.neighbours(), row as u32, row as u32, trial),
+            None => {
+                task.grid()
+                    .blocker_as::<SIZED>(task.neighbours(), row as u32, row as u32, trial)
+            }
         };
         debug_assert_eq!(
             blocker,

@@ -279,8 +279,23 @@ impl DomainTask<'_, '_> {
     /// What particle `row`'s certificate says of a move to `trial`, at
     /// squared distance `length_squared_um2`: `None` when it does not cover the move (scan),
     /// otherwise the exact outcome, what blocks it (`Some(None)`: free).
-    #[inline]
     pub fn certified_outcome(
+        &self,
+        row: usize,
+        trial: DVec2,
+        length_squared_um2: f64,
+    ) -> Option<Option<Blocker>> {
+        if self.grid().sized() {
+            self.certified_outcome_as::<true>(row, trial, length_squared_um2)
+        } else {
+            self.certified_outcome_as::<false>(row, trial, length_squared_um2)
+        }
+    }
+
+    /// [`certified_outcome`](Self::certified_outcome) in a grid known to be
+    /// of several sizes (`SIZED`) or of one.
+    #[inline]
+    pub fn certified_outcome_as<const SIZED: bool>(
         &self,
         row: usize,
         trial: DVec2,
@@ -295,11 +310,9 @@ impl DomainTask<'_, '_> {
             return Some(None);
         }
         let d2 = (self.view.position(partner) - trial).length_squared();
-        let contact = self
-            .view
-            .grid
-            .contact_between(self.view, row as u32, partner);
-        Some((d2 < contact * contact).then(|| {
+        let grid = &self.view.grid;
+        let contact_squared = grid.contact_squared_between::<SIZED>(self.view, row as u32, partner);
+        Some((d2 < contact_squared).then(|| {
             if self.view.state(partner).is_pinned() {
                 Blocker::Pinned
             } else {

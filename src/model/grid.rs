@@ -166,6 +166,11 @@ pub struct GridGeometry {
     /// How many cells out from its centre a scan's block reaches: 2 for one
     /// size, `ceil(2 r_max / s)` for several; also the empty margin.
     block_half: usize,
+    /// The cell coordinates a block's centre is clamped to, `block_half`
+    /// cells inside the border (as floats: the hot scans clamp without a
+    /// conversion).
+    inner_lo: f64,
+    inner_hi: f64,
 }
 
 impl GridGeometry {
@@ -205,6 +210,8 @@ impl GridGeometry {
             species: radii_um.len(),
             largest_radius_um: largest,
             block_half,
+            inner_lo: block_half as f64,
+            inner_hi: (cells_per_side - 1 - block_half) as f64,
         }
     }
 
@@ -246,13 +253,21 @@ impl GridGeometry {
         (a_um + b_um) * (1.0 - OVERLAP_TOLERANCE)
     }
 
-    /// The contact distance of the particles in rows `a` and `b`, um.
+    /// The square of the contact distance of the particles in rows `a` and
+    /// `b`, um^2.
     #[inline]
-    pub fn contact_between(&self, o: &impl Occupancy, a: u32, b: u32) -> f64 {
-        if self.sized() {
-            Self::contact_of_radii(self.radii_um[o.species(a)], self.radii_um[o.species(b)])
+    pub fn contact_squared_between<const SIZED: bool>(
+        &self,
+        o: &impl Occupancy,
+        a: u32,
+        b: u32,
+    ) -> f64 {
+        if SIZED {
+            let c =
+                Self::contact_of_radii(self.radii_um[o.species(a)], self.radii_um[o.species(b)]);
+            c * c
         } else {
-            self.contact_um
+            self.contact_squared
         }
     }
 
@@ -316,8 +331,7 @@ impl GridGeometry {
     /// margin, so the block still covers every disc that can overlap the point.
     #[inline]
     fn inner_coords(&self, p: DVec2) -> (usize, usize) {
-        let lo = self.block_half as f64;
-        let hi = (self.cells_per_side - 1 - self.block_half) as f64;
+        let (lo, hi) = (self.inner_lo, self.inner_hi);
         let c = (p - self.origin_um) * self.inverse_side;
         (c.x.clamp(lo, hi) as usize, c.y.clamp(lo, hi) as usize)
     }
@@ -352,7 +366,9 @@ impl GridGeometry {
     /// Whether a disc of row `own` at `trial` would overlap another disc
     /// (other than `own` and `ignored`; pass `u32::MAX` to ignore none), and
     /// if so whether any overlapping disc is black or red: visits the occupied
-    /// cells of the 5 x 5 block, stopping at the first black or red overlap.
+    /// cells of the 5 x 5 block, stopping at the first black or red overlap
+    /// (the wide block, each disc at its own contact distance, with several
+    /// sizes).
     #[inline]
     pub fn blocker(
         &self,
@@ -362,6 +378,24 @@ impl GridGeometry {
         trial: DVec2,
     ) -> Option<Blocker> {
         if self.sized() {
+            self.blocker_as::<true>(o, own, ignored, trial)
+        } else {
+            self.blocker_as::<false>(o, own, ignored, trial)
+        }
+    }
+
+    /// [`blocker`](Self::blocker) for a grid known to be of several sizes
+    /// (`SIZED`) or of one: the hot loops are compiled once for each, so
+    /// that one size pays nothing for the other.
+    #[inline]
+    pub fn blocker_as<const SIZED: bool>(
+        &self,
+        o: &impl Occupancy,
+        own: u32,
+        ignored: u32,
+        trial: DVec2,
+    ) -> Option<Blocker> {
+        if SIZED {
             let own_radius = self.radii_um[o.species(own)];
             return self.sized_blocker(o, own_radius, (own, ignored), trial);
         }
@@ -394,6 +428,23 @@ impl GridGeometry {
     #[inline]
     pub fn scan(&self, o: &impl Occupancy, row: u32, trial: DVec2, cap_um: f64) -> Scan {
         if self.sized() {
+            self.scan_as::<true>(o, row, trial, cap_um)
+        } else {
+            self.scan_as::<false>(o, row, trial, cap_um)
+        }
+    }
+
+    /// [`scan`](Self::scan) for a grid known to be of several sizes or of
+    /// one (see [`blocker_as`](Self::blocker_as)).
+    #[inline]
+    pub fn scan_as<const SIZED: bool>(
+        &self,
+        o: &impl Occupancy,
+        row: u32,
+        trial: DVec2,
+        cap_um: f64,
+    ) -> Scan {
+        if SIZED {
             return self.sized_scan(o, row, trial, cap_um);
         }
         let (first, mut mask, (cx, cy)) = self.block(o, trial);
@@ -479,6 +530,7 @@ impl GridGeometry {
     /// [`blocker`](Self::blocker) with several sizes, for a disc of radius
     /// `own_radius_um`: every disc of the wide block against its own contact
     /// distance.
+    #[inline]
     fn sized_blocker(
         &self,
         o: &impl Occupancy,
@@ -511,6 +563,7 @@ impl GridGeometry {
     /// one with the smallest gap (centre distance less their contact
     /// distance), and the margin is the second smallest gap, or the gap a
     /// largest disc just beyond the block would leave.
+    #[inline]
     fn sized_scan(&self, o: &impl Occupancy, row: u32, trial: DVec2, cap_um: f64) -> Scan {
         let own_radius = self.radii_um[o.species(row)];
         let own = row.wrapping_add(1);
