@@ -1,10 +1,10 @@
-//! Components of a particle entity: who it is, where it is, and what state
-//! (colour) it is in.
+//! Components of a particle entity: who it is, where it is, what state
+//! (colour) it is in, and, in a drop of several sizes, which species it is.
 //!
 //! All particles live in one table whose rows are the sweep order (grouped by
 //! domain, see [`crate::model::domains`]); a renumbering moves a particle's
-//! three components to another row together, so its [`ParticleId`] names it
-//! for good while its row may change.
+//! components to another row together, so its [`ParticleId`] names it for
+//! good while its row may change.
 
 use bevy_ecs::prelude::Component;
 use glam::DVec2;
