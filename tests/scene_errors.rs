@@ -316,3 +316,79 @@ fn an_occupied_output_folder_is_not_overwritten_without_force() {
     assert!(out.join("summary.json").exists());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn bad_species_are_refused_by_field_line_and_species() {
+    let species = |list: &str| format!("particles: (species: [{list}]),");
+    let one = "particles: (count: 100, radius_um: 0.35),";
+    let small = r#"(name: "small", count: 60, radius_um: 0.25)"#;
+    let cases: Vec<(String, Vec<&str>)> = vec![
+        (species(""), vec!["particles.species", ":8:", "from 1 to 8 species"]),
+        (
+            species(&format!(r#"{small}, (name: "large", count: 30, radius_um: 0.0)"#)),
+            vec!["particles.species", "species 2 (\"large\")", "radius_um is 0", "positive"],
+        ),
+        (
+            species(&format!(r#"{small}, (name: "large", count: 30, radius_um: -0.5)"#)),
+            vec!["species 2", "radius_um is -0.5"],
+        ),
+        (
+            species(&format!(r#"{small}, (name: "large", count: 0, radius_um: 0.5)"#)),
+            vec!["species 2", "count is 0"],
+        ),
+        (
+            species(&format!(r#"{small}, (name: "small", count: 30, radius_um: 0.5)"#)),
+            vec!["species 2", "used twice"],
+        ),
+        (
+            species(&format!(r#"{small}, (name: "big one", count: 30, radius_um: 0.5)"#)),
+            vec!["species 2", "letters, digits"],
+        ),
+        (
+            species(&format!(
+                r#"{small}, (name: "large", count: 30, radius_um: 0.5, diffusivity_um2_per_s: -1.0)"#
+            )),
+            vec!["species 2", "diffusivity_um2_per_s is -1", "Stokes-Einstein"],
+        ),
+        (
+            species(&format!(r#"{small}, (name: "huge", count: 30, radius_um: 3.0)"#)),
+            vec!["particles.species", "more than 10 times"],
+        ),
+        (
+            species(
+                r#"(name: "a", count: 60, radius_um: 0.35), (name: "thick", count: 30, radius_um: 3.0)"#,
+            ),
+            vec!["particles.species", "too thin", "not real"],
+        ),
+        (
+            r#"particles: (count: 100, radius_um: 0.35, species: [(name: "a", count: 1, radius_um: 0.3)]),"#
+                .into(),
+            vec!["particles", "both"],
+        ),
+        ("particles: (),".into(), vec!["particles", "neither"]),
+    ];
+    for (to, parts) in &cases {
+        let e = error_for(one, to);
+        assert_mentions(&e, parts);
+        assert!(e.contains("bad.ron"), "{e}");
+    }
+    // A good mixture is accepted, and a list of one runs as one size.
+    let good = GOOD.replacen(
+        one,
+        &species(&format!(
+            r#"{small}, (name: "large", count: 30, radius_um: 0.5)"#
+        )),
+        1,
+    );
+    let scene = parse_scene(&good, "good.ron").unwrap().scene;
+    assert!(scene.particles.several());
+    assert_eq!(scene.particles.total_count(), 90);
+    let single = GOOD.replacen(one, &species(small), 1);
+    assert!(
+        !parse_scene(&single, "one.ron")
+            .unwrap()
+            .scene
+            .particles
+            .several()
+    );
+}

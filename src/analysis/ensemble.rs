@@ -182,7 +182,8 @@ pub struct SpeciesStats {
     pub radius_um: f64,
     /// How many particles of it.
     pub count: u32,
-    /// `rt` of its densest annulus (0.005 R annuli, smoothed over five).
+    /// `rt` where most of it lies (the peak of `dN/dr`: 0.005 R annuli,
+    /// counts smoothed over five).
     pub peak_rt: Stat,
     /// Its mean `rt`.
     pub mean_rt: Stat,

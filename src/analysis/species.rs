@@ -1,6 +1,7 @@
 //! Where each species of a polydisperse drop ends (MODEL.md "Particle
-//! sizes", "What a run measures"): its own radial profile, the position of
-//! its densest annulus, its mean radius and its outer edge. Zolotarev &
+//! sizes", "What a run measures"): its own radial profile, the radius
+//! where most of it lies (the peak of `dN/dr`), its mean radius and its
+//! outer edge. Zolotarev &
 //! Kolegov (2021) find the small particles of a bidisperse drop nearer the
 //! contact line than the large ones; these numbers say by how much.
 
@@ -9,9 +10,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::analysis::observe;
 
-/// Annuli of the fine profile from which a species' peak is read: 0.005 R
-/// wide (0.3 um for the paper's 60 um drop, under one diameter), so that
-/// two species' rings a few diameters apart are told apart.
+/// Annuli of the fine count profile from which a species' peak is read:
+/// 0.005 R wide (0.3 um for the paper's 60 um drop, under one diameter), so
+/// that two species' rings a few diameters apart are told apart.
 pub const PEAK_BINS: usize = 200;
 
 /// Half-width, in fine annuli, of the moving average the peak is read from
@@ -29,7 +30,8 @@ pub struct SpeciesPlacement {
     /// `profile_bins` annuli of the run's profile: `1 / pi` for a uniform
     /// deposit over the whole disc).
     pub profile: Vec<f64>,
-    /// `rt` of the middle of its densest annulus (fine profile, smoothed).
+    /// `rt` of the middle of the annulus holding most of it (0.005 R
+    /// annuli, counts smoothed over five: the peak of `dN/dr`).
     pub peak_rt: f64,
     /// Its mean `rt`.
     pub mean_rt: f64,
@@ -64,13 +66,18 @@ pub fn species_placements(
 fn placement(own: &[DVec2], contact_radius_um: f64, bins: usize) -> SpeciesPlacement {
     let mut profile = Vec::new();
     observe::radial_profile(own, contact_radius_um, bins, &mut profile);
-    let mut fine = Vec::new();
-    observe::radial_profile(own, contact_radius_um, PEAK_BINS, &mut fine);
+    // Particles per annulus (dN/dr, not per area: a few particles near the
+    // axis, where annuli are tiny, must not outweigh a ring).
+    let mut fine = vec![0u32; PEAK_BINS];
+    for p in own {
+        let bin = ((p.length() / contact_radius_um * PEAK_BINS as f64) as usize).min(PEAK_BINS - 1);
+        fine[bin] += 1;
+    }
     let smoothed: Vec<f64> = (0..PEAK_BINS)
         .map(|k| {
             let lo = k.saturating_sub(PEAK_SMOOTHING);
             let hi = (k + PEAK_SMOOTHING).min(PEAK_BINS - 1);
-            fine[lo..=hi].iter().sum::<f64>() / (hi - lo + 1) as f64
+            fine[lo..=hi].iter().sum::<u32>() as f64 / (hi - lo + 1) as f64
         })
         .collect();
     // The first of equal maxima: the innermost.
@@ -121,13 +128,21 @@ mod tests {
                 species.push(1);
             }
         }
+        // A tight cluster of species 1 on the axis: densest per area, but
+        // not where most of the species lies.
+        for k in 0..20 {
+            positions.push(DVec2::new(0.001 * r, 0.0) * (k % 3) as f64);
+            species.push(1);
+        }
         let p = species_placements(&positions, &species, 2, r, 20);
         // Within the band's half-width.
         assert!((p[0].peak_rt - 0.9).abs() <= 0.01, "{}", p[0].peak_rt);
         assert!((p[1].peak_rt - 0.8).abs() <= 0.01, "{}", p[1].peak_rt);
         assert!((p[0].mean_rt - 0.9).abs() < 1e-3);
-        // 720 at 0.8 and 72 at 0.1: the mean and the outer edge of species 1.
-        assert!((p[1].mean_rt - (720.0 * 0.8 + 72.0 * 0.1) / 792.0).abs() < 1e-3);
+        // 720 at 0.8, 72 at 0.1 and 20 near 0: the mean and the outer edge
+        // of species 1.
+        let mean = (720.0 * 0.8 + 72.0 * 0.1 + 0.001 * 20.0) / 812.0;
+        assert!((p[1].mean_rt - mean).abs() < 1e-3, "{}", p[1].mean_rt);
         assert!((p[1].outer_rt - 0.81).abs() < 1e-3, "{}", p[1].outer_rt);
         // Each profile is normalised by its own count: it integrates to 1.
         for s in &p {

@@ -145,8 +145,8 @@ pub struct ParticleSpec {
     #[serde(default, skip_serializing_if = "is_zero_radius")]
     pub radius_um: f64,
     /// The species of a polydisperse drop, 1 to 8 of them (beyond the paper).
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub species: Vec<SpeciesSpec>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub species: Option<Vec<SpeciesSpec>>,
 }
 
 /// One species of a polydisperse drop.
@@ -189,9 +189,14 @@ pub struct Kind {
 }
 
 impl ParticleSpec {
+    /// The species list, empty for the single-size form.
+    pub fn species_list(&self) -> &[SpeciesSpec] {
+        self.species.as_deref().unwrap_or(&[])
+    }
+
     /// The species, in the scene's order: one for the single-size form.
     pub fn kinds(&self) -> Vec<Kind> {
-        if self.species.is_empty() {
+        if self.species_list().is_empty() {
             return vec![Kind {
                 name: "particles".into(),
                 count: self.count,
@@ -199,7 +204,7 @@ impl ParticleSpec {
                 diffusivity_um2_per_s: None,
             }];
         }
-        self.species
+        self.species_list()
             .iter()
             .map(|s| Kind {
                 name: s.name.clone(),
@@ -213,15 +218,15 @@ impl ParticleSpec {
     /// Whether the drop has several species (then each particle carries a
     /// [`Species`](crate::model::components::Species) component).
     pub fn several(&self) -> bool {
-        self.species.len() > 1
+        self.species_list().len() > 1
     }
 
     /// Number of particles `N_p`, of every species.
     pub fn total_count(&self) -> u32 {
-        if self.species.is_empty() {
+        if self.species.is_none() {
             self.count
         } else {
-            self.species
+            self.species_list()
                 .iter()
                 .map(|s| s.count)
                 .fold(0u32, u32::saturating_add)
@@ -231,7 +236,9 @@ impl ParticleSpec {
     /// The reference radius `r_p`, um: the one size, or the first species'
     /// (the unit of the outputs' ring widths and of `max_substep_rp`).
     pub fn radius_um(&self) -> f64 {
-        self.species.first().map_or(self.radius_um, |s| s.radius_um)
+        self.species_list()
+            .first()
+            .map_or(self.radius_um, |s| s.radius_um)
     }
 
     /// The radius of every species, um, in order.

@@ -220,7 +220,7 @@ fn flux_profile(c: &Checker, flux: &[(f64, f64)]) -> Checked {
 }
 
 fn particles(c: &Checker, p: &ParticleSpec) -> Checked {
-    if !p.species.is_empty() {
+    if p.species.is_some() {
         return species(c, p);
     }
     if p.count == 0 && p.radius_um == 0.0 {
@@ -268,13 +268,14 @@ fn species(c: &Checker, p: &ParticleSpec) -> Checked {
                 .into(),
         );
     }
+    let list = p.species_list();
     c.count_in(
         FIELD,
-        p.species.len() as u64,
+        list.len() as u64,
         (1, crate::model::grid::MAX_SPECIES as u64),
         "species",
     )?;
-    for (k, s) in p.species.iter().enumerate() {
+    for (k, s) in list.iter().enumerate() {
         let at = format!("species {} (\"{}\")", k + 1, sanitize(&s.name, 40));
         let valid_name = !s.name.is_empty()
             && s.name.len() <= 40
@@ -289,7 +290,7 @@ fn species(c: &Checker, p: &ParticleSpec) -> Checked {
                 ),
             );
         }
-        if p.species[..k].iter().any(|o| o.name == s.name) {
+        if list[..k].iter().any(|o| o.name == s.name) {
             return c.fail(
                 FIELD,
                 format!("{at}: the name is used twice; names must differ"),
@@ -335,7 +336,7 @@ fn species(c: &Checker, p: &ParticleSpec) -> Checked {
             ),
         );
     }
-    let total: u64 = p.species.iter().map(|s| s.count as u64).sum();
+    let total: u64 = list.iter().map(|s| s.count as u64).sum();
     c.count_in(FIELD, total, (1, MAX_PARTICLES), "particles in all")
 }
 
@@ -539,7 +540,7 @@ fn fixing_radius(c: &Checker, scene: &Scene) -> Checked {
     if value.is_some_and(|rf0| rf0 >= 2.0 * rp) {
         return Ok(());
     }
-    let field = if scene.particles.species.is_empty() {
+    let field = if scene.particles.species.is_none() {
         "particles.radius_um"
     } else {
         "particles.species"

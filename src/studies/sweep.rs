@@ -38,8 +38,14 @@ pub struct Sweep {
 pub struct SweptField {
     /// Dotted path, e.g. `droplet.drying_time_s`.
     pub field: String,
-    /// Values, in RON (numbers, booleans, names).
+    /// Values, in RON (numbers, booleans, names, or whole sections such as
+    /// a species list).
     pub values: Vec<ron::Value>,
+    /// Short names of the values, one each, for the point folders and
+    /// `sweep.csv` (default: the values themselves; give them for values
+    /// that are lists or sections).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub labels: Option<Vec<String>>,
 }
 
 fn default_plot() -> Vec<String> {
@@ -121,6 +127,39 @@ fn check_plot_and_size(path: &Path, sweep: &Sweep) -> Result<()> {
     Ok(())
 }
 
+/// A field's `labels`, when given, name each value once, in a few safe
+/// characters (they become folder names and CSV cells).
+fn check_labels(path: &Path, sweep: &Sweep) -> Result<()> {
+    for field in &sweep.fields {
+        let Some(labels) = &field.labels else {
+            continue;
+        };
+        if labels.len() != field.values.len() {
+            bail!(
+                "{}: field `{}`: {} labels for {} values; give one label per value",
+                path.display(),
+                field.field,
+                labels.len(),
+                field.values.len()
+            );
+        }
+        let safe = |l: &String| {
+            !l.is_empty()
+                && l.len() <= 40
+                && l.chars()
+                    .all(|c| c.is_ascii_alphanumeric() || "-_.+".contains(c))
+        };
+        if let Some(bad) = labels.iter().find(|l| !safe(l)) {
+            bail!(
+                "{}: field `{}`: label {bad:?} must be 1 to 40 letters, digits, - _ . or +",
+                path.display(),
+                field.field
+            );
+        }
+    }
+    Ok(())
+}
+
 /// Loads a sweep file and expands it into its points (validated scenes).
 pub fn load(path: &Path) -> Result<(Sweep, Vec<Point>)> {
     let text = std::fs::read_to_string(path)
@@ -143,16 +182,20 @@ pub fn load(path: &Path) -> Result<(Sweep, Vec<Point>)> {
             path.display()
         );
     }
+    check_labels(path, &sweep)?;
     check_plot_and_size(path, &sweep)?;
     let base = base_scene(path, &sweep)?;
-    let mut combos: Vec<Vec<(String, String)>> = vec![Vec::new()];
+    // Per point: (field, value as `--set` text, value as shown).
+    let mut combos: Vec<Vec<(String, String, String)>> = vec![Vec::new()];
     for field in &sweep.fields {
         combos = combos
             .into_iter()
             .flat_map(|prefix| {
-                field.values.iter().map(move |v| {
+                field.values.iter().enumerate().map(move |(k, v)| {
                     let mut c = prefix.clone();
-                    c.push((field.field.clone(), ron_text(v)));
+                    let text = ron_text(v);
+                    let shown = field.labels.as_ref().map_or(text.clone(), |l| l[k].clone());
+                    c.push((field.field.clone(), text, shown));
                     c
                 })
             })
@@ -160,14 +203,15 @@ pub fn load(path: &Path) -> Result<(Sweep, Vec<Point>)> {
     }
     let width = combos.len().to_string().len();
     let mut points = Vec::new();
-    for (k, values) in combos.into_iter().enumerate() {
-        let label: Vec<String> = values
+    for (k, combo) in combos.into_iter().enumerate() {
+        let label: Vec<String> = combo
             .iter()
-            .map(|(f, v)| format!("{}={v}", f.rsplit('.').next().unwrap_or(f)))
+            .map(|(f, _, shown)| format!("{}={shown}", f.rsplit('.').next().unwrap_or(f)))
             .collect();
         let name = format!("p{k:0width$}-{}", label.join(",")).replace(['/', ' ', '"'], "_");
         let mut scene = base.clone();
-        let sets: Vec<String> = values.iter().map(|(f, v)| format!("{f}={v}")).collect();
+        let sets: Vec<String> = combo.iter().map(|(f, v, _)| format!("{f}={v}")).collect();
+        let values = combo.into_iter().map(|(f, _, shown)| (f, shown)).collect();
         apply_overrides(&mut scene, &sets)
             .with_context(|| format!("{}: point {name}", path.display()))?;
         scene.scene.name = format!("{}-{name}", sweep.name);
