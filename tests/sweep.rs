@@ -150,3 +150,37 @@ fn sweep_files_take_enum_values_and_refuse_what_cannot_run() {
         "{e:#}"
     );
 }
+
+#[test]
+fn a_sweep_of_species_lists_names_its_points_by_label() {
+    // The base scene has one size: each value replaces the whole section.
+    let species = |small: u32, large: u32| {
+        format!(
+            r#"(species: [(name: "small", count: {small}, radius_um: 0.25), (name: "large", count: {large}, radius_um: 0.5)])"#
+        )
+    };
+    let text = format!(
+        r#"Sweep(name: "s", base: "default", fields: [(field: "particles", values: [{}, {}], labels: ["dilute", "dense"])])"#,
+        species(100, 50),
+        species(400, 200)
+    );
+    let points = load_sweep("labels", &text).unwrap();
+    let names: Vec<&str> = points.iter().map(|p| p.name.as_str()).collect();
+    assert_eq!(names, ["p0-particles=dilute", "p1-particles=dense"]);
+    assert_eq!(points[1].values[0].1, "dense");
+    let counts: Vec<u32> = points
+        .iter()
+        .map(|p| p.scene.scene.particles.total_count())
+        .collect();
+    assert_eq!(counts, [150, 600]);
+    assert!(points[0].scene.scene.particles.several());
+    // One label per value, each a safe name.
+    let e = load_sweep(
+        "short",
+        &text.replace(r#"["dilute", "dense"]"#, r#"["dilute"]"#),
+    )
+    .unwrap_err();
+    assert!(format!("{e:#}").contains("1 labels for 2 values"), "{e:#}");
+    let e = load_sweep("slash", &text.replace("dense", "a/b")).unwrap_err();
+    assert!(format!("{e:#}").contains("label \"a/b\""), "{e:#}");
+}
