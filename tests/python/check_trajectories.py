@@ -36,7 +36,13 @@ def main(run_dir, every, total, dt):
     assert np.array_equal(last.arrays["state"], final_state), "XYZ final states differ"
     assert list(last.arrays["state_name"]) == [STATES[s] for s in final_state]
     radius = last.arrays["radius"]
-    assert np.all(radius == radius[0]) and radius[0] > 0, "one radius, positive"
+    csv_radius = np.array([float(r["radius_um"]) for r in rows])
+    assert np.array_equal(radius, csv_radius), "XYZ radii differ from particles-0.csv"
+    assert np.all(radius > 0), "radii are positive"
+    if "species" in rows[0]:
+        assert len(set(radius)) > 1, "several species, several radii"
+    else:
+        assert np.all(radius == radius[0]), "one species, one radius"
     assert np.all(frames[0].arrays["state"] == 0), "every particle starts green"
 
     with gsd.hoomd.open(f"{run_dir}/trajectory-0.gsd") as traj:
@@ -48,7 +54,7 @@ def main(run_dir, every, total, dt):
             assert abs(frame.log["time_s"][0] - tick * dt) < 1e-12
         f = traj[-1]
         assert list(f.particles.types) == STATES
-        assert np.allclose(f.particles.diameter, 2 * radius[0]), "GSD diameters are the XYZ radii doubled"
+        assert np.allclose(f.particles.diameter, 2 * radius), "GSD diameters are the XYZ radii doubled"
         assert np.allclose(f.particles.position[:, :2], final_xy, rtol=0, atol=1e-4), "GSD positions differ"
         assert np.array_equal(f.particles.typeid, final_state), "GSD states differ"
         box = f.configuration.box
