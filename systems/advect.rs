@@ -244,4 +244,30 @@ mod tests {
             assert_eq!(after[0].1, expect, "front {front:?}");
         }
     }
+
+    #[test]
+    fn a_long_move_stops_in_each_particles_own_band() {
+        // Near t_max (tick 1000, t = 0.999 s) the flow at r = 11 um moves a
+        // green particle about 4.5 um in one tick, in sub-steps of an eighth of
+        // a micrometre. The large one (band 12 +- 0.5 um) stops on entering
+        // its band; the small one (band 18 +- 0.25 um) goes the whole way.
+        let start = [(11.0, 0.0, Green), (0.0, 11.0, Green)];
+        let mut world = sized_world_with([18.0, 12.0], &start, &[1, 0]);
+        world.resource_mut::<Clock>().tick = 1000;
+        world.run_system_once(advect).unwrap();
+        let after = particles(&mut world);
+        let large = after[0].0.length();
+        assert!(
+            (11.5..11.5 + 0.13).contains(&large),
+            "large stopped at {large}"
+        );
+        let small = after[1].0.length();
+        assert!(small > 15.0 && small < 17.75, "small went to {small}");
+        assert_eq!(
+            world
+                .resource::<crate::model::resources::NumericsCounters>()
+                .band_stops,
+            1
+        );
+    }
 }

@@ -78,4 +78,30 @@ mod tests {
         }
         assert!(!fixing_at_tick(first_clamped - 1).0.clamped);
     }
+
+    #[test]
+    fn each_species_gets_the_fixing_radius_of_its_own_size() {
+        use crate::model::species::SpeciesTable;
+        let mut world = sized_world_with(
+            [0.0, 0.0],
+            &[(0.0, 0.0, crate::model::components::ColourState::Green)],
+            &[0],
+        );
+        world.resource_mut::<Clock>().tick = 501;
+        world.run_system_once(update_fixing_radius).unwrap();
+        let theta = world.resource::<Droplet>().initial_contact_angle_rad * 0.5;
+        let table = world.resource::<SpeciesTable>().clone();
+        for (k, r) in [SMALL, LARGE].into_iter().enumerate() {
+            assert_eq!(
+                table.fixing_radius_um[k],
+                (R * R - 4.0 * r * R / theta).sqrt(),
+                "species {k}"
+            );
+        }
+        // The scene's R_f is the first species'.
+        assert_eq!(
+            world.resource::<FixingRadius>().radius_um,
+            table.fixing_radius_um[0]
+        );
+    }
 }

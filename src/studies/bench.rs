@@ -155,6 +155,31 @@ fn paper_scenes(md: &mut String, quick: bool, m: &mut Measured) -> Result<()> {
             steps / out.wall_s
         )?;
     }
+    two_sizes(md, quick, &pool)
+}
+
+/// The ADC scene with two sizes (`scenes/examples/adc-1s-bidisperse.ron`:
+/// 6000 discs of 0.25 um, 3000 of 0.5 um), one repeat on one thread: what
+/// the wider scans of several sizes cost against the ADC row above.
+fn two_sizes(md: &mut String, quick: bool, pool: &rayon::ThreadPool) -> Result<()> {
+    let path = Path::new("scenes/examples/adc-1s-bidisperse.ron");
+    let mut scene = load_scene(Some(path))
+        .with_context(|| "run the bench from the project folder (it reads scenes/examples/)")?
+        .scene;
+    scene.outputs.picture = false;
+    scene.outputs.final_positions = false;
+    if quick {
+        scene.droplet.drying_time_s = 0.02;
+    }
+    let out = pool.install(|| run_repeat(&scene, 0, &|_| {}))?;
+    let steps = scene.particles.total_count() as f64 * out.total_ticks as f64;
+    writeln!(
+        md,
+        "| ADC, two sizes (0.25 and 0.5 um) | {:.2} | {} | {:.3e} |",
+        out.wall_s,
+        out.ticks_stepped,
+        steps / out.wall_s
+    )?;
     Ok(())
 }
 
