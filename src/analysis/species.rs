@@ -80,12 +80,17 @@ fn placement(own: &[DVec2], contact_radius_um: f64, bins: usize) -> SpeciesPlace
             fine[lo..=hi].iter().sum::<u32>() as f64 / (hi - lo + 1) as f64
         })
         .collect();
-    // The first of equal maxima: the innermost.
-    let peak = smoothed
-        .iter()
-        .enumerate()
-        .fold((0, f64::NEG_INFINITY), |best, (k, &v)| {
-            if v > best.1 { (k, v) } else { best }
+    // The largest smoothed count; among equal ones the largest raw count
+    // (a one-annulus spike smooths into five equal annuli: its own is the
+    // middle), then the innermost.
+    let peak = (0..PEAK_BINS)
+        .fold((0, f64::NEG_INFINITY, 0), |best, k| {
+            let (v, raw) = (smoothed[k], fine[k]);
+            if v > best.1 || (v == best.1 && raw > best.2) {
+                (k, v, raw)
+            } else {
+                best
+            }
         })
         .0;
     let mut radii: Vec<f64> = own.iter().map(|p| p.length() / contact_radius_um).collect();
@@ -154,5 +159,28 @@ mod tests {
                 .sum();
             assert!((total - 1.0).abs() < 1e-12, "{total}");
         }
+    }
+
+    #[test]
+    fn the_peak_is_read_to_the_edges_and_ties_go_inward() {
+        let r = 60.0;
+        let ring = |rt: f64, n: usize| -> Vec<DVec2> {
+            (0..n)
+                .map(|k| {
+                    let a = k as f64 * std::f64::consts::TAU / n as f64;
+                    DVec2::new(a.cos(), a.sin()) * rt * r
+                })
+                .collect()
+        };
+        // Everything in the outermost annulus: the average there is over the
+        // three annuli that exist, and the peak is that annulus.
+        let edge = ring(0.999, 100);
+        let p = species_placements(&edge, &vec![0; 100], 1, r, 20);
+        assert!((p[0].peak_rt - 0.9975).abs() < 1e-12, "{}", p[0].peak_rt);
+        // Two equal rings: the inner one.
+        let mut both = ring(0.5025, 100);
+        both.extend(ring(0.9025, 100));
+        let p = species_placements(&both, &vec![0; 200], 1, r, 20);
+        assert!((p[0].peak_rt - 0.5025).abs() < 1e-12, "{}", p[0].peak_rt);
     }
 }
