@@ -226,8 +226,12 @@ pub fn describe(scene: &Scene) -> String {
     .filter(|(on, _)| *on)
     .map(|(_, c)| *c)
     .collect();
+    let sizes = match scene.particles.species_list().len() {
+        0 | 1 => String::new(),
+        n => format!("  {n} species"),
+    };
     format!(
-        "{:<10} effects {:<3} N_p {:>7}  R {:>6} um  theta0 {:>4} deg  t_max {:>5} s  dt {:>7} s  {} repeats",
+        "{:<10} effects {:<3} N_p {:>7}  R {:>6} um  theta0 {:>4} deg  t_max {:>5} s  dt {:>7} s  {} repeats{sizes}",
         scene.name,
         if effects.is_empty() { "-" } else { &effects },
         scene.particles.total_count(),
