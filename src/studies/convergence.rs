@@ -103,13 +103,17 @@ pub fn advection_error(scene: &Scene, time_step_s: f64) -> f64 {
 }
 
 /// Relative error of the mean squared displacement after `0.1 t_max` of 2000
-/// freely diffusing particles (the scene's `D`, step convention and `dt`, in a
+/// freely diffusing particles (the scene's `D`, step convention and `dt`, of
+/// its first species' size, in a
 /// droplet so large that neither collisions nor the band play a part), and its
 /// standard error. `None` when the scene has no diffusion.
 pub fn diffusion_error(scene: &Scene, time_step_s: f64) -> Option<(f64, f64)> {
     let spec = scene.diffusion.filter(|_| scene.effects.diffusion)?;
     let mut dilute = scene.clone();
     dilute.droplet.contact_radius_um = 400.0;
+    // One size, the first species' (whose diffusivity is the scene's).
+    dilute.particles.radius_um = scene.particles.radius_um();
+    dilute.particles.species = None;
     dilute.particles.count = 2000;
     dilute.effects.advection = false;
     dilute.effects.capillary_attraction = false;
