@@ -283,4 +283,20 @@ mod tests {
         world.run_system_once(attract_capillary).unwrap();
         assert_eq!(particles(&mut world), after);
     }
+
+    #[test]
+    fn a_short_jump_of_a_sized_disc_is_not_blocked_by_the_disc_itself() {
+        // A small black disc 0.9 um from a large red one lands 0.15 um away,
+        // well inside its own old disc: the scan of the landing skips it.
+        let start = [(0.0, 0.0, Black), (0.9, 0.0, Red)];
+        let mut world = sized_world_with([10.0, 10.0], &start, &[0, 1]);
+        world.insert_resource(CapillaryReach { reach_um: 5.0 });
+        world.run_system_once(attract_capillary).unwrap();
+        let after = particles(&mut world);
+        assert!(
+            (after[0].0 - DVec2::new(0.15, 0.0)).length() < 1e-12,
+            "{:?}",
+            after[0].0
+        );
+    }
 }

@@ -434,4 +434,34 @@ mod tests {
             );
         });
     }
+
+    #[test]
+    fn a_certificate_decides_a_partner_of_another_size_at_their_own_contact() {
+        // A small green disc (0.25 um) 0.76 um from a large red one (0.5 um):
+        // their contact is 0.75 um, so a step of 0.02 um towards it overlaps
+        // (the small-small contact, 0.5 um, would not) and one away does not.
+        let mut world = sized_world_with(
+            [15.0, 15.0],
+            &[
+                (0.0, 0.0, ColourState::Green),
+                (0.76, 0.0, ColourState::Red),
+            ],
+            &[0, 1],
+        );
+        let band = FixingBand::new(15.0, SMALL);
+        with_task(&mut world, |task| {
+            let into = DVec2::new(0.02, 0.0);
+            let r = displace(task, band, 0.125, 0, DVec2::ZERO, into);
+            assert_eq!(r.blocked_by, Some(Blocker::Pinned), "the scan rejects it");
+            // Certified now, with the large disc as its partner.
+            assert_eq!(
+                task.certified_outcome(0, into, 4e-4),
+                Some(Some(Blocker::Pinned))
+            );
+            let short = DVec2::new(0.005, 0.0);
+            assert_eq!(task.certified_outcome(0, short, 2.5e-5), Some(None));
+            let away = DVec2::new(-0.02, 0.0);
+            assert_eq!(task.certified_outcome(0, away, 4e-4), Some(None));
+        });
+    }
 }
