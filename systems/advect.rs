@@ -26,8 +26,8 @@ pub fn advect(
     mut particles: ParticleColumns,
 ) {
     let droplet = *context.droplet;
-    let bands = context.bands();
     let sizes = SizeBands::of(&droplet, &context.fixing, context.species.as_deref());
+    let bands = FixingBands::new(&sizes);
     let diffusion_um = diffusion.map_or(0.0, |d| {
         StepLengths::of(d.length_um, context.species.as_deref()).longest_um()
     });

@@ -175,12 +175,12 @@ mod tests {
         // Everything in the outermost annulus: the average there is over the
         // three annuli that exist, and the peak is that annulus.
         let edge = ring(0.999, 100);
-        let p = species_placements(&edge, &vec![0; 100], 1, r, 20);
+        let p = species_placements(&edge, &[0; 100], 1, r, 20);
         assert!((p[0].peak_rt - 0.9975).abs() < 1e-12, "{}", p[0].peak_rt);
         // Two equal rings: the inner one.
         let mut both = ring(0.5025, 100);
         both.extend(ring(0.9025, 100));
-        let p = species_placements(&both, &vec![0; 200], 1, r, 20);
+        let p = species_placements(&both, &[0; 200], 1, r, 20);
         assert!((p[0].peak_rt - 0.5025).abs() < 1e-12, "{}", p[0].peak_rt);
     }
 }

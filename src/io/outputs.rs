@@ -295,70 +295,45 @@ fn write_scene(folder: &RunFolder, scene: &Scene, repeats: &[RepeatOutput]) -> R
     })
 }
 
-/// `profile.csv`: the density profile at every requested time, over repeats.
-fn write_profile_csv(folder: &RunFolder, scene: &Scene, ensemble: &Ensemble) -> Result<()> {
-    if !ensemble.species_profiles.is_empty() {
-        return write_species_profile_csv(folder, scene, ensemble);
-    }
-    let bins = scene.outputs.profile_bins as usize;
-    write_text(&folder.file("profile.csv"), |out| {
-        writeln!(
-            out,
-            "time_fraction,time_s,bin,rt_low,rt_high,density_mean,density_sd"
-        )?;
-        for (fraction, profile) in scene.outputs.profile_times.iter().zip(&ensemble.profiles) {
-            for (b, s) in profile.iter().enumerate() {
-                writeln!(
-                    out,
-                    "{fraction},{},{b},{},{},{},{}",
-                    fraction * scene.droplet.drying_time_s,
-                    b as f64 / bins as f64,
-                    (b + 1) as f64 / bins as f64,
-                    s.mean,
-                    sd_field(s)
-                )?;
-            }
-        }
-        Ok(())
-    })
-}
-
-/// `profile.csv` of several species: a `species` column, `all` for the
+/// `profile.csv`: the density profile at every requested time, over
+/// repeats. With several species it has a `species` column: `all` for the
 /// profiles of every particle at the profile times, then each species' final
 /// profile (normalised by its own count) at time fraction 1.
-fn write_species_profile_csv(folder: &RunFolder, scene: &Scene, ensemble: &Ensemble) -> Result<()> {
+fn write_profile_csv(folder: &RunFolder, scene: &Scene, ensemble: &Ensemble) -> Result<()> {
     let bins = scene.outputs.profile_bins as usize;
     let t_max = scene.droplet.drying_time_s;
-    let row =
-        |out: &mut BufWriter<fs::File>, (fraction, species): (f64, &str), b: usize, s: &Stat| {
-            writeln!(
-                out,
-                "{fraction},{},{species},{b},{},{},{},{}",
-                fraction * t_max,
-                b as f64 / bins as f64,
-                (b + 1) as f64 / bins as f64,
-                s.mean,
-                sd_field(s)
-            )
+    let several = !ensemble.species_profiles.is_empty();
+    let row = |out: &mut BufWriter<fs::File>, fraction: f64, species: &str, b: usize, s: &Stat| {
+        let species = if several {
+            format!("{species},")
+        } else {
+            String::new()
         };
-    write_text(&folder.file("profile.csv"), |out| {
         writeln!(
             out,
-            "time_fraction,time_s,species,bin,rt_low,rt_high,density_mean,density_sd"
+            "{fraction},{},{species}{b},{},{},{},{}",
+            fraction * t_max,
+            b as f64 / bins as f64,
+            (b + 1) as f64 / bins as f64,
+            s.mean,
+            sd_field(s)
+        )
+    };
+    write_text(&folder.file("profile.csv"), |out| {
+        let species_column = if several { "species," } else { "" };
+        writeln!(
+            out,
+            "time_fraction,time_s,{species_column}bin,rt_low,rt_high,density_mean,density_sd"
         )?;
         for (fraction, profile) in scene.outputs.profile_times.iter().zip(&ensemble.profiles) {
             for (b, s) in profile.iter().enumerate() {
-                row(out, (*fraction, "all"), b, s)?;
+                row(out, *fraction, "all", b, s)?;
             }
         }
-        for (kind, profile) in scene
-            .particles
-            .kinds()
-            .iter()
-            .zip(&ensemble.species_profiles)
-        {
+        let kinds = scene.particles.kinds();
+        for (kind, profile) in kinds.iter().zip(&ensemble.species_profiles) {
             for (b, s) in profile.iter().enumerate() {
-                row(out, (1.0, &kind.name), b, s)?;
+                row(out, 1.0, &kind.name, b, s)?;
             }
         }
         Ok(())
@@ -394,27 +369,19 @@ fn write_front_csv(folder: &RunFolder, scene: &Scene, ensemble: &Ensemble) -> Re
 /// particle, and its species' name when there are several.
 fn write_particles_csv(folder: &RunFolder, scene: &Scene, r: &RepeatOutput) -> Result<()> {
     let kinds = scene.particles.kinds();
+    let several = !r.final_species.is_empty();
     write_text(
         &folder.file(&format!("particles-{}.csv", r.repeat)),
         |out| {
-            if r.final_species.is_empty() {
-                let radius = kinds[0].radius_um;
-                writeln!(out, "x_um,y_um,state,radius_um")?;
-                for (p, s) in r.final_positions.iter().zip(&r.final_states) {
-                    writeln!(out, "{},{},{},{radius}", p.x, p.y, s.name())?;
+            let species_column = if several { ",species" } else { "" };
+            writeln!(out, "x_um,y_um,state,radius_um{species_column}")?;
+            for (k, (p, s)) in r.final_positions.iter().zip(&r.final_states).enumerate() {
+                let kind = &kinds[r.final_species.get(k).map_or(0, |&s| s as usize)];
+                write!(out, "{},{},{},{}", p.x, p.y, s.name(), kind.radius_um)?;
+                if several {
+                    write!(out, ",{}", kind.name)?;
                 }
-                return Ok(());
-            }
-            writeln!(out, "x_um,y_um,state,radius_um,species")?;
-            for ((p, s), k) in r
-                .final_positions
-                .iter()
-                .zip(&r.final_states)
-                .zip(&r.final_species)
-            {
-                let kind = &kinds[*k as usize];
-                let (radius, name) = (kind.radius_um, &kind.name);
-                writeln!(out, "{},{},{},{radius},{name}", p.x, p.y, s.name())?;
+                writeln!(out)?;
             }
             Ok(())
         },

@@ -277,12 +277,6 @@ impl GridGeometry {
         std::f64::consts::SQRT_2 * particle_radius_um * (1.0 - 1e-6)
     }
 
-    /// How far (along each axis) the overlap scan of a trial position reads
-    /// for cells of side `side_um`: three cells.
-    pub fn block_reach_for(side_um: f64) -> f64 {
-        3.0 * side_um
-    }
-
     /// Number of cells along one side.
     pub fn cells_per_side(&self) -> usize {
         self.cells_per_side
