@@ -521,13 +521,49 @@ struct Progress {
     done: AtomicU64,
     total: u64,
     message: String,
-    started: std::time::Instant,
-    last_line: std::sync::Mutex<std::time::Instant>,
+    last_line: std::sync::Mutex<LogClock>,
     log_every: Option<std::time::Duration>,
 }
 
+/// When the last progress line was written, and the point (time, ticks done)
+/// the rate is measured from: the start of a fresh run; for a resumed run,
+/// its first report, the ticks restored from the checkpoint, which arrive at
+/// once and would otherwise make the rate look many times too high.
+struct LogClock {
+    last_line: std::time::Instant,
+    rate_from: Option<(std::time::Instant, u64)>,
+}
+
+impl LogClock {
+    /// At `time`, with `done` of `total` ticks done: whether a line is due
+    /// (`every` after the last), and if so the seconds since the rate's
+    /// starting point and the seconds to go at that rate.
+    fn line(
+        &mut self,
+        time: std::time::Instant,
+        done: u64,
+        total: u64,
+        every: std::time::Duration,
+    ) -> Option<(f64, f64)> {
+        let Some((since, from)) = self.rate_from else {
+            // The first report of a resumed run: the restored ticks.
+            self.rate_from = Some((time, done));
+            return None;
+        };
+        if time - self.last_line < every {
+            return None;
+        }
+        self.last_line = time;
+        let elapsed = (time - since).as_secs_f64();
+        let rate = done.saturating_sub(from) as f64 / elapsed.max(1e-9);
+        Some((elapsed, total.saturating_sub(done) as f64 / rate.max(1e-9)))
+    }
+}
+
 impl Progress {
-    fn new(total: u64, message: String, log_every: std::time::Duration) -> Self {
+    /// `resumed`: the run takes up a checkpoint, so its first ticks are
+    /// restored, not stepped.
+    fn new(total: u64, message: String, log_every: std::time::Duration, resumed: bool) -> Self {
         use std::io::IsTerminal;
         let now = std::time::Instant::now();
         Self {
@@ -535,8 +571,10 @@ impl Progress {
             done: AtomicU64::new(0),
             total,
             message,
-            started: now,
-            last_line: std::sync::Mutex::new(now),
+            last_line: std::sync::Mutex::new(LogClock {
+                last_line: now,
+                rate_from: (!resumed).then_some((now, 0)),
+            }),
             log_every: (!std::io::stderr().is_terminal()).then_some(log_every),
         }
     }
@@ -546,20 +584,17 @@ impl Progress {
         let now = self.done.fetch_add(ticks, Ordering::Relaxed) + ticks;
         self.bar.set_position(now);
         let Some(every) = self.log_every else { return };
-        let Ok(mut last) = self.last_line.try_lock() else {
+        let Ok(mut clock) = self.last_line.try_lock() else {
             return;
         };
-        if last.elapsed() < every {
+        let time = std::time::Instant::now();
+        let Some((elapsed, eta)) = clock.line(time, now, self.total, every) else {
             return;
-        }
-        *last = std::time::Instant::now();
-        let elapsed = self.started.elapsed().as_secs_f64();
-        let fraction = now as f64 / self.total.max(1) as f64;
-        let eta = elapsed * (1.0 - fraction) / fraction.max(1e-9);
+        };
+        let percent = 100.0 * now as f64 / self.total.max(1) as f64;
         eprintln!(
-            "{}: {:.1}% of the ticks, {elapsed:.0} s elapsed, about {eta:.0} s to go",
-            self.message,
-            100.0 * fraction
+            "{}: {percent:.1}% of the ticks, {elapsed:.0} s elapsed, about {eta:.0} s to go",
+            self.message
         );
     }
 
@@ -614,6 +649,7 @@ fn run(args: RunArgs) -> Result<()> {
             scene.name, scene.repeats
         ),
         args.limits.progress_every,
+        false,
     );
     let progress = |ticks: u64| bar.add(ticks);
     let control = args.limits.control()?;
@@ -722,6 +758,7 @@ fn resume(dir: &std::path::Path, limits: &LimitArgs, threads: Option<usize>) -> 
         total,
         format!("{}: resumed on {threads} threads", scene.name),
         limits.progress_every,
+        true,
     );
     let progress = |ticks: u64| bar.add(ticks);
     let (out, ensemble) = resume_folder(dir, threads, &control, &progress)?;
@@ -797,4 +834,50 @@ fn check(path: Option<PathBuf>, set: &[String]) -> Result<()> {
     apply_overrides(&mut loaded, set)?;
     emit(&deposit::studies::check::report(&loaded)?);
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::LogClock;
+    use std::time::{Duration, Instant};
+
+    #[test]
+    fn a_resumed_run_measures_its_rate_from_the_restored_ticks_on() {
+        let start = Instant::now();
+        let mut clock = LogClock {
+            last_line: start,
+            rate_from: None,
+        };
+        let every = Duration::from_secs(60);
+        // Half of 10 000 ticks restored at once, then 1000 more in 100 s.
+        assert_eq!(clock.line(start, 5000, 10_000, every), None);
+        let (elapsed, eta) = clock
+            .line(start + Duration::from_secs(100), 6000, 10_000, every)
+            .expect("a line is due");
+        assert_eq!(elapsed, 100.0);
+        assert!((eta - 400.0).abs() < 1e-9, "{eta}");
+        assert_eq!(
+            clock.line(start + Duration::from_secs(130), 6300, 10_000, every),
+            None,
+            "the next line is due only a minute after this one"
+        );
+    }
+
+    #[test]
+    fn a_fresh_run_measures_its_rate_from_its_start() {
+        let start = Instant::now();
+        let mut clock = LogClock {
+            last_line: start,
+            rate_from: Some((start, 0)),
+        };
+        let (_, eta) = clock
+            .line(
+                start + Duration::from_secs(100),
+                2500,
+                10_000,
+                Duration::ZERO,
+            )
+            .expect("a line is due");
+        assert!((eta - 300.0).abs() < 1e-9, "{eta}");
+    }
 }
