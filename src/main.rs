@@ -521,7 +521,7 @@ struct Progress {
     done: AtomicU64,
     total: u64,
     message: String,
-    last_line: std::sync::Mutex<LogClock>,
+    clock: std::sync::Mutex<LogClock>,
     log_every: Option<std::time::Duration>,
 }
 
@@ -571,7 +571,7 @@ impl Progress {
             done: AtomicU64::new(0),
             total,
             message,
-            last_line: std::sync::Mutex::new(LogClock {
+            clock: std::sync::Mutex::new(LogClock {
                 last_line: now,
                 rate_from: (!resumed).then_some((now, 0)),
             }),
@@ -584,7 +584,7 @@ impl Progress {
         let now = self.done.fetch_add(ticks, Ordering::Relaxed) + ticks;
         self.bar.set_position(now);
         let Some(every) = self.log_every else { return };
-        let Ok(mut clock) = self.last_line.try_lock() else {
+        let Ok(mut clock) = self.clock.try_lock() else {
             return;
         };
         let time = std::time::Instant::now();
