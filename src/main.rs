@@ -195,8 +195,10 @@ impl OutputArgs {
     }
 }
 
-/// When a long run stops on its own and how often it saves itself.
-#[derive(clap::Args, Default)]
+/// When a long run stops on its own and how often it saves itself. No
+/// `Default`: clap's attributes are the one source of its defaults, and the
+/// bare `deposit` is parsed as `deposit run` to get them.
+#[derive(clap::Args)]
 struct LimitArgs {
     /// Stop cleanly with a checkpoint after this much wall time (HH:MM:SS,
     /// MM:SS or seconds), exiting with code 75; give a few minutes less than
@@ -256,7 +258,8 @@ impl From<EffectArg> for Effect {
     }
 }
 
-#[derive(clap::Args, Default)]
+/// No `Default` (see [`LimitArgs`]).
+#[derive(clap::Args)]
 struct RunArgs {
     /// Scene file (RON); the built-in default scene when omitted.
     scene: Option<PathBuf>,
@@ -293,10 +296,8 @@ struct RunArgs {
 /// than a screen only because there are that many subcommands).
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    let result = match cli
-        .command
-        .unwrap_or_else(|| Command::Run(RunArgs::default()))
-    {
+    let command = cli.command.unwrap_or_else(bare_command);
+    let result = match command {
         Command::Run(args) => run(args),
         Command::Check { scene, set } => check(scene, &set),
         Command::Resume {
@@ -367,6 +368,17 @@ fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+/// What the bare `deposit` runs: exactly `deposit run`, parsed by clap so
+/// that both forms take their defaults from the same attributes.
+fn bare_command() -> Command {
+    let program = std::env::args_os()
+        .next()
+        .unwrap_or_else(|| "deposit".into());
+    Cli::parse_from([program, "run".into()])
+        .command
+        .expect("`run` is a subcommand")
 }
 
 /// Writes to standard output, ignoring a closed pipe (`deposit check x | head`).

@@ -162,24 +162,52 @@ fn deposit_in(dir: &std::path::Path, args: &[&str]) -> std::process::Output {
 }
 
 #[test]
-fn no_arguments_runs_the_built_in_default_scene() {
-    // The README's first command, `cargo run --release`, is the binary with no arguments.
-    let dir = sandbox("no-args");
-    let out = deposit_in(&dir, &[]);
-    assert!(
-        out.status.success(),
-        "exit {:?}: {}",
-        out.status,
-        String::from_utf8_lossy(&out.stderr)
+fn no_arguments_runs_the_built_in_default_scene_exactly_as_run_does() {
+    // The README's first command, `cargo run --release`, is the binary with
+    // no arguments, here off a terminal (stderr is a pipe, as in a job log).
+    // Regression: it built its options by `Default`, not by clap, so it
+    // checkpointed on every tick and logged a progress line on every report
+    // (about 300 lines and 1.3 GB of checkpoints for the default scene).
+    let bare_dir = sandbox("no-args");
+    let run_dir = sandbox("no-args-run");
+    let bare = deposit_in(&bare_dir, &[]);
+    let run = deposit_in(&run_dir, &["run"]);
+    for (what, out) in [("deposit", &bare), ("deposit run", &run)] {
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            out.status.success(),
+            "{what}: exit {:?}: {stderr}",
+            out.status
+        );
+        assert!(
+            stderr.lines().count() <= 3,
+            "{what} logged more than a handful of lines off a terminal:\n{stderr}"
+        );
+        assert!(String::from_utf8_lossy(&out.stdout).contains("scene `default`"));
+    }
+    let summary = |dir: &std::path::Path| -> serde_json::Value {
+        let text = std::fs::read_to_string(dir.join("runs/default/summary.json")).unwrap();
+        serde_json::from_str(&text).unwrap()
+    };
+    let (mut bare_summary, mut run_summary) = (summary(&bare_dir), summary(&run_dir));
+    // The periodic checkpoint is every 10:00; a run of a few seconds writes none.
+    assert_eq!(bare_summary["performance"]["checkpoints_written"], 0);
+    assert_eq!(run_summary["performance"]["checkpoints_written"], 0);
+    assert_eq!(
+        bare_summary["performance"]["threads"],
+        run_summary["performance"]["threads"]
     );
-    assert!(String::from_utf8_lossy(&out.stdout).contains("scene `default`"));
+    bare_summary["performance"] = serde_json::Value::Null;
+    run_summary["performance"] = serde_json::Value::Null;
+    assert_eq!(bare_summary, run_summary, "the bare form ran another scene");
     for file in ["scene.ron", "summary.json", "final.png", "particles-1.csv"] {
         assert!(
-            dir.join("runs/default").join(file).is_file(),
+            bare_dir.join("runs/default").join(file).is_file(),
             "{file} missing"
         );
     }
-    std::fs::remove_dir_all(dir).unwrap();
+    std::fs::remove_dir_all(bare_dir).unwrap();
+    std::fs::remove_dir_all(run_dir).unwrap();
 }
 
 #[test]

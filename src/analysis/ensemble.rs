@@ -127,6 +127,9 @@ pub struct Performance {
     pub particle_steps: f64,
     /// Particle-steps per wall second.
     pub particle_steps_per_second: f64,
+    /// Checkpoints this process wrote (`--checkpoint-every`, and one per
+    /// repeat in progress when a run stops early).
+    pub checkpoints_written: u64,
     /// True when the run was resumed (`deposit resume`): then the wall time
     /// is that of the last process only, and the rate is not a speed.
     pub resumed: bool,

@@ -4,7 +4,7 @@
 
 use std::path::PathBuf;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::time::{Duration, Instant};
 
 /// The exit code of a run that stopped early with everything saved
@@ -22,6 +22,9 @@ pub struct RunControl {
     pub checkpoint_every: Option<Duration>,
     /// Stop each repeat after this tick (for tests: a reproducible interruption).
     pub stop_after_tick: Option<u64>,
+    /// Checkpoints written so far by every repeat under this control (the
+    /// periodic ones and the last one of a stop), for `summary.json`.
+    pub checkpoints_written: Arc<AtomicU64>,
 }
 
 impl Default for RunControl {
@@ -31,6 +34,7 @@ impl Default for RunControl {
             deadline: None,
             checkpoint_every: None,
             stop_after_tick: None,
+            checkpoints_written: Arc::new(AtomicU64::new(0)),
         }
     }
 }
@@ -47,6 +51,11 @@ impl RunControl {
     pub fn checkpoint_due(&self, last: Instant) -> bool {
         self.checkpoint_every
             .is_some_and(|every| last.elapsed() >= every)
+    }
+
+    /// Counts one checkpoint written.
+    pub fn count_checkpoint(&self) {
+        self.checkpoints_written.fetch_add(1, Ordering::Relaxed);
     }
 
     /// Asks every repeat to stop (what the signal handlers do).

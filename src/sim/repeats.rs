@@ -88,6 +88,9 @@ fn run_repeats(
         threads,
         particle_steps,
         particle_steps_per_second: particle_steps / wall_time_s,
+        checkpoints_written: control
+            .checkpoints_written
+            .load(std::sync::atomic::Ordering::Relaxed),
         resumed,
     };
     Ok((results, performance))

@@ -151,11 +151,13 @@ impl<'a> RepeatRun<'a> {
         Ok(run)
     }
 
-    /// Saves the repeat as it stands after its last tick.
-    fn checkpoint(&mut self, wall_s: f64) -> anyhow::Result<()> {
+    /// Saves the repeat as it stands after its last tick (and counts it in
+    /// `control`).
+    fn checkpoint(&mut self, wall_s: f64, control: &RunControl) -> anyhow::Result<()> {
         let Some(folder) = self.folder else {
             return Ok(());
         };
+        control.count_checkpoint();
         let trajectory = match self.trajectory.as_mut() {
             Some(writer) => writer.mark()?,
             None => TrajectoryMark::default(),
@@ -216,11 +218,11 @@ impl<'a> RepeatRun<'a> {
         let mut ticks_stepped = total_ticks;
         while self.sim.tick() < total_ticks {
             if control.should_stop(self.sim.tick()) && self.folder.is_some() {
-                self.checkpoint(started.elapsed().as_secs_f64())?;
+                self.checkpoint(started.elapsed().as_secs_f64(), control)?;
                 return Ok(Stepped::Stopped);
             }
             if control.checkpoint_due(last_checkpoint) {
-                self.checkpoint(started.elapsed().as_secs_f64())?;
+                self.checkpoint(started.elapsed().as_secs_f64(), control)?;
                 last_checkpoint = Instant::now();
             }
             self.sim.step();
