@@ -15,7 +15,7 @@ use deposit::scene::{
     load_scene,
 };
 use deposit::sim::control::{EXIT_INTERRUPTED, Interrupted, RunControl};
-use deposit::sim::repeats::{resume_folder, run_in_folder};
+use deposit::sim::repeats::{AlreadyFinished, resume_folder, run_in_folder};
 
 /// The bench build counts heap bytes (`--features heap-profile`); the shipped
 /// binary uses the system allocator untouched.
@@ -212,6 +212,11 @@ struct LimitArgs {
     /// Off a terminal (a batch job's log), print a progress line this often.
     #[arg(long, value_name = "HH:MM:SS", default_value = "1:00", value_parser = deposit::sim::control::parse_wall_time)]
     progress_every: std::time::Duration,
+    /// When another process works in the stopped run to be resumed, wait
+    /// for it to end instead of refusing (then go on, or, if it finished
+    /// the run, exit 0 with nothing to do).
+    #[arg(long)]
+    wait: bool,
 }
 
 impl LimitArgs {
@@ -221,6 +226,7 @@ impl LimitArgs {
         let control = RunControl {
             deadline: self.walltime.map(|w| std::time::Instant::now() + w),
             checkpoint_every: Some(self.checkpoint_every),
+            wait_for_folder: self.wait,
             ..RunControl::default()
         };
         for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
@@ -362,6 +368,10 @@ fn main() -> ExitCode {
         Err(e) if e.downcast_ref::<Interrupted>().is_some() => {
             eprintln!("{e:#}");
             ExitCode::from(EXIT_INTERRUPTED as u8)
+        }
+        Err(e) if e.downcast_ref::<AlreadyFinished>().is_some() => {
+            eprintln!("{e:#}");
+            ExitCode::SUCCESS
         }
         Err(e) => {
             eprintln!("error: {e:#}");
@@ -635,8 +645,12 @@ fn run(args: RunArgs) -> Result<()> {
     let target = args.output.target(&scene.name);
     let threads = args.output.threads();
     let total = deposit::scene::derive(scene).total_ticks * scene.repeats as u64;
-    let stopped = deposit::io::run_folder::stopped_runs_beside(&target);
-    if let (true, Some(dir)) = (args.resume, stopped.last()) {
+    use deposit::io::folder_lock::{in_use, owner_of};
+    let waiting = deposit::io::run_folder::runs_beside(&target);
+    let (live, stopped): (Vec<_>, Vec<_>) = waiting.iter().partition(|dir| in_use(dir));
+    // A stopped run no process works in is taken up; else a live one is
+    // refused by name (or waited for, with --wait).
+    if let (true, Some(dir)) = (args.resume, stopped.last().or(live.last())) {
         let waiting = deposit::sim::repeats::stopped_run_scene(dir)?;
         use deposit::sim::checkpoint::fingerprint;
         if fingerprint(&waiting) != fingerprint(scene) {
@@ -652,6 +666,13 @@ fn run(args: RunArgs) -> Result<()> {
             "note: a stopped run with this target is in {}; `deposit resume {}` would take it up",
             stopped.display(),
             stopped.display()
+        );
+    }
+    for live in &live {
+        eprintln!(
+            "note: {} is running with this target in {}; this run's outputs go beside it if it finishes first",
+            owner_of(live),
+            live.display()
         );
     }
     let bar = Progress::new(

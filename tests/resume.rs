@@ -100,7 +100,7 @@ fn a_run_stopped_twice_and_resumed_gives_the_same_bytes() {
             // the frames are compared, not the bytes.
             let (a, b) = (tmp.join("whole").join(name), target.join(name));
             assert!(
-                gsd_frames(&a) == gsd_frames(&b),
+                common::gsd_frames(&a) == common::gsd_frames(&b),
                 "{name}: frames differ after stop and resume"
             );
         } else {
@@ -108,32 +108,6 @@ fn a_run_stopped_twice_and_resumed_gives_the_same_bytes() {
         }
     }
     std::fs::remove_dir_all(&tmp).unwrap();
-}
-
-/// Every frame of a GSD trajectory: step, positions, type ids, capture ticks.
-type GsdFrame = (Vec<u64>, Vec<[f32; 3]>, Vec<u32>, Vec<i64>);
-
-fn gsd_frames(path: &Path) -> Vec<GsdFrame> {
-    use hoomd_gsd::file_layer::{GsdFile, Mode};
-    let file = GsdFile::open(path, Mode::Read).unwrap();
-    (0..file.n_frames())
-        .map(|f| {
-            (
-                file.iter_scalars::<u64>(f, "configuration/step")
-                    .unwrap()
-                    .collect(),
-                file.iter_arrays::<f32, 3>(f, "particles/position")
-                    .unwrap()
-                    .collect(),
-                file.iter_scalars::<u32>(f, "particles/typeid")
-                    .unwrap()
-                    .collect(),
-                file.iter_scalars::<i64>(f, "log/particles/capture_tick")
-                    .unwrap()
-                    .collect(),
-            )
-        })
-        .collect()
 }
 
 #[test]

@@ -11,13 +11,23 @@
 //!   kind's signature files, e.g. `scene.ron` and `summary.json` for a run);
 //!   the old folder is moved aside, the new one put in place, and only then is
 //!   the old one deleted;
-//! * the temporary folder is removed when the run fails (and on unwinding).
+//! * the temporary folder is locked by the process working in it
+//!   ([`crate::io::folder_lock`]), so that no second process can take it up;
+//! * the temporary folder is removed when the run fails before anything
+//!   worth keeping is in it (and on unwinding), and kept, with the message
+//!   saying where, when the final move fails.
 
 use std::fs;
 use std::io::ErrorKind;
 use std::path::{Component, Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
+
+use crate::io::folder_lock::{self, FolderLock};
+
+/// The folder inside a run's temporary folder that holds its checkpoints
+/// (`crate::sim::checkpoint`) and its owner record.
+pub const CHECKPOINT_DIR: &str = "checkpoint";
 
 /// What kind of output a folder holds: which files prove that an existing
 /// folder is an earlier output of this program, and so may be replaced.
@@ -68,6 +78,8 @@ pub struct RunFolder {
     replaces: bool,
     /// False once committed or deliberately kept: then `Drop` leaves it alone.
     owns_partial: bool,
+    /// This process's lock on `partial`, held until the folder is dropped.
+    lock: FolderLock,
 }
 
 /// `runs/<name>`, or the first of `runs/<name>-2`, `-3`, ... that does not
@@ -208,15 +220,35 @@ fn reclaim_dead_partials(parent: &Path, name: &str) {
         let path = entry.path();
         let is_dir = entry.file_type().is_ok_and(|t| t.is_dir());
         let alive = Path::new("/proc").join(pid.to_string()).exists();
-        if is_dir && !alive && !path.join("checkpoint").exists() {
+        // A folder that holds a checkpoint or a summary is kept (a stopped
+        // run, or finished outputs whose final move failed), and so is one
+        // that a resuming process (of another pid) works in.
+        let worth_keeping = [
+            CHECKPOINT_DIR,
+            "summary.json",
+            "convergence.csv",
+            "analysis.txt",
+        ]
+        .iter()
+        .any(|name| path.join(name).exists());
+        if is_dir && !alive && !worth_keeping && !folder_lock::in_use(&path) {
             let _ = fs::remove_dir_all(&path);
         }
     }
 }
 
 /// Temporary folders of stopped runs with the target `target`
-/// (`.<name>.partial-<pid>` beside it, holding a checkpoint).
+/// (`.<name>.partial-<pid>` beside it, holding a checkpoint) that no live
+/// process works in: those that can be taken up now.
 pub fn stopped_runs_beside(target: &Path) -> Vec<PathBuf> {
+    let mut free = runs_beside(target);
+    free.retain(|dir| !folder_lock::in_use(dir));
+    free
+}
+
+/// Temporary folders of runs with the target `target` that hold a
+/// checkpoint, stopped or still running.
+pub fn runs_beside(target: &Path) -> Vec<PathBuf> {
     let Ok(absolute) = std::path::absolute(target) else {
         return Vec::new();
     };
@@ -231,7 +263,7 @@ pub fn stopped_runs_beside(target: &Path) -> Vec<PathBuf> {
         .flatten()
         .filter(|e| e.file_name().to_string_lossy().starts_with(&prefix))
         .map(|e| e.path())
-        .filter(|p| p.join("checkpoint").join("scene.ron").is_file())
+        .filter(|p| p.join(CHECKPOINT_DIR).join("scene.ron").is_file())
         .collect();
     found.sort();
     found
@@ -264,7 +296,7 @@ impl RunFolder {
             .into_owned();
         reclaim_dead_partials(parent, &name);
         let partial = parent.join(format!(".{name}.partial-{}", std::process::id()));
-        if partial.join("checkpoint").exists() {
+        if partial.join(CHECKPOINT_DIR).exists() {
             bail!(
                 "{} holds a stopped run of an earlier process that had this process id; `deposit resume {}` takes it up (or delete it)",
                 partial.display(),
@@ -277,20 +309,24 @@ impl RunFolder {
                 .with_context(|| format!("cannot remove the stale {}", partial.display()))?;
         }
         fs::create_dir(&partial).with_context(|| format!("cannot create {}", partial.display()))?;
+        let lock = FolderLock::new_folder(&partial).inspect_err(|_| {
+            let _ = fs::remove_dir_all(&partial);
+        })?;
         Ok(Self {
             target: canonical,
             partial,
             replaces,
             owns_partial: true,
+            lock,
         })
     }
 
-    /// Takes over the temporary folder `partial` of an earlier process (a
-    /// stopped run being resumed), to be moved to `target` when done; `target`
-    /// is checked as by [`Self::create`].
-    pub fn adopt(partial: &Path, target: &Path, force: bool, kind: FolderKind) -> Result<Self> {
-        let partial = fs::canonicalize(partial)
-            .with_context(|| format!("cannot open {}", partial.display()))?;
+    /// Takes over the temporary folder of an earlier process (a stopped run
+    /// being resumed), locked by `lock`, to be moved to `target` when done;
+    /// `target` is checked as by [`Self::create`].
+    pub fn adopt(lock: FolderLock, target: &Path, force: bool, kind: FolderKind) -> Result<Self> {
+        let partial = fs::canonicalize(lock.path())
+            .with_context(|| format!("cannot open {}", lock.path().display()))?;
         let canonical = resolve(target)?;
         refuse_protected(&canonical, target)?;
         let replaces = check_target(&canonical, target, force, kind)?;
@@ -300,7 +336,14 @@ impl RunFolder {
             replaces,
             // Whatever happens now, the earlier process's work is not deleted.
             owns_partial: false,
+            lock,
         })
+    }
+
+    /// Writes this process into the folder's owner record (once its
+    /// `checkpoint/` folder exists).
+    pub fn record_owner(&self) -> Result<()> {
+        self.lock.record_owner()
     }
 
     /// The folder the outputs will be moved to.
@@ -328,10 +371,32 @@ impl RunFolder {
     /// only once the new one is in place. If the target was taken by someone
     /// else during the run, the outputs go to the first free `<target>-2`,
     /// `-3`, ... instead (the returned path says where).
-    pub fn commit(mut self) -> Result<PathBuf> {
+    ///
+    /// When the move fails, the temporary folder is kept whole (whatever it
+    /// held, the outputs included), and the error says where it is.
+    pub fn commit(self) -> Result<PathBuf> {
+        self.commit_with(|from, to| fs::rename(from, to))
+    }
+
+    /// [`Self::commit`] with the renaming done by `rename` (tests fail it on
+    /// purpose: a mount point as `--out` gives EBUSY).
+    fn commit_with(
+        mut self,
+        rename: impl Fn(&Path, &Path) -> std::io::Result<()>,
+    ) -> Result<PathBuf> {
+        let moved = self.move_into_place(&rename);
+        // Moved or not, the temporary folder is not deleted: moved, it is the
+        // outputs; not moved, it holds them.
+        self.owns_partial = false;
+        moved
+    }
+
+    fn move_into_place(
+        &self,
+        rename: &impl Fn(&Path, &Path) -> std::io::Result<()>,
+    ) -> Result<PathBuf> {
         if self.replaces {
-            self.replace_earlier()?;
-            self.owns_partial = false;
+            self.replace_earlier(rename)?;
             return Ok(self.target.clone());
         }
         let destination = match fs::symlink_metadata(&self.target) {
@@ -340,7 +405,7 @@ impl RunFolder {
             }
             _ => self.target.clone(),
         };
-        fs::rename(&self.partial, &destination).with_context(|| {
+        rename(&self.partial, &destination).with_context(|| {
             format!(
                 "cannot move the finished outputs from {} to {}; they are complete in {}",
                 self.partial.display(),
@@ -348,11 +413,10 @@ impl RunFolder {
                 self.partial.display()
             )
         })?;
-        self.owns_partial = false;
         Ok(destination)
     }
 
-    fn replace_earlier(&self) -> Result<()> {
+    fn replace_earlier(&self, rename: &impl Fn(&Path, &Path) -> std::io::Result<()>) -> Result<()> {
         let parent = self
             .partial
             .parent()
@@ -363,15 +427,15 @@ impl RunFolder {
             name.to_string_lossy(),
             std::process::id()
         ));
-        fs::rename(&self.target, &aside).with_context(|| {
+        rename(&self.target, &aside).with_context(|| {
             format!(
                 "cannot move the earlier {} aside to replace it; nothing was changed there, and the new outputs are complete in {}",
                 self.target.display(),
                 self.partial.display()
             )
         })?;
-        if let Err(e) = fs::rename(&self.partial, &self.target) {
-            let restored = fs::rename(&aside, &self.target).is_ok();
+        if let Err(e) = rename(&self.partial, &self.target) {
+            let restored = rename(&aside, &self.target).is_ok();
             bail!(
                 "cannot move the new outputs into {}: {e}; {}the new outputs are complete in {}",
                 self.target.display(),
@@ -509,6 +573,44 @@ mod tests {
             // dropped without commit, as on an early return or a panic
         }
         assert_eq!(fs::read_dir(&root).unwrap().count(), 0);
+        fs::remove_dir_all(root).unwrap();
+    }
+
+    /// A rename that fails as onto a mount point.
+    fn busy(_: &Path, _: &Path) -> std::io::Result<()> {
+        Err(std::io::Error::from_raw_os_error(16)) // EBUSY
+    }
+
+    #[test]
+    fn a_failed_final_move_keeps_the_outputs_where_the_message_says() {
+        // Regression: `commit` returned through `?` while it still owned the
+        // temporary folder, so `Drop` deleted the outputs it said were kept.
+        let root = scratch("busy");
+        let folder = RunFolder::create(&root.join("out"), false, FolderKind::Run).unwrap();
+        fs::write(folder.file("summary.json"), "{}").unwrap();
+        let partial = folder.partial_dir().to_path_buf();
+        let e = format!("{:#}", folder.commit_with(busy).unwrap_err());
+        assert!(
+            e.contains(&format!("complete in {}", partial.display())),
+            "{e}"
+        );
+        assert!(partial.join("summary.json").is_file(), "{e}");
+        // The same with --force over an earlier run folder.
+        let old = root.join("old");
+        earlier_run(&old);
+        let folder = RunFolder::create(&old, true, FolderKind::Run).unwrap();
+        fs::write(folder.file("summary.json"), "new").unwrap();
+        let partial = folder.partial_dir().to_path_buf();
+        let e = format!("{:#}", folder.commit_with(busy).unwrap_err());
+        assert!(
+            e.contains(&format!("complete in {}", partial.display())),
+            "{e}"
+        );
+        assert_eq!(
+            fs::read_to_string(partial.join("summary.json")).unwrap(),
+            "new"
+        );
+        assert_eq!(fs::read_to_string(old.join("scene.ron")).unwrap(), "old");
         fs::remove_dir_all(root).unwrap();
     }
 

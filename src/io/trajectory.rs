@@ -19,7 +19,7 @@
 
 use std::fs::File;
 use std::io::{BufWriter, Seek, SeekFrom, Write};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use glam::DVec2;
@@ -64,6 +64,9 @@ impl DiscRadii {
 pub struct TrajectoryWriter {
     xyz: Option<BufWriter<File>>,
     gsd: Option<HoomdGsdFile>,
+    /// The files' paths, for the messages.
+    xyz_path: PathBuf,
+    gsd_path: PathBuf,
     /// GSD frames appended so far.
     gsd_frames: u64,
     /// GSD frames that are already in a reopened file (written after the
@@ -117,7 +120,8 @@ impl TrajectoryWriter {
         (contact_radius_um, radii): (f64, DiscRadii),
         total_ticks: u64,
     ) -> Result<Self> {
-        let mut writer = Self::create_none(spec, contact_radius_um, radii, total_ticks);
+        let mut writer =
+            Self::create_none(dir, repeat, spec, contact_radius_um, radii, total_ticks);
         if spec.formats.contains(&TrajectoryFormat::Xyz) {
             let path = dir.join(format!("trajectory-{repeat}.xyz"));
             let file =
@@ -145,7 +149,8 @@ impl TrajectoryWriter {
         total_ticks: u64,
         mark: TrajectoryMark,
     ) -> Result<Self> {
-        let mut writer = Self::create_none(spec, contact_radius_um, radii, total_ticks);
+        let mut writer =
+            Self::create_none(dir, repeat, spec, contact_radius_um, radii, total_ticks);
         if spec.formats.contains(&TrajectoryFormat::Xyz) {
             let path = dir.join(format!("trajectory-{repeat}.xyz"));
             let reopen = || -> std::io::Result<File> {
@@ -182,6 +187,8 @@ impl TrajectoryWriter {
 
     /// A writer with no file open yet.
     fn create_none(
+        dir: &Path,
+        repeat: u32,
         spec: &TrajectorySpec,
         contact_radius_um: f64,
         radii: DiscRadii,
@@ -190,6 +197,8 @@ impl TrajectoryWriter {
         Self {
             xyz: None,
             gsd: None,
+            xyz_path: dir.join(format!("trajectory-{repeat}.xyz")),
+            gsd_path: dir.join(format!("trajectory-{repeat}.gsd")),
             gsd_frames: 0,
             gsd_frames_present: 0,
             box_side_um: 2.2 * contact_radius_um,
@@ -207,13 +216,17 @@ impl TrajectoryWriter {
             gsd_frames: self.gsd_frames,
         };
         if let Some(out) = &mut self.xyz {
-            out.flush()?;
-            out.get_ref().sync_data()?;
-            mark.xyz_bytes = out.get_mut().stream_position()?;
+            let mut sync = || -> std::io::Result<u64> {
+                out.flush()?;
+                out.get_ref().sync_data()?;
+                out.get_mut().stream_position()
+            };
+            mark.xyz_bytes =
+                sync().with_context(|| format!("cannot write {}", self.xyz_path.display()))?;
         }
         if let Some(gsd) = &mut self.gsd {
             gsd.sync_all()
-                .map_err(|e| anyhow::anyhow!("syncing the GSD file: {e}"))?;
+                .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", self.gsd_path.display()))?;
         }
         Ok(mark)
     }
@@ -251,18 +264,23 @@ impl TrajectoryWriter {
             (&frame.positions, &frame.states, &frame.capture_ticks);
         let l = self.box_side_um;
         if let Some(out) = &mut self.xyz {
-            writeln!(out, "{}", positions.len())?;
-            writeln!(
-                out,
-                "Lattice=\"{l} 0.0 0.0 0.0 {l} 0.0 0.0 0.0 1.0\" Origin=\"{} {} -0.5\" \
-                 Properties=pos:R:3:radius:R:1:state:I:1:state_name:S:1 Time={time_s:?} Step={tick} pbc=\"F F F\"",
-                -l / 2.0,
-                -l / 2.0
-            )?;
-            for (k, (p, s)) in positions.iter().zip(states).enumerate() {
-                let radius = self.radii.of(k);
-                writeln!(out, "{} {} 0 {radius} {} {}", p.x, p.y, *s as u8, s.name())?;
-            }
+            let radii = &self.radii;
+            let mut write = || -> std::io::Result<()> {
+                writeln!(out, "{}", positions.len())?;
+                writeln!(
+                    out,
+                    "Lattice=\"{l} 0.0 0.0 0.0 {l} 0.0 0.0 0.0 1.0\" Origin=\"{} {} -0.5\" \
+                     Properties=pos:R:3:radius:R:1:state:I:1:state_name:S:1 Time={time_s:?} Step={tick} pbc=\"F F F\"",
+                    -l / 2.0,
+                    -l / 2.0
+                )?;
+                for (k, (p, s)) in positions.iter().zip(states).enumerate() {
+                    let radius = radii.of(k);
+                    writeln!(out, "{} {} 0 {radius} {} {}", p.x, p.y, *s as u8, s.name())?;
+                }
+                Ok(())
+            };
+            write().with_context(|| format!("cannot write {}", self.xyz_path.display()))?;
         }
         self.gsd_frames += 1;
         if let Some(gsd) = self
@@ -270,11 +288,20 @@ impl TrajectoryWriter {
             .as_mut()
             .filter(|_| self.gsd_frames > self.gsd_frames_present)
         {
+            let path = &self.gsd_path;
             let gsd_error = |e: hoomd_gsd::hoomd::AppendError| {
-                anyhow::anyhow!("writing the GSD frame of tick {tick}: {e}")
+                anyhow::anyhow!(
+                    "cannot write the frame of tick {tick} to {}: {e}",
+                    path.display()
+                )
             };
             gsd.append_frame(tick)
-                .map_err(|e| anyhow::anyhow!("writing the GSD frame of tick {tick}: {e}"))?
+                .map_err(|e| {
+                    anyhow::anyhow!(
+                        "cannot write the frame of tick {tick} to {}: {e}",
+                        path.display()
+                    )
+                })?
                 .configuration_dimensions(Dimensions::Two)
                 .map_err(gsd_error)?
                 .configuration_box([l, l, 0.0, 0.0, 0.0, 0.0])
@@ -305,11 +332,12 @@ impl TrajectoryWriter {
     /// Flushes and closes the files.
     pub fn finish(self) -> Result<()> {
         if let Some(mut out) = self.xyz {
-            out.flush()?;
+            out.flush()
+                .with_context(|| format!("cannot write {}", self.xyz_path.display()))?;
         }
         if let Some(mut gsd) = self.gsd {
             gsd.sync_all()
-                .map_err(|e| anyhow::anyhow!("closing the GSD file: {e}"))?;
+                .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", self.gsd_path.display()))?;
         }
         Ok(())
     }

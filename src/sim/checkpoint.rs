@@ -41,8 +41,7 @@ use crate::model::stream::RandomStream;
 use crate::scene::{Scene, to_ron};
 use crate::sim::Simulation;
 
-/// The folder inside a run folder that holds the checkpoints.
-pub const CHECKPOINT_DIR: &str = "checkpoint";
+pub use crate::io::run_folder::CHECKPOINT_DIR;
 
 /// First bytes of every checkpoint file.
 const MAGIC: &[u8] = b"deposit checkpoint\n";

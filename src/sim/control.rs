@@ -25,6 +25,9 @@ pub struct RunControl {
     /// Checkpoints written so far by every repeat under this control (the
     /// periodic ones and the last one of a stop), for `summary.json`.
     pub checkpoints_written: Arc<AtomicU64>,
+    /// When another process works in the run folder to be resumed: wait for
+    /// it (`--wait`) instead of refusing.
+    pub wait_for_folder: bool,
 }
 
 impl Default for RunControl {
@@ -35,6 +38,7 @@ impl Default for RunControl {
             checkpoint_every: None,
             stop_after_tick: None,
             checkpoints_written: Arc::new(AtomicU64::new(0)),
+            wait_for_folder: false,
         }
     }
 }

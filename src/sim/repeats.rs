@@ -12,6 +12,7 @@ use anyhow::{Context, Result, bail};
 
 use crate::analysis::ensemble::{Ensemble, Performance, aggregate};
 use crate::analysis::repeat::RepeatOutput;
+use crate::io::folder_lock::{Acquired, FolderLock};
 use crate::io::outputs::write_outputs;
 use crate::io::run_folder::{FolderKind, RunFolder};
 use crate::scene::{Scene, derive, parse_scene, to_ron};
@@ -132,6 +133,9 @@ pub fn run_in_folder(
     let setup = || -> Result<()> {
         let dir = checkpoint_dir(folder.partial_dir());
         fs::create_dir(&dir)?;
+        // The owner first: the scene makes the folder a stopped run that
+        // others look for, and they must find it locked and named.
+        folder.record_owner()?;
         fs::write(dir.join("scene.ron"), to_ron(scene))?;
         fs::write(dir.join("target"), target_record(folder.target(), force))?;
         Ok(())
@@ -143,12 +147,25 @@ pub fn run_in_folder(
 /// Takes up the run whose temporary folder is `dir` (left by a stopped or
 /// crashed `deposit run`): finished repeats are kept, checkpointed ones go on
 /// from their checkpoint, and the outputs go where the run was to put them.
+///
+/// Only one process at a time works in a folder: another one's live run or
+/// resume is refused by name, or waited for when `control.wait_for_folder`
+/// (then, if that process finished the run, [`AlreadyFinished`]).
 pub fn resume_folder(
     dir: &Path,
     threads: usize,
     control: &RunControl,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<(PathBuf, Ensemble)> {
+    let lock = match FolderLock::acquire(dir, control.wait_for_folder)? {
+        Acquired::Locked(lock) => lock,
+        Acquired::Gone => {
+            return Err(AlreadyFinished {
+                folder: dir.to_path_buf(),
+            }
+            .into());
+        }
+    };
     let scene = stopped_run_scene(dir)?;
     let checkpoints = checkpoint_dir(dir);
     let record = fs::read_to_string(checkpoints.join("target"))
@@ -156,7 +173,7 @@ pub fn resume_folder(
     let (target, force) = parse_target_record(&record)
         .with_context(|| format!("{}/target is damaged", checkpoints.display()))?;
     let threads = preflight(&scene, threads)?;
-    let folder = RunFolder::adopt(dir, &target, force, FolderKind::Run)?;
+    let folder = RunFolder::adopt(lock, &target, force, FolderKind::Run)?;
     continue_in(folder, &scene, threads, control, progress)
 }
 
@@ -224,15 +241,48 @@ fn continue_in(
         })
         .collect();
     let ensemble = aggregate(scene, &repeats, performance);
-    let written = write_outputs(&folder, scene, &repeats, &ensemble).and_then(|()| {
-        fs::remove_dir_all(checkpoint_dir(&dir))
-            .with_context(|| format!("cannot remove {}", checkpoint_dir(&dir).display()))
-    });
-    match written {
-        Ok(()) => Ok((folder.commit()?, ensemble)),
-        Err(e) => Err(keep_if_worth_it(folder, e)),
+    if let Err(e) = write_outputs(&folder, scene, &repeats, &ensemble) {
+        return Err(keep_if_worth_it(folder, e));
+    }
+    // The checkpoints stay until the outputs are in place: if the move fails,
+    // the folder is kept whole and `deposit resume` moves it once the cause
+    // is fixed.
+    let out = folder.commit().map_err(|e| {
+        anyhow::anyhow!(
+            "{e:#}; after fixing the cause, `deposit resume {}` moves them into place",
+            dir.display()
+        )
+    })?;
+    let checkpoints = checkpoint_dir(&out);
+    if let Err(e) = fs::remove_dir_all(&checkpoints) {
+        eprintln!(
+            "warning: the outputs are complete in {}, but its {} folder could not be removed: {e}",
+            out.display(),
+            checkpoint::CHECKPOINT_DIR
+        );
+    }
+    Ok((out, ensemble))
+}
+
+/// A resume that waited for the process working in the folder, which
+/// finished the run meanwhile: there is nothing left to do.
+#[derive(Debug)]
+pub struct AlreadyFinished {
+    /// The temporary folder, now moved into place by the other process.
+    pub folder: PathBuf,
+}
+
+impl std::fmt::Display for AlreadyFinished {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "nothing to resume: the process working in {} finished the run while this one waited, and moved its outputs into place",
+            self.folder.display()
+        )
     }
 }
+
+impl std::error::Error for AlreadyFinished {}
 
 /// After a failure: keeps the temporary folder when it holds finished
 /// repeats or checkpoints (and says so), removes it otherwise.

@@ -228,3 +228,29 @@ pub fn outputs(
     }
     files
 }
+
+/// Every frame of a GSD trajectory: step, positions, type ids, capture ticks.
+pub type GsdFrame = (Vec<u64>, Vec<[f32; 3]>, Vec<u32>, Vec<i64>);
+
+pub fn gsd_frames(path: &std::path::Path) -> Vec<GsdFrame> {
+    use hoomd_gsd::file_layer::{GsdFile, Mode};
+    let file = GsdFile::open(path, Mode::Read).unwrap();
+    (0..file.n_frames())
+        .map(|f| {
+            (
+                file.iter_scalars::<u64>(f, "configuration/step")
+                    .unwrap()
+                    .collect(),
+                file.iter_arrays::<f32, 3>(f, "particles/position")
+                    .unwrap()
+                    .collect(),
+                file.iter_scalars::<u32>(f, "particles/typeid")
+                    .unwrap()
+                    .collect(),
+                file.iter_scalars::<i64>(f, "log/particles/capture_tick")
+                    .unwrap()
+                    .collect(),
+            )
+        })
+        .collect()
+}

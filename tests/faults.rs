@@ -1,0 +1,156 @@
+//! Faults of the file system, made for real where the machine lets a test
+//! mount a tmpfs (root with CAP_SYS_ADMIN, as on CI and the development
+//! machines): a mount point as `--out`, where the final rename fails with
+//! EBUSY, and a full disk. Elsewhere each test says it is skipped; the
+//! same failures are also made by hand in `src/io/run_folder.rs`'s unit tests.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("deposit-faults-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::canonicalize(dir).unwrap()
+}
+
+/// A tmpfs mounted on a folder for the life of the value.
+struct Mount(PathBuf);
+
+impl Mount {
+    /// Mounts a tmpfs of `size` (as mount(8) takes it) on `dir`, or `None`
+    /// where this machine does not allow it.
+    fn tmpfs(dir: &Path, size: &str) -> Option<Self> {
+        std::fs::create_dir_all(dir).unwrap();
+        let ok = Command::new("mount")
+            .args(["-t", "tmpfs", "-o", &format!("size={size}"), "tmpfs"])
+            .arg(dir)
+            .output()
+            .is_ok_and(|o| o.status.success());
+        if !ok {
+            eprintln!("skipped: this machine does not let a test mount a tmpfs");
+        }
+        ok.then(|| Self(dir.to_path_buf()))
+    }
+}
+
+impl Drop for Mount {
+    fn drop(&mut self) {
+        let _ = Command::new("umount").arg(&self.0).status();
+    }
+}
+
+fn deposit(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_deposit"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap()
+}
+
+const QUICK: [&str; 4] = ["--set", "droplet.drying_time_s=0.05", "--repeats", "1"];
+
+/// The `.<name>.partial-<pid>` folder in `dir`.
+fn partial_in(dir: &Path, name: &str) -> PathBuf {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| {
+            p.file_name()
+                .unwrap()
+                .to_string_lossy()
+                .starts_with(&format!(".{name}.partial-"))
+        })
+        .expect("the temporary folder is kept")
+}
+
+#[test]
+fn a_mount_point_as_out_keeps_the_outputs_and_resume_moves_them_later() {
+    let tmp = scratch("mount");
+    let out = tmp.join("out");
+    let Some(mount) = Mount::tmpfs(&out, "16m") else {
+        return;
+    };
+    let mut args = vec!["run", "--out", out.to_str().unwrap()];
+    args.extend(QUICK);
+    let run = deposit(&args);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(!run.status.success());
+    // Regression: the message said the outputs were complete in the
+    // temporary folder, which was deleted before the process exited.
+    let partial = partial_in(&tmp, "out");
+    assert!(stderr.contains(&partial.display().to_string()), "{stderr}");
+    assert!(stderr.contains("deposit resume"), "{stderr}");
+    for file in ["summary.json", "final.png", "particles-0.csv"] {
+        assert!(partial.join(file).is_file(), "{file} was lost: {stderr}");
+    }
+    // Once the cause is gone, resume moves them into place.
+    drop(mount);
+    let resumed = deposit(&["resume", partial.to_str().unwrap()]);
+    assert!(
+        resumed.status.success(),
+        "{}",
+        String::from_utf8_lossy(&resumed.stderr)
+    );
+    assert!(out.join("summary.json").is_file() && !out.join("checkpoint").exists());
+    assert!(!partial.exists());
+    std::fs::remove_dir_all(&tmp).unwrap();
+}
+
+#[test]
+fn force_onto_a_mount_point_keeps_both_the_earlier_and_the_new_outputs() {
+    let tmp = scratch("force-mount");
+    let out = tmp.join("out");
+    let Some(mount) = Mount::tmpfs(&out, "16m") else {
+        return;
+    };
+    let mut args = vec!["run", "--out", out.to_str().unwrap()];
+    args.extend(QUICK);
+    // The earlier run goes inside the mounted folder (its final rename is
+    // the partial onto the empty mount point: refused, so write it there).
+    std::fs::write(out.join("scene.ron"), "earlier").unwrap();
+    std::fs::write(out.join("summary.json"), "{}").unwrap();
+    args.push("--force");
+    let run = deposit(&args);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(!run.status.success());
+    let partial = partial_in(&tmp, "out");
+    assert!(stderr.contains(&partial.display().to_string()), "{stderr}");
+    assert!(partial.join("summary.json").is_file(), "{stderr}");
+    assert_eq!(
+        std::fs::read_to_string(out.join("scene.ron")).unwrap(),
+        "earlier"
+    );
+    drop(mount);
+    std::fs::remove_dir_all(&tmp).unwrap();
+}
+
+#[test]
+fn a_full_disk_is_a_clear_error_naming_the_file() {
+    let tmp = scratch("full");
+    let disk = tmp.join("disk");
+    let Some(mount) = Mount::tmpfs(&disk, "256k") else {
+        return;
+    };
+    let out = disk.join("run");
+    let mut args = vec![
+        "run",
+        "--out",
+        out.to_str().unwrap(),
+        "--trajectory-every",
+        "1",
+    ];
+    args.extend(QUICK);
+    let run = deposit(&args);
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("No space left on device"), "{stderr}");
+    assert!(
+        stderr.contains(disk.to_str().unwrap()),
+        "no path in: {stderr}"
+    );
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert!(!out.exists(), "a half-written target");
+    drop(mount);
+    std::fs::remove_dir_all(&tmp).unwrap();
+}
