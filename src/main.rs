@@ -3,12 +3,11 @@
 
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::atomic::{AtomicU64, Ordering};
 
 use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
+use deposit::io::progress::Progress;
 use deposit::io::run_folder::default_out_dir;
 use deposit::scene::{
     Effect, LoadedScene, TrajectoryFormat, TrajectorySpec, apply_overrides, describe, disable,
@@ -74,8 +73,15 @@ enum Command {
         /// Override a field of every point's scene (repeatable).
         #[arg(long = "set", value_name = "PATH=VALUE")]
         set: Vec<String>,
+        /// Take up the stopped sweep in --out (default runs/<name>): finished
+        /// points are kept, stopped ones resumed, the others run.
+        #[arg(long)]
+        resume: bool,
+        #[command(flatten)]
+        limits: LimitArgs,
     },
-    /// Merge the finished points of a row project into sweep.csv and sweep.png.
+    /// Merge the finished points of a sweep folder (local, or a row project)
+    /// into sweep.csv and sweep.png.
     Collect {
         /// The project folder (holding workflow.toml and sweep.ron).
         dir: PathBuf,
@@ -317,9 +323,11 @@ fn main() -> ExitCode {
             output,
             workspace,
             set,
-        } => run_sweep(sweep, &output, workspace, &set),
+            resume,
+            limits,
+        } => run_sweep(sweep, &output, workspace, &set, resume, &limits),
         Command::Collect { dir, points } => {
-            deposit::studies::sweep::collect_workspace(&dir, &points).map(|_| {
+            deposit::studies::sweep::collect(&dir, &points).map(|_| {
                 emit(&format!(
                     "collected {} into {}\n",
                     dir.display(),
@@ -365,7 +373,11 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
-        Err(e) if e.downcast_ref::<Interrupted>().is_some() => {
+        Err(e)
+            if e.downcast_ref::<Interrupted>().is_some()
+                || e.downcast_ref::<deposit::studies::sweep::SweepStopped>()
+                    .is_some() =>
+        {
             eprintln!("{e:#}");
             ExitCode::from(EXIT_INTERRUPTED as u8)
         }
@@ -534,109 +546,6 @@ fn run_scene(args: &RunArgs) -> Result<LoadedScene> {
         .revalidate()
         .context("after command-line overrides")?;
     Ok(loaded)
-}
-
-/// Progress of a run: a bar on a terminal; off a terminal (a batch job's
-/// log), one line every `log_every`.
-struct Progress {
-    bar: ProgressBar,
-    done: AtomicU64,
-    total: u64,
-    message: String,
-    clock: std::sync::Mutex<LogClock>,
-    log_every: Option<std::time::Duration>,
-}
-
-/// When the last progress line was written, and the point (time, ticks done)
-/// the rate is measured from: the start of a fresh run; for a resumed run,
-/// its first report, the ticks restored from the checkpoint, which arrive at
-/// once and would otherwise make the rate look many times too high.
-struct LogClock {
-    last_line: std::time::Instant,
-    rate_from: Option<(std::time::Instant, u64)>,
-}
-
-impl LogClock {
-    /// At `time`, with `done` of `total` ticks done: whether a line is due
-    /// (`every` after the last), and if so the seconds since the rate's
-    /// starting point and the seconds to go at that rate.
-    fn line(
-        &mut self,
-        time: std::time::Instant,
-        done: u64,
-        total: u64,
-        every: std::time::Duration,
-    ) -> Option<(f64, f64)> {
-        let Some((since, from)) = self.rate_from else {
-            // The first report of a resumed run: the restored ticks.
-            self.rate_from = Some((time, done));
-            return None;
-        };
-        if time - self.last_line < every {
-            return None;
-        }
-        self.last_line = time;
-        let elapsed = (time - since).as_secs_f64();
-        let rate = done.saturating_sub(from) as f64 / elapsed.max(1e-9);
-        Some((elapsed, total.saturating_sub(done) as f64 / rate.max(1e-9)))
-    }
-}
-
-impl Progress {
-    /// `resumed`: the run takes up a checkpoint, so its first ticks are
-    /// restored, not stepped.
-    fn new(total: u64, message: String, log_every: std::time::Duration, resumed: bool) -> Self {
-        use std::io::IsTerminal;
-        let now = std::time::Instant::now();
-        Self {
-            bar: progress_bar(total, message.clone()),
-            done: AtomicU64::new(0),
-            total,
-            message,
-            clock: std::sync::Mutex::new(LogClock {
-                last_line: now,
-                rate_from: (!resumed).then_some((now, 0)),
-            }),
-            log_every: (!std::io::stderr().is_terminal()).then_some(log_every),
-        }
-    }
-
-    /// Counts `ticks` more ticks done.
-    fn add(&self, ticks: u64) {
-        let now = self.done.fetch_add(ticks, Ordering::Relaxed) + ticks;
-        self.bar.set_position(now);
-        let Some(every) = self.log_every else { return };
-        let Ok(mut clock) = self.clock.try_lock() else {
-            return;
-        };
-        let time = std::time::Instant::now();
-        let Some((elapsed, eta)) = clock.line(time, now, self.total, every) else {
-            return;
-        };
-        let percent = 100.0 * now as f64 / self.total.max(1) as f64;
-        eprintln!(
-            "{}: {percent:.1}% of the ticks, {elapsed:.0} s elapsed, about {eta:.0} s to go",
-            self.message
-        );
-    }
-
-    fn finish(&self) {
-        self.bar.finish_and_clear();
-    }
-}
-
-/// A progress bar of `total` ticks on standard error (drawn on a terminal only).
-fn progress_bar(total: u64, message: String) -> ProgressBar {
-    let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{msg} [{bar:40}] {percent}% ticks, {elapsed} elapsed, eta {eta}",
-        )
-        .expect("valid template")
-        .progress_chars("=> "),
-    );
-    bar.set_message(message);
-    bar
 }
 
 fn run(args: RunArgs) -> Result<()> {
@@ -809,39 +718,42 @@ fn run_sweep(
     output: &OutputArgs,
     workspace: Option<PathBuf>,
     set: &[String],
+    resume: bool,
+    limits: &LimitArgs,
 ) -> Result<()> {
-    let (sweep, mut points) = deposit::studies::sweep::load(&path)?;
-    for point in &mut points {
-        apply_overrides(&mut point.scene, set)?;
+    use deposit::studies::sweep::{LocalSweep, load_with, run_local, write_workspace};
+    let loaded = load_with(&path, set)?;
+    let count = loaded.points.len();
+    if let Some(dir) = workspace {
+        let exe = std::env::current_exe()?;
+        write_workspace(&loaded, &dir, &exe)?;
+        emit(&format!(
+            "wrote a row project with {count} points to {}: `cd {} && row submit` runs them on the cluster, `deposit collect {}` merges them\n",
+            dir.display(),
+            dir.display(),
+            dir.display()
+        ));
+        return Ok(());
     }
-    match workspace {
-        Some(dir) => {
-            let exe = std::env::current_exe()?;
-            deposit::studies::sweep::write_workspace(&path, &sweep, &points, &dir, &exe)?;
-            emit(&format!(
-                "wrote a row project with {} points to {}: `cd {} && row submit` runs them on the cluster, `deposit collect {}` merges them\n",
-                points.len(),
-                dir.display(),
-                dir.display(),
-                dir.display()
-            ));
-        }
-        None => {
-            let out = output.target(&sweep.name);
-            let dir = deposit::studies::sweep::run_local(
-                &sweep,
-                &points,
-                &out,
-                output.threads(),
-                output.force,
-            )?;
-            emit(&format!(
-                "sweep of {} points written to {} (sweep.csv, sweep.png)\n",
-                points.len(),
-                dir.display()
-            ));
-        }
-    }
+    // A resumed sweep without --out is the one in runs/<name> itself.
+    let out = match (&output.out, resume) {
+        (None, true) => std::path::Path::new("runs").join(&loaded.sweep.name),
+        _ => output.target(&loaded.sweep.name),
+    };
+    let control = limits.control()?;
+    let options = LocalSweep {
+        out: &out,
+        threads: output.threads(),
+        force: output.force,
+        resume,
+        control: &control,
+        progress_every: limits.progress_every,
+    };
+    let dir = run_local(&loaded, &options)?;
+    emit(&format!(
+        "sweep of {count} points written to {} (sweep.csv, sweep.png)\n",
+        dir.display()
+    ));
     Ok(())
 }
 
@@ -867,50 +779,4 @@ fn check(path: Option<PathBuf>, set: &[String]) -> Result<()> {
     apply_overrides(&mut loaded, set)?;
     emit(&deposit::studies::check::report(&loaded)?);
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::LogClock;
-    use std::time::{Duration, Instant};
-
-    #[test]
-    fn a_resumed_run_measures_its_rate_from_the_restored_ticks_on() {
-        let start = Instant::now();
-        let mut clock = LogClock {
-            last_line: start,
-            rate_from: None,
-        };
-        let every = Duration::from_secs(60);
-        // Half of 10 000 ticks restored at once, then 1000 more in 100 s.
-        assert_eq!(clock.line(start, 5000, 10_000, every), None);
-        let (elapsed, eta) = clock
-            .line(start + Duration::from_secs(100), 6000, 10_000, every)
-            .expect("a line is due");
-        assert_eq!(elapsed, 100.0);
-        assert!((eta - 400.0).abs() < 1e-9, "{eta}");
-        assert_eq!(
-            clock.line(start + Duration::from_secs(130), 6300, 10_000, every),
-            None,
-            "the next line is due only a minute after this one"
-        );
-    }
-
-    #[test]
-    fn a_fresh_run_measures_its_rate_from_its_start() {
-        let start = Instant::now();
-        let mut clock = LogClock {
-            last_line: start,
-            rate_from: Some((start, 0)),
-        };
-        let (_, eta) = clock
-            .line(
-                start + Duration::from_secs(100),
-                2500,
-                10_000,
-                Duration::ZERO,
-            )
-            .expect("a line is due");
-        assert!((eta - 300.0).abs() < 1e-9, "{eta}");
-    }
 }

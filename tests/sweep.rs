@@ -96,7 +96,7 @@ fn load_sweep(name: &str, text: &str) -> anyhow::Result<Vec<deposit::studies::sw
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join(format!("{name}.ron"));
     std::fs::write(&path, text).unwrap();
-    deposit::studies::sweep::load(&path).map(|(_, points)| points)
+    deposit::studies::sweep::load(&path).map(|loaded| loaded.points)
 }
 
 #[test]
@@ -183,4 +183,151 @@ fn a_sweep_of_species_lists_names_its_points_by_label() {
     assert!(format!("{e:#}").contains("1 labels for 2 values"), "{e:#}");
     let e = load_sweep("slash", &text.replace("dense", "a/b")).unwrap_err();
     assert!(format!("{e:#}").contains("label \"a/b\""), "{e:#}");
+}
+
+/// The rows of a sweep.csv without its wall-time column.
+fn rows_without_wall_time(path: &Path) -> Vec<Vec<String>> {
+    let rows = csv_rows(path);
+    let wall = rows[0].iter().position(|h| h == "wall_time_s").unwrap();
+    rows.into_iter()
+        .map(|mut r| {
+            r.remove(wall);
+            r
+        })
+        .collect()
+}
+
+fn deposit_raw(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_deposit"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn a_sweep_stopped_twice_and_resumed_gives_the_uninterrupted_table() {
+    let tmp = std::env::temp_dir().join(format!("deposit-sweep-stop-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&tmp);
+    std::fs::create_dir_all(&tmp).unwrap();
+    let sweep = tmp.join("stop.ron");
+    // Four points of a few seconds in all on two threads.
+    std::fs::write(
+        &sweep,
+        r#"Sweep(name: "stop", base: "default",
+           fields: [(field: "droplet.drying_time_s", values: [0.3, 0.6, 0.9, 1.2])],
+           repeats: 2)"#,
+    )
+    .unwrap();
+    let whole = tmp.join("whole");
+    let cut = tmp.join("cut");
+    let sweep_arg = sweep.to_str().unwrap();
+    deposit(&["sweep", sweep_arg, "--out", whole.to_str().unwrap()]);
+    // Regression: a sweep died on a stop (exit 143) with nothing kept.
+    let base = ["sweep", sweep_arg, "--out", cut.to_str().unwrap()];
+    let mut stops = 0;
+    for extra in [
+        &["--walltime", "0.7"][..],
+        &["--resume", "--walltime", "0.7"],
+    ] {
+        let out = deposit_raw(&[&base[..], extra].concat());
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        match out.status.code() {
+            Some(75) => {
+                stops += 1;
+                assert!(stderr.contains("--resume goes on"), "{stderr}");
+            }
+            Some(0) => {}
+            code => panic!("exit {code:?}: {stderr}"),
+        }
+    }
+    assert!(stops >= 1, "the sweep was never stopped: make it longer");
+    let out = deposit_raw(&[&base[..], &["--resume"]].concat());
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(
+        rows_without_wall_time(&whole.join("sweep.csv")),
+        rows_without_wall_time(&cut.join("sweep.csv"))
+    );
+    // The folder is self-contained: collect works on it.
+    std::fs::remove_file(cut.join("sweep.csv")).unwrap();
+    deposit(&["collect", cut.to_str().unwrap()]);
+    assert_eq!(
+        rows_without_wall_time(&whole.join("sweep.csv")),
+        rows_without_wall_time(&cut.join("sweep.csv"))
+    );
+    std::fs::remove_dir_all(&tmp).unwrap();
+}
+
+#[test]
+fn sweep_csv_holds_every_summary_number_and_points_run_side_by_side() {
+    let tmp = std::env::temp_dir().join(format!("deposit-sweep-all-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&tmp);
+    let out = deposit(&[
+        "sweep",
+        "tests/sweeps/tiny.ron",
+        "--out",
+        tmp.to_str().unwrap(),
+        "--threads",
+        "2",
+    ]);
+    // One repeat per point on two threads: two points at a time.
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("2 side by side"), "{stderr}");
+    let rows = csv_rows(&tmp.join("sweep.csv"));
+    for column in [
+        "repeats_with_ring",
+        "final_red_mean",
+        "components_chain_mean",
+        "snakes_mean",
+        "box_dimension_sd",
+        "peak_density_mean",
+    ] {
+        assert!(
+            rows[0].iter().any(|h| h == column),
+            "{column} missing: {:?}",
+            rows[0]
+        );
+    }
+    std::fs::remove_dir_all(&tmp).unwrap();
+}
+
+#[test]
+fn sweeps_of_profiles_and_of_two_fields_and_comments_with_quotes_load() {
+    // Regressions: a `Profile(...)` value lost its name, and a quote in a
+    // comment before `values:` opened a string.
+    let points = load_sweep(
+        "profile",
+        r#"Sweep(name: "f", base: "default",
+           // the flux's "shape"
+           fields: [(field: "droplet.evaporation",
+                     values: [Uniform, Profile(flux: [(0.0, 1.0), (1.0, 3.0)])]),
+                    (field: "seed", values: [1, 2])])"#,
+    )
+    .unwrap();
+    assert_eq!(points.len(), 4);
+    assert_eq!(
+        points[2].scene.scene.droplet.evaporation,
+        deposit::scene::Evaporation::Profile {
+            flux: vec![(0.0, 1.0), (1.0, 3.0)]
+        }
+    );
+    assert_eq!(points[2].name, "p2-evaporation=v1,seed=1");
+    // The same field twice and zero repeats: refused, naming the sweep file.
+    let e = load_sweep(
+        "twice",
+        r#"Sweep(name: "t", base: "default", fields: [(field: "seed", values: [1]), (field: "seed", values: [2])])"#,
+    )
+    .unwrap_err();
+    assert!(format!("{e:#}").contains("listed twice"), "{e:#}");
+    let e = load_sweep(
+        "zero",
+        r#"Sweep(name: "z", base: "default", fields: [(field: "seed", values: [1])], repeats: 0)"#,
+    )
+    .unwrap_err();
+    let e = format!("{e:#}");
+    assert!(e.contains("zero.ron") && e.contains("`repeats`"), "{e}");
 }

@@ -160,6 +160,9 @@ pub struct Summary {
     pub sizes: Option<SizeStats>,
     /// Timing.
     pub performance: Performance,
+    /// The unit of every number above, by its key (`deposit observables`
+    /// says what each means).
+    pub units: std::collections::BTreeMap<String, String>,
 }
 
 /// Where the species of a polydisperse drop ended, over repeats.
@@ -304,7 +307,17 @@ pub fn aggregate(scene: &Scene, repeats: &[RepeatOutput], performance: Performan
                 .collect(),
             sizes: SizeStats::of(scene, repeats),
             performance,
+            units: crate::analysis::catalogue::units(&species_names(scene)),
         },
+    }
+}
+
+/// The species' names of a scene of several sizes (none for one).
+fn species_names(scene: &Scene) -> Vec<String> {
+    let kinds = scene.particles.kinds();
+    match kinds.len() {
+        1 => Vec::new(),
+        _ => kinds.iter().map(|k| k.name.clone()).collect(),
     }
 }
 

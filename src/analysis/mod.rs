@@ -1,7 +1,9 @@
 //! What a run measures: observables of one configuration ([`observe`]), the
 //! headline numbers of one repeat in one table ([`observables`]), the record
-//! of a repeat ([`repeat`]) and statistics over repeats ([`ensemble`]).
+//! of a repeat ([`repeat`]), statistics over repeats ([`ensemble`]) and the
+//! catalogue of every number a summary holds ([`catalogue`]).
 
+pub mod catalogue;
 pub mod ensemble;
 pub mod morphology;
 pub mod observables;

@@ -49,6 +49,12 @@ pub struct ObservableInfo {
     pub name: &'static str,
     /// Label in the printed summary.
     pub label: &'static str,
+    /// Where it is in `summary.json` (a JSON pointer).
+    pub pointer: &'static str,
+    /// Its unit (`1` for a pure number; `N_p / R^2` for a density).
+    pub unit: &'static str,
+    /// What it is, in a line (`deposit observables`).
+    pub meaning: &'static str,
     /// The value of one repeat.
     pub compute: fn(&MeasureContext) -> Option<f64>,
 }
@@ -58,21 +64,33 @@ pub const OBSERVABLES: [ObservableInfo; 9] = [
     ObservableInfo {
         name: "peak_density",
         label: "peak density",
+        pointer: "/observables/peak_density",
+        unit: "N_p / R^2",
+        meaning: "largest bin of the final radial density profile",
         compute: |c| Some(c.peak_density),
     },
     ObservableInfo {
         name: "centre_density",
         label: "centre density",
+        pointer: "/observables/centre_density",
+        unit: "N_p / R^2",
+        meaning: "mean of the final profile's bins with r/R < 0.5",
         compute: |c| Some(c.centre_density),
     },
     ObservableInfo {
         name: "ring_density",
         label: "ring density",
+        pointer: "/observables/ring_density",
+        unit: "N_p / R^2",
+        meaning: "mean of the final profile's bins between r_in and R_f(0)",
         compute: |c| c.has_ring.then(|| ring_density(c)),
     },
     ObservableInfo {
         name: "plateau_packing_fraction",
         label: "plateau packing",
+        pointer: "/observables/plateau_packing_fraction",
+        unit: "1",
+        meaning: "area fraction of the densest profile bin",
         compute: |c| {
             let (r, rp) = (c.droplet.contact_radius_um, c.droplet.particle_radius_um);
             Some(c.peak_density * std::f64::consts::PI * rp * rp * c.count / (r * r))
@@ -81,6 +99,9 @@ pub const OBSERVABLES: [ObservableInfo; 9] = [
     ObservableInfo {
         name: "ring_packing_fraction",
         label: "ring packing",
+        pointer: "/observables/ring_packing_fraction",
+        unit: "1",
+        meaning: "area fraction of the particles beyond r_in, over their annulus",
         compute: |c| {
             let rp = c.droplet.particle_radius_um;
             c.has_ring
@@ -91,6 +112,9 @@ pub const OBSERVABLES: [ObservableInfo; 9] = [
     ObservableInfo {
         name: "ring_hexatic_order",
         label: "ring |psi6|",
+        pointer: "/observables/ring_hexatic_order",
+        unit: "1",
+        meaning: "mean |psi6| of the ring's particles",
         compute: |c| {
             let rp = c.droplet.particle_radius_um;
             c.has_ring
@@ -110,16 +134,25 @@ pub const OBSERVABLES: [ObservableInfo; 9] = [
     ObservableInfo {
         name: "inner_front_over_r",
         label: "r_in / R (final)",
+        pointer: "/observables/inner_front_over_r",
+        unit: "R",
+        meaning: "final inner front of the ring, r_in / R",
         compute: |c| Some(c.inner_front_um / c.droplet.contact_radius_um),
     },
     ObservableInfo {
         name: "critical_time_fraction",
         label: "t_cri / t_max",
+        pointer: "/observables/critical_time_fraction",
+        unit: "t_max",
+        meaning: "first time R_f(t) <= r_in(t), over t_max",
         compute: |c| critical(c).map(|f| f.time_s / c.droplet.drying_time_s),
     },
     ObservableInfo {
         name: "critical_radius_over_r",
         label: "r_cri / R",
+        pointer: "/observables/critical_radius_over_r",
+        unit: "R",
+        meaning: "R_f at the critical time, over R",
         compute: |c| critical(c).map(|f| f.fixing_radius_um / c.droplet.contact_radius_um),
     },
 ];

@@ -4,6 +4,7 @@
 pub mod folder_lock;
 pub mod outputs;
 pub mod plot;
+pub mod progress;
 pub mod report;
 pub mod run_folder;
 pub mod trajectory;

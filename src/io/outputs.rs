@@ -262,7 +262,10 @@ fn write_morphology_pictures(
             .enumerate()
             .filter_map(|(k, row)| pick(row).map(|s| (k as f64 + 0.5, s.mean, s.sd_or_zero())))
             .collect();
-        (name.to_string(), points)
+        plot::SweepLine {
+            name: name.to_string(),
+            points,
+        }
     };
     plot::write_sweep_png(
         &folder.file("order_profile.png"),
@@ -270,7 +273,12 @@ fn write_morphology_pictures(
             "{}: order and packing from the deposit's outer edge",
             scene.name
         ),
-        "distance from the outer edge, particle diameters",
+        &plot::SweepAxes {
+            x_label: "distance from the outer edge, particle diameters".into(),
+            y_label: "mean ± sd over repeats".into(),
+            log_x: false,
+            log_y: false,
+        },
         &[
             series("mean |psi6|", &|row| row.0),
             series("area fraction", &|row| Some(row.1)),
@@ -464,7 +472,10 @@ fn write_species_profile_png(folder: &RunFolder, scene: &Scene, ensemble: &Ensem
                 .enumerate()
                 .map(|(b, s)| ((b as f64 + 0.5) / bins, s.mean, s.sd_or_zero()))
                 .collect();
-            (format!("{} ({} um)", kind.name, kind.radius_um), points)
+            plot::SweepLine {
+                name: format!("{} ({} µm)", kind.name, kind.radius_um),
+                points,
+            }
         })
         .collect();
     plot::write_sweep_png(
@@ -473,7 +484,12 @@ fn write_species_profile_png(folder: &RunFolder, scene: &Scene, ensemble: &Ensem
             "{}: final density of each species (per its own count), {} repeats",
             scene.name, ensemble.summary.repeats
         ),
-        "r / R",
+        &plot::SweepAxes {
+            x_label: "r / R".into(),
+            y_label: "density (N_p / R², each species' own N_p)".into(),
+            log_x: false,
+            log_y: false,
+        },
         &series,
     )
 }

@@ -49,7 +49,9 @@ pub struct LoadedScene {
     pub scene: Scene,
     /// Where it came from (a path or [`DEFAULT_SCENE_NAME`]).
     pub origin: String,
-    source: String,
+    /// Shared, not copied, by the scenes made from this one (a sweep's
+    /// thousands of points from one base).
+    source: std::sync::Arc<str>,
 }
 
 impl LoadedScene {
@@ -84,7 +86,7 @@ pub fn parse_scene(source: &str, origin: &str) -> Result<LoadedScene, SceneError
     Ok(LoadedScene {
         scene,
         origin: origin.to_string(),
-        source: source.to_string(),
+        source: source.into(),
     })
 }
 

@@ -70,7 +70,7 @@ fn override_value(text: &str) -> Result<Value, String> {
         }
         return Ok(Value::String(text.to_string()));
     }
-    let text = &tag_variants(&quote_variants(text));
+    let text = &tag_variants(&quote_variants(text), &[]);
     let parsed: ron::Value = ron_options()
         .from_str(text)
         .map_err(|e| format!("`{text}` is not a valid RON value ({e}); quote text as \"...\""))?;
@@ -95,6 +95,11 @@ pub fn quote_variants(text: &str) -> String {
         let c = chars[k];
         if c == '"' {
             k = copy_string_literal(&chars, k, &mut out);
+            continue;
+        }
+        if let Some(end) = comment_end(&chars, k) {
+            out.extend(&chars[k..end]);
+            k = end;
             continue;
         }
         let starts_word = (c.is_ascii_alphabetic() || c == '_')
@@ -131,8 +136,9 @@ pub fn quote_variants(text: &str) -> String {
 /// `text` with each named value `Name(...)` (an enum variant with fields,
 /// such as `Profile(flux: [...])`) written as the map `{"Name": (...)}`: a
 /// generic RON value drops the name, and serde reads such a variant from a
-/// one-key map. `Some(...)` and text inside strings are left alone.
-fn tag_variants(text: &str) -> String {
+/// one-key map. `Some(...)`, the names in `keep` (a file's own struct
+/// name, `Sweep(`), comments and text inside strings are left alone.
+pub fn tag_variants(text: &str, keep: &[&str]) -> String {
     let chars: Vec<char> = text.chars().collect();
     let mut out = String::with_capacity(text.len() + 16);
     // For each open parenthesis: whether it opened a tagged variant.
@@ -144,6 +150,11 @@ fn tag_variants(text: &str) -> String {
             k = copy_string_literal(&chars, k, &mut out);
             continue;
         }
+        if let Some(end) = comment_end(&chars, k) {
+            out.extend(&chars[k..end]);
+            k = end;
+            continue;
+        }
         let starts_word = c.is_ascii_alphabetic()
             && (k == 0 || !(chars[k - 1].is_ascii_alphanumeric() || chars[k - 1] == '_'));
         if starts_word {
@@ -152,7 +163,8 @@ fn tag_variants(text: &str) -> String {
                 .unwrap_or(chars.len());
             let word: String = chars[k..end].iter().collect();
             let paren = (end..chars.len()).find(|&j| !chars[j].is_whitespace());
-            if word != "Some" && paren.is_some_and(|j| chars[j] == '(') {
+            let named = word != "Some" && !keep.contains(&word.as_str());
+            if named && paren.is_some_and(|j| chars[j] == '(') {
                 let paren = paren.expect("checked");
                 out.push_str(&format!("{{\"{word}\": ("));
                 open.push(true);
@@ -176,6 +188,28 @@ fn tag_variants(text: &str) -> String {
         k += 1;
     }
     out
+}
+
+/// The index just past the comment (`// ...` to the end of the line, or
+/// `/* ... */`) that opens at `chars[start]`, if one does. A quote inside a
+/// comment is text, not the start of a string.
+fn comment_end(chars: &[char], start: usize) -> Option<usize> {
+    if chars[start] != '/' {
+        return None;
+    }
+    match chars.get(start + 1) {
+        Some('/') => Some(
+            (start..chars.len())
+                .find(|&j| chars[j] == '\n')
+                .unwrap_or(chars.len()),
+        ),
+        Some('*') => Some(
+            (start + 2..chars.len().saturating_sub(1))
+                .find(|&j| chars[j] == '*' && chars[j + 1] == '/')
+                .map_or(chars.len(), |j| j + 2),
+        ),
+        _ => None,
+    }
 }
 
 /// Copies the string literal that opens at `chars[start]` (a `"`) whole,

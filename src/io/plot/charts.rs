@@ -312,43 +312,124 @@ fn deegan_and_critical<'a, DB: DrawingBackend + 'a, CT: CoordTranslate<From = (f
 }
 
 /// One line of a sweep plot: its name and `(x, mean, sd)` points.
-pub type Series = (String, Vec<(f64, f64, f64)>);
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepLine {
+    /// The legend's text.
+    pub name: String,
+    /// `(x, mean, sd)`.
+    pub points: Vec<(f64, f64, f64)>,
+}
 
-/// Summary numbers (mean +- sd) against a swept value, one line per number.
+/// The axes of a sweep plot.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepAxes {
+    /// The swept field, with its unit.
+    pub x_label: String,
+    /// What the lines show, with their unit.
+    pub y_label: String,
+    /// Logarithmic x (points at x <= 0 are left out).
+    pub log_x: bool,
+    /// Logarithmic y (points at y <= 0 are left out).
+    pub log_y: bool,
+}
+
+/// The range `[lo, hi]` of `values` with a margin: 5% of the span on a
+/// linear axis, a factor on a logarithmic one.
+fn padded_range(values: impl Iterator<Item = f64>, log: bool) -> (f64, f64) {
+    let (lo, hi) = values.fold((f64::MAX, f64::MIN), |(a, b), v| (a.min(v), b.max(v)));
+    if lo > hi {
+        return if log { (0.1, 10.0) } else { (0.0, 1.0) };
+    }
+    match log {
+        true if lo == hi => (lo / 2.0, hi * 2.0),
+        true => {
+            let pad = (hi / lo).powf(0.05);
+            (lo / pad, hi * pad)
+        }
+        false if lo == hi => (lo - 0.5 * lo.abs().max(1e-3), hi + 0.5 * hi.abs().max(1e-3)),
+        false => {
+            let pad = 0.05 * (hi - lo);
+            (lo - pad, hi + pad)
+        }
+    }
+}
+
+/// Summary numbers (mean ± sd) against a swept value, one line each.
 pub fn write_sweep_png(
     path: &Path,
     title: &str,
-    x_label: &str,
-    series: &[Series],
+    axes_of: &SweepAxes,
+    lines: &[SweepLine],
 ) -> anyhow::Result<()> {
-    let all: Vec<&(f64, f64, f64)> = series.iter().flat_map(|(_, p)| p).collect();
-    let (x0, x1) = all
+    // A log axis shows only what is positive on it.
+    let lines: Vec<SweepLine> = lines
         .iter()
-        .fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p.0), b.max(p.0)));
-    let top = all
-        .iter()
-        .map(|p| p.1 + p.2)
-        .fold(0.0f64, f64::max)
-        .max(1e-3)
-        * 1.1;
-    let (x0, x1) = if all.is_empty() {
-        (0.0, 1.0)
-    } else if x0 == x1 {
-        (x0 - 1.0, x1 + 1.0)
-    } else {
-        (x0, x1)
-    };
-    let pad = 0.05 * (x1 - x0);
+        .map(|l| SweepLine {
+            name: l.name.clone(),
+            points: l
+                .points
+                .iter()
+                .filter(|p| (!axes_of.log_x || p.0 > 0.0) && (!axes_of.log_y || p.1 > 0.0))
+                .copied()
+                .collect(),
+        })
+        .collect();
+    let all = || lines.iter().flat_map(|l| l.points.iter());
+    let (x0, x1) = padded_range(all().map(|p| p.0), axes_of.log_x);
+    let y_values = all().flat_map(|p| {
+        let low = if axes_of.log_y && p.1 - p.2 <= 0.0 {
+            p.1
+        } else {
+            p.1 - p.2
+        };
+        [low, p.1 + p.2]
+    });
+    let (mut y0, y1) = padded_range(y_values, axes_of.log_y);
+    if !axes_of.log_y && y0 > 0.0 && y0 < 0.5 * y1 {
+        y0 = 0.0; // show the zero when the data are not far from it
+    }
     let root = canvas(path, (1000, 700))?;
+    let labels = (axes_of.x_label.as_str(), axes_of.y_label.as_str());
+    match (axes_of.log_x, axes_of.log_y) {
+        (false, false) => sweep_lines(&root, title, (x0..x1, y0..y1), labels, &lines),
+        (true, false) => sweep_lines(&root, title, ((x0..x1).log_scale(), y0..y1), labels, &lines),
+        (false, true) => sweep_lines(&root, title, (x0..x1, (y0..y1).log_scale()), labels, &lines),
+        (true, true) => sweep_lines(
+            &root,
+            title,
+            ((x0..x1).log_scale(), (y0..y1).log_scale()),
+            labels,
+            &lines,
+        ),
+    }?;
+    root.present().map_err(plot_error)?;
+    Ok(())
+}
+
+/// Draws the sweep's lines on axes of the given ranges (linear or log).
+fn sweep_lines<X, Y>(
+    root: &DrawingArea<BitMapBackend<'_>, Shift>,
+    title: &str,
+    (x_range, y_range): (X, Y),
+    (x_label, y_label): (&str, &str),
+    lines: &[SweepLine],
+) -> anyhow::Result<()>
+where
+    X: AsRangedCoord<Value = f64>,
+    Y: AsRangedCoord<Value = f64>,
+    X::CoordDescType: ValueFormatter<f64>,
+    Y::CoordDescType: ValueFormatter<f64>,
+{
     let mut chart = axes(
-        &root,
+        root,
         (title, 24),
-        70,
-        (x0 - pad..x1 + pad, x_label),
-        (0f64..top, "value (mean +- sd over repeats)"),
+        80,
+        (x_range, x_label),
+        (y_range, y_label),
     )?;
-    for (k, (name, points)) in series.iter().enumerate() {
-        let mut points: Vec<_> = points
+    for (k, line) in lines.iter().enumerate() {
+        let mut points: Vec<_> = line
+            .points
             .iter()
             .map(|&(x, mean, sd)| (x, mean, Some((mean - sd, mean + sd))))
             .collect();
@@ -357,15 +438,9 @@ pub fn write_sweep_png(
             bar_px: 8,
             dots: true,
         };
-        line_with_bars(
-            &mut chart,
-            name,
-            Palette99::pick(k).to_rgba(),
-            &points,
-            marks,
-        )?;
+        let colour = SERIES_COLOURS[k % SERIES_COLOURS.len()].to_rgba();
+        line_with_bars(&mut chart, &line.name, colour, &points, marks)?;
     }
     draw_legend(&mut chart, SeriesLabelPosition::LowerRight, 18)?;
-    root.present().map_err(plot_error)?;
     Ok(())
 }

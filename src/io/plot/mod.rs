@@ -42,6 +42,11 @@ pub fn state_colour(state: ColourState) -> RGBColor {
     }
 }
 
+/// A unit as a picture shows it: micrometres as `µm`.
+pub fn display_unit(unit: &str) -> String {
+    unit.replace("um", "µm")
+}
+
 pub(crate) fn register_font() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
