@@ -8,6 +8,7 @@ use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 
 use deposit::io::progress::Progress;
+use deposit::io::report::plural;
 use deposit::io::run_folder::default_out_dir;
 use deposit::scene::{
     Effect, LoadedScene, TrajectoryFormat, TrajectorySpec, apply_overrides, describe, disable,
@@ -58,7 +59,13 @@ enum Command {
         /// Override a field: `--set droplet.drying_time_s=2.5` (value in RON; repeatable).
         #[arg(long = "set", value_name = "PATH=VALUE")]
         set: Vec<String>,
+        /// Print the scene with every default filled in (RON, loadable), instead of the report.
+        #[arg(long)]
+        print_scene: bool,
     },
+    /// List every number summary.json and sweep.csv carry: its key, unit,
+    /// meaning and the MODEL.md section that defines it (Markdown).
+    Observables,
     /// List the built-in scene and the scenes under ./scenes, one line each.
     Scenes,
     /// Run a parameter sweep locally, or write it as a row project (--workspace).
@@ -311,7 +318,15 @@ fn main() -> ExitCode {
     let command = cli.command.unwrap_or_else(bare_command);
     let result = match command {
         Command::Run(args) => run(args),
-        Command::Check { scene, set } => check(scene, &set),
+        Command::Check {
+            scene,
+            set,
+            print_scene,
+        } => check(scene, &set, print_scene),
+        Command::Observables => {
+            emit(&deposit::analysis::catalogue::markdown());
+            Ok(())
+        }
         Command::Resume {
             dir,
             limits,
@@ -584,11 +599,15 @@ fn run(args: RunArgs) -> Result<()> {
             live.display()
         );
     }
+    // The threads the run will use: no more than its repeats and domains.
+    let used = deposit::sim::preflight::Preflight::of(scene).threads(threads);
     let bar = Progress::new(
         total,
         format!(
-            "{}: {} repeats on {threads} threads",
-            scene.name, scene.repeats
+            "{}: {} on {}",
+            scene.name,
+            plural(scene.repeats as usize, "repeat"),
+            plural(used, "thread")
         ),
         args.limits.progress_every,
         false,
@@ -698,7 +717,14 @@ fn resume(dir: &std::path::Path, limits: &LimitArgs, threads: Option<usize>) -> 
     let total = deposit::scene::derive(&scene).total_ticks * scene.repeats as u64;
     let bar = Progress::new(
         total,
-        format!("{}: resumed on {threads} threads", scene.name),
+        format!(
+            "{}: resumed on {}",
+            scene.name,
+            plural(
+                deposit::sim::preflight::Preflight::of(&scene).threads(threads),
+                "thread"
+            )
+        ),
         limits.progress_every,
         true,
     );
@@ -774,9 +800,12 @@ fn scenes() -> Result<()> {
     Ok(())
 }
 
-fn check(path: Option<PathBuf>, set: &[String]) -> Result<()> {
+fn check(path: Option<PathBuf>, set: &[String], print_scene: bool) -> Result<()> {
     let mut loaded = load(path.as_ref())?;
     apply_overrides(&mut loaded, set)?;
-    emit(&deposit::studies::check::report(&loaded)?);
+    match print_scene {
+        true => emit(&(deposit::scene::to_ron_full(&loaded.scene) + "\n")),
+        false => emit(&deposit::studies::check::report(&loaded)?),
+    }
     Ok(())
 }

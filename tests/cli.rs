@@ -317,3 +317,43 @@ fn collect_and_replot_refuse_what_is_not_theirs() {
     );
     std::fs::remove_dir_all(&tmp).unwrap();
 }
+
+#[test]
+fn print_scene_loads_back_to_the_same_scene_and_observables_lists_every_key() {
+    for scene in [None, Some("scenes/examples/adc-1s-masked.ron")] {
+        let mut args = vec!["check", "--print-scene"];
+        args.extend(scene);
+        let out = deposit(&args);
+        assert!(out.status.success());
+        let text = String::from_utf8(out.stdout).unwrap();
+        assert!(text.contains("evaporation:"), "{text}");
+        let printed = deposit::scene::parse_scene(&text, "printed").unwrap().scene;
+        let path = scene.map(std::path::Path::new);
+        assert_eq!(printed, load_scene(path).unwrap().scene);
+    }
+    let out = deposit(&["observables"]);
+    let table = String::from_utf8(out.stdout).unwrap();
+    for number in deposit::analysis::catalogue::summary_numbers() {
+        assert!(
+            table.contains(&format!("| `{}` | {} |", number.key, number.unit)),
+            "{} missing",
+            number.key
+        );
+    }
+    // Every number a run writes has its unit in summary.json.
+    let dir = sandbox("units");
+    let run = deposit_in(&dir, &["run", "--set", "droplet.drying_time_s=0.05"]);
+    assert!(run.status.success());
+    let summary: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.join("runs/default/summary.json")).unwrap(),
+    )
+    .unwrap();
+    for read in deposit::analysis::catalogue::read(&summary) {
+        assert_eq!(
+            summary["units"][&read.key], read.unit,
+            "units of {}",
+            read.key
+        );
+    }
+    std::fs::remove_dir_all(dir).unwrap();
+}

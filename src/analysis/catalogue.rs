@@ -332,7 +332,10 @@ pub fn markdown() -> String {
     for n in summary_numbers() {
         text.push_str(&format!(
             "| `{}` | {} | {} | {} |\n",
-            n.key, n.unit, n.meaning, n.section
+            n.key,
+            n.unit,
+            n.meaning.replace('|', "\\|"),
+            n.section
         ));
     }
     text

@@ -117,6 +117,22 @@ pub fn to_ron(scene: &Scene) -> String {
         .expect("a Scene always serialises: it holds only numbers, strings and booleans")
 }
 
+/// The scene as RON text with every default written out, also those that
+/// [`to_ron`] leaves implicit to keep earlier scenes' files (and checkpoint
+/// fingerprints) as they were: `deposit check --print-scene`.
+pub fn to_ron_full(scene: &Scene) -> String {
+    let text = to_ron(scene);
+    if !scene.droplet.evaporation.is_deegan() {
+        return text;
+    }
+    // The droplet's last field is `drying_time_s`; the flux follows it.
+    let Some(at) = text.find("        drying_time_s: ") else {
+        return text;
+    };
+    let end = at + text[at..].find('\n').map_or(text.len() - at, |n| n + 1);
+    format!("{}        evaporation: Deegan,\n{}", &text[..end], &text[end..])
+}
+
 /// A located error for RON that does not parse as a scene: the field at the
 /// error's position, what is wrong, and what that field accepts.
 pub(crate) fn parse_error(origin: &str, source: &str, e: &ron::error::SpannedError) -> SceneError {

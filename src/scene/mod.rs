@@ -21,7 +21,7 @@ pub use derived::{Derived, derive};
 pub(crate) use load::ron_options;
 pub use load::{
     DEFAULT_SCENE, DEFAULT_SCENE_NAME, LoadedScene, SceneError, describe, load_scene, parse_scene,
-    to_ron,
+    to_ron, to_ron_full,
 };
 pub use overrides::{apply_overrides, disable};
 pub use schema::*;

@@ -19,6 +19,7 @@ use super::table::{PointRow, read_point, write_results};
 use super::{LoadedSweep, Point, write_copy};
 use crate::io::folder_lock::in_use;
 use crate::io::progress::Progress;
+use crate::io::report::plural;
 use crate::io::run_folder::{FolderKind, prepare_in_place, runs_beside};
 use crate::sim::checkpoint::fingerprint;
 use crate::sim::control::{Interrupted, RunControl};
@@ -319,12 +320,4 @@ fn finish(loaded: &LoadedSweep, out: &Path, ends: Vec<Option<PointEnd>>) -> Resu
         .into());
     }
     Ok(out.to_path_buf())
-}
-
-/// `1 point`, `3 points`.
-pub fn plural(count: usize, noun: &str) -> String {
-    match count {
-        1 => format!("1 {noun}"),
-        _ => format!("{count} {noun}s"),
-    }
 }
