@@ -351,15 +351,7 @@ fn main() -> ExitCode {
             })
         }
         Command::Convergence(args) => convergence(args),
-        Command::Validate { results, write } => deposit::studies::validation::page(&results)
-            .and_then(|page| {
-                emit(&page);
-                match write {
-                    Some(path) => std::fs::write(&path, &page)
-                        .with_context(|| format!("cannot write {}", path.display())),
-                    None => Ok(()),
-                }
-            }),
+        Command::Validate { results, write } => validate(&results, write),
         Command::Analyse {
             path,
             radius_um,
@@ -451,6 +443,21 @@ fn compare(
     anyhow::ensure!(
         all_pass,
         "some observables differ by 3 standard errors or more (FAIL rows above)"
+    );
+    Ok(())
+}
+
+fn validate(results: &std::path::Path, write: Option<PathBuf>) -> Result<()> {
+    let page = deposit::studies::validation::page(results)?;
+    emit(&page.text);
+    if let Some(path) = write {
+        std::fs::write(&path, &page.text)
+            .with_context(|| format!("cannot write {}", path.display()))?;
+    }
+    anyhow::ensure!(
+        page.failed == 0,
+        "{} of the checks above fail (rows marked fail)",
+        page.failed
     );
     Ok(())
 }

@@ -283,6 +283,14 @@ fn a_wall_time_limit_stops_with_exit_code_75_and_the_same_command_finishes() {
     );
     let summary: serde_json::Value =
         serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
-    assert_eq!(summary["performance"]["resumed"], true);
+    let performance = &summary["performance"];
+    assert_eq!(performance["resumed"], true);
+    // Regression: the wall time was the last process's alone.
+    assert_eq!(performance["processes"], 2);
+    let (all, last) = (
+        performance["wall_time_s"].as_f64().unwrap(),
+        performance["process_wall_time_s"].as_f64().unwrap(),
+    );
+    assert!(all >= last + 0.9, "{all} s in all, {last} s in the last process");
     std::fs::remove_dir_all(&tmp).unwrap();
 }

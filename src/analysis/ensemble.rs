@@ -119,19 +119,24 @@ pub struct RepeatNumerics {
 /// otherwise identical runs).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Performance {
-    /// Wall seconds of the whole run, all repeats.
+    /// Wall seconds of the whole run, all repeats, over every process that
+    /// worked on it (a resumed run: the earlier processes' time up to their
+    /// stop, plus this one's; a process killed outright is not counted).
     pub wall_time_s: f64,
+    /// Wall seconds of the last process alone.
+    pub process_wall_time_s: f64,
+    /// Processes that worked on the run (1 unless it was resumed).
+    pub processes: u32,
     /// Threads used.
     pub threads: usize,
     /// `N_p` x nominal ticks x repeats.
     pub particle_steps: f64,
-    /// Particle-steps per wall second.
+    /// Particle-steps per wall second (over `wall_time_s`).
     pub particle_steps_per_second: f64,
     /// Checkpoints this process wrote (`--checkpoint-every`, and one per
     /// repeat in progress when a run stops early).
     pub checkpoints_written: u64,
-    /// True when the run was resumed (`deposit resume`): then the wall time
-    /// is that of the last process only, and the rate is not a speed.
+    /// True when the run was resumed (`deposit resume`).
     pub resumed: bool,
 }
 

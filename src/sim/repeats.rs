@@ -81,11 +81,15 @@ fn run_repeats(
     let results: Result<Vec<RepeatResult>> =
         pool.install(|| (0..scene.repeats).into_par_iter().map(one).collect());
     let results = results?;
-    let wall_time_s = started.elapsed().as_secs_f64();
+    let process_wall_time_s = started.elapsed().as_secs_f64();
+    let (earlier_s, earlier_processes) = folder.map_or((0.0, 0), earlier_wall_time);
+    let wall_time_s = earlier_s + process_wall_time_s;
     let particle_steps =
         scene.particles.total_count() as f64 * total_ticks as f64 * scene.repeats as f64;
     let performance = Performance {
         wall_time_s,
+        process_wall_time_s,
+        processes: earlier_processes + 1,
         threads,
         particle_steps,
         particle_steps_per_second: particle_steps / wall_time_s,
@@ -226,6 +230,7 @@ fn continue_in(
         .filter(|r| matches!(r, RepeatResult::Finished(_)))
         .count() as u32;
     if finished < scene.repeats {
+        record_wall_time(&dir, &performance);
         folder.keep();
         return Err(Interrupted {
             folder: dir,
@@ -307,6 +312,34 @@ fn keep_if_worth_it(folder: RunFolder, error: anyhow::Error) -> anyhow::Error {
     } else {
         folder.abandon();
         error
+    }
+}
+
+/// The file in `checkpoint/` that carries the wall time of the processes
+/// that stopped before: seconds, then the number of processes.
+const WALL_TIME_FILE: &str = "wall_time";
+
+/// The wall time and count of the processes that worked on the run in
+/// `dir` before this one (0 and 0 for a fresh run, or an unreadable record).
+fn earlier_wall_time(dir: &Path) -> (f64, u32) {
+    let path = checkpoint_dir(dir).join(WALL_TIME_FILE);
+    let text = crate::scene::text::read_text_file(&path).unwrap_or_default();
+    let mut words = text.split_whitespace();
+    let seconds = words.next().and_then(|w| w.parse::<f64>().ok());
+    let processes = words.next().and_then(|w| w.parse::<u32>().ok());
+    match (seconds, processes) {
+        (Some(s), Some(n)) if s.is_finite() && s >= 0.0 => (s, n),
+        _ => (0.0, 0),
+    }
+}
+
+/// Records the wall time of the processes so far, this one's included, for
+/// the one that takes the run up (a failure to write it loses only timing).
+fn record_wall_time(dir: &Path, performance: &Performance) {
+    let path = checkpoint_dir(dir).join(WALL_TIME_FILE);
+    let text = format!("{} {}\n", performance.wall_time_s, performance.processes);
+    if let Err(e) = fs::write(&path, text) {
+        eprintln!("warning: cannot write {}: {e}", path.display());
     }
 }
 

@@ -428,8 +428,31 @@ pub fn deegan_front(results: &Path, scene: &str, diameter_um: f64) -> Result<Che
     })
 }
 
-/// The whole page.
-pub fn page(results: &Path) -> Result<String> {
+/// The validation page and how many of its rows fail.
+pub struct Page {
+    /// The Markdown page.
+    pub text: String,
+    /// Rows marked fail.
+    pub failed: usize,
+}
+
+/// The whole page. `results` is the folder of the committed paper runs;
+/// it is refused by name when it is not there (the default
+/// `results/paper` is relative to the working directory).
+pub fn page(results: &Path) -> Result<Page> {
+    if !results.join("adc-1s").join("summary.json").is_file() {
+        anyhow::bail!(
+            "{} holds no paper runs (no adc-1s/summary.json): run `deposit validate` from the \
+             repository's root, or give the folder of the paper runs with --results",
+            results.display()
+        );
+    }
+    let text = page_text(results)?;
+    let failed = text.matches("| **fail** |").count();
+    Ok(Page { text, failed })
+}
+
+fn page_text(results: &Path) -> Result<String> {
     let mut out = exact_sections()?;
     out.push_str(&table(&paper_figures(results)?));
     let _ = writeln!(
