@@ -108,20 +108,39 @@ enum Command {
         #[arg(long)]
         write: Option<PathBuf>,
     },
-    /// The morphology (components, snakes, fractal dimension) and the order
-    /// profile of a deposit: a run folder, a run's particles-<k>.csv, or any
-    /// CSV with x_um, y_um (and radius_um) columns, e.g. from a micrograph.
+    /// Measure a deposit as a run measures its own: a run folder, a run's
+    /// particles-<k>.csv, a table of centres (x_um, y_um; or trackpy's x, y
+    /// in pixels with --pixel-um; CSV or TSV), or a frame of a .xyz or .gsd
+    /// trajectory.
     Analyse {
-        /// A CSV file of particle centres, or a run folder.
+        /// A file of particle centres, or a run folder.
         path: PathBuf,
         /// Radius of every particle, um, when the file has no radius_um column.
         #[arg(long)]
         radius_um: Option<f64>,
-        /// Centre of the deposit, um (default: a run's droplet axis, or the
-        /// centroid of the centres).
+        /// Micrometres per pixel, for coordinates in pixels (trackpy's x, y).
+        #[arg(long)]
+        pixel_um: Option<f64>,
+        /// The frame to take: of trackpy's frame column, or of a trajectory
+        /// (default: the last).
+        #[arg(long)]
+        frame: Option<u64>,
+        /// Centre of the deposit, um (default: a run's droplet axis, or
+        /// estimated from the outermost discs).
         #[arg(long, value_name = "X,Y", value_parser = parse_point)]
         centre: Option<glam::DVec2>,
-        /// Also write analysis.txt, morphology.csv and order_profile.csv here.
+        /// The contact line's radius R, um (default: a run's, or the
+        /// outermost disc's edge).
+        #[arg(long)]
+        contact_radius_um: Option<f64>,
+        /// Discs touch within F (r_i + r_j); the report suggests F from the
+        /// pair distribution when located positions need more.
+        #[arg(long, value_name = "F", default_value_t = deposit::analysis::morphology::CONTACT_FACTOR)]
+        contact_factor: f64,
+        /// Bins of the radial density profile.
+        #[arg(long, default_value_t = 20)]
+        bins: usize,
+        /// Also write the tables and pictures here (analysis.txt, ...).
         #[arg(long)]
         out: Option<PathBuf>,
         /// Replace --out if it is an earlier analysis folder.
@@ -355,10 +374,28 @@ fn main() -> ExitCode {
         Command::Analyse {
             path,
             radius_um,
+            pixel_um,
+            frame,
             centre,
+            contact_radius_um,
+            contact_factor,
+            bins,
             out,
             force,
-        } => analyse(&path, radius_um, centre, out.as_deref(), force),
+        } => {
+            let options = deposit::studies::analyse::AnalyseOptions {
+                read: deposit::io::deposit_file::ReadOptions {
+                    radius_um,
+                    pixel_um,
+                    frame,
+                },
+                centre,
+                contact_radius_um,
+                contact_factor,
+                profile_bins: bins,
+            };
+            analyse(&path, &options, out.as_deref(), force)
+        }
         Command::Compare {
             first,
             second,
@@ -656,58 +693,28 @@ fn parse_point(text: &str) -> Result<glam::DVec2, String> {
 
 fn analyse(
     path: &std::path::Path,
-    radius_um: Option<f64>,
-    centre: Option<glam::DVec2>,
+    options: &deposit::studies::analyse::AnalyseOptions,
     out: Option<&std::path::Path>,
     force: bool,
 ) -> Result<()> {
-    use deposit::studies::analyse::{analyse_deposit, deposits_at, morphology_rows, report};
-    if let Some(r) = radius_um.filter(|r| !(r.is_finite() && *r > 0.0)) {
-        anyhow::bail!("--radius-um {r}: must be a positive number of um");
-    }
-    let (deposits, from_run) = deposits_at(path, radius_um)?;
-    let centre = centre.or(from_run.then_some(glam::DVec2::ZERO));
-    let (mut text, mut rows, mut profile) = (
-        String::new(),
-        String::from("file,class,size,count\n"),
-        String::new(),
+    use deposit::studies::analyse::{analyse_path, report, write_outputs};
+    let positive = |v: Option<f64>| v.is_none_or(|v| v.is_finite() && v > 0.0);
+    anyhow::ensure!(
+        positive(options.read.radius_um)
+            && positive(options.read.pixel_um)
+            && positive(options.contact_radius_um),
+        "--radius-um, --pixel-um and --contact-radius-um must be positive numbers of um"
     );
-    profile.push_str("file,annulus,from_edge_dp,hexatic_order,area_fraction\n");
-    for deposit in &deposits {
-        let (c, m, order) = analyse_deposit(deposit, centre);
-        text.push_str(&report(deposit, c, &m, &order));
-        let name = deposit
-            .path
-            .file_name()
-            .unwrap_or_default()
-            .to_string_lossy()
-            .into_owned();
-        morphology_rows(&name, &m, &mut rows);
-        for (k, row) in order.iter().enumerate() {
-            let psi = row.hexatic_order.map(|v| v.to_string()).unwrap_or_default();
-            profile.push_str(&format!(
-                "{name},{k},{},{psi},{}\n",
-                k as f64 + 0.5,
-                row.area_fraction
-            ));
-        }
-    }
+    anyhow::ensure!(
+        (2..=10_000).contains(&options.profile_bins),
+        "--bins {}: must lie in 2..=10000",
+        options.profile_bins
+    );
+    let analysed = analyse_path(path, options)?;
+    let text: String = analysed.iter().map(report).collect();
     emit(&text);
     if let Some(out) = out {
-        let folder = deposit::io::run_folder::RunFolder::create(
-            out,
-            force,
-            deposit::io::run_folder::FolderKind::Analysis,
-        )?;
-        for (name, body) in [
-            ("analysis.txt", &text),
-            ("morphology.csv", &rows),
-            ("order_profile.csv", &profile),
-        ] {
-            std::fs::write(folder.file(name), body)
-                .with_context(|| format!("cannot write {}", folder.file(name).display()))?;
-        }
-        let dir = folder.commit()?;
+        let dir = write_outputs(out, force, &analysed, &text)?;
         emit(&format!("written to {}\n", dir.display()));
     }
     Ok(())

@@ -81,9 +81,9 @@ fn plain_csv_files_are_read_and_bad_ones_refused_by_line() {
     for (name, body, args, expect) in [
         (
             "nocol.csv",
-            "x,y\n0,0\n",
+            "a,b\n0,0\n",
             vec!["--radius-um", "0.5"],
-            "lacks the column x_um",
+            "lacks the columns x_um and y_um",
         ),
         ("noradius.csv", "x_um,y_um\n0,0\n", vec![], "--radius-um"),
         (
@@ -102,9 +102,15 @@ fn plain_csv_files_are_read_and_bad_ones_refused_by_line() {
             "dup.csv",
             "x_um,y_um\n0,0\n5,5\n0,0\n",
             vec!["--radius-um", "0.5"],
-            "lines 2 and 4 overlap",
+            "line 2 and line 4 overlap",
         ),
-        ("empty.csv", "", vec!["--radius-um", "0.5"], "empty"),
+        ("empty.csv", "", vec!["--radius-um", "0.5"], "no header"),
+        (
+            "pixels.csv",
+            ",y,x,mass\n0,1,2,3\n",
+            vec!["--radius-um", "0.5"],
+            "--pixel-um",
+        ),
     ] {
         let path = write(name, body);
         let mut all = vec!["analyse", path.as_str()];

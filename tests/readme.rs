@@ -115,7 +115,10 @@ fn promised_run_files() -> Vec<String> {
             files.push(name.trim_matches('`').replace("<k>", "0"));
         }
     }
-    assert!(files.len() >= 10, "the table lists too few files: {files:?}");
+    assert!(
+        files.len() >= 10,
+        "the table lists too few files: {files:?}"
+    );
     files
 }
 
@@ -123,7 +126,10 @@ fn promised_run_files() -> Vec<String> {
 /// runs a scene), or ask for its `--help`.
 fn prepared(args: &[String], cwd: &Path) -> (Vec<String>, bool) {
     let sub = args.first().map(String::as_str);
-    let scene_exists = |k: usize| args.get(k).is_none_or(|a| a.starts_with("--") || cwd.join(a).is_file());
+    let scene_exists = |k: usize| {
+        args.get(k)
+            .is_none_or(|a| a.starts_with("--") || cwd.join(a).is_file())
+    };
     match sub {
         None => (Vec::new(), true),
         Some("run") if scene_exists(1) => {

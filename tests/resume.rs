@@ -291,6 +291,9 @@ fn a_wall_time_limit_stops_with_exit_code_75_and_the_same_command_finishes() {
         performance["wall_time_s"].as_f64().unwrap(),
         performance["process_wall_time_s"].as_f64().unwrap(),
     );
-    assert!(all >= last + 0.9, "{all} s in all, {last} s in the last process");
+    assert!(
+        all >= last + 0.9,
+        "{all} s in all, {last} s in the last process"
+    );
     std::fs::remove_dir_all(&tmp).unwrap();
 }

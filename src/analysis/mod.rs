@@ -3,11 +3,17 @@
 //! of a repeat ([`repeat`]), statistics over repeats ([`ensemble`]) and the
 //! catalogue of every number a summary holds ([`catalogue`]).
 
+pub mod annuli;
 pub mod catalogue;
+pub mod contacts;
+pub mod deposit;
 pub mod ensemble;
+pub mod hexatic;
 pub mod morphology;
+pub mod neighbours;
 pub mod observables;
 pub mod observe;
 pub mod order_profile;
 pub mod repeat;
+pub mod roughness;
 pub mod species;

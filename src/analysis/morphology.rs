@@ -11,23 +11,22 @@
 use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
+use crate::analysis::annuli::Annuli;
+use crate::analysis::neighbours::{NeighbourLists, for_each_pair_within};
+
 /// Two discs touch when their centres are within this factor times the sum of
-/// their radii: moves stop up to about 1% of a diameter short of contact.
+/// their radii: moves stop up to about 1% of a diameter short of contact
+/// (a run's own rule; located particles need more, see `deposit analyse`'s
+/// suggestion from the pair distribution).
 pub const CONTACT_FACTOR: f64 = 1.02;
 
-/// The ring's components together must hold at least this fraction of all
-/// particles (otherwise there is no ring).
+/// The dense ring must hold at least this fraction of all particles
+/// (otherwise there is no ring).
 pub const RING_MIN_FRACTION: f64 = 0.05;
 
-/// A ring component reaches into the outermost this many diameters.
-pub const RING_EDGE_DP: f64 = 2.0;
-
-/// Fewest particles of a ring component (a straggler pinned at the edge is not the ring).
-pub const RING_MIN_SIZE: u32 = 10;
-
-/// Area fraction an annulus of width `d_p` must reach to count as dense ring
-/// (the same threshold as the inner front of the run's observables).
-pub const DENSE_AREA_FRACTION: f64 = 0.3;
+/// The dense ring's area fraction must be at least this multiple of that
+/// inside it (the run's ring contrast, on area fractions).
+pub const RING_CONTRAST: f64 = 1.3;
 
 /// The class of a connected component.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
@@ -41,9 +40,10 @@ pub enum ComponentClass {
     Chain,
     /// Three or more, at least one with three or more contacts.
     Branched,
-    /// A component of at least 10 particles reaching the deposit's outer
-    /// 2 diameters, with what grew onto it (a large drop's ring may be a
-    /// few arcs).
+    /// Two or more particles, one of them in the dense ring (`r >= r_in`,
+    /// found from the annuli's area fractions): the ring is the union of
+    /// these (a large or loose ring is many of them), with what grew onto
+    /// them.
     Ring,
 }
 
@@ -83,6 +83,9 @@ pub struct BoxDimension {
 pub struct Morphology {
     /// Class of each particle's component, by particle.
     pub class_of: Vec<ComponentClass>,
+    /// Each particle's component, numbered from 0 in the order of their
+    /// first particle.
+    pub component_of: Vec<u32>,
     /// Contacts of each particle.
     pub degree: Vec<u32>,
     /// `(class, size, count)`: how many components of each class and size.
@@ -130,121 +133,22 @@ impl Morphology {
     }
 }
 
-/// The contact graph in compressed rows: the neighbours of particle `i` are
-/// `neighbours[starts[i]..starts[i + 1]]`.
-pub struct ContactGraph {
-    starts: Vec<usize>,
-    neighbours: Vec<u32>,
-}
-
-impl ContactGraph {
-    /// Every pair within `CONTACT_FACTOR (r_i + r_j)`, found through a grid of
-    /// cells as wide as the longest contact distance.
-    pub fn new(positions: &[DVec2], radii: &[f64]) -> Self {
-        let n = positions.len();
-        let mut pairs: Vec<(u32, u32)> = Vec::new();
-        let reach = CONTACT_FACTOR * 2.0 * radii.iter().copied().fold(0.0, f64::max);
-        for_each_pair_within(positions, reach, |i, j, d2| {
-            let contact = CONTACT_FACTOR * (radii[i] + radii[j]);
-            if d2 <= contact * contact {
-                pairs.push((i as u32, j as u32));
-            }
-        });
-        let mut starts = vec![0usize; n + 1];
-        for &(i, j) in &pairs {
-            starts[i as usize + 1] += 1;
-            starts[j as usize + 1] += 1;
+/// The contact graph: particles `i` and `j` touch when their centres are
+/// within `factor (r_i + r_j)`.
+pub fn contact_graph(positions: &[DVec2], radii: &[f64], factor: f64) -> NeighbourLists {
+    let mut pairs: Vec<(u32, u32)> = Vec::new();
+    let reach = factor * 2.0 * radii.iter().copied().fold(0.0, f64::max);
+    for_each_pair_within(positions, reach, |i, j, d2| {
+        let contact = factor * (radii[i] + radii[j]);
+        if d2 <= contact * contact {
+            pairs.push((i as u32, j as u32));
         }
-        for k in 0..n {
-            starts[k + 1] += starts[k];
-        }
-        let mut fill = starts.clone();
-        let mut neighbours = vec![0u32; starts[n]];
-        for &(i, j) in &pairs {
-            neighbours[fill[i as usize]] = j;
-            fill[i as usize] += 1;
-            neighbours[fill[j as usize]] = i;
-            fill[j as usize] += 1;
-        }
-        Self { starts, neighbours }
-    }
-
-    /// The particles touching particle `i`.
-    pub fn of(&self, i: usize) -> &[u32] {
-        &self.neighbours[self.starts[i]..self.starts[i + 1]]
-    }
-
-    /// Number of particles.
-    pub fn len(&self) -> usize {
-        self.starts.len() - 1
-    }
-
-    /// Whether there are no particles.
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-}
-
-/// Calls `visit(i, j, |p_i - p_j|^2)` once for every pair `i < j` closer than
-/// `reach` (a uniform grid of cells of side `reach`).
-pub fn for_each_pair_within(
-    positions: &[DVec2],
-    reach: f64,
-    mut visit: impl FnMut(usize, usize, f64),
-) {
-    if positions.is_empty() || reach.is_nan() || reach <= 0.0 {
-        return;
-    }
-    let min = positions
-        .iter()
-        .fold(DVec2::splat(f64::INFINITY), |m, p| m.min(*p));
-    let max = positions
-        .iter()
-        .fold(DVec2::splat(f64::NEG_INFINITY), |m, p| m.max(*p));
-    let side = ((max - min) / reach).floor().as_uvec2() + 1;
-    let (nx, ny) = (side.x as usize, side.y as usize);
-    let cell_of = |p: DVec2| {
-        let c = ((p - min) / reach).floor().as_uvec2();
-        (c.x as usize).min(nx - 1) + (c.y as usize).min(ny - 1) * nx
-    };
-    // Particles sorted by cell (a counting sort).
-    let mut starts = vec![0usize; nx * ny + 1];
-    for p in positions {
-        starts[cell_of(*p) + 1] += 1;
-    }
-    for k in 0..nx * ny {
-        starts[k + 1] += starts[k];
-    }
-    let mut fill = starts.clone();
-    let mut order = vec![0usize; positions.len()];
-    for (i, p) in positions.iter().enumerate() {
-        let c = cell_of(*p);
-        order[fill[c]] = i;
-        fill[c] += 1;
-    }
-    let reach2 = reach * reach;
-    for (i, p) in positions.iter().enumerate() {
-        let c = cell_of(*p);
-        let (cx, cy) = (c % nx, c / nx);
-        for y in cy.saturating_sub(1)..=(cy + 1).min(ny - 1) {
-            for x in cx.saturating_sub(1)..=(cx + 1).min(nx - 1) {
-                let cell = x + y * nx;
-                for &j in &order[starts[cell]..starts[cell + 1]] {
-                    if j <= i {
-                        continue;
-                    }
-                    let d2 = (positions[j] - *p).length_squared();
-                    if d2 < reach2 {
-                        visit(i, j, d2);
-                    }
-                }
-            }
-        }
-    }
+    });
+    NeighbourLists::from_pairs(positions.len(), &pairs)
 }
 
 /// The component of each particle (numbered from 0 in order of first particle).
-fn components(graph: &ContactGraph) -> (Vec<u32>, u32) {
+fn components(graph: &NeighbourLists) -> (Vec<u32>, u32) {
     let n = graph.len();
     let mut component = vec![u32::MAX; n];
     let mut stack = Vec::new();
@@ -268,10 +172,21 @@ fn components(graph: &ContactGraph) -> (Vec<u32>, u32) {
     (component, count)
 }
 
-/// Analyses the deposit of discs at `positions` with `radii`, around `centre`.
+/// Analyses the deposit of discs at `positions` with `radii`, around
+/// `centre`, at the run's contact rule [`CONTACT_FACTOR`].
 pub fn analyse(positions: &[DVec2], radii: &[f64], centre: DVec2) -> Morphology {
+    analyse_with(positions, radii, centre, CONTACT_FACTOR)
+}
+
+/// [`analyse`] with discs touching within `contact_factor (r_i + r_j)`.
+pub fn analyse_with(
+    positions: &[DVec2],
+    radii: &[f64],
+    centre: DVec2,
+    contact_factor: f64,
+) -> Morphology {
     assert_eq!(positions.len(), radii.len());
-    let graph = ContactGraph::new(positions, radii);
+    let graph = contact_graph(positions, radii, contact_factor);
     let (component, count) = components(&graph);
     let degree: Vec<u32> = (0..graph.len()).map(|i| graph.of(i).len() as u32).collect();
     let mut size = vec![0u32; count as usize];
@@ -280,8 +195,12 @@ pub fn analyse(positions: &[DVec2], radii: &[f64], centre: DVec2) -> Morphology 
         size[c as usize] += 1;
         branched[c as usize] |= degree[i] >= 3;
     }
-    let ring = ring_components(positions, radii, centre, &component, &size);
-    let has_ring = ring.iter().any(|r| *r);
+    let inner_front_um = ring_front(positions, radii, centre);
+    let in_ring = |i: usize| inner_front_um.is_some_and(|r| (positions[i] - centre).length() >= r);
+    let mut ring = vec![false; count as usize];
+    for (i, &c) in component.iter().enumerate() {
+        ring[c as usize] |= in_ring(i) && size[c as usize] >= 2;
+    }
     let class = |c: usize| match size[c] {
         _ if ring[c] => ComponentClass::Ring,
         1 => ComponentClass::Isolated,
@@ -294,7 +213,6 @@ pub fn analyse(positions: &[DVec2], radii: &[f64], centre: DVec2) -> Morphology 
         *histogram.entry((class(c), s)).or_insert(0u32) += 1;
     }
     let class_of: Vec<ComponentClass> = component.iter().map(|&c| class(c as usize)).collect();
-    let inner_front_um = has_ring.then(|| dense_inner_front(positions, radii, centre));
     let snake_lengths = match inner_front_um {
         Some(r_in) => snakes(&graph, positions, centre, &component, &ring, r_in),
         None => Vec::new(),
@@ -310,6 +228,7 @@ pub fn analyse(positions: &[DVec2], radii: &[f64], centre: DVec2) -> Morphology 
     });
     Morphology {
         class_of,
+        component_of: component,
         degree,
         histogram: histogram.into_iter().map(|((c, s), n)| (c, s, n)).collect(),
         inner_front_um,
@@ -318,108 +237,26 @@ pub fn analyse(positions: &[DVec2], radii: &[f64], centre: DVec2) -> Morphology 
     }
 }
 
-/// Whether each component is part of the ring: at least [`RING_MIN_SIZE`]
-/// particles with one of them in the outermost [`RING_EDGE_DP`] diameters of
-/// the deposit (a large drop's ring may be a few arcs); all `false` unless
-/// those components hold at least [`RING_MIN_FRACTION`] of the particles.
-fn ring_components(
-    positions: &[DVec2],
-    radii: &[f64],
-    centre: DVec2,
-    component: &[u32],
-    size: &[u32],
-) -> Vec<bool> {
-    let mut ring = vec![false; size.len()];
-    let rings = annuli(positions, radii, centre);
-    let edge = rings.outer_um - RING_EDGE_DP * rings.width_um;
-    for (p, &c) in positions.iter().zip(component) {
-        if (*p - centre).length() >= edge && size[c as usize] >= RING_MIN_SIZE {
-            ring[c as usize] = true;
-        }
+/// The dense ring's inner front `r_in`, from the area fractions of the
+/// annuli (not from who touches whom): the unbroken run of dense annuli
+/// from the outer edge ([`Annuli::dense_ring`]), when it holds at least
+/// [`RING_MIN_FRACTION`] of the particles and is at least [`RING_CONTRAST`]
+/// times as dense as the deposit inside it. `None`: no ring.
+pub fn ring_front(positions: &[DVec2], radii: &[f64], centre: DVec2) -> Option<f64> {
+    if positions.is_empty() {
+        return None;
     }
-    let held: u64 = ring
+    let annuli = Annuli::of(positions, radii, centre);
+    let (first, r_in) = annuli.dense_ring()?;
+    let last = annuli.index(r_in + 0.5 * annuli.width_um);
+    let held = positions
         .iter()
-        .zip(size)
-        .filter(|(r, _)| **r)
-        .map(|(_, &s)| s as u64)
-        .sum();
-    if (held as f64) < RING_MIN_FRACTION * positions.len() as f64 {
-        ring.iter_mut().for_each(|r| *r = false);
-    }
-    ring
-}
-
-/// `r_in` of the dense ring: annuli of width `d_p` (twice the mean radius)
-/// are cut inward from the outermost disc edge; `r_in` is the inner edge of
-/// the last annulus of the unbroken run of annuli whose area fraction is at
-/// least [`DENSE_AREA_FRACTION`], the run starting in one of the outermost
-/// `RING_EDGE_DP + 1` annuli (the outer edge if none is dense).
-pub fn dense_inner_front(positions: &[DVec2], radii: &[f64], centre: DVec2) -> f64 {
-    let profile = annuli(positions, radii, centre);
-    let dense = |k: usize| profile.area_fraction(k) >= DENSE_AREA_FRACTION;
-    // The run may start up to RING_EDGE_DP annuli in: a few stragglers
-    // beyond the ring's edge leave the outermost annulus sparse.
-    let reach = (RING_EDGE_DP as usize + 1).min(profile.area.len());
-    let Some(first) = (0..reach).find(|&k| dense(k)) else {
-        return profile.outer_um;
-    };
-    let mut front = profile.inner_edge(first);
-    for k in first..profile.area.len() {
-        if !dense(k) {
-            break;
-        }
-        front = profile.inner_edge(k);
-    }
-    front
-}
-
-/// Disc area per annulus of width `d_p`, from the outermost disc edge inward.
-pub struct Annuli {
-    /// Outer edge of annulus 0: the outermost disc edge, um from the centre.
-    pub outer_um: f64,
-    /// Width of each annulus, um.
-    pub width_um: f64,
-    /// Disc area whose centre lies in each annulus, um^2.
-    pub area: Vec<f64>,
-}
-
-impl Annuli {
-    /// Inner edge of annulus `k`, um.
-    pub fn inner_edge(&self, k: usize) -> f64 {
-        (self.outer_um - (k + 1) as f64 * self.width_um).max(0.0)
-    }
-
-    /// Area fraction of annulus `k`: disc area over the annulus's area.
-    pub fn area_fraction(&self, k: usize) -> f64 {
-        let (hi, lo) = (self.inner_edge(k) + self.width_um, self.inner_edge(k));
-        self.area[k] / (std::f64::consts::PI * (hi * hi - lo * lo))
-    }
-
-    /// The annulus holding a centre at `r` um from the centre.
-    pub fn index(&self, r: f64) -> usize {
-        (((self.outer_um - r) / self.width_um).max(0.0) as usize).min(self.area.len() - 1)
-    }
-}
-
-/// The annuli of a deposit (see [`Annuli`]).
-pub fn annuli(positions: &[DVec2], radii: &[f64], centre: DVec2) -> Annuli {
-    let width_um = 2.0 * radii.iter().sum::<f64>() / radii.len().max(1) as f64;
-    let outer_um = positions
-        .iter()
-        .zip(radii)
-        .map(|(p, r)| (*p - centre).length() + r)
-        .fold(0.0, f64::max);
-    let count = ((outer_um / width_um).ceil() as usize).max(1);
-    let mut profile = Annuli {
-        outer_um,
-        width_um,
-        area: vec![0.0; count],
-    };
-    for (p, r) in positions.iter().zip(radii) {
-        let k = profile.index((*p - centre).length());
-        profile.area[k] += std::f64::consts::PI * r * r;
-    }
-    profile
+        .filter(|p| (**p - centre).length() >= r_in)
+        .count();
+    let ring = annuli.mean_area_fraction(first, last + 1);
+    let inside = annuli.mean_area_fraction(last + 1, annuli.area.len());
+    let enough = held as f64 >= RING_MIN_FRACTION * positions.len() as f64;
+    (enough && ring >= RING_CONTRAST * inside).then_some(r_in)
 }
 
 /// The snakes: particles of the ring component with one contact inside
@@ -427,7 +264,7 @@ pub fn annuli(positions: &[DVec2], radii: &[f64], centre: DVec2) -> Annuli {
 /// from it to a particle of the component at or beyond `r_in` (the tip
 /// counted, the ring's particle not).
 fn snakes(
-    graph: &ContactGraph,
+    graph: &NeighbourLists,
     positions: &[DVec2],
     centre: DVec2,
     component: &[u32],

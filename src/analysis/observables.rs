@@ -3,12 +3,13 @@
 //! printed summary and of `sweep.csv`, its names are the keys there. Adding an
 //! observable is one entry in this table.
 
+use crate::analysis::deposit::{ring_hexatic_order, ring_packing_fraction};
 use crate::analysis::observe;
 use crate::analysis::repeat::FrontSample;
+use crate::analysis::roughness::{GrowthFit, fit_growth};
 use glam::DVec2;
 
-use crate::model::components::{ColourState, Position};
-use crate::model::grid::{CellGrid, GridView};
+use crate::model::components::ColourState;
 use crate::model::resources::Droplet;
 
 /// Final peak density below this multiple of the centre density means "no ring".
@@ -22,12 +23,12 @@ pub struct MeasureContext<'a> {
     pub droplet: &'a Droplet,
     /// Number of particles.
     pub count: f64,
-    /// The final positions (in row order), um.
+    /// The final positions, um.
     pub positions: &'a [DVec2],
-    /// The grid over the final configuration.
-    pub grid: &'a CellGrid,
-    /// The grid with the final columns, for neighbour queries.
-    pub view: GridView<'a>,
+    /// Each particle's radius, um.
+    pub radii: &'a [f64],
+    /// Each particle's `|psi6|` (`crate::analysis::hexatic`).
+    pub order: &'a [Option<f64>],
     /// The final density profile.
     pub profile: &'a [f64],
     /// The front samples of the run.
@@ -60,7 +61,7 @@ pub struct ObservableInfo {
 }
 
 /// Every headline observable, in output order.
-pub const OBSERVABLES: [ObservableInfo; 9] = [
+pub const OBSERVABLES: [ObservableInfo; 11] = [
     ObservableInfo {
         name: "peak_density",
         label: "peak density",
@@ -101,11 +102,11 @@ pub const OBSERVABLES: [ObservableInfo; 9] = [
         label: "ring packing",
         pointer: "/observables/ring_packing_fraction",
         unit: "1",
-        meaning: "area fraction of the particles beyond r_in, over their annulus",
+        meaning: "disc area between r_in and the outer edge (exact), over that annulus",
         compute: |c| {
-            let rp = c.droplet.particle_radius_um;
+            let r_in = c.inner_front_um;
             c.has_ring
-                .then(|| observe::ring_packing_fraction(c.positions, rp, c.inner_front_um))
+                .then(|| ring_packing_fraction(c.positions, c.radii, DVec2::ZERO, r_in, |_| true))
                 .flatten()
         },
     },
@@ -114,20 +115,11 @@ pub const OBSERVABLES: [ObservableInfo; 9] = [
         label: "ring |psi6|",
         pointer: "/observables/ring_hexatic_order",
         unit: "1",
-        meaning: "mean |psi6| of the ring's particles",
+        meaning: "mean |psi6| of the ring's particles (Delaunay neighbours within 1.4 d_p, 2 or more)",
         compute: |c| {
-            let rp = c.droplet.particle_radius_um;
+            let r_in = c.inner_front_um;
             c.has_ring
-                .then(|| {
-                    let grid = c.grid.geometry();
-                    observe::mean_ring_hexatic_order(
-                        grid,
-                        &c.view,
-                        c.positions,
-                        rp,
-                        c.inner_front_um,
-                    )
-                })
+                .then(|| ring_hexatic_order(c.order, c.positions, DVec2::ZERO, r_in, |_| true))
                 .flatten()
         },
     },
@@ -155,7 +147,39 @@ pub const OBSERVABLES: [ObservableInfo; 9] = [
         meaning: "R_f at the critical time, over R",
         compute: |c| critical(c).map(|f| f.fixing_radius_um / c.droplet.contact_radius_um),
     },
+    ObservableInfo {
+        name: "front_roughness_beta",
+        label: "front growth beta",
+        pointer: "/observables/front_roughness_beta",
+        unit: "1",
+        meaning: "growth exponent of the ring front's width, w ~ t^beta, from 0.1 t_max to t_cri",
+        compute: |c| front_growth(c).map(|fit| fit.beta),
+    },
+    ObservableInfo {
+        name: "front_width_dp",
+        label: "front width / d_p",
+        pointer: "/observables/front_width_dp",
+        unit: "d_p",
+        meaning: "width of the ring front along the contact line at t_cri (sd of r_in(phi))",
+        compute: |c| {
+            let dp = 2.0 * c.droplet.particle_radius_um;
+            critical(c).map(|f| f.front_width_um / dp)
+        },
+    },
 ];
+
+/// The power law of the front's width over its growth: the samples from
+/// 0.1 `t_max` to `t_cri` (only with a ring).
+pub fn front_growth(c: &MeasureContext) -> Option<GrowthFit> {
+    let t_cri = critical(c)?.time_s;
+    let from = 0.1 * c.droplet.drying_time_s;
+    fit_growth(
+        c.front
+            .iter()
+            .filter(|f| f.time_s >= from && f.time_s <= t_cri)
+            .map(|f| (f.time_s, f.front_width_um)),
+    )
+}
 
 /// Position of the observable `name` in [`OBSERVABLES`], if it is one.
 pub fn index_of(name: &str) -> Option<usize> {
@@ -211,12 +235,24 @@ fn critical<'a>(c: &MeasureContext<'a>) -> Option<&'a FrontSample> {
         .find(|f| f.inner_front_um < rf0 && f.fixing_radius_um <= f.inner_front_um)
 }
 
-/// The observables of one repeat from its final configuration (the columns
-/// and the grid over them), final profile and front samples.
+/// The final configuration of a repeat: positions, radii and states by
+/// particle, and each particle's `|psi6|`.
+pub struct FinalDeposit<'a> {
+    /// Positions, um.
+    pub positions: &'a [DVec2],
+    /// Radii, um.
+    pub radii: &'a [f64],
+    /// States.
+    pub states: &'a [ColourState],
+    /// `|psi6|` of each.
+    pub order: &'a [Option<f64>],
+}
+
+/// The observables of one repeat from its final configuration, final
+/// profile and front samples.
 pub fn measure(
     droplet: &Droplet,
-    grid: &CellGrid,
-    (positions, states): (&[Position], &[ColourState]),
+    deposit: &FinalDeposit,
     profile: &[f64],
     front: &[FrontSample],
 ) -> Observables {
@@ -234,10 +270,10 @@ pub fn measure(
         .unwrap_or(droplet.initial_fixing_radius_um);
     let context = MeasureContext {
         droplet,
-        count: positions.len() as f64,
-        positions: Position::points(positions),
-        grid,
-        view: grid.view(positions, states, &[]),
+        count: deposit.positions.len() as f64,
+        positions: deposit.positions,
+        radii: deposit.radii,
+        order: deposit.order,
         profile,
         front,
         peak_density,
@@ -251,7 +287,7 @@ pub fn measure(
     Observables {
         values: OBSERVABLES.map(|o| (o.compute)(&context)),
         has_ring: context.has_ring,
-        final_counts: observe::state_counts(states),
+        final_counts: observe::state_counts(deposit.states),
     }
 }
 

@@ -1,10 +1,10 @@
-//! Observables of one configuration (MODEL.md "What a run measures"): radial
-//! density profile, inner ring front, ring packing and hexatic order.
+//! Observables of one configuration (MODEL.md "What a run measures"): the
+//! radial density profile and the inner ring front (the ring's packing and
+//! order are measured on the final deposit, `crate::analysis::deposit`).
 
 use glam::DVec2;
 
 use crate::model::components::ColourState;
-use crate::model::grid::{GridGeometry, Occupancy};
 
 /// Radial density profile: particles per unit area in `bins` equal-width
 /// annuli of `rt = r / R` on [0, 1], normalised by `N_p / R^2`. A uniform
@@ -77,72 +77,6 @@ pub fn inner_front(
     front
 }
 
-/// Area fraction of the particles with `r >= r_in` over the annulus from `r_in`
-/// to the outermost disc edge; `None` if no particle lies there.
-pub fn ring_packing_fraction(
-    positions: &[DVec2],
-    particle_radius_um: f64,
-    inner_front_um: f64,
-) -> Option<f64> {
-    let mut count = 0usize;
-    let mut outermost: f64 = 0.0;
-    for p in positions {
-        let r = p.length();
-        if r >= inner_front_um {
-            count += 1;
-            outermost = outermost.max(r + particle_radius_um);
-        }
-    }
-    if count == 0 {
-        return None;
-    }
-    let area = std::f64::consts::PI * (outermost * outermost - inner_front_um * inner_front_um);
-    Some(count as f64 * std::f64::consts::PI * particle_radius_um * particle_radius_um / area)
-}
-
-/// `exp(6 i theta)` of a bond along the unit vector `u`, as (real,
-/// imaginary): `(cos t + i sin t)^6` by repeated multiplication, without
-/// trigonometry. A bond and its reverse give the same value.
-#[inline]
-pub fn sixfold_bond(u: DVec2) -> (f64, f64) {
-    let (c, s) = (u.x, u.y);
-    let (c2, s2) = (c * c - s * s, 2.0 * c * s);
-    let (c3, s3) = (c2 * c - s2 * s, c2 * s + s2 * c);
-    (c3 * c3 - s3 * s3, 2.0 * c3 * s3)
-}
-
-/// Mean hexatic order `|psi6|` of the particles with `r >= r_in`: for each,
-/// `|(1/n) sum_j exp(6 i theta_j)|` over its `n >= 1` neighbours within
-/// `1.4 d_p`; particles without neighbours are left out. `None` if none counts.
-pub fn mean_ring_hexatic_order(
-    grid: &GridGeometry,
-    neighbours: &impl Occupancy,
-    positions: &[DVec2],
-    particle_radius_um: f64,
-    inner_front_um: f64,
-) -> Option<f64> {
-    let reach = 1.4 * 2.0 * particle_radius_um;
-    let mut total = 0.0;
-    let mut counted = 0usize;
-    for (i, p) in positions.iter().enumerate() {
-        if p.length() < inner_front_um {
-            continue;
-        }
-        let (mut re, mut im, mut n) = (0.0, 0.0, 0u32);
-        grid.for_each_within(neighbours, i as u32, *p, reach, |_, offset| {
-            let (r6, i6) = sixfold_bond(offset / offset.length());
-            re += r6;
-            im += i6;
-            n += 1;
-        });
-        if n > 0 {
-            total += (re * re + im * im).sqrt() / n as f64;
-            counted += 1;
-        }
-    }
-    (counted > 0).then(|| total / counted as f64)
-}
-
 /// Per-state counts.
 pub fn state_counts(states: &[ColourState]) -> [u64; 4] {
     let mut counts = [0u64; 4];
@@ -155,7 +89,6 @@ pub fn state_counts(states: &[ColourState]) -> [u64; 4] {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::components::Position;
 
     #[test]
     fn uniform_points_give_one_over_pi() {
@@ -184,9 +117,8 @@ mod tests {
     }
 
     #[test]
-    fn hexagonal_lattice_has_unit_order_and_dense_ring_is_found() {
+    fn a_dense_deposit_has_its_front_at_the_axis_and_packs_hexagonally() {
         let rp = 0.5;
-        let mut grid = crate::model::grid::CellGrid::new(30.0, rp);
         let mut positions = Vec::new();
         for i in -30i32..=30 {
             for j in -30i32..=30 {
@@ -195,17 +127,11 @@ mod tests {
                     j as f64 * 3f64.sqrt() / 2.0,
                 );
                 if p.length() < 20.0 {
-                    assert!(grid.insert(positions.len() as u32, p));
                     positions.push(p);
                 }
             }
         }
         let states = vec![ColourState::Red; positions.len()];
-        let column: Vec<Position> = positions.iter().map(|p| Position(*p)).collect();
-        let view = grid.view(&column, &states, &[]);
-        let interior =
-            mean_ring_hexatic_order(grid.geometry(), &view, &positions, rp, 0.0).unwrap();
-        assert!(interior > 0.9, "{interior}");
         let mut scratch = Vec::new();
         // A dense deposit out to r = 20 = R_f(0): the front reaches the axis.
         let front = inner_front(&positions, &states, 20.0, rp, &mut scratch);
@@ -215,7 +141,16 @@ mod tests {
             inner_front(&positions, &green, 20.0, rp, &mut scratch),
             20.0
         );
-        let packing = ring_packing_fraction(&positions, rp, 10.0).unwrap();
-        assert!((packing - 0.9069).abs() < 0.06, "{packing}");
+        let radii = vec![rp; positions.len()];
+        let packing = crate::analysis::deposit::ring_packing_fraction(
+            &positions,
+            &radii,
+            DVec2::ZERO,
+            10.0,
+            |_| true,
+        )
+        .unwrap();
+        // Exact areas: the close packing 0.9069 less the edge's ragged rim.
+        assert!(packing < 0.9069 && packing > 0.85, "{packing}");
     }
 }

@@ -20,6 +20,9 @@ pub struct FrontSample {
     pub fixing_radius_um: f64,
     /// Measured inner front `r_in(t)`, um.
     pub inner_front_um: f64,
+    /// Width of the front along the contact line: the sd of `r_in(phi)`
+    /// over its sectors, um (MODEL.md "The front's roughness").
+    pub front_width_um: f64,
 }
 
 /// The configuration at one instant (kept for the evolution picture and the
@@ -51,10 +54,14 @@ pub struct RepeatOutput {
     pub animation: Vec<Snapshot>,
     /// `R_f` and `r_in` samples.
     pub front: Vec<FrontSample>,
+    /// `r_in(phi)` per sector at each front sample (repeat 0 only), um.
+    pub angular_front: Vec<Vec<f32>>,
     /// Final positions, um, by particle index.
     pub final_positions: Vec<DVec2>,
     /// Final states, by particle index.
     pub final_states: Vec<ColourState>,
+    /// Final `|psi6|`, by particle index.
+    pub final_order: Vec<Option<f64>>,
     /// What the numerics had to do.
     pub counters: NumericsCounters,
     /// Ticks actually stepped (fewer than nominal after a fixed-point stop).

@@ -1,6 +1,7 @@
 //! Files: the output folder ([`run_folder`]), the output files of a run
 //! ([`outputs`]), trajectories ([`trajectory`]) and pictures ([`plot`]).
 
+pub mod deposit_file;
 pub mod folder_lock;
 pub mod outputs;
 pub mod plot;

@@ -30,18 +30,6 @@ fn sd_field(s: &Stat) -> String {
     s.sd.map(|v| v.to_string()).unwrap_or_default()
 }
 
-/// Colours of the species in the pictures, in the scene's order.
-const SPECIES_COLOURS: [RGBColor; 8] = [
-    RGBColor(30, 110, 220),
-    RGBColor(215, 60, 30),
-    RGBColor(20, 150, 80),
-    RGBColor(190, 40, 170),
-    RGBColor(230, 150, 20),
-    RGBColor(90, 90, 90),
-    RGBColor(20, 170, 190),
-    RGBColor(140, 90, 40),
-];
-
 /// The discs' sizes and species, for the pictures: empty for one species.
 struct DiscSizes {
     /// Each particle's radius, um, by id.
@@ -67,8 +55,13 @@ impl DiscSizes {
             species: repeat.final_species.clone(),
             legend: kinds
                 .iter()
-                .zip(SPECIES_COLOURS)
-                .map(|(k, c)| (format!("{} ({} um)", k.name, k.radius_um), c))
+                .enumerate()
+                .map(|(s, k)| {
+                    (
+                        format!("{} ({} µm)", k.name, k.radius_um),
+                        plot::palette::species(s),
+                    )
+                })
                 .collect(),
             smallest_um: scene.particles.smallest_radius_um(),
         }
@@ -76,10 +69,7 @@ impl DiscSizes {
 
     /// The species as the picture's categories (none for one species).
     fn categories(&self) -> Option<Categories<'_>> {
-        (!self.species.is_empty()).then(|| Categories {
-            of: &self.species,
-            legend: self.legend.clone(),
-        })
+        (!self.species.is_empty()).then(|| Categories::named(&self.species, self.legend.clone()))
     }
 }
 
@@ -100,6 +90,7 @@ fn final_picture<'a>(
         title,
         pixels_per_contact_radius: 1200.0,
         categories: sizes.categories(),
+        circles: Vec::new(),
     }
 }
 
@@ -119,6 +110,7 @@ fn snapshot_picture<'a>(
         title,
         pixels_per_contact_radius,
         categories: None,
+        circles: Vec::new(),
     }
 }
 
@@ -216,31 +208,30 @@ fn write_order_profile_csv(folder: &RunFolder, profile: &OrderProfileStats) -> R
     })
 }
 
-/// `morphology.png` (repeat 0 coloured by component class) and
-/// `order_profile.png`.
+/// `morphology.png` (repeat 0 by component class), `order_map.png`
+/// (repeat 0 by `|psi6|`) and `order_profile.png` (over repeats).
 fn write_morphology_pictures(
     folder: &RunFolder,
     scene: &Scene,
     first: &RepeatOutput,
     profile: &OrderProfileStats,
 ) -> Result<()> {
-    use crate::analysis::morphology::ComponentClass;
-    let of: Vec<u8> = first
-        .morphology
-        .class_of
-        .iter()
-        .map(|c| ComponentClass::ALL.iter().position(|k| k == c).unwrap_or(0) as u8)
-        .collect();
-    let legend = [
-        ("isolated", RGBColor(230, 140, 20)),
-        ("dimer", RGBColor(200, 40, 160)),
-        ("chain", RGBColor(30, 120, 220)),
-        ("branched", RGBColor(20, 160, 90)),
-        ("ring", RGBColor(120, 120, 120)),
-    ]
-    .map(|(name, colour)| (name.to_string(), colour))
-    .to_vec();
+    use crate::io::plot::deposit::{
+        DepositPicture, write_morphology_png, write_order_map_png, write_order_profile_png,
+    };
+    let sizes = DiscSizes::of(scene, first);
+    let radii = match sizes.radii.is_empty() {
+        true => vec![scene.particles.radius_um(); first.final_positions.len()],
+        false => sizes.radii.clone(),
+    };
     let m = &first.morphology;
+    let picture = |title: String| DepositPicture {
+        positions: &first.final_positions,
+        radii: &radii,
+        states: &first.final_states,
+        contact_radius_um: scene.droplet.contact_radius_um,
+        title,
+    };
     let title = format!(
         "{}: components of the final deposit, repeat 0 ({} snakes, mean cluster {})",
         scene.name,
@@ -248,41 +239,33 @@ fn write_morphology_pictures(
         m.mean_cluster_size()
             .map_or("-".into(), |v| format!("{v:.1}"))
     );
-    let sizes = DiscSizes::of(scene, first);
-    let structure = Structure {
-        categories: Some(Categories { of: &of, legend }),
-        ..final_picture(scene, first, &sizes, title)
-    };
-    structure.write_png(&folder.file("morphology.png"))?;
-    let series = |name: &str, pick: &dyn Fn(&OrderProfileRow) -> Option<Stat>| {
-        // Drawn where the ring is: the first 40 diameters from the edge.
-        let points = profile
-            .iter()
-            .take(40)
-            .enumerate()
-            .filter_map(|(k, row)| pick(row).map(|s| (k as f64 + 0.5, s.mean, s.sd_or_zero())))
-            .collect();
-        plot::SweepLine {
-            name: name.to_string(),
-            points,
-        }
-    };
-    plot::write_sweep_png(
+    write_morphology_png(&folder.file("morphology.png"), &picture(title), m)?;
+    let title = format!("{}: |psi6| of each disc, repeat 0", scene.name);
+    write_order_map_png(
+        &folder.file("order_map.png"),
+        &picture(title),
+        &first.final_order,
+    )?;
+    let rows: Vec<_> = profile
+        .iter()
+        .enumerate()
+        .map(|(k, (order, fraction))| {
+            let order = order.map(|o| (o.mean, o.sd_or_zero()));
+            (
+                k as f64 + 0.5,
+                order,
+                (fraction.mean, fraction.sd_or_zero()),
+            )
+        })
+        .collect();
+    write_order_profile_png(
         &folder.file("order_profile.png"),
         &format!(
-            "{}: order and packing from the deposit's outer edge",
-            scene.name
+            "{}: order and packing from the deposit's outer edge, {}",
+            scene.name,
+            crate::io::report::plural(profile.first().map_or(0, |(_, f)| f.n), "repeat")
         ),
-        &plot::SweepAxes {
-            x_label: "distance from the outer edge, particle diameters".into(),
-            y_label: "mean ± sd over repeats".into(),
-            log_x: false,
-            log_y: false,
-        },
-        &[
-            series("mean |psi6|", &|row| row.0),
-            series("area fraction", &|row| Some(row.1)),
-        ],
+        &rows,
     )
 }
 
@@ -424,8 +407,13 @@ fn write_pictures(
                 scene.name,
                 repeats.len()
             ),
-            &scene.outputs.profile_times,
-            &ensemble.profiles,
+            &scene
+                .outputs
+                .profile_times
+                .iter()
+                .zip(&ensemble.profiles)
+                .map(|(f, p)| (format!("t = {f} t_max"), p.clone()))
+                .collect::<Vec<_>>(),
         )?;
         let panels: Vec<Structure> = first
             .snapshots

@@ -130,7 +130,11 @@ pub fn to_ron_full(scene: &Scene) -> String {
         return text;
     };
     let end = at + text[at..].find('\n').map_or(text.len() - at, |n| n + 1);
-    format!("{}        evaporation: Deegan,\n{}", &text[..end], &text[end..])
+    format!(
+        "{}        evaporation: Deegan,\n{}",
+        &text[..end],
+        &text[end..]
+    )
 }
 
 /// A located error for RON that does not parse as a scene: the field at the

@@ -47,7 +47,7 @@ pub use crate::io::run_folder::CHECKPOINT_DIR;
 const MAGIC: &[u8] = b"deposit checkpoint\n";
 
 /// Bumped whenever the layout of a checkpoint changes.
-const FORMAT: u32 = 2;
+const FORMAT: u32 = 3;
 
 /// The world of a repeat between two ticks.
 #[derive(Serialize, Deserialize)]
@@ -71,6 +71,7 @@ pub(crate) struct WorldState {
 pub(crate) struct ObserverState {
     pub profiles: Vec<Vec<f64>>,
     pub front: Vec<FrontSample>,
+    pub angular_front: Vec<Vec<f32>>,
     pub next_front: usize,
     pub snapshots: Vec<Snapshot>,
     pub animation: Vec<Snapshot>,

@@ -4,6 +4,8 @@
 
 use crate::analysis::observe;
 use crate::analysis::repeat::{FrontSample, Snapshot};
+use crate::analysis::roughness;
+use crate::model::components::ColourState;
 use crate::model::physics;
 use crate::model::resources::Droplet;
 use crate::scene::Scene;
@@ -47,8 +49,15 @@ pub(super) struct Observer<'a> {
     pub(super) profiles: Vec<Vec<f64>>,
     /// `R_f` and `r_in` samples so far.
     pub(super) front: Vec<FrontSample>,
+    /// `r_in(phi)` at each front sample (repeat 0), um.
+    pub(super) angular_front: Vec<Vec<f32>>,
+    keep_angular_front: bool,
     next_front: usize,
     scratch: Vec<u32>,
+    /// The cells of the angular front (reused).
+    sector_cells: Vec<f64>,
+    /// The sectors' `r_in` of the last sample (reused).
+    sectors: Vec<f64>,
     keep_snapshots: bool,
     /// Configurations at the profile times (repeat 0 with pictures only).
     pub(super) snapshots: Vec<Snapshot>,
@@ -67,8 +76,18 @@ impl<'a> Observer<'a> {
             plan: SamplePlan::new(scene, total_ticks),
             profiles: vec![Vec::new(); scene.outputs.profile_times.len()],
             front: Vec::with_capacity(scene.outputs.front_samples as usize + 1),
+            angular_front: Vec::new(),
+            keep_angular_front: repeat == 0,
             next_front: 0,
             scratch: Vec::new(),
+            sector_cells: Vec::new(),
+            sectors: vec![
+                0.0;
+                roughness::sector_count(
+                    droplet.initial_fixing_radius_um,
+                    2.0 * droplet.particle_radius_um
+                )
+            ],
             keep_snapshots: repeat == 0 && scene.outputs.picture,
             snapshots: Vec::new(),
             animation_ticks: match scene.outputs.animation_frames.filter(|_| repeat == 0) {
@@ -98,6 +117,7 @@ impl<'a> Observer<'a> {
         ObserverState {
             profiles: self.profiles.clone(),
             front: self.front.clone(),
+            angular_front: self.angular_front.clone(),
             next_front: self.next_front,
             snapshots: self.snapshots.clone(),
             animation: self.animation.clone(),
@@ -113,6 +133,7 @@ impl<'a> Observer<'a> {
         }
         self.profiles = state.profiles;
         self.front = state.front;
+        self.angular_front = state.angular_front;
         self.next_front = state.next_front;
         self.snapshots = state.snapshots;
         self.animation = state.animation;
@@ -177,10 +198,30 @@ impl<'a> Observer<'a> {
             self.droplet.particle_radius_um,
             &mut self.scratch,
         );
+        // Along the contact line: the same rule per sector (MODEL.md "The
+        // front's roughness").
+        let rp = self.droplet.particle_radius_um;
+        let disc = std::f64::consts::PI * rp * rp;
+        let states = particles.states;
+        roughness::angular_front(
+            particles.points(),
+            |_| disc,
+            |i| states[i] != ColourState::Green,
+            glam::DVec2::ZERO,
+            (self.droplet.initial_fixing_radius_um, 2.0 * rp),
+            observe::FRONT_AREA_FRACTION,
+            &mut self.sector_cells,
+            &mut self.sectors,
+        );
+        if self.keep_angular_front {
+            self.angular_front
+                .push(self.sectors.iter().map(|&r| r as f32).collect());
+        }
         self.front.push(FrontSample {
             time_s,
             fixing_radius_um: rf.radius_um,
             inner_front_um: front,
+            front_width_um: roughness::width(&self.sectors),
         });
     }
 }

@@ -9,15 +9,14 @@ use anyhow::Context;
 
 use glam::DVec2;
 
-use crate::analysis::morphology::analyse as analyse_morphology;
-use crate::analysis::observables::measure;
+use crate::analysis::deposit::{DepositOptions, measure_deposit};
+use crate::analysis::morphology::CONTACT_FACTOR;
+use crate::analysis::observables::{FinalDeposit, measure};
 use crate::analysis::observe;
-use crate::analysis::order_profile::order_profile;
 use crate::analysis::repeat::RepeatOutput;
 use crate::analysis::species::species_placements;
 use crate::io::trajectory::{DiscRadii, TrajectoryMark, TrajectoryWriter};
 use crate::model::components::ColourState;
-use crate::model::grid::CellGrid;
 use crate::model::resources::{CaptureTicks, FixingRadius, NumericsCounters, TickActivity};
 use crate::model::species::SpeciesTable;
 use crate::scene::{Derived, Scene, derive, repeat_seed};
@@ -267,15 +266,6 @@ impl<'a> RepeatRun<'a> {
             self.scene.outputs.profile_bins as usize,
             &mut final_profile,
         );
-        let columns = (particles.positions, particles.states);
-        let grid = world.resource::<CellGrid>();
-        let observables = measure(
-            &droplet,
-            grid,
-            columns,
-            &final_profile,
-            &self.observer.front,
-        );
         let (final_positions, final_states) = particles.by_id();
         let table = world.get_resource::<SpeciesTable>();
         let radii = particles.radii_by_id(table, droplet.particle_radius_um);
@@ -289,8 +279,26 @@ impl<'a> RepeatRun<'a> {
                 self.scene.outputs.profile_bins as usize,
             )
         });
-        let morphology = analyse_morphology(&final_positions, &radii, DVec2::ZERO);
-        let order_profile = order_profile(&final_positions, &radii, DVec2::ZERO);
+        // The final deposit measured as `deposit analyse` measures any.
+        let options = DepositOptions {
+            centre: DVec2::ZERO,
+            contact_radius_um: droplet.contact_radius_um,
+            contact_factor: CONTACT_FACTOR,
+            profile_bins: self.scene.outputs.profile_bins as usize,
+        };
+        let deposit = measure_deposit(&final_positions, &radii, None, &options);
+        let final_deposit = FinalDeposit {
+            positions: &final_positions,
+            radii: &radii,
+            states: &final_states,
+            order: &deposit.order,
+        };
+        let observables = measure(
+            &droplet,
+            &final_deposit,
+            &final_profile,
+            &self.observer.front,
+        );
         Ok(RepeatOutput {
             repeat: self.repeat,
             seed: self.seed,
@@ -299,14 +307,16 @@ impl<'a> RepeatRun<'a> {
             snapshots: self.observer.snapshots,
             animation: self.observer.animation,
             front: self.observer.front,
+            angular_front: self.observer.angular_front,
             final_positions,
             final_states,
+            final_order: deposit.order,
             counters,
             ticks_stepped,
             total_ticks: self.derived.total_ticks,
             observables,
-            morphology,
-            order_profile,
+            morphology: deposit.morphology,
+            order_profile: deposit.order_profile,
             wall_s: 0.0,
             final_species,
             species,

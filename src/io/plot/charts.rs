@@ -7,7 +7,8 @@ use plotters::coord::Shift;
 use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
 use plotters::prelude::*;
 
-use super::{SERIES_COLOURS, draw_legend, plot_error, register_font};
+use super::palette::series;
+use super::{draw_legend, plot_error, register_font};
 use crate::analysis::ensemble::{FrontRow, Stat};
 
 /// A chart on a PNG canvas with two axes of the given coordinate types.
@@ -107,14 +108,13 @@ where
 pub fn write_profile_png(
     path: &Path,
     title: &str,
-    time_fractions: &[f64],
-    profiles: &[Vec<Stat>],
+    profiles: &[(String, Vec<Stat>)],
 ) -> anyhow::Result<()> {
     let root = canvas(path, (1000, 700))?;
-    let bins = profiles.first().map(|p| p.len()).unwrap_or(1);
+    let bins = profiles.first().map(|p| p.1.len()).unwrap_or(1);
     let top = profiles
         .iter()
-        .flatten()
+        .flat_map(|p| &p.1)
         .map(|s| s.mean + s.sd_or_zero())
         .fold(0.0f64, f64::max)
         .max(1e-3)
@@ -124,9 +124,9 @@ pub fn write_profile_png(
         (title, 26),
         70,
         (0f64..1f64, "r / R"),
-        (0f64..top, "density / (N_p / R^2)"),
+        (0f64..top, "density / (N_p / R²)"),
     )?;
-    for (k, (fraction, profile)) in time_fractions.iter().zip(profiles).enumerate() {
+    for (k, (name, profile)) in profiles.iter().enumerate() {
         let points: Vec<_> = profile
             .iter()
             .enumerate()
@@ -139,18 +139,11 @@ pub fn write_profile_png(
                 )
             })
             .collect();
-        let name = format!("t = {fraction} t_max");
         let marks = Marks {
             bar_px: 6,
             dots: false,
         };
-        line_with_bars(
-            &mut chart,
-            &name,
-            Palette99::pick(k).to_rgba(),
-            &points,
-            marks,
-        )?;
+        line_with_bars(&mut chart, name, series(k).to_rgba(), &points, marks)?;
     }
     draw_legend(&mut chart, SeriesLabelPosition::UpperLeft, 18)?;
     root.present().map_err(plot_error)?;
@@ -207,7 +200,7 @@ pub fn write_error_vs_cost_png(
             .map(|&(x, y, u)| (x, y, u.map(|u| bar(y, u))))
             .collect();
         if !points.is_empty() {
-            let colour = SERIES_COLOURS[k % SERIES_COLOURS.len()].to_rgba();
+            let colour = super::palette::series(k).to_rgba();
             let marks = Marks {
                 bar_px: 6,
                 dots: true,
@@ -438,7 +431,7 @@ where
             bar_px: 8,
             dots: true,
         };
-        let colour = SERIES_COLOURS[k % SERIES_COLOURS.len()].to_rgba();
+        let colour = series(k).to_rgba();
         line_with_bars(&mut chart, &line.name, colour, &points, marks)?;
     }
     draw_legend(&mut chart, SeriesLabelPosition::LowerRight, 18)?;

@@ -10,37 +10,14 @@ use std::sync::Once;
 
 use plotters::prelude::*;
 
-use crate::model::components::ColourState;
-
 mod charts;
+pub mod deposit;
+pub mod palette;
 mod structure;
 
 pub use charts::*;
+pub use palette::state_colour;
 pub use structure::{Categories, Structure};
-
-/// Line colours of the charts with several series.
-pub(crate) const SERIES_COLOURS: [RGBColor; 10] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(214, 39, 40),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-    RGBColor(227, 119, 194),
-    RGBColor(127, 127, 127),
-    RGBColor(188, 189, 34),
-    RGBColor(23, 190, 207),
-];
-
-/// Colour of each state in every picture.
-pub fn state_colour(state: ColourState) -> RGBColor {
-    match state {
-        ColourState::Green => RGBColor(46, 160, 67),
-        ColourState::Yellow => RGBColor(230, 180, 0),
-        ColourState::Black => RGBColor(0, 0, 0),
-        ColourState::Red => RGBColor(200, 30, 30),
-    }
-}
 
 /// A unit as a picture shows it: micrometres as `µm`.
 pub fn display_unit(unit: &str) -> String {

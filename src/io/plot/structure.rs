@@ -39,14 +39,30 @@ pub struct Structure<'a> {
     /// Colours by category instead of by state (the morphology picture): each
     /// disc's category index, and the categories' names and colours.
     pub categories: Option<Categories<'a>>,
+    /// Circles drawn over the discs: radius around the centre, um, and colour
+    /// (the morphology's `r_in`).
+    pub circles: Vec<(f64, RGBColor)>,
 }
 
 /// Discs coloured by category (e.g. the class of their component).
 pub struct Categories<'a> {
     /// Category index of each disc, same order as the positions.
     pub of: &'a [u8],
-    /// Name and colour of each category, for the legend.
+    /// The colour of each category index.
+    pub palette: Vec<RGBColor>,
+    /// What the legend shows: names and colours.
     pub legend: Vec<(String, RGBColor)>,
+}
+
+impl<'a> Categories<'a> {
+    /// Categories whose legend is their palette.
+    pub fn named(of: &'a [u8], legend: Vec<(String, RGBColor)>) -> Self {
+        Self {
+            of,
+            palette: legend.iter().map(|l| l.1).collect(),
+            legend,
+        }
+    }
 }
 
 /// Disc radius in pixels below which a picture is a density map.
@@ -88,7 +104,7 @@ impl Structure<'_> {
     /// The colour of disc `k`: its category's, or its state's.
     fn colour(&self, k: usize) -> RGBColor {
         match &self.categories {
-            Some(c) => c.legend[c.of[k] as usize].1,
+            Some(c) => c.palette[c.of[k] as usize],
             None => state_colour(self.states[k]),
         }
     }
@@ -131,6 +147,14 @@ impl Structure<'_> {
         } else {
             self.draw_density(root, centre, scale)?;
         }
+        for &(radius_um, colour) in &self.circles {
+            root.draw(&Circle::new(
+                to_px(DVec2::ZERO),
+                (radius_um * scale).round() as i32,
+                ShapeStyle::from(&colour).stroke_width(2),
+            ))
+            .map_err(plot_error)?;
+        }
         self.draw_legend_and_scale_bar(root, side, scale)
     }
 
@@ -171,7 +195,7 @@ impl Structure<'_> {
         ))
         .map_err(plot_error)?;
         root.draw(&Text::new(
-            format!("{bar_um} um"),
+            format!("{bar_um} µm"),
             (bar_x, y - 30),
             ("sans-serif", 18).into_font(),
         ))
@@ -188,48 +212,30 @@ impl Structure<'_> {
         scale: f64,
     ) -> anyhow::Result<()> {
         let n = (2.0 * self.contact_radius_um * scale).ceil() as usize;
-        // Per pixel, the count of each category (or state).
-        let palette: Vec<RGBColor> = match &self.categories {
-            Some(c) => c.legend.iter().map(|l| l.1).collect(),
-            None => ColourState::ALL.iter().map(|s| state_colour(*s)).collect(),
-        };
-        let mut counts = vec![[0u32; 8]; n * n];
-        // Disc area per pixel beyond that of `r_p` discs (several sizes only).
-        let mut extra_area = vec![0.0f64; if self.radii.is_empty() { 0 } else { n * n }];
-        let disc_area_px = std::f64::consts::PI * (self.particle_radius_um * scale).powi(2);
+        // Per pixel: the sum of its discs' colours, their count and area (px^2).
+        let mut pixels = vec![([0.0f32; 3], 0u32, 0.0f32); n * n];
         for (k, p) in self.positions.iter().enumerate() {
             let x = ((p.x + self.contact_radius_um) * scale) as usize;
             let y = ((self.contact_radius_um - p.y) * scale) as usize;
-            let category = match &self.categories {
-                Some(c) => c.of[k] as usize,
-                None => self.states[k] as usize,
-            };
             if x < n && y < n {
-                counts[y * n + x][category.min(7)] += 1;
-                if let Some(extra) = extra_area.get_mut(y * n + x) {
-                    *extra +=
-                        std::f64::consts::PI * (self.radius_of(k) * scale).powi(2) - disc_area_px;
-                }
+                let RGBColor(r, g, b) = self.colour(k);
+                let pixel = &mut pixels[y * n + x];
+                pixel.0[0] += r as f32;
+                pixel.0[1] += g as f32;
+                pixel.0[2] += b as f32;
+                pixel.1 += 1;
+                pixel.2 += (std::f64::consts::PI * (self.radius_of(k) * scale).powi(2)) as f32;
             }
         }
         let x0 = (centre.0 - n as f64 / 2.0) as i32;
         let y0 = (centre.1 - n as f64 / 2.0) as i32;
-        for (k, c) in counts.iter().enumerate() {
-            let total: u32 = c.iter().sum();
-            if total == 0 {
+        for (k, (rgb, count, area)) in pixels.iter().enumerate() {
+            if *count == 0 {
                 continue;
             }
-            let area = total as f64 * disc_area_px + extra_area.get(k).copied().unwrap_or(0.0);
-            let shade = (area / 0.7).min(1.0);
-            let mut rgb = [0.0f64; 3];
-            for (colour, count) in palette.iter().zip(c) {
-                let RGBColor(r, g, b) = *colour;
-                let w = *count as f64 / total as f64;
-                rgb[0] += w * r as f64;
-                rgb[1] += w * g as f64;
-                rgb[2] += w * b as f64;
-            }
-            let mix = |v: f64| (255.0 * (1.0 - shade) + v * shade).round() as u8;
+            let shade = (*area as f64 / 0.7).min(1.0);
+            let mix =
+                |v: f32| (255.0 * (1.0 - shade) + (v / *count as f32) as f64 * shade).round() as u8;
             let colour = RGBColor(mix(rgb[0]), mix(rgb[1]), mix(rgb[2]));
             let (x, y) = ((k % n) as i32 + x0, (k / n) as i32 + y0);
             root.draw_pixel((x, y), &colour).map_err(plot_error)?;
@@ -322,7 +328,7 @@ impl Structure<'_> {
                 area,
                 c,
                 window_um,
-                &format!("{label}: {window_um} um around ({:.0}, {:.0}) um", c.x, c.y),
+                &format!("{label}: {window_um} µm around ({:.0}, {:.0}) µm", c.x, c.y),
             )?;
         }
         root.present().map_err(plot_error)?;

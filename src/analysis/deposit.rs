@@ -1,0 +1,269 @@
+//! Everything measured on a final deposit given as centres and radii: what
+//! `deposit analyse` reports for a micrograph's located particles, and what
+//! a run measures on its own final configuration, by the same functions
+//! (MODEL.md "What a run measures", "Morphology").
+
+use glam::DVec2;
+
+use crate::analysis::annuli::{Annuli, disc_between};
+use crate::analysis::contacts::{ContactPeak, contact_peak};
+use crate::analysis::hexatic::{hexatic_order, mean_present};
+use crate::analysis::morphology::{Morphology, analyse_with};
+use crate::analysis::observe::radial_profile;
+use crate::analysis::order_profile::{OrderRow, order_profile_of};
+use crate::analysis::roughness::{angular_front, sector_count, width};
+
+/// How a deposit is measured.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DepositOptions {
+    /// The drop's axis.
+    pub centre: DVec2,
+    /// The contact line's radius `R`, um (the density's unit `N_p / R^2`).
+    pub contact_radius_um: f64,
+    /// Discs touch within this factor of `r_i + r_j`.
+    pub contact_factor: f64,
+    /// Bins of the radial density profile on `r / R` in [0, 1].
+    pub profile_bins: usize,
+}
+
+/// The headline numbers of a deposit (the final-configuration part of a
+/// run's observables; `None` where there is no ring).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Headline {
+    /// Largest bin of the radial density, `N_p / R^2`.
+    pub peak_density: f64,
+    /// Mean of the bins with `r/R < 0.5`, `N_p / R^2`.
+    pub centre_density: f64,
+    /// Mean of the bins between `r_in / R` and the outer edge, `N_p / R^2`.
+    pub ring_density: Option<f64>,
+    /// Area fraction of the densest bin.
+    pub plateau_packing_fraction: f64,
+    /// Disc area between `r_in` and the outer edge over that annulus.
+    pub ring_packing_fraction: Option<f64>,
+    /// Mean `|psi6|` of the discs beyond `r_in`.
+    pub ring_hexatic_order: Option<f64>,
+    /// `r_in / R`.
+    pub inner_front_over_r: Option<f64>,
+}
+
+/// One species' share of the ring (several sizes only).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpeciesRing {
+    /// Its name.
+    pub name: String,
+    /// How many discs of it.
+    pub count: usize,
+    /// The fraction of them beyond `r_in` (in the ring).
+    pub ring_share: Option<f64>,
+    /// Its own discs' area between `r_in` and the outer edge, over that annulus.
+    pub ring_packing_fraction: Option<f64>,
+    /// Mean `|psi6|` of its discs beyond `r_in`.
+    pub ring_hexatic_order: Option<f64>,
+}
+
+/// Everything measured on one deposit.
+#[derive(Debug, Clone)]
+pub struct DepositMeasures {
+    /// Components, ring, snakes, box-counting dimension.
+    pub morphology: Morphology,
+    /// Each disc's `|psi6|`.
+    pub order: Vec<Option<f64>>,
+    /// `|psi6|` and area fraction per annulus from the outer edge.
+    pub order_profile: Vec<OrderRow>,
+    /// Radial density, `N_p / R^2`, per bin.
+    pub profile: Vec<f64>,
+    /// The headline numbers.
+    pub headline: Headline,
+    /// The ring's inner front along the contact line, per sector (from the
+    /// outer edge inward), um.
+    pub angular_front: Vec<f64>,
+    /// Its width (sd over the sectors), um.
+    pub front_width_um: f64,
+    /// The first peak of the pair distribution.
+    pub contact_peak: Option<ContactPeak>,
+    /// Per species, with several.
+    pub species: Vec<SpeciesRing>,
+}
+
+/// Disc area of the discs selected by `pick` between `r_in` and the outer
+/// edge of those discs, over that annulus; `None` when none lies there.
+pub fn ring_packing_fraction(
+    positions: &[DVec2],
+    radii: &[f64],
+    centre: DVec2,
+    r_in: f64,
+    pick: impl Fn(usize) -> bool,
+) -> Option<f64> {
+    let outer = positions
+        .iter()
+        .zip(radii)
+        .map(|(p, r)| (*p - centre).length() + r)
+        .fold(0.0, f64::max);
+    let mut area = 0.0;
+    let mut any = false;
+    for (i, (p, &a)) in positions.iter().zip(radii).enumerate() {
+        let d = (*p - centre).length();
+        if pick(i) && d + a > r_in {
+            area += disc_between(d, a, r_in, outer);
+            any |= d >= r_in;
+        }
+    }
+    let annulus = std::f64::consts::PI * (outer * outer - r_in * r_in);
+    (any && annulus > 0.0).then(|| area / annulus)
+}
+
+/// Mean `|psi6|` of the discs selected by `pick` at `r >= r_in`.
+pub fn ring_hexatic_order(
+    order: &[Option<f64>],
+    positions: &[DVec2],
+    centre: DVec2,
+    r_in: f64,
+    pick: impl Fn(usize) -> bool,
+) -> Option<f64> {
+    mean_present(
+        (0..positions.len())
+            .filter(|&i| pick(i) && (positions[i] - centre).length() >= r_in)
+            .map(|i| order[i]),
+    )
+}
+
+/// The headline numbers from the profile, the morphology's `r_in` and each
+/// disc's `|psi6|`.
+fn headline(
+    positions: &[DVec2],
+    radii: &[f64],
+    options: &DepositOptions,
+    profile: &[f64],
+    order: &[Option<f64>],
+    r_in: Option<f64>,
+) -> Headline {
+    let r = options.contact_radius_um;
+    let bins = profile.len();
+    let centre_of = |k: usize| (k as f64 + 0.5) / bins as f64;
+    let peak_density = profile.iter().copied().fold(0.0, f64::max);
+    let inner: Vec<f64> = (0..bins)
+        .filter(|&k| centre_of(k) < 0.5)
+        .map(|k| profile[k])
+        .collect();
+    let mean_disc = radii
+        .iter()
+        .map(|a| std::f64::consts::PI * a * a)
+        .sum::<f64>()
+        / radii.len() as f64;
+    let outer = positions
+        .iter()
+        .map(|p| (*p - options.centre).length())
+        .fold(0.0, f64::max);
+    let ring_density = r_in.map(|r_in| {
+        let inside: Vec<f64> = (0..bins)
+            .filter(|&k| centre_of(k) >= r_in / r && centre_of(k) <= outer / r)
+            .map(|k| profile[k])
+            .collect();
+        match inside.is_empty() {
+            true => profile[((0.5 * (r_in + outer) / r * bins as f64) as usize).min(bins - 1)],
+            false => inside.iter().sum::<f64>() / inside.len() as f64,
+        }
+    });
+    Headline {
+        peak_density,
+        centre_density: inner.iter().sum::<f64>() / inner.len().max(1) as f64,
+        ring_density,
+        plateau_packing_fraction: peak_density * mean_disc * positions.len() as f64 / (r * r),
+        ring_packing_fraction: r_in.and_then(|r_in| {
+            ring_packing_fraction(positions, radii, options.centre, r_in, |_| true)
+        }),
+        ring_hexatic_order: r_in
+            .and_then(|r_in| ring_hexatic_order(order, positions, options.centre, r_in, |_| true)),
+        inner_front_over_r: r_in.map(|r_in| r_in / r),
+    }
+}
+
+/// Measures the deposit of discs at `positions` with `radii` (and, for
+/// several sizes, each disc's species index into `species_names`).
+pub fn measure_deposit(
+    positions: &[DVec2],
+    radii: &[f64],
+    species: Option<(&[u8], &[String])>,
+    options: &DepositOptions,
+) -> DepositMeasures {
+    let morphology = analyse_with(positions, radii, options.centre, options.contact_factor);
+    let order = hexatic_order(positions);
+    let annuli = Annuli::of(positions, radii, options.centre);
+    let order_profile = order_profile_of(positions, &order, &annuli, options.centre);
+    let relative: Vec<DVec2> = positions.iter().map(|p| *p - options.centre).collect();
+    let mut profile = Vec::new();
+    radial_profile(
+        &relative,
+        options.contact_radius_um,
+        options.profile_bins,
+        &mut profile,
+    );
+    let r_in = morphology.inner_front_um;
+    let headline = headline(positions, radii, options, &profile, &order, r_in);
+    let mut front = vec![0.0; sector_count(annuli.outer_um, annuli.width_um)];
+    let area = |i: usize| std::f64::consts::PI * radii[i] * radii[i];
+    let cells = (annuli.outer_um, annuli.width_um);
+    let threshold = crate::analysis::annuli::DENSE_AREA_FRACTION;
+    angular_front(
+        positions,
+        area,
+        |_| true,
+        options.centre,
+        cells,
+        threshold,
+        &mut Vec::new(),
+        &mut front,
+    );
+    let species = match (species, r_in) {
+        (Some((of, names)), _) => {
+            species_rings(positions, radii, &order, options.centre, (of, names), r_in)
+        }
+        (None, _) => Vec::new(),
+    };
+    DepositMeasures {
+        front_width_um: width(&front),
+        angular_front: front,
+        contact_peak: contact_peak(positions, radii),
+        morphology,
+        order,
+        order_profile,
+        profile,
+        headline,
+        species,
+    }
+}
+
+/// Each species' share of the ring beyond `r_in`.
+fn species_rings(
+    positions: &[DVec2],
+    radii: &[f64],
+    order: &[Option<f64>],
+    centre: DVec2,
+    (of, names): (&[u8], &[String]),
+    r_in: Option<f64>,
+) -> Vec<SpeciesRing> {
+    names
+        .iter()
+        .enumerate()
+        .map(|(s, name)| {
+            let mine = |i: usize| of[i] as usize == s;
+            let count = (0..positions.len()).filter(|&i| mine(i)).count();
+            let beyond = |r_in: f64| {
+                (0..positions.len())
+                    .filter(|&i| mine(i) && (positions[i] - centre).length() >= r_in)
+                    .count()
+            };
+            SpeciesRing {
+                name: name.clone(),
+                count,
+                ring_share: r_in
+                    .filter(|_| count > 0)
+                    .map(|r| beyond(r) as f64 / count as f64),
+                ring_packing_fraction: r_in
+                    .and_then(|r| ring_packing_fraction(positions, radii, centre, r, mine)),
+                ring_hexatic_order: r_in
+                    .and_then(|r| ring_hexatic_order(order, positions, centre, r, mine)),
+            }
+        })
+        .collect()
+}

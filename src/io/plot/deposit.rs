@@ -1,0 +1,248 @@
+//! The pictures of a final deposit, drawn alike for a run's repeat 0 and
+//! for any deposit `deposit analyse` reads: `morphology.png` (components by
+//! class, the ring's components in greys, `r_in` drawn), `order_map.png`
+//! (each disc coloured by its `|psi6|`, as Marin et al., PRL 107, 085502,
+//! 2011, show their rings) and `order_profile.png` (`|psi6|` and the area
+//! fraction from the outer edge inward, on two axes).
+
+use std::path::Path;
+
+use glam::DVec2;
+use plotters::prelude::*;
+
+use super::palette::{CLASSES, NO_ORDER, order_colour, ring_grey, series};
+use super::structure::{Categories, Structure};
+use super::{draw_legend, plot_error, register_font};
+use crate::analysis::annuli::DENSE_AREA_FRACTION;
+use crate::analysis::morphology::{ComponentClass, Morphology};
+use crate::model::components::ColourState;
+
+/// A deposit to draw: centres relative to its centre, radii, the contact
+/// line's radius and a caption.
+pub struct DepositPicture<'a> {
+    /// Centres, um, relative to the drop's axis.
+    pub positions: &'a [DVec2],
+    /// Each disc's radius, um.
+    pub radii: &'a [f64],
+    /// Each disc's state (a deposit read from a file: all red, [`all_pinned`]).
+    pub states: &'a [ColourState],
+    /// The contact line's radius `R`, um (the picture's extent).
+    pub contact_radius_um: f64,
+    /// The caption.
+    pub title: String,
+}
+
+impl<'a> DepositPicture<'a> {
+    /// The structure picture of this deposit with `categories`.
+    fn structure(
+        &self,
+        categories: Categories<'a>,
+        circles: Vec<(f64, RGBColor)>,
+    ) -> Structure<'a> {
+        let smallest = self.radii.iter().copied().fold(f64::INFINITY, f64::min);
+        Structure {
+            positions: self.positions,
+            states: self.states,
+            contact_radius_um: self.contact_radius_um,
+            particle_radius_um: smallest,
+            radii: self.radii,
+            title: self.title.clone(),
+            pixels_per_contact_radius: 1200.0,
+            categories: Some(categories),
+            circles,
+        }
+    }
+}
+
+/// `morphology.png`: each disc coloured by the class of its component; the
+/// ring's components in alternating greys (a large ring is many arcs), the
+/// morphology's `r_in` as a blue circle.
+pub fn write_morphology_png(
+    path: &Path,
+    picture: &DepositPicture,
+    m: &Morphology,
+) -> anyhow::Result<()> {
+    let mut palette: Vec<RGBColor> = CLASSES.iter().map(|c| c.1).collect();
+    let greys = 6;
+    palette.extend((0..greys).map(ring_grey));
+    let of: Vec<u8> = m
+        .class_of
+        .iter()
+        .zip(&m.component_of)
+        .map(|(class, &component)| match class {
+            ComponentClass::Ring => (CLASSES.len() + component as usize % greys) as u8,
+            other => ComponentClass::ALL
+                .iter()
+                .position(|c| c == other)
+                .unwrap_or(0) as u8,
+        })
+        .collect();
+    let mut legend: Vec<(String, RGBColor)> =
+        CLASSES.iter().map(|(n, c)| (n.to_string(), *c)).collect();
+    legend.push((
+        format!("ring ({} components)", m.count(ComponentClass::Ring)),
+        ring_grey(0),
+    ));
+    let r_in_colour = RGBColor(0, 0, 0);
+    let circles = m
+        .inner_front_um
+        .map(|r| (r, r_in_colour))
+        .into_iter()
+        .collect();
+    if m.inner_front_um.is_some() {
+        legend.push(("r_in".into(), r_in_colour));
+    }
+    let categories = Categories {
+        of: &of,
+        palette,
+        legend,
+    };
+    picture.structure(categories, circles).write_png(path)
+}
+
+/// Levels of the order map's colours.
+const ORDER_LEVELS: usize = 64;
+
+/// `order_map.png`: each disc coloured by its `|psi6|` (dark purple 0 to
+/// yellow 1; light grey without neighbours enough to have one).
+pub fn write_order_map_png(
+    path: &Path,
+    picture: &DepositPicture,
+    order: &[Option<f64>],
+) -> anyhow::Result<()> {
+    let mut palette: Vec<RGBColor> = (0..ORDER_LEVELS)
+        .map(|k| order_colour(k as f64 / (ORDER_LEVELS - 1) as f64))
+        .collect();
+    palette.push(NO_ORDER);
+    let of: Vec<u8> = order
+        .iter()
+        .map(|o| match o {
+            Some(v) => (v.clamp(0.0, 1.0) * (ORDER_LEVELS - 1) as f64).round() as u8,
+            None => ORDER_LEVELS as u8,
+        })
+        .collect();
+    let mut legend: Vec<(String, RGBColor)> = [0.0, 0.25, 0.5, 0.75, 1.0]
+        .iter()
+        .map(|v| (format!("|psi6| {v}"), order_colour(*v)))
+        .collect();
+    legend.push(("none".into(), NO_ORDER));
+    picture
+        .structure(
+            Categories {
+                of: &of,
+                palette,
+                legend,
+            },
+            Vec::new(),
+        )
+        .write_png(path)
+}
+
+/// One annulus of the order profile: distance from the outer edge (in
+/// diameters), `|psi6|` (mean, sd) where any disc has one, area fraction
+/// (mean, sd).
+pub type OrderProfilePoint = (f64, Option<(f64, f64)>, (f64, f64));
+
+/// `order_profile.png`: `|psi6|` (left axis) and the area fraction (right
+/// axis) against the distance from the outer edge, the first 40 diameters;
+/// annuli below an area fraction of 0.3, where `|psi6|` means little, are
+/// shaded grey.
+pub fn write_order_profile_png(
+    path: &Path,
+    title: &str,
+    rows: &[OrderProfilePoint],
+) -> anyhow::Result<()> {
+    register_font();
+    let rows: Vec<&OrderProfilePoint> = rows.iter().take(40).collect();
+    let extent = rows.len().max(1) as f64;
+    let root = BitMapBackend::new(path, (1000, 700)).into_drawing_area();
+    root.fill(&WHITE).map_err(plot_error)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 24))
+        .margin(20)
+        .x_label_area_size(50)
+        .y_label_area_size(70)
+        .right_y_label_area_size(70)
+        .build_cartesian_2d(0f64..extent, 0f64..1.05f64)
+        .map_err(plot_error)?
+        .set_secondary_coord(0f64..extent, 0f64..1.0f64);
+    chart
+        .configure_mesh()
+        .x_desc("distance from the deposit's outer edge, particle diameters")
+        .y_desc("mean |psi6|")
+        .label_style(("sans-serif", 16))
+        .axis_desc_style(("sans-serif", 20))
+        .draw()
+        .map_err(plot_error)?;
+    chart
+        .configure_secondary_axes()
+        .y_desc("area fraction")
+        .label_style(("sans-serif", 16))
+        .axis_desc_style(("sans-serif", 20))
+        .draw()
+        .map_err(plot_error)?;
+    let sparse = RGBColor(225, 225, 225).mix(0.7).filled();
+    chart
+        .draw_series(
+            rows.iter()
+                .filter(|r| r.2.0 < DENSE_AREA_FRACTION)
+                .map(|r| Rectangle::new([(r.0 - 0.5, 0.0), (r.0 + 0.5, 1.05)], sparse)),
+        )
+        .map_err(plot_error)?
+        .label(format!(
+            "area fraction < {DENSE_AREA_FRACTION}: |psi6| means little"
+        ))
+        .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], sparse));
+    let order_colour = series(0);
+    let psi: Vec<(f64, f64, f64)> = rows
+        .iter()
+        .filter_map(|r| r.1.map(|(m, s)| (r.0, m, s)))
+        .collect();
+    chart
+        .draw_series(LineSeries::new(
+            psi.iter().map(|p| (p.0, p.1)),
+            order_colour.stroke_width(2),
+        ))
+        .map_err(plot_error)?
+        .label("mean |psi6| (left)")
+        .legend(move |(x, y)| {
+            PathElement::new(vec![(x, y), (x + 20, y)], order_colour.stroke_width(2))
+        });
+    chart
+        .draw_series(psi.iter().map(|p| {
+            ErrorBar::new_vertical(p.0, p.1 - p.2, p.1, p.1 + p.2, order_colour.filled(), 6)
+        }))
+        .map_err(plot_error)?;
+    let area_colour = series(1);
+    chart
+        .draw_secondary_series(LineSeries::new(
+            rows.iter().map(|r| (r.0, r.2.0)),
+            area_colour.stroke_width(2),
+        ))
+        .map_err(plot_error)?
+        .label("area fraction (right)")
+        .legend(move |(x, y)| {
+            PathElement::new(vec![(x, y), (x + 20, y)], area_colour.stroke_width(2))
+        });
+    chart
+        .draw_secondary_series(rows.iter().map(|r| {
+            ErrorBar::new_vertical(
+                r.0,
+                r.2.0 - r.2.1,
+                r.2.0,
+                r.2.0 + r.2.1,
+                area_colour.filled(),
+                6,
+            )
+        }))
+        .map_err(plot_error)?;
+    draw_legend(&mut chart, SeriesLabelPosition::UpperRight, 16)?;
+    root.present().map_err(plot_error)?;
+    Ok(())
+}
+
+/// The states of a deposit without any (every disc red, pinned), for
+/// pictures coloured by state.
+pub fn all_pinned(count: usize) -> Vec<ColourState> {
+    vec![ColourState::Red; count]
+}

@@ -1,0 +1,137 @@
+//! The printed report of one analysed deposit.
+
+use std::fmt::Write as _;
+
+use super::Analysed;
+use crate::analysis::morphology::{ComponentClass, Morphology};
+
+fn show(v: Option<f64>) -> String {
+    v.map_or("-".to_string(), |v| format!("{v:.3}"))
+}
+
+/// The report of one deposit: how it was read, its centre and radius, the
+/// contact rule against the pair distribution, the headline numbers, the
+/// morphology, the front and the first annuli of the order profile.
+pub fn report(a: &Analysed) -> String {
+    let mut out = String::new();
+    let m = &a.measures;
+    let _ = writeln!(
+        out,
+        "{}: {} particles ({})",
+        a.file.path.display(),
+        a.file.positions.len(),
+        a.file.read_as
+    );
+    let (c, how) = &a.centre;
+    let _ = writeln!(out, "  centre ({:.3}, {:.3}) um: {how}", c.x, c.y);
+    let (r, how) = &a.contact_radius;
+    let _ = writeln!(out, "  contact radius R {r:.3} um: {how}");
+    out.push_str(&contact_lines(a));
+    let h = &m.headline;
+    let _ = writeln!(
+        out,
+        "  density (N_p / R^2): peak {:.4}, centre {:.4}, ring {}; plateau packing {:.4}",
+        h.peak_density,
+        h.centre_density,
+        show(h.ring_density),
+        h.plateau_packing_fraction
+    );
+    let _ = writeln!(
+        out,
+        "  ring: r_in / R {}, packing {}, |psi6| {}",
+        show(h.inner_front_over_r),
+        show(h.ring_packing_fraction),
+        show(h.ring_hexatic_order)
+    );
+    out.push_str(&morphology_lines(&m.morphology));
+    let _ = writeln!(
+        out,
+        "  front along the contact line: width {:.3} um ({} sectors)",
+        m.front_width_um,
+        m.angular_front.len()
+    );
+    for s in &m.species {
+        let _ = writeln!(
+            out,
+            "  species {} ({} discs): in the ring {}, its ring packing {}, its ring |psi6| {}",
+            s.name,
+            s.count,
+            show(s.ring_share),
+            show(s.ring_packing_fraction),
+            show(s.ring_hexatic_order)
+        );
+    }
+    let edge: Vec<String> = m
+        .order_profile
+        .iter()
+        .take(6)
+        .map(|r| format!("{}/{:.2}", show(r.hexatic_order), r.area_fraction))
+        .collect();
+    let _ = writeln!(
+        out,
+        "  |psi6| / area fraction, first 6 d_p from the edge: {}",
+        edge.join("  ")
+    );
+    out
+}
+
+/// The contact rule and what the pair distribution says of it.
+fn contact_lines(a: &Analysed) -> String {
+    let factor = a.contact_factor;
+    let Some(peak) = a.measures.contact_peak else {
+        return format!(
+            "  contact rule: touching within {factor} (r_i + r_j); too few close pairs for a pair distribution\n"
+        );
+    };
+    let mut text = format!(
+        "  contact rule: touching within {factor} (r_i + r_j); the pair distribution's first peak is at {:.4} with a width of {:.4}: suggested --contact-factor {:.3}\n",
+        peak.mode, peak.width, peak.suggested_factor
+    );
+    if peak.cuts(factor) {
+        let _ = writeln!(
+            text,
+            "  warning: --contact-factor {factor} lies inside that peak, so touching discs are counted apart (the localisation error spreads their distances); the cluster counts below undercount contacts: try --contact-factor {:.3}",
+            peak.suggested_factor
+        );
+    }
+    text
+}
+
+/// The components, ring, snakes and box-counting dimension.
+fn morphology_lines(m: &Morphology) -> String {
+    let mut out = String::new();
+    let counts: Vec<String> = ComponentClass::ALL
+        .iter()
+        .map(|c| format!("{} {}", m.count(*c), c.name()))
+        .collect();
+    let _ = writeln!(out, "  components: {}", counts.join(", "));
+    let _ = writeln!(
+        out,
+        "  mean cluster size (not joined to the ring): {}",
+        show(m.mean_cluster_size())
+    );
+    let _ = writeln!(
+        out,
+        "  ring inner front r_in: {} um",
+        show(m.inner_front_um)
+    );
+    let _ = writeln!(
+        out,
+        "  snakes: {}, mean length {} particles",
+        m.snake_lengths.len(),
+        show(m.mean_snake_length())
+    );
+    match m.box_dimension {
+        Some(b) => {
+            let _ = writeln!(
+                out,
+                "  box-counting dimension inside r_in: {:.3} (boxes {:.3} to {:.3} um)",
+                b.dimension, b.fit_range_um.0, b.fit_range_um.1
+            );
+        }
+        None => {
+            out.push_str("  box-counting dimension inside r_in: - (too few particles or no ring)\n")
+        }
+    }
+    out
+}
