@@ -41,6 +41,10 @@ pub fn disc_between(d: f64, a: f64, inner: f64, outer: f64) -> f64 {
     (disc_within(d, a, outer) - disc_within(d, a, inner)).max(0.0)
 }
 
+/// Most annuli kept: a deposit wider than this many diameters (a sparse
+/// file of far-apart points) has its innermost annuli lumped into the last.
+pub const MAX_ANNULI: usize = 100_000;
+
 /// Disc area per annulus of width `d_p`, from the outermost disc edge inward.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Annuli {
@@ -61,7 +65,7 @@ impl Annuli {
             .zip(radii)
             .map(|(p, r)| (*p - centre).length() + r)
             .fold(0.0, f64::max);
-        let count = ((outer_um / width_um).ceil() as usize).max(1);
+        let count = ((outer_um / width_um).ceil() as usize).clamp(1, MAX_ANNULI);
         let mut annuli = Self {
             outer_um,
             width_um,
@@ -86,9 +90,12 @@ impl Annuli {
         (self.inner_edge(k), hi)
     }
 
-    /// Inner edge of annulus `k`, um.
+    /// Inner edge of annulus `k`, um (the last reaches the centre).
     pub fn inner_edge(&self, k: usize) -> f64 {
-        (self.outer_um - (k + 1) as f64 * self.width_um).max(0.0)
+        match k + 1 >= self.area.len() {
+            true => 0.0,
+            false => (self.outer_um - (k + 1) as f64 * self.width_um).max(0.0),
+        }
     }
 
     /// Area fraction of annulus `k`: disc area inside it over its area.

@@ -20,8 +20,11 @@ const S_RANGE: (f64, f64) = (0.5, 1.5);
 pub struct ContactPeak {
     /// Where the peak is, in `r_i + r_j`.
     pub mode: f64,
-    /// Its spread: the standard deviation of a Gaussian of the same half
-    /// width at half maximum, in `r_i + r_j`.
+    /// Its spread, in `r_i + r_j`: the root-mean-square distance from the
+    /// mode of the pairs below it (within 0.2). Touching discs are never
+    /// closer than contact, so those pairs are contacts moved by the
+    /// localisation error alone; above the mode, contacts mix with near
+    /// contacts and the shoulder would mislead.
     pub width: f64,
     /// The contact factor at its upper edge, `mode + 3 width` (at least the
     /// run's 1.02).
@@ -38,8 +41,8 @@ impl ContactPeak {
 
 /// The first peak of the pair distribution of a deposit: the highest bin of
 /// `s` in [0.8, 1.2], pairs counted per unit `s` (in a 2D packing the number
-/// of pairs at a distance grows with it, so the counts are divided by `s`);
-/// `None` with fewer than 10 pairs there.
+/// of pairs at a distance grows with it, so the counts are divided by `s`),
+/// and its width from below; `None` with fewer than 10 pairs there.
 pub fn contact_peak(positions: &[DVec2], radii: &[f64]) -> Option<ContactPeak> {
     let largest = radii.iter().copied().fold(0.0, f64::max);
     let mut counts = [0.0f64; BINS];
@@ -62,13 +65,18 @@ pub fn contact_peak(positions: &[DVec2], radii: &[f64]) -> Option<ContactPeak> {
         .iter()
         .max_by(|&&a, &&b| counts[a].total_cmp(&counts[b]))
         .expect("a non-empty window");
-    let half = 0.5 * counts[top];
-    let below = (0..top).rev().find(|&k| counts[k] < half).unwrap_or(0);
-    let above = (top..BINS).find(|&k| counts[k] < half).unwrap_or(BINS - 1);
-    // Half width at half maximum, the mean of both sides, at least half a bin.
-    let hwhm = (0.5 * (centre(above) - centre(below))).max(0.5 * step);
-    let width = hwhm / (2.0 * std::f64::consts::LN_2).sqrt();
     let mode = centre(top);
+    let (mut squares, mut pairs) = (0.0, 0.0);
+    for k in (0..top).filter(|&k| centre(k) >= mode - 0.2) {
+        // Back to raw pair counts (the 1/s weight undone).
+        let n = counts[k] * centre(k);
+        squares += n * (centre(k) - mode).powi(2);
+        pairs += n;
+    }
+    let width = match pairs > 0.0 {
+        true => (squares / pairs).sqrt().max(0.5 * step),
+        false => 0.5 * step,
+    };
     Some(ContactPeak {
         mode,
         width,

@@ -261,6 +261,8 @@ pub struct FrontRow {
     pub fixing_radius_um: f64,
     /// `r_in(t)` over repeats, um.
     pub inner_front_um: Stat,
+    /// The front's width along the contact line over repeats, um.
+    pub front_width_um: Stat,
     /// Deegan's inner front `R_f(0) - w(t)`, um, with `p` the measured ring packing
     /// fraction (absent without a ring).
     pub deegan_inner_front_um: Option<f64>,
@@ -425,6 +427,7 @@ fn front_rows(
                 time_s: sample.time_s,
                 fixing_radius_um: sample.fixing_radius_um,
                 inner_front_um: Stat::all(repeats.iter().map(|r| r.front[i].inner_front_um)),
+                front_width_um: Stat::all(repeats.iter().map(|r| r.front[i].front_width_um)),
                 deegan_inner_front_um: packing.map(|p| {
                     droplet.initial_fixing_radius_um
                         - physics::deegan_ring_width(

@@ -30,7 +30,10 @@ pub fn angular_front(
     front: &mut Vec<f64>,
 ) {
     let sectors = front.len().max(1);
-    let cells = ((outer_um / width_um).ceil() as usize).max(1);
+    // The cells reach inward at most far enough for a front; a sparse file
+    // of far-apart points keeps the grid bounded (MAX_FRONT_CELLS in all).
+    let cells =
+        ((outer_um / width_um).ceil() as usize).clamp(1, (MAX_FRONT_CELLS / sectors).max(1));
     scratch.clear();
     scratch.resize(sectors * cells, 0.0);
     let sector_of = |p: DVec2| {
@@ -61,6 +64,9 @@ pub fn angular_front(
         }
     }
 }
+
+/// Most cells of an angular front, sectors times radial cells.
+pub const MAX_FRONT_CELLS: usize = 10_000_000;
 
 /// How many sectors a front of radius `outer_um` has for discs of diameter
 /// `diameter_um`: each about [`SECTOR_DP`] diameters of arc, at least 8.

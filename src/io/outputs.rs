@@ -124,6 +124,7 @@ pub fn write_outputs(
     write_scene(folder, scene, repeats)?;
     write_profile_csv(folder, scene, ensemble)?;
     write_front_csv(folder, scene, ensemble)?;
+    write_angular_front_csv(folder, &repeats[0])?;
     write_text(&folder.file("summary.json"), |out| {
         serde_json::to_writer_pretty(&mut *out, &ensemble.summary)
             .map_err(std::io::Error::other)?;
@@ -336,12 +337,12 @@ fn write_front_csv(folder: &RunFolder, scene: &Scene, ensemble: &Ensemble) -> Re
     write_text(&folder.file("front.csv"), |out| {
         writeln!(
             out,
-            "time_s,time_fraction,fixing_radius_um,inner_front_mean_um,inner_front_sd_um,deegan_inner_front_um"
+            "time_s,time_fraction,fixing_radius_um,inner_front_mean_um,inner_front_sd_um,deegan_inner_front_um,front_width_mean_um,front_width_sd_um"
         )?;
         for row in &ensemble.front {
             writeln!(
                 out,
-                "{},{},{},{},{},{}",
+                "{},{},{},{},{},{},{},{}",
                 row.time_s,
                 row.time_s / scene.droplet.drying_time_s,
                 row.fixing_radius_um,
@@ -349,8 +350,26 @@ fn write_front_csv(folder: &RunFolder, scene: &Scene, ensemble: &Ensemble) -> Re
                 sd_field(&row.inner_front_um),
                 row.deegan_inner_front_um
                     .map(|v| v.to_string())
-                    .unwrap_or_default()
+                    .unwrap_or_default(),
+                row.front_width_um.mean,
+                sd_field(&row.front_width_um)
             )?;
+        }
+        Ok(())
+    })
+}
+
+/// `front_angular.csv`: repeat 0's front along the contact line, `r_in(phi)`
+/// per sector at every front sample.
+fn write_angular_front_csv(folder: &RunFolder, first: &RepeatOutput) -> Result<()> {
+    write_text(&folder.file("front_angular.csv"), |out| {
+        writeln!(out, "time_s,sector,phi_rad,inner_front_um")?;
+        for (sample, sectors) in first.front.iter().zip(&first.angular_front) {
+            let m = sectors.len() as f64;
+            for (k, r) in sectors.iter().enumerate() {
+                let phi = std::f64::consts::TAU * (k as f64 + 0.5) / m;
+                writeln!(out, "{},{k},{phi},{r}", sample.time_s)?;
+            }
         }
         Ok(())
     })
@@ -365,10 +384,11 @@ fn write_particles_csv(folder: &RunFolder, scene: &Scene, r: &RepeatOutput) -> R
         &folder.file(&format!("particles-{}.csv", r.repeat)),
         |out| {
             let species_column = if several { ",species" } else { "" };
-            writeln!(out, "x_um,y_um,state,radius_um{species_column}")?;
+            writeln!(out, "x_um,y_um,state,radius_um,psi6{species_column}")?;
             for (k, (p, s)) in r.final_positions.iter().zip(&r.final_states).enumerate() {
                 let kind = &kinds[r.final_species.get(k).map_or(0, |&s| s as usize)];
-                write!(out, "{},{},{},{}", p.x, p.y, s.name(), kind.radius_um)?;
+                let psi = r.final_order[k].map(|v| v.to_string()).unwrap_or_default();
+                write!(out, "{},{},{},{},{psi}", p.x, p.y, s.name(), kind.radius_um)?;
                 if several {
                     write!(out, ",{}", kind.name)?;
                 }
