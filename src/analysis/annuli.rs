@@ -12,10 +12,6 @@ use std::f64::consts::PI;
 /// (the same threshold as the inner front of the run's observables).
 pub const DENSE_AREA_FRACTION: f64 = 0.3;
 
-/// The dense run must start within this many annuli of the outer edge (a few
-/// stragglers beyond the ring leave the outermost ones sparse).
-pub const RING_EDGE_ANNULI: usize = 3;
-
 /// Area of the part of a disc of radius `a`, centred `d` from the origin,
 /// that lies within `radius` of the origin (the lens of two circles).
 pub fn disc_within(d: f64, a: f64, radius: f64) -> f64 {
@@ -110,14 +106,14 @@ impl Annuli {
         (((self.outer_um - r) / self.width_um).max(0.0) as usize).min(self.area.len() - 1)
     }
 
-    /// The dense ring: the first annulus of the unbroken run whose area
-    /// fraction is at least [`DENSE_AREA_FRACTION`], starting within the
-    /// outermost [`RING_EDGE_ANNULI`], and the inner edge of its last
-    /// annulus, `r_in`; `None` if no annulus there is dense.
+    /// The dense ring: the outermost annulus whose area fraction is at
+    /// least [`DENSE_AREA_FRACTION`] (stragglers beyond the ring, a few
+    /// diameters out, leave the outermost annuli sparse), the unbroken run
+    /// of dense annuli inward from it, and the inner edge of its last
+    /// annulus, `r_in`; `None` if no annulus is dense.
     pub fn dense_ring(&self) -> Option<(usize, f64)> {
         let dense = |k: usize| self.area_fraction(k) >= DENSE_AREA_FRACTION;
-        let reach = RING_EDGE_ANNULI.min(self.area.len());
-        let first = (0..reach).find(|&k| dense(k))?;
+        let first = (0..self.area.len()).find(|&k| dense(k))?;
         let last = (first..self.area.len())
             .take_while(|&k| dense(k))
             .last()

@@ -53,6 +53,8 @@ pub struct SpeciesRing {
     pub name: String,
     /// How many discs of it.
     pub count: usize,
+    /// Its own ring's inner front, um (the dense run of its own discs).
+    pub inner_front_um: Option<f64>,
     /// The fraction of them beyond `r_in` (in the ring).
     pub ring_share: Option<f64>,
     /// Its own discs' area between `r_in` and the outer edge, over that annulus.
@@ -186,7 +188,8 @@ pub fn measure_deposit(
     species: Option<(&[u8], &[String])>,
     options: &DepositOptions,
 ) -> DepositMeasures {
-    let morphology = analyse_with(positions, radii, options.centre, options.contact_factor);
+    let of = species.map(|(of, _)| of);
+    let morphology = analyse_with(positions, radii, of, options.centre, options.contact_factor);
     let order = hexatic_order(positions);
     let annuli = Annuli::of(positions, radii, options.centre);
     let order_profile = order_profile_of(positions, &order, &annuli, options.centre);
@@ -242,6 +245,7 @@ fn species_rings(
     (of, names): (&[u8], &[String]),
     r_in: Option<f64>,
 ) -> Vec<SpeciesRing> {
+    let fronts = crate::analysis::morphology::species_fronts(positions, radii, of, centre);
     names
         .iter()
         .enumerate()
@@ -256,6 +260,7 @@ fn species_rings(
             SpeciesRing {
                 name: name.clone(),
                 count,
+                inner_front_um: fronts.get(s).copied().flatten(),
                 ring_share: r_in
                     .filter(|_| count > 0)
                     .map(|r| beyond(r) as f64 / count as f64),

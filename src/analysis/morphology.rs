@@ -175,13 +175,16 @@ fn components(graph: &NeighbourLists) -> (Vec<u32>, u32) {
 /// Analyses the deposit of discs at `positions` with `radii`, around
 /// `centre`, at the run's contact rule [`CONTACT_FACTOR`].
 pub fn analyse(positions: &[DVec2], radii: &[f64], centre: DVec2) -> Morphology {
-    analyse_with(positions, radii, centre, CONTACT_FACTOR)
+    analyse_with(positions, radii, None, centre, CONTACT_FACTOR)
 }
 
-/// [`analyse`] with discs touching within `contact_factor (r_i + r_j)`.
+/// [`analyse`] with discs touching within `contact_factor (r_i + r_j)`,
+/// and, for several sizes, each disc's species (each species' own ring is
+/// found apart, [`ring_front_of_species`]).
 pub fn analyse_with(
     positions: &[DVec2],
     radii: &[f64],
+    species: Option<&[u8]>,
     centre: DVec2,
     contact_factor: f64,
 ) -> Morphology {
@@ -195,7 +198,10 @@ pub fn analyse_with(
         size[c as usize] += 1;
         branched[c as usize] |= degree[i] >= 3;
     }
-    let inner_front_um = ring_front(positions, radii, centre);
+    let inner_front_um = match species {
+        Some(of) => ring_front_of_species(positions, radii, of, centre),
+        None => ring_front(positions, radii, centre),
+    };
     let in_ring = |i: usize| inner_front_um.is_some_and(|r| (positions[i] - centre).length() >= r);
     let mut ring = vec![false; count as usize];
     for (i, &c) in component.iter().enumerate() {
@@ -235,6 +241,45 @@ pub fn analyse_with(
         snake_lengths,
         box_dimension,
     }
+}
+
+/// The ring of a deposit of several species: each species' own ring
+/// ([`ring_front`] of its discs alone, in annuli of its own diameter: the
+/// species of a drying drop ring apart, each where the film is as thick as
+/// its own diameter), and the deposit's ring from the innermost of them to
+/// the outer edge. `None` if no species has a ring.
+pub fn ring_front_of_species(
+    positions: &[DVec2],
+    radii: &[f64],
+    species: &[u8],
+    centre: DVec2,
+) -> Option<f64> {
+    species_fronts(positions, radii, species, centre)
+        .into_iter()
+        .flatten()
+        .reduce(f64::min)
+}
+
+/// Each species' own ring front (see [`ring_front_of_species`]), by index.
+pub fn species_fronts(
+    positions: &[DVec2],
+    radii: &[f64],
+    species: &[u8],
+    centre: DVec2,
+) -> Vec<Option<f64>> {
+    let count = species.iter().map(|&s| s as usize + 1).max().unwrap_or(0);
+    (0..count)
+        .map(|s| {
+            let (mine, mine_radii): (Vec<DVec2>, Vec<f64>) = positions
+                .iter()
+                .zip(radii)
+                .zip(species)
+                .filter(|(_, k)| **k as usize == s)
+                .map(|((p, r), _)| (*p, *r))
+                .unzip();
+            ring_front(&mine, &mine_radii, centre)
+        })
+        .collect()
 }
 
 /// The dense ring's inner front `r_in`, from the area fractions of the

@@ -286,7 +286,16 @@ impl<'a> RepeatRun<'a> {
             contact_factor: CONTACT_FACTOR,
             profile_bins: self.scene.outputs.profile_bins as usize,
         };
-        let deposit = measure_deposit(&final_positions, &radii, None, &options);
+        let names: Vec<String> = self
+            .scene
+            .particles
+            .kinds()
+            .into_iter()
+            .map(|k| k.name)
+            .collect();
+        let by_species =
+            (!final_species.is_empty()).then_some((final_species.as_slice(), names.as_slice()));
+        let deposit = measure_deposit(&final_positions, &radii, by_species, &options);
         let final_deposit = FinalDeposit {
             positions: &final_positions,
             radii: &radii,

@@ -53,9 +53,10 @@ pub fn report(a: &Analysed) -> String {
     for s in &m.species {
         let _ = writeln!(
             out,
-            "  species {} ({} discs): in the ring {}, its ring packing {}, its ring |psi6| {}",
+            "  species {} ({} discs): its own ring from {} um; in the ring {}, its ring packing {}, its ring |psi6| {}",
             s.name,
             s.count,
+            show(s.inner_front_um),
             show(s.ring_share),
             show(s.ring_packing_fraction),
             show(s.ring_hexatic_order)

@@ -91,7 +91,8 @@ fn numbers(a: &Analysed) -> serde_json::Value {
         },
         "front_width_um": m.front_width_um,
         "species": m.species.iter().map(|s| serde_json::json!({
-            "name": s.name, "count": s.count, "ring_share": s.ring_share,
+            "name": s.name, "count": s.count, "inner_front_um": s.inner_front_um,
+            "ring_share": s.ring_share,
             "ring_packing_fraction": s.ring_packing_fraction,
             "ring_hexatic_order": s.ring_hexatic_order,
         })).collect::<Vec<_>>(),
