@@ -106,14 +106,18 @@ impl Annuli {
         (((self.outer_um - r) / self.width_um).max(0.0) as usize).min(self.area.len() - 1)
     }
 
-    /// The dense ring: the outermost annulus whose area fraction is at
-    /// least [`DENSE_AREA_FRACTION`] (stragglers beyond the ring, a few
-    /// diameters out, leave the outermost annuli sparse), the unbroken run
-    /// of dense annuli inward from it, and the inner edge of its last
-    /// annulus, `r_in`; `None` if no annulus is dense.
+    /// The dense ring: the outermost annulus in the outer half of the
+    /// deposit whose area fraction is at least [`DENSE_AREA_FRACTION`]
+    /// (stragglers beyond the ring, a few diameters out, leave the outermost
+    /// annuli sparse; a dense cluster at the centre is no ring), the
+    /// unbroken run of dense annuli inward from it, and the inner edge of
+    /// its last annulus, `r_in`; `None` if no such annulus is dense.
     pub fn dense_ring(&self) -> Option<(usize, f64)> {
         let dense = |k: usize| self.area_fraction(k) >= DENSE_AREA_FRACTION;
-        let first = (0..self.area.len()).find(|&k| dense(k))?;
+        let outer_half = |k: usize| self.inner_edge(k) >= 0.5 * self.outer_um;
+        let first = (0..self.area.len())
+            .take_while(|&k| outer_half(k))
+            .find(|&k| dense(k))?;
         let last = (first..self.area.len())
             .take_while(|&k| dense(k))
             .last()
