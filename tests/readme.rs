@@ -80,7 +80,7 @@ fn sandbox() -> PathBuf {
     let dir = std::env::temp_dir().join(format!("deposit-readme-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(dir.join("home")).unwrap();
-    for input in ["scenes", "sweeps", "results", "tests"] {
+    for input in ["scenes", "sweeps", "results", "tests", "examples"] {
         std::os::unix::fs::symlink(root.join(input), dir.join(input)).unwrap();
     }
     dir
@@ -119,6 +119,25 @@ fn promised_run_files() -> Vec<String> {
         files.len() >= 10,
         "the table lists too few files: {files:?}"
     );
+    files
+}
+
+/// The files `deposit analyse --out` writes, from the README's step "Read
+/// the outputs" of its walk through an experiment's deposit.
+fn promised_analysis_files() -> Vec<String> {
+    let step = README
+        .split("**Read the outputs**")
+        .nth(1)
+        .expect("the README's analysis walk-through has its outputs step");
+    let step = step.split("\n\n").next().unwrap_or("");
+    let files: Vec<String> = step
+        .split('`')
+        .skip(1)
+        .step_by(2)
+        .filter(|w| [".csv", ".txt", ".json", ".png"].iter().any(|e| w.ends_with(e)))
+        .map(str::to_string)
+        .collect();
+    assert!(files.len() >= 8, "too few files in the outputs step: {files:?}");
     files
 }
 
@@ -186,6 +205,12 @@ fn every_command_of_the_readme_runs_and_keeps_its_promises() {
             ran += real as usize;
             let stdout = String::from_utf8_lossy(&out.stdout);
             let runs_a_scene = matches!(run.first().map(String::as_str), None | Some("run"));
+            let out_dir = run.iter().position(|a| a == "--out").and_then(|k| run.get(k + 1));
+            if let (true, Some("analyse"), Some(out)) = (real, run.first().map(String::as_str), out_dir) {
+                for file in promised_analysis_files() {
+                    assert!(cwd.join(out).join(&file).exists(), "`{line}`: the README promises {file}");
+                }
+            }
             if real && runs_a_scene {
                 let folder = stdout
                     .lines()
