@@ -134,10 +134,17 @@ fn promised_analysis_files() -> Vec<String> {
         .split('`')
         .skip(1)
         .step_by(2)
-        .filter(|w| [".csv", ".txt", ".json", ".png"].iter().any(|e| w.ends_with(e)))
+        .filter(|w| {
+            [".csv", ".txt", ".json", ".png"]
+                .iter()
+                .any(|e| w.ends_with(e))
+        })
         .map(str::to_string)
         .collect();
-    assert!(files.len() >= 8, "too few files in the outputs step: {files:?}");
+    assert!(
+        files.len() >= 8,
+        "too few files in the outputs step: {files:?}"
+    );
     files
 }
 
@@ -205,10 +212,18 @@ fn every_command_of_the_readme_runs_and_keeps_its_promises() {
             ran += real as usize;
             let stdout = String::from_utf8_lossy(&out.stdout);
             let runs_a_scene = matches!(run.first().map(String::as_str), None | Some("run"));
-            let out_dir = run.iter().position(|a| a == "--out").and_then(|k| run.get(k + 1));
-            if let (true, Some("analyse"), Some(out)) = (real, run.first().map(String::as_str), out_dir) {
+            let out_dir = run
+                .iter()
+                .position(|a| a == "--out")
+                .and_then(|k| run.get(k + 1));
+            if let (true, Some("analyse"), Some(out)) =
+                (real, run.first().map(String::as_str), out_dir)
+            {
                 for file in promised_analysis_files() {
-                    assert!(cwd.join(out).join(&file).exists(), "`{line}`: the README promises {file}");
+                    assert!(
+                        cwd.join(out).join(&file).exists(),
+                        "`{line}`: the README promises {file}"
+                    );
                 }
             }
             if real && runs_a_scene {

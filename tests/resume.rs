@@ -297,3 +297,99 @@ fn a_wall_time_limit_stops_with_exit_code_75_and_the_same_command_finishes() {
     );
     std::fs::remove_dir_all(&tmp).unwrap();
 }
+
+#[test]
+fn inconsistent_folders_are_refused_by_name() {
+    let tmp = scratch("consistent");
+    let scene = scene();
+    let left = run_until_stopped(&scene, &tmp.join("cut"), &stop_after(300));
+    let state = left.join("checkpoint/repeat-0.state");
+    let good = std::fs::read(&state).unwrap();
+    let resume = |dir: &Path| {
+        format!(
+            "{:#}",
+            resume_folder(dir, 1, &RunControl::default(), &|_| {}).unwrap_err()
+        )
+    };
+    // Regression: 7 of 14 single-bit flips resumed with different results.
+    let mut rng = 12345u64;
+    for flip in 0..14 {
+        rng = rng.wrapping_mul(6364136223846793005).wrapping_add(1);
+        let bit = (rng >> 20) as usize % (good.len() * 8);
+        let mut bad = good.clone();
+        bad[bit / 8] ^= 1 << (bit % 8);
+        std::fs::write(&state, &bad).unwrap();
+        let e = resume(&left);
+        assert!(
+            e.contains("repeat-0.state"),
+            "flip {flip} at bit {bit}: {e}"
+        );
+    }
+    std::fs::write(&state, &good).unwrap();
+    // Regression: an XYZ file shorter than its mark was padded with NUL bytes.
+    let xyz = left.join("trajectory-1.xyz");
+    let full = std::fs::read(&xyz).unwrap();
+    std::fs::write(&xyz, &full[..full.len() / 2]).unwrap();
+    let e = resume(&left);
+    assert!(
+        e.contains("trajectory-1.xyz") && e.contains("shorter"),
+        "{e}"
+    );
+    std::fs::write(&xyz, &full).unwrap();
+    // Another run's trajectory (another seed) in place of this one's.
+    let other = tmp.join("other");
+    let mut foreign = scene.clone();
+    foreign.seed += 1;
+    let foreign_left = run_until_stopped(&foreign, &other, &stop_after(300));
+    std::fs::copy(
+        foreign_left.join("trajectory-2.gsd"),
+        left.join("trajectory-2.gsd"),
+    )
+    .unwrap();
+    let e = resume(&left);
+    assert!(e.contains("trajectory-2.gsd"), "{e}");
+    std::fs::remove_dir_all(&tmp).unwrap();
+}
+
+#[test]
+fn finished_repeats_are_bound_to_their_repeat_and_trajectories() {
+    let tmp = scratch("done");
+    let scene = scene();
+    let left = run_until_stopped(&scene, &tmp.join("cut"), &stop_after(300));
+    // Repeat 0 taken to its end in the folder: its record is saved there.
+    let control = RunControl::default();
+    deposit::sim::run::run_repeat_in(&scene, 0, Some(&left), &control, &|_| {}).unwrap();
+    let done = left.join("checkpoint/repeat-0.done");
+    assert!(done.is_file());
+    let resume = |dir: &Path| {
+        format!(
+            "{:#}",
+            resume_folder(dir, 1, &RunControl::default(), &|_| {}).unwrap_err()
+        )
+    };
+    // Regression: repeat 0's record renamed repeat 2's counted repeat 0 twice.
+    let state_2 = left.join("checkpoint/repeat-2.state");
+    let saved_state = std::fs::read(&state_2).unwrap();
+    std::fs::remove_file(&state_2).unwrap();
+    std::fs::copy(&done, left.join("checkpoint/repeat-2.done")).unwrap();
+    let e = resume(&left);
+    assert!(
+        e.contains("repeat-2.done") && e.contains("holds repeat 0"),
+        "{e}"
+    );
+    std::fs::remove_file(left.join("checkpoint/repeat-2.done")).unwrap();
+    std::fs::write(&state_2, saved_state).unwrap();
+    // Regression: a finished repeat's deleted trajectory was silently missing.
+    let xyz = left.join("trajectory-0.xyz");
+    let saved = std::fs::read(&xyz).unwrap();
+    std::fs::remove_file(&xyz).unwrap();
+    let e = resume(&left);
+    assert!(
+        e.contains("trajectory-0.xyz") && e.contains("missing"),
+        "{e}"
+    );
+    std::fs::write(&xyz, saved).unwrap();
+    // Whole again, it resumes.
+    resume_folder(&left, 2, &RunControl::default(), &|_| {}).unwrap();
+    std::fs::remove_dir_all(&tmp).unwrap();
+}

@@ -31,13 +31,138 @@ use crate::model::components::{ColourState, ParticleId, Position};
 use crate::scene::{TrajectoryFormat, TrajectorySpec};
 
 /// How far the trajectory files of a repeat had been written (kept in a
-/// checkpoint, so that a resumed run continues the files exactly).
+/// checkpoint, so that a resumed run continues the files exactly), with
+/// checksums that tie the files to the run: a resume refuses a file that is
+/// shorter, altered, or another run's.
 #[derive(Serialize, Deserialize, Clone, Copy, Debug, Default, PartialEq)]
 pub struct TrajectoryMark {
     /// Bytes of `trajectory-<k>.xyz` (0 without one).
     pub xyz_bytes: u64,
+    /// xxh3 of those bytes.
+    pub xyz_hash: u64,
     /// Frames of `trajectory-<k>.gsd` (0 without one).
     pub gsd_frames: u64,
+    /// xxh3 of the GSD file's first frame's positions (single precision,
+    /// as stored), 0 before it is written.
+    pub gsd_first_frame_hash: u64,
+}
+
+/// A file that hashes every byte written to it.
+struct Hashed {
+    file: File,
+    hasher: xxhash_rust::xxh3::Xxh3,
+}
+
+impl Write for Hashed {
+    fn write(&mut self, bytes: &[u8]) -> std::io::Result<usize> {
+        let written = self.file.write(bytes)?;
+        self.hasher.update(&bytes[..written]);
+        Ok(written)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.file.flush()
+    }
+}
+
+/// xxh3 of the first `length` bytes of `path` (streamed; `None` if the file
+/// is shorter), and the hasher that has consumed them.
+fn prefix_hash(path: &Path, length: u64) -> std::io::Result<Option<xxhash_rust::xxh3::Xxh3>> {
+    use std::io::Read;
+    let mut file = File::open(path)?;
+    let mut hasher = xxhash_rust::xxh3::Xxh3::new();
+    let mut buffer = vec![0u8; 1 << 16];
+    let mut left = length;
+    while left > 0 {
+        let want = left.min(buffer.len() as u64) as usize;
+        let read = file.read(&mut buffer[..want])?;
+        if read == 0 {
+            return Ok(None);
+        }
+        hasher.update(&buffer[..read]);
+        left -= read as u64;
+    }
+    Ok(Some(hasher))
+}
+
+/// xxh3 of a GSD file's first frame's positions, as stored (f32).
+fn gsd_first_frame_hash(path: &Path) -> Result<u64> {
+    use hoomd_gsd::file_layer::{GsdFile, Mode};
+    let file = GsdFile::open(path, Mode::Read)
+        .map_err(|e| anyhow::anyhow!("cannot read {}: {e}", path.display()))?;
+    let positions = file
+        .iter_arrays::<f32, 3>(0, "particles/position")
+        .map_err(|e| anyhow::anyhow!("cannot read {}: {e}", path.display()))?;
+    let mut hasher = xxhash_rust::xxh3::Xxh3::new();
+    for p in positions {
+        for v in p {
+            hasher.update(&v.to_bits().to_le_bytes());
+        }
+    }
+    Ok(hasher.digest())
+}
+
+/// The same hash of positions about to be written (each as `f32`).
+fn positions_hash(positions: &[DVec2]) -> u64 {
+    let mut hasher = xxhash_rust::xxh3::Xxh3::new();
+    for p in positions {
+        for v in [p.x as f32, p.y as f32, 0.0f32] {
+            hasher.update(&v.to_bits().to_le_bytes());
+        }
+    }
+    hasher.digest()
+}
+
+/// Checks that the trajectory files of a finished repeat in `dir` are as
+/// it left them (`mark`, from its finished record): present, of the marked
+/// length and frames, with the marked checksums.
+pub fn verify_finished(
+    dir: &Path,
+    repeat: u32,
+    spec: &TrajectorySpec,
+    mark: &TrajectoryMark,
+) -> Result<()> {
+    if spec.formats.contains(&TrajectoryFormat::Xyz) {
+        let path = dir.join(format!("trajectory-{repeat}.xyz"));
+        let size = std::fs::metadata(&path)
+            .with_context(|| {
+                format!(
+                    "{} of the finished repeat {repeat} is missing",
+                    path.display()
+                )
+            })?
+            .len();
+        let hash = prefix_hash(&path, mark.xyz_bytes)
+            .with_context(|| format!("cannot read {}", path.display()))?
+            .map(|h| h.digest());
+        if size != mark.xyz_bytes || hash != Some(mark.xyz_hash) {
+            bail!(
+                "{} is not the trajectory its finished repeat wrote ({size} bytes, {} marked, or altered): restore it, or delete the stopped run",
+                path.display(),
+                mark.xyz_bytes
+            );
+        }
+    }
+    if spec.formats.contains(&TrajectoryFormat::Gsd) {
+        let path = dir.join(format!("trajectory-{repeat}.gsd"));
+        if !path.is_file() {
+            bail!(
+                "{} of the finished repeat {repeat} is missing",
+                path.display()
+            );
+        }
+        let frames = hoomd_gsd::file_layer::GsdFile::open(&path, hoomd_gsd::file_layer::Mode::Read)
+            .map_err(|e| anyhow::anyhow!("cannot read {}: {e}", path.display()))?
+            .n_frames();
+        if frames != mark.gsd_frames || gsd_first_frame_hash(&path)? != mark.gsd_first_frame_hash {
+            bail!(
+                "{} is not the trajectory its finished repeat wrote ({frames} frames, {} marked, or another run's): restore it, or delete the stopped run",
+                path.display(),
+                mark.gsd_frames
+            );
+        }
+    }
+    Ok(())
 }
 
 /// The discs' radii of a trajectory, um.
@@ -62,7 +187,9 @@ impl DiscRadii {
 
 /// Open trajectory files of one repeat.
 pub struct TrajectoryWriter {
-    xyz: Option<BufWriter<File>>,
+    xyz: Option<BufWriter<Hashed>>,
+    /// The hash of the GSD file's first frame (0 before it is written).
+    gsd_first_frame_hash: u64,
     gsd: Option<HoomdGsdFile>,
     /// The files' paths, for the messages.
     xyz_path: PathBuf,
@@ -126,7 +253,10 @@ impl TrajectoryWriter {
             let path = dir.join(format!("trajectory-{repeat}.xyz"));
             let file =
                 File::create(&path).with_context(|| format!("cannot create {}", path.display()))?;
-            writer.xyz = Some(BufWriter::new(file));
+            writer.xyz = Some(BufWriter::new(Hashed {
+                file,
+                hasher: xxhash_rust::xxh3::Xxh3::new(),
+            }));
         }
         if spec.formats.contains(&TrajectoryFormat::Gsd) {
             let path = dir.join(format!("trajectory-{repeat}.gsd"));
@@ -153,6 +283,18 @@ impl TrajectoryWriter {
             Self::create_none(dir, repeat, spec, contact_radius_um, radii, total_ticks);
         if spec.formats.contains(&TrajectoryFormat::Xyz) {
             let path = dir.join(format!("trajectory-{repeat}.xyz"));
+            // The file must hold at least the marked bytes, and they must be
+            // the ones this repeat wrote (not shorter, not another run's).
+            let hasher = prefix_hash(&path, mark.xyz_bytes)
+                .with_context(|| format!("cannot reopen {}", path.display()))?
+                .filter(|h| h.digest() == mark.xyz_hash)
+                .with_context(|| {
+                    format!(
+                        "{} is not the trajectory this checkpoint marked: shorter than its {} bytes, altered, or another run's; restore it, or delete the stopped run",
+                        path.display(),
+                        mark.xyz_bytes
+                    )
+                })?;
             let reopen = || -> std::io::Result<File> {
                 let mut file = File::options().write(true).open(&path)?;
                 file.set_len(mark.xyz_bytes)?;
@@ -160,7 +302,7 @@ impl TrajectoryWriter {
                 Ok(file)
             };
             let file = reopen().with_context(|| format!("cannot reopen {}", path.display()))?;
-            writer.xyz = Some(BufWriter::new(file));
+            writer.xyz = Some(BufWriter::new(Hashed { file, hasher }));
         }
         if spec.formats.contains(&TrajectoryFormat::Gsd) {
             let path = dir.join(format!("trajectory-{repeat}.gsd"));
@@ -178,6 +320,13 @@ impl TrajectoryWriter {
                     mark.gsd_frames
                 );
             }
+            if mark.gsd_frames > 0 && gsd_first_frame_hash(&path)? != mark.gsd_first_frame_hash {
+                bail!(
+                    "{} is not the trajectory this checkpoint marked (its first frame differs: another run's); restore it, or delete the stopped run",
+                    path.display()
+                );
+            }
+            writer.gsd_first_frame_hash = mark.gsd_first_frame_hash;
             writer.gsd = Some(HoomdGsdFile::open(&path).map_err(|e| cannot(&e))?);
             writer.gsd_frames = mark.gsd_frames;
             writer.gsd_frames_present = present;
@@ -196,6 +345,7 @@ impl TrajectoryWriter {
     ) -> Self {
         Self {
             xyz: None,
+            gsd_first_frame_hash: 0,
             gsd: None,
             xyz_path: dir.join(format!("trajectory-{repeat}.xyz")),
             gsd_path: dir.join(format!("trajectory-{repeat}.gsd")),
@@ -212,17 +362,19 @@ impl TrajectoryWriter {
     /// Writes everything buffered to disk and says how far the files go.
     pub fn mark(&mut self) -> Result<TrajectoryMark> {
         let mut mark = TrajectoryMark {
-            xyz_bytes: 0,
             gsd_frames: self.gsd_frames,
+            gsd_first_frame_hash: self.gsd_first_frame_hash,
+            ..TrajectoryMark::default()
         };
         if let Some(out) = &mut self.xyz {
             let mut sync = || -> std::io::Result<u64> {
                 out.flush()?;
-                out.get_ref().sync_data()?;
-                out.get_mut().stream_position()
+                out.get_ref().file.sync_data()?;
+                out.get_mut().file.stream_position()
             };
             mark.xyz_bytes =
                 sync().with_context(|| format!("cannot write {}", self.xyz_path.display()))?;
+            mark.xyz_hash = out.get_ref().hasher.digest();
         }
         if let Some(gsd) = &mut self.gsd {
             gsd.sync_all()
@@ -283,6 +435,9 @@ impl TrajectoryWriter {
             write().with_context(|| format!("cannot write {}", self.xyz_path.display()))?;
         }
         self.gsd_frames += 1;
+        if self.gsd_frames == 1 && self.gsd.is_some() {
+            self.gsd_first_frame_hash = positions_hash(positions);
+        }
         if let Some(gsd) = self
             .gsd
             .as_mut()
@@ -329,16 +484,9 @@ impl TrajectoryWriter {
         Ok(())
     }
 
-    /// Flushes and closes the files.
-    pub fn finish(self) -> Result<()> {
-        if let Some(mut out) = self.xyz {
-            out.flush()
-                .with_context(|| format!("cannot write {}", self.xyz_path.display()))?;
-        }
-        if let Some(mut gsd) = self.gsd {
-            gsd.sync_all()
-                .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", self.gsd_path.display()))?;
-        }
-        Ok(())
+    /// Flushes and closes the files; says how far they go (the finished
+    /// repeat's record keeps it, and a resume checks the files against it).
+    pub fn finish(mut self) -> Result<TrajectoryMark> {
+        self.mark()
     }
 }

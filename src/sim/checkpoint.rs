@@ -253,8 +253,17 @@ pub(crate) fn done_path(dir: &Path, repeat: u32) -> PathBuf {
     checkpoint_dir(dir).join(format!("repeat-{repeat}.done"))
 }
 
+/// A finished repeat's record: its outputs, and how far its trajectory
+/// files go (a resume checks the files against it).
+#[derive(Serialize, Deserialize)]
+pub(crate) struct DoneRecord {
+    pub output: RepeatOutput,
+    pub trajectory: TrajectoryMark,
+}
+
 /// Writes `value` to `path` atomically: a temporary file beside it, synced,
-/// then renamed over it.
+/// then renamed over it. The header holds the magic line, the format, the
+/// scene's fingerprint and the xxh3 checksum of the body.
 pub(crate) fn save<T: Serialize>(path: &Path, scene: &Scene, value: &T) -> Result<()> {
     let body = postcard::to_stdvec(value).context("cannot encode the checkpoint")?;
     let temporary = path.with_extension("tmp");
@@ -263,6 +272,7 @@ pub(crate) fn save<T: Serialize>(path: &Path, scene: &Scene, value: &T) -> Resul
         file.write_all(MAGIC)?;
         file.write_all(&FORMAT.to_le_bytes())?;
         file.write_all(&fingerprint(scene).to_le_bytes())?;
+        file.write_all(&xxhash_rust::xxh3::xxh3_64(&body).to_le_bytes())?;
         file.write_all(&body)?;
         file.sync_all()?;
         fs::rename(&temporary, path)
@@ -270,10 +280,69 @@ pub(crate) fn save<T: Serialize>(path: &Path, scene: &Scene, value: &T) -> Resul
     write().with_context(|| format!("cannot write the checkpoint {}", path.display()))
 }
 
+/// The largest checkpoint file of `scene` read: its particle rows, the
+/// samples and pictures' configurations, with room to spare; a file
+/// beyond it is no checkpoint of this scene.
+fn max_checkpoint_bytes(scene: &Scene) -> u64 {
+    let n = scene.particles.total_count() as u64;
+    let configurations = 8
+        + scene.outputs.profile_times.len() as u64
+        + scene.outputs.animation_frames.unwrap_or(0) as u64;
+    let front = (scene.outputs.front_samples as u64 + 1) * (1 << 17);
+    (n * 64 * configurations + front).saturating_add(1 << 26)
+}
+
+/// The bytes of a checkpoint file: a regular file (not a device, pipe or
+/// link to one) of at most the scene's bound.
+fn read_checkpoint_file(path: &Path, scene: &Scene) -> Result<Vec<u8>> {
+    use std::io::Read;
+    let meta = fs::metadata(path).with_context(|| format!("cannot read {}", path.display()))?;
+    if !meta.is_file() {
+        bail!(
+            "{} is not a regular file (a device, pipe or link to one): not a checkpoint",
+            path.display()
+        );
+    }
+    let cap = max_checkpoint_bytes(scene);
+    if meta.len() > cap {
+        bail!(
+            "{} is {} bytes, more than a checkpoint of this scene can be ({cap}): not a checkpoint of it",
+            path.display(),
+            meta.len()
+        );
+    }
+    let mut bytes = Vec::with_capacity(meta.len() as usize);
+    fs::File::open(path)
+        .and_then(|f| f.take(cap + 1).read_to_end(&mut bytes))
+        .with_context(|| format!("cannot read {}", path.display()))?;
+    Ok(bytes)
+}
+
+/// The finished repeat `repeat` recorded in `dir`, checked to be that
+/// repeat (not another one's file renamed) and its trajectory files to be
+/// as it left them.
+pub(crate) fn load_done(dir: &Path, scene: &Scene, repeat: u32) -> Result<RepeatOutput> {
+    let path = done_path(dir, repeat);
+    let record: DoneRecord = load(&path, scene)?;
+    let seed = crate::scene::repeat_seed(scene.seed, repeat);
+    if record.output.repeat != repeat || record.output.seed != seed {
+        bail!(
+            "{} holds repeat {} (seed {}), not repeat {repeat} (seed {seed}): a file copied or renamed; delete it to run the repeat again",
+            path.display(),
+            record.output.repeat,
+            record.output.seed
+        );
+    }
+    if let Some(spec) = &scene.outputs.trajectory {
+        crate::io::trajectory::verify_finished(dir, repeat, spec, &record.trajectory)?;
+    }
+    Ok(record.output)
+}
+
 /// Reads a file written by [`save`] for `scene`.
 pub(crate) fn load<T: DeserializeOwned>(path: &Path, scene: &Scene) -> Result<T> {
-    let bytes = fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let header = MAGIC.len() + 4 + 8;
+    let bytes = read_checkpoint_file(path, scene)?;
+    let header = MAGIC.len() + 4 + 8 + 8;
     if bytes.len() < header || !bytes.starts_with(MAGIC) {
         bail!("{} is not a deposit checkpoint", path.display());
     }
@@ -284,7 +353,14 @@ pub(crate) fn load<T: DeserializeOwned>(path: &Path, scene: &Scene) -> Result<T>
             path.display()
         );
     }
-    let print = u64::from_le_bytes(bytes[MAGIC.len() + 4..header].try_into().unwrap());
+    let print = u64::from_le_bytes(bytes[MAGIC.len() + 4..MAGIC.len() + 12].try_into().unwrap());
+    let checksum = u64::from_le_bytes(bytes[MAGIC.len() + 12..header].try_into().unwrap());
+    if xxhash_rust::xxh3::xxh3_64(&bytes[header..]) != checksum {
+        bail!(
+            "{} is damaged: its checksum does not match its contents (a bit flipped, or the file was cut or edited)",
+            path.display()
+        );
+    }
     if print != fingerprint(scene) {
         bail!(
             "{} was made with another scene or another version of deposit; it cannot be resumed with this one",
@@ -295,9 +371,19 @@ pub(crate) fn load<T: DeserializeOwned>(path: &Path, scene: &Scene) -> Result<T>
         .with_context(|| format!("{} is damaged (cannot decode it)", path.display()))
 }
 
-/// Saves a finished repeat, and removes its state file.
-pub(crate) fn save_done(dir: &Path, scene: &Scene, output: &RepeatOutput) -> Result<()> {
-    save(&done_path(dir, output.repeat), scene, output)?;
+/// Saves a finished repeat with its trajectory's final mark, and removes
+/// its state file.
+pub(crate) fn save_done(
+    dir: &Path,
+    scene: &Scene,
+    output: &RepeatOutput,
+    trajectory: TrajectoryMark,
+) -> Result<()> {
+    let record = DoneRecord {
+        output: output.clone(),
+        trajectory,
+    };
+    save(&done_path(dir, output.repeat), scene, &record)?;
     let state = state_path(dir, output.repeat);
     if state.exists() {
         fs::remove_file(&state).with_context(|| format!("cannot remove {}", state.display()))?;

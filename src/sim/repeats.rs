@@ -60,11 +60,10 @@ fn run_repeats(
         let Some(dir) = folder else {
             return run_repeat_in(scene, k, None, control, progress);
         };
-        let done = checkpoint::done_path(dir, k);
-        if done.exists() {
+        if checkpoint::done_path(dir, k).exists() {
             progress(total_ticks);
-            return Ok(RepeatResult::Finished(Box::new(checkpoint::load(
-                &done, scene,
+            return Ok(RepeatResult::Finished(Box::new(checkpoint::load_done(
+                dir, scene, k,
             )?)));
         }
         let started = checkpoint::state_path(dir, k).exists();

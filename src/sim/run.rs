@@ -251,11 +251,13 @@ impl<'a> RepeatRun<'a> {
         Ok(Stepped::Finished(ticks_stepped))
     }
 
-    /// Closes the trajectory and measures the final configuration.
-    fn finish(mut self, ticks_stepped: u64) -> anyhow::Result<RepeatOutput> {
-        if let Some(writer) = self.trajectory {
-            writer.finish()?;
-        }
+    /// Closes the trajectory and measures the final configuration; the
+    /// trajectory's final mark goes with it.
+    fn finish(mut self, ticks_stepped: u64) -> anyhow::Result<(RepeatOutput, TrajectoryMark)> {
+        let mark = match self.trajectory.take() {
+            Some(writer) => writer.finish()?,
+            None => TrajectoryMark::default(),
+        };
         let counters = *self.sim.resource::<NumericsCounters>();
         let (particles, world) = self.sim.particles_and_world();
         let droplet = self.derived.droplet;
@@ -308,28 +310,31 @@ impl<'a> RepeatRun<'a> {
             &final_profile,
             &self.observer.front,
         );
-        Ok(RepeatOutput {
-            repeat: self.repeat,
-            seed: self.seed,
-            profiles: self.observer.profiles,
-            final_profile,
-            snapshots: self.observer.snapshots,
-            animation: self.observer.animation,
-            front: self.observer.front,
-            angular_front: self.observer.angular_front,
-            final_positions,
-            final_states,
-            final_order: deposit.order,
-            counters,
-            ticks_stepped,
-            total_ticks: self.derived.total_ticks,
-            observables,
-            morphology: deposit.morphology,
-            order_profile: deposit.order_profile,
-            wall_s: 0.0,
-            final_species,
-            species,
-        })
+        Ok((
+            RepeatOutput {
+                repeat: self.repeat,
+                seed: self.seed,
+                profiles: self.observer.profiles,
+                final_profile,
+                snapshots: self.observer.snapshots,
+                animation: self.observer.animation,
+                front: self.observer.front,
+                angular_front: self.observer.angular_front,
+                final_positions,
+                final_states,
+                final_order: deposit.order,
+                counters,
+                ticks_stepped,
+                total_ticks: self.derived.total_ticks,
+                observables,
+                morphology: deposit.morphology,
+                order_profile: deposit.order_profile,
+                wall_s: 0.0,
+                final_species,
+                species,
+            },
+            mark,
+        ))
     }
 }
 
@@ -371,10 +376,10 @@ pub fn run_repeat_in(
     let Stepped::Finished(ticks_stepped) = run.step_all(control, progress)? else {
         return Ok(RepeatResult::Stopped);
     };
-    let mut output = run.finish(ticks_stepped)?;
+    let (mut output, mark) = run.finish(ticks_stepped)?;
     output.wall_s = earlier_wall_s + started.elapsed().as_secs_f64();
     if let Some(dir) = folder {
-        checkpoint::save_done(dir, scene, &output)
+        checkpoint::save_done(dir, scene, &output, mark)
             .with_context(|| format!("saving the finished repeat {repeat}"))?;
     }
     Ok(RepeatResult::Finished(Box::new(output)))
