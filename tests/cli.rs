@@ -357,3 +357,63 @@ fn print_scene_loads_back_to_the_same_scene_and_observables_lists_every_key() {
     }
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+#[test]
+fn force_replaces_only_folders_of_deposits_own_files_and_never_a_home_ancestor() {
+    let quick = [
+        "--repeats",
+        "1",
+        "--set",
+        "droplet.drying_time_s=0.01",
+        "--set",
+        "time_step_s=1e-3",
+        "--force",
+    ];
+    let dir = sandbox("force-own");
+    // An earlier run folder with a user's file in it.
+    let earlier = dir.join("earlier");
+    let mut args = vec!["run", "--out", earlier.to_str().unwrap()];
+    args.extend(quick);
+    assert!(deposit_in(&dir, &args).status.success());
+    std::fs::create_dir_all(earlier.join("data")).unwrap();
+    std::fs::write(earlier.join("data/raw.dat"), "mine").unwrap();
+    std::fs::write(earlier.join("notes.txt"), "mine").unwrap();
+    // Regression: scene.ron and summary.json sufficed, and data/ was deleted.
+    let out = deposit_in(&dir, &args);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success(),
+        "replaced a folder holding the user's files"
+    );
+    assert!(
+        stderr.contains("data") && stderr.contains("notes.txt"),
+        "{stderr}"
+    );
+    assert_eq!(
+        std::fs::read_to_string(earlier.join("data/raw.dat")).unwrap(),
+        "mine"
+    );
+    // Regression: an ancestor of $HOME holding scene.ron and summary.json
+    // was replaced, and the home directory with it.
+    let home = dir.join("users/me");
+    std::fs::create_dir_all(&home).unwrap();
+    let ancestor = dir.join("users");
+    std::fs::write(ancestor.join("scene.ron"), "x").unwrap();
+    std::fs::write(ancestor.join("summary.json"), "{}").unwrap();
+    let mut args = vec!["run", "--out", ancestor.to_str().unwrap()];
+    args.extend(quick);
+    let out = Command::new(env!("CARGO_BIN_EXE_deposit"))
+        .args(&args)
+        .current_dir(&dir)
+        .env("HOME", &home)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("ancestor of your home directory"),
+        "{stderr}"
+    );
+    assert!(home.is_dir());
+    std::fs::remove_dir_all(dir).unwrap();
+}

@@ -201,6 +201,15 @@ fn bad_flux_tables_name_the_point_and_what_is_valid() {
         assert_mentions(&e, &["droplet.evaporation"]);
         assert_mentions(&e, parts);
     }
+    // Regression: unknown fields inside Profile(...) were taken silently.
+    for extra in [
+        "flux: [(0.0, 1.0), (1.0, 2.0)], scale: 2.0",
+        "flx: [(0.0, 1.0), (1.0, 2.0)]",
+    ] {
+        let e = error_for(at, &format!("{at} evaporation: Profile({extra}),"));
+        assert_mentions(&e, &["bad.ron:6:", "droplet.evaporation"]);
+        assert!(e.contains("scale") || e.contains("flx"), "{e}");
+    }
     let e = error_for(at, &format!("{at} evaporation: Masked,"));
     assert_mentions(&e, &["bad.ron:6:", "Profile(flux: [(rt, relative_flux)"]);
 }
@@ -353,6 +362,19 @@ fn bad_species_are_refused_by_field_line_and_species() {
         (
             species(&format!(r#"{small}, (name: "huge", count: 30, radius_um: 3.0)"#)),
             vec!["particles.species", "more than 10 times"],
+        ),
+        // Regression: a species' own diffusivity was unbounded (1e300 ran
+        // with steps of 1e148 um; 1e308 panicked).
+        (
+            species(&format!(
+                r#"{small}, (name: "large", count: 30, radius_um: 0.5, diffusivity_um2_per_s: 1e300)"#
+            )),
+            vec!["particles.species", "species 1 (large)", "longer than the droplet's radius"],
+        ),
+        // Regression: a species named `all` collided with profile.csv's rows.
+        (
+            species(&format!(r#"{small}, (name: "all", count: 30, radius_um: 0.5)"#)),
+            vec!["species 2", "taken by the outputs"],
         ),
         (
             species(

@@ -68,7 +68,102 @@ impl FolderKind {
     pub fn is_earlier_output(self, dir: &Path) -> bool {
         self.signature().iter().all(|f| dir.join(f).is_file())
     }
+
+    /// Whether `name` (an entry of a folder of this kind; `is_dir` when a
+    /// folder) is one that `deposit` writes there.
+    fn writes(self, name: &str, is_dir: bool) -> bool {
+        let numbered = |prefix: &str, suffix: &str| {
+            name.strip_prefix(prefix)
+                .and_then(|rest| rest.strip_suffix(suffix))
+                .is_some_and(|k| !k.is_empty() && k.bytes().all(|b| b.is_ascii_digit()))
+        };
+        match (self, is_dir) {
+            (Self::Run, false) => {
+                RUN_FILES.contains(&name)
+                    || numbered("particles-", ".csv")
+                    || numbered("trajectory-", ".xyz")
+                    || numbered("trajectory-", ".gsd")
+            }
+            (Self::Run, true) => name == CHECKPOINT_DIR,
+            (Self::Convergence, false) => ["convergence.csv", "convergence.png"].contains(&name),
+            (Self::Analysis, false) => ANALYSIS_FILES.contains(&name),
+            (Self::Sweep, false) => {
+                ["sweep.ron", "base.ron", "sweep.csv", "sweep.png"].contains(&name)
+            }
+            // A point's folder, or a point's run in progress beside it.
+            (Self::Sweep, true) => {
+                let point = |n: &str| {
+                    n.strip_prefix('p').is_some_and(|r| {
+                        r.split('-')
+                            .next()
+                            .is_some_and(|k| !k.is_empty() && k.bytes().all(|b| b.is_ascii_digit()))
+                    })
+                };
+                point(name)
+                    || name
+                        .strip_prefix('.')
+                        .is_some_and(|n| point(n) && n.contains(".partial-"))
+            }
+            _ => false,
+        }
+    }
+
+    /// The entries of `dir` that `deposit` does not write in a folder of this
+    /// kind (a sweep's point folders are checked as run folders).
+    pub fn unknown_entries(self, dir: &Path) -> Vec<String> {
+        let Ok(entries) = fs::read_dir(dir) else {
+            return vec!["(the folder cannot be listed)".into()];
+        };
+        let mut unknown = Vec::new();
+        for entry in entries.flatten() {
+            let name = entry.file_name().to_string_lossy().into_owned();
+            let is_dir = entry.file_type().is_ok_and(|t| t.is_dir());
+            if !self.writes(&name, is_dir) {
+                unknown.push(crate::scene::text::sanitize(&name, 60));
+            } else if self == Self::Sweep && is_dir && !name.starts_with('.') {
+                let inner = Self::Run.unknown_entries(&entry.path());
+                unknown.extend(inner.into_iter().map(|n| format!("{name}/{n}")));
+            }
+        }
+        unknown.sort();
+        unknown
+    }
 }
+
+/// The files of a run folder (besides the numbered particle and trajectory files).
+const RUN_FILES: [&str; 16] = [
+    "scene.ron",
+    "summary.json",
+    "profile.csv",
+    "front.csv",
+    "front_angular.csv",
+    "morphology.csv",
+    "order_profile.csv",
+    "final.png",
+    "final.svg",
+    "profile.png",
+    "evolution.png",
+    "front.png",
+    "morphology.png",
+    "order_map.png",
+    "order_profile.png",
+    "species_profile.png",
+];
+
+/// The files of an analysis folder.
+const ANALYSIS_FILES: [&str; 11] = [
+    "analysis.txt",
+    "analysis.json",
+    "morphology.csv",
+    "order_profile.csv",
+    "profile.csv",
+    "particles.csv",
+    "front_angular.csv",
+    "morphology.png",
+    "order_map.png",
+    "order_profile.png",
+    "profile.png",
+];
 
 /// An output folder being written.
 #[derive(Debug)]
@@ -124,8 +219,9 @@ fn resolve(target: &Path) -> Result<PathBuf> {
     Ok(parent.join(absolute.file_name().expect("a normal last component")))
 }
 
-/// Refuses `/`, the home directory, and the working directory and its
-/// ancestors: no output may ever land on (or replace) one of these.
+/// Refuses `/`, the home directory and its ancestors, and the working
+/// directory and its ancestors: no output may ever land on (or replace) one
+/// of these.
 fn refuse_protected(canonical: &Path, shown: &Path) -> Result<()> {
     let cwd = std::env::current_dir()
         .ok()
@@ -135,6 +231,8 @@ fn refuse_protected(canonical: &Path, shown: &Path) -> Result<()> {
         Some("the root directory")
     } else if home.as_deref() == Some(canonical) {
         Some("your home directory")
+    } else if home.as_deref().is_some_and(|h| h.starts_with(canonical)) {
+        Some("an ancestor of your home directory")
     } else if cwd.as_deref() == Some(canonical) {
         Some("the working directory")
     } else if cwd.as_deref().is_some_and(|c| c.starts_with(canonical)) {
@@ -194,6 +292,21 @@ fn check_target(target: &Path, shown: &Path, force: bool, kind: FolderKind) -> R
             shown.display(),
             kind.describe(),
             kind.signature().join(" and ")
+        );
+    }
+    let unknown = kind.unknown_entries(target);
+    if !unknown.is_empty() {
+        let shown_names: Vec<&str> = unknown.iter().take(10).map(String::as_str).collect();
+        bail!(
+            "output folder {} is an earlier {} of deposit, but also holds what deposit does not write there: {}{}; --force replaces only deposit's own outputs, so nothing was touched: move those away, or choose another --out",
+            shown.display(),
+            kind.describe(),
+            shown_names.join(", "),
+            if unknown.len() > 10 {
+                format!(" and {} more", unknown.len() - 10)
+            } else {
+                String::new()
+            }
         );
     }
     Ok(true)

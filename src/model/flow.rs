@@ -175,7 +175,13 @@ struct FluxShape {
 }
 
 impl FluxShape {
+    /// The shape of `table`, divided by its largest flux first: only the
+    /// shape matters, and a table at 1e308 or 5e-324 would otherwise
+    /// overflow or vanish in the integrals (dividing by 1 changes nothing).
     fn new(table: &[(f64, f64)]) -> Self {
+        let largest = table.iter().map(|p| p.1).fold(0.0, f64::max);
+        let table: Vec<(f64, f64)> = table.iter().map(|&(rt, j)| (rt, j / largest)).collect();
+        let table = table.as_slice();
         let mut points = Vec::with_capacity(table.len() + 2);
         if table[0].0 > 0.0 {
             points.push((0.0, table[0].1));
@@ -287,6 +293,23 @@ mod tests {
     }
 
     #[test]
+    fn only_the_shape_of_a_table_matters_at_any_scale() {
+        // Regression: a table at 1e308 printed NaN, and one at 5e-324 gave
+        // no flow at all. Scaled by powers of two, the tables are the same
+        // bit for bit after normalisation.
+        let base = FlowTable::new(&[(0.0, 1.0), (0.5, 3.0), (1.0, 2.0)]);
+        let huge = 2f64.powi(1000);
+        let scaled = FlowTable::new(&[(0.0, huge), (0.5, 3.0 * huge), (1.0, 2.0 * huge)]);
+        assert_eq!(base.shape, scaled.shape);
+        let flat = FlowTable::new(&[(0.0, 1.0), (1.0, 1.0)]);
+        let tiny = FlowTable::new(&[(0.0, 5e-324), (1.0, 5e-324)]);
+        let near_max = FlowTable::new(&[(0.0, 1e308), (1.0, 1e308)]);
+        assert_eq!(flat.shape, tiny.shape);
+        assert_eq!(flat.shape, near_max.shape);
+        assert!(flat.shape.iter().all(|g| g.is_finite() && *g > 0.0));
+    }
+
+    #[test]
     fn a_constant_flux_is_the_uniform_flow() {
         let table = FlowTable::new(&[(0.1, 7.0), (0.9, 7.0)]);
         for k in 0..=1000 {
@@ -353,14 +376,15 @@ mod tests {
 
     #[test]
     fn the_integrals_of_a_linear_flux_are_exact() {
-        // j = 1 + u: H(x) = x^2 / 2 + x^3 / 3, I = 5 / 6.
+        // j = 1 + u, divided by its largest value 2: H(x) = (x^2 / 2 +
+        // x^3 / 3) / 2, I = 5 / 12.
         let shape = FluxShape::new(&[(0.0, 1.0), (1.0, 2.0)]);
-        assert!((shape.total - 5.0 / 6.0).abs() < 1e-15);
+        assert!((shape.total - 5.0 / 12.0).abs() < 1e-15);
         for &x in &[0.0_f64, 0.25, 0.5, 0.9] {
-            let head = x * x / 2.0 + x.powi(3) / 3.0;
+            let head = (x * x / 2.0 + x.powi(3) / 3.0) / 2.0;
             assert!((shape.head_integral(x) - head).abs() < 1e-15, "H({x})");
             assert!(
-                (shape.tail_integral(x) - (5.0 / 6.0 - head)).abs() < 1e-15,
+                (shape.tail_integral(x) - (5.0 / 12.0 - head)).abs() < 1e-15,
                 "T({x})"
             );
         }

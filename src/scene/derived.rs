@@ -45,6 +45,26 @@ fn mixed_capacity(scene: &Scene, theta0: f64) -> u64 {
     (RSA_JAMMING_FRACTION * disc * disc / mean_square).floor() as u64
 }
 
+/// Each kind of particle's diffusion step, um, in the scene's order (0 when
+/// diffusion is off): `sqrt(m D_i dt)` with each species' own diffusivity,
+/// or by Stokes-Einstein from the scene's, `D_i = D r_1 / r_i`.
+pub fn diffusion_steps_um(scene: &Scene) -> Vec<f64> {
+    let kinds = scene.particles.kinds();
+    let r1 = kinds.first().map_or(1.0, |k| k.radius_um);
+    kinds
+        .iter()
+        .map(|k| match (&scene.diffusion, scene.effects.diffusion) {
+            (Some(d), true) => {
+                let diffusivity = k
+                    .diffusivity_um2_per_s
+                    .unwrap_or(d.diffusivity_um2_per_s * r1 / k.radius_um);
+                (d.step.msd_factor() * diffusivity * scene.time_step_s).sqrt()
+            }
+            _ => 0.0,
+        })
+        .collect()
+}
+
 /// Derives the resources' numbers from a validated scene.
 pub fn derive(scene: &Scene) -> Derived {
     let theta0 = scene.droplet.contact_angle_deg.to_radians();

@@ -84,6 +84,7 @@ impl Default for Materials {
 /// The evaporation flux over the drop's surface, which sets the capillary
 /// flow (MODEL.md "The evaporation profile").
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub enum Evaporation {
     /// Deegan's diffusion-limited flux, `J ~ (1 - rt^2)^(-1/2)` (the paper's).
     #[default]

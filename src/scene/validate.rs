@@ -296,6 +296,14 @@ fn species(c: &Checker, p: &ParticleSpec) -> Checked {
                 format!("{at}: the name is used twice; names must differ"),
             );
         }
+        if s.name == "all" || s.name == "particles" {
+            return c.fail(
+                FIELD,
+                format!(
+                    "{at}: the name is taken by the outputs (profile.csv's `all` rows are every particle's; `particles` is one size's): choose another"
+                ),
+            );
+        }
         if s.count == 0 {
             return c.fail(
                 FIELD,
@@ -389,7 +397,24 @@ fn diffusion(c: &Checker, scene: &Scene) -> Checked {
     };
     let field = "diffusion.diffusivity_um2_per_s";
     c.positive(field, spec.diffusivity_um2_per_s, "um^2/s")?;
-    // One step must stay a step: no longer than the droplet.
+    // One step must stay a step: no longer than the droplet; for every
+    // species too (regression: a species' own 1e300 um^2/s passed).
+    let steps = super::derived::diffusion_steps_um(scene);
+    let kinds = scene.particles.kinds();
+    for (k, (kind, step)) in kinds.iter().zip(&steps).enumerate() {
+        if kinds.len() > 1 && !(step.is_finite() && *step <= scene.droplet.contact_radius_um) {
+            return c.fail(
+                "particles.species",
+                format!(
+                    "species {k} ({}): its diffusivity {} um^2/s gives a diffusion step sqrt({} D dt) = {} um, longer than the droplet's radius; lower its diffusivity_um2_per_s or time_step_s",
+                    super::text::sanitize(&kind.name, 40),
+                    show_number((step * step) / (spec.step.msd_factor() * scene.time_step_s)),
+                    spec.step.msd_factor(),
+                    show_number(*step)
+                ),
+            );
+        }
+    }
     let step = (spec.step.msd_factor() * spec.diffusivity_um2_per_s * scene.time_step_s).sqrt();
     if step.is_finite() && step <= scene.droplet.contact_radius_um {
         return Ok(());

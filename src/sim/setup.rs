@@ -106,20 +106,10 @@ pub(crate) fn species_table(scene: &Scene, derived: &Derived) -> Option<SpeciesT
         return None;
     }
     let kinds = scene.particles.kinds();
-    let r1 = kinds[0].radius_um;
-    let step = |k: &crate::scene::Kind| match (&scene.diffusion, scene.effects.diffusion) {
-        (Some(d), true) => {
-            let diffusivity = k
-                .diffusivity_um2_per_s
-                .unwrap_or(d.diffusivity_um2_per_s * r1 / k.radius_um);
-            (d.step.msd_factor() * diffusivity * scene.time_step_s).sqrt()
-        }
-        _ => 0.0,
-    };
     Some(SpeciesTable {
         names: kinds.iter().map(|k| k.name.clone()).collect(),
         radius_um: kinds.iter().map(|k| k.radius_um).collect(),
-        diffusion_step_um: kinds.iter().map(step).collect(),
+        diffusion_step_um: crate::scene::derived::diffusion_steps_um(scene),
         fixing_radius_um: kinds
             .iter()
             .map(|k| {

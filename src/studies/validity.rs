@@ -165,35 +165,46 @@ fn adsorption_per_tick(scene: &Scene) -> Option<Finding> {
     })
 }
 
-/// The diffusion step against a particle radius and against resolving order.
+/// The diffusion step of each kind of particle against its radius and
+/// against resolving order (each species with its own step and diameter).
 fn diffusion_step(scene: &Scene) -> Vec<Finding> {
-    let Some(diffusion) = scene.diffusion.filter(|_| scene.effects.diffusion) else {
+    if scene.diffusion.is_none() || !scene.effects.diffusion {
         return Vec::new();
-    };
-    let mut findings = Vec::new();
-    let rp = scene.particles.radius_um();
-    let dp = 2.0 * rp;
-    let step = derive(scene).diffusion_step_um;
-    if step > rp {
-        findings.push(warn(format!(
-            "diffusion step {step:.3e} um = {:.3} r_p is longer than a particle radius; moves are split \
-             into sub-steps of at most {} r_p",
-            step / rp,
-            scene.numerics.max_substep_rp
-        )));
     }
-    let ordering_s = dp * dp / diffusion.diffusivity_um2_per_s;
-    if step > COARSE_DIFFUSION_STEP_DP * dp {
-        // Steps to diffuse one diameter: (d_p / L)^2.
-        let steps = (dp / step).powi(2);
-        let dt_fine = scene.time_step_s * (COARSE_DIFFUSION_STEP_DP * dp / step).powi(2);
-        findings.push(warn(format!(
-            "time_step_s = {} s is too long to resolve ordering: the diffusion step is {:.3} d_p, so a particle \
-             crosses its own diameter (the ordering time d_p^2/D = {ordering_s:.3} s) in only {steps:.0} steps; \
-             use time_step_s <= {dt_fine:.2e} s for steps under {COARSE_DIFFUSION_STEP_DP} d_p",
-            scene.time_step_s,
-            step / dp
-        )));
+    let kinds = scene.particles.kinds();
+    let steps = crate::scene::derived::diffusion_steps_um(scene);
+    let mut findings = Vec::new();
+    for (kind, step) in kinds.iter().zip(steps) {
+        let who = match kinds.len() {
+            1 => String::new(),
+            _ => format!("species {}: ", kind.name),
+        };
+        let rp = kind.radius_um;
+        let dp = 2.0 * rp;
+        if step > rp {
+            findings.push(warn(format!(
+                "{who}diffusion step {step:.3e} um = {:.3} r_p is longer than a particle radius; moves are split \
+                 into sub-steps of at most {} r_p",
+                step / rp,
+                scene.numerics.max_substep_rp
+            )));
+        }
+        // The ordering time d_p^2 / D, with D from the step: step^2 = m D dt.
+        let factor = scene.diffusion.map_or(2.0, |d| d.step.msd_factor());
+        let ordering_s = dp * dp * factor * scene.time_step_s / (step * step);
+        if step > COARSE_DIFFUSION_STEP_DP * dp {
+            // Steps to diffuse one diameter: (d_p / L)^2.
+            let steps = (dp / step).powi(2);
+            let dt_fine = scene.time_step_s * (COARSE_DIFFUSION_STEP_DP * dp / step).powi(2);
+            findings.push(warn(format!(
+                "{who}time_step_s = {1} s is too long to resolve ordering: the diffusion step is {2:.3} d_p, so a particle \
+                 crosses its own diameter (the ordering time d_p^2/D = {0} s) in only {steps:.0} steps; \
+                 use time_step_s <= {dt_fine:.2e} s for steps under {COARSE_DIFFUSION_STEP_DP} d_p",
+                crate::scene::text::show_number(ordering_s),
+                scene.time_step_s,
+                step / dp
+            )));
+        }
     }
     findings
 }
