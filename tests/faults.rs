@@ -154,3 +154,61 @@ fn a_full_disk_is_a_clear_error_naming_the_file() {
     drop(mount);
     std::fs::remove_dir_all(&tmp).unwrap();
 }
+
+#[test]
+fn an_address_space_limit_is_honoured_before_anything_is_allocated() {
+    // Regression: only MemAvailable was read, so `ulimit -v` (or a batch
+    // node's cgroup) let a 6.5 GB allocation abort the process.
+    let tmp = scratch("rlimit");
+    let out = tmp.join("run");
+    let script = format!(
+        "ulimit -v 600000; exec {} run --out {} --repeats 1 --set droplet.contact_radius_um=3000 --set particles.count=10 --set droplet.drying_time_s=0.01",
+        env!("CARGO_BIN_EXE_deposit"),
+        out.display()
+    );
+    let run = Command::new("sh").args(["-c", &script]).output().unwrap();
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("are available") && stderr.contains("droplet.contact_radius_um"),
+        "{stderr}"
+    );
+    assert!(!out.exists());
+    std::fs::remove_dir_all(&tmp).unwrap();
+}
+
+#[test]
+fn a_thousand_profile_times_draw_a_bounded_evolution_picture() {
+    // Regression: 1000 profile times made a 134 MB evolution.png and took
+    // 2.47 GB; it now draws at most 12 panels (4 rows of 3).
+    let tmp = scratch("panels");
+    let out = tmp.join("run");
+    let times: Vec<String> = (0..1000).map(|k| format!("{}", k as f64 / 999.0)).collect();
+    let set = format!("outputs.profile_times=[{}]", times.join(", "));
+    let run = deposit(&[
+        "run",
+        "--out",
+        out.to_str().unwrap(),
+        "--repeats",
+        "1",
+        "--set",
+        "droplet.drying_time_s=0.05",
+        "--set",
+        &set,
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let png = std::fs::read(out.join("evolution.png")).unwrap();
+    // The PNG header's IHDR: width and height, big-endian, at bytes 16..24.
+    let height = u32::from_be_bytes(png[20..24].try_into().unwrap());
+    let width = u32::from_be_bytes(png[16..20].try_into().unwrap());
+    // A panel is as wide as a third of the picture and 40 pixels taller.
+    assert!(
+        height <= 4 * (width / 3 + 40),
+        "{width} x {height}: more than 4 rows of 3 panels"
+    );
+    std::fs::remove_dir_all(&tmp).unwrap();
+}

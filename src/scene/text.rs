@@ -8,18 +8,19 @@ use std::path::Path;
 /// The largest scene or sweep file read, bytes (scenes are a few hundred).
 pub const MAX_FILE_BYTES: u64 = 1 << 20;
 
-/// Reads a scene or sweep file: a regular file of at most
-/// [`MAX_FILE_BYTES`], UTF-8, a leading byte-order mark dropped. Errors say
-/// what is wrong as a clause ("it is not UTF-8 text ..."), without the
-/// path: the caller adds it.
+/// Reads a small text file `deposit` reads (a scene, a sweep, a summary, a
+/// run's records): a regular file (not a folder, device, pipe or link to
+/// one, which could block or never end) of at most [`MAX_FILE_BYTES`],
+/// UTF-8, a leading byte-order mark dropped. Errors say what is wrong as a
+/// clause ("it is not UTF-8 text ..."), without the path: the caller adds it.
 pub fn read_text_file(path: &Path) -> Result<String, String> {
     let meta = std::fs::metadata(path).map_err(|e| e.to_string())?;
     if !meta.is_file() {
-        return Err("it is a folder, device or pipe, not a regular file: give a .ron file".into());
+        return Err("it is a folder, device or pipe, not a regular file".into());
     }
     if meta.len() > MAX_FILE_BYTES {
         return Err(format!(
-            "it is {} bytes, more than a scene can be ({MAX_FILE_BYTES} bytes at most): is it the right file?",
+            "it is {} bytes, more than such a file can be ({MAX_FILE_BYTES} bytes at most): is it the right file?",
             meta.len()
         ));
     }
@@ -29,7 +30,7 @@ pub fn read_text_file(path: &Path) -> Result<String, String> {
         .map_err(|e| e.to_string())?;
     let text = String::from_utf8(bytes).map_err(|e| {
         format!(
-            "it is not UTF-8 text (byte {} is invalid): a scene is a RON text file",
+            "it is not UTF-8 text (byte {} is invalid)",
             e.utf8_error().valid_up_to()
         )
     })?;

@@ -5,7 +5,7 @@
 
 pub mod checkpoint;
 pub mod control;
-mod observer;
+pub(crate) mod observer;
 pub mod preflight;
 pub mod repeats;
 pub mod run;

@@ -12,6 +12,28 @@ use crate::scene::Scene;
 use crate::sim::Particles;
 use crate::sim::checkpoint::ObserverState;
 
+/// Most panels of `evolution.png` (and configurations kept for it): a scene
+/// with more profile times draws this many of them, evenly chosen.
+pub const MAX_EVOLUTION_PANELS: usize = 12;
+
+/// The profile times (their indices) whose configurations `evolution.png`
+/// draws: all of them, or [`MAX_EVOLUTION_PANELS`] evenly chosen.
+fn evolution_panels(times: usize) -> Vec<usize> {
+    match times <= MAX_EVOLUTION_PANELS {
+        true => (0..times).collect(),
+        false => {
+            let mut picked: Vec<usize> = (0..MAX_EVOLUTION_PANELS)
+                .map(|k| {
+                    (k as f64 * (times - 1) as f64 / (MAX_EVOLUTION_PANELS - 1) as f64).round()
+                        as usize
+                })
+                .collect();
+            picked.dedup();
+            picked
+        }
+    }
+}
+
 /// Ticks after which observations are due: profile times and front samples.
 pub(super) struct SamplePlan {
     profile_ticks: Vec<u64>,
@@ -58,7 +80,9 @@ pub(super) struct Observer<'a> {
     sector_cells: Vec<f64>,
     /// The sectors' `r_in` of the last sample (reused).
     sectors: Vec<f64>,
-    keep_snapshots: bool,
+    /// The profile times whose configurations are kept (repeat 0 with
+    /// pictures only; at most [`MAX_EVOLUTION_PANELS`]).
+    snapshot_times: Vec<usize>,
     /// Configurations at the profile times (repeat 0 with pictures only).
     pub(super) snapshots: Vec<Snapshot>,
     animation_ticks: Vec<u64>,
@@ -88,7 +112,10 @@ impl<'a> Observer<'a> {
                     2.0 * droplet.particle_radius_um
                 )
             ],
-            keep_snapshots: repeat == 0 && scene.outputs.picture,
+            snapshot_times: match repeat == 0 && scene.outputs.picture {
+                true => evolution_panels(scene.outputs.profile_times.len()),
+                false => Vec::new(),
+            },
             snapshots: Vec::new(),
             animation_ticks: match scene.outputs.animation_frames.filter(|_| repeat == 0) {
                 Some(frames) => evenly_spaced_ticks(frames, total_ticks),
@@ -170,7 +197,7 @@ impl<'a> Observer<'a> {
             self.scene.outputs.profile_bins as usize,
             &mut self.profiles[k],
         );
-        if self.keep_snapshots {
+        if self.snapshot_times.contains(&k) {
             self.snapshots.push(Snapshot {
                 time_fraction: self.scene.outputs.profile_times[k],
                 positions: particles.points().to_vec(),

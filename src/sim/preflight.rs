@@ -17,6 +17,12 @@ const BYTES_PER_CELL: f64 = 4.0 + 1.0 / 8.0;
 const BYTES_PER_DOMAIN: f64 = 2600.0;
 /// Bytes per particle of a kept configuration (position and state, by id).
 const BYTES_PER_KEPT_PARTICLE: f64 = 17.0;
+/// Bytes per particle a finished repeat keeps besides its configuration:
+/// its `|psi6|` (16), component, class and degree (9).
+const BYTES_PER_FINISHED_PARTICLE: f64 = 25.0;
+/// Bytes of the largest picture being drawn: a density map's pixels (20 B
+/// each: colour sums, count, area) and the bitmap (3 B), 1600 pixels a side.
+const PICTURE_BYTES: f64 = 23.0 * 1600.0 * 1600.0;
 /// Thread-nanoseconds per particle-step of a 9000-particle scene, for the
 /// time estimate, with and without the flow and diffusion together (the ten
 /// paper runs on 2 threads, `results/paper.md`: 31-43 ns for A, DC and AC,
@@ -83,22 +89,37 @@ impl Preflight {
         let n = scene.particles.total_count() as f64;
         let o = &scene.outputs;
         let kept = n * BYTES_PER_KEPT_PARTICLE;
-        let frames = o.animation_frames.unwrap_or(0) as f64
-            + if o.picture {
-                o.profile_times.len() as f64
-            } else {
-                0.0
-            };
+        let panels = o
+            .profile_times
+            .len()
+            .min(crate::sim::observer::MAX_EVOLUTION_PANELS);
+        let frames =
+            o.animation_frames.unwrap_or(0) as f64 + if o.picture { panels as f64 } else { 0.0 };
+        // The front along the contact line: the observer's cells, and repeat
+        // 0's sectors at every sample.
+        let droplet = derived.droplet;
+        let sectors = crate::analysis::roughness::sector_count(
+            droplet.initial_fixing_radius_um,
+            2.0 * droplet.particle_radius_um,
+        ) as f64;
+        let front_cells = (sectors * droplet.initial_fixing_radius_um
+            / (2.0 * droplet.particle_radius_um))
+            .min(crate::analysis::roughness::MAX_FRONT_CELLS as f64);
+        let angular_front = (o.front_samples as f64 + 1.0) * sectors * 4.0;
         Self {
             cells,
             domains_per_colour: (per_side / 2.0).ceil().powi(2),
             world_bytes: n * WORLD_BYTES_PER_PARTICLE
                 + cells * BYTES_PER_CELL
-                + per_side * per_side * BYTES_PER_DOMAIN,
+                + per_side * per_side * BYTES_PER_DOMAIN
+                + front_cells * 8.0,
             record_bytes: kept
+                + n * BYTES_PER_FINISHED_PARTICLE
                 + (o.profile_times.len() as f64 + 1.0) * o.profile_bins as f64 * 8.0
-                + (o.front_samples as f64 + 1.0) * 24.0,
-            pictures_bytes: frames * kept,
+                + (o.front_samples as f64 + 1.0) * 32.0,
+            pictures_bytes: frames * kept
+                + angular_front
+                + if o.picture { PICTURE_BYTES } else { 0.0 },
             ticks: derived.total_ticks,
             particle_steps: n * derived.total_ticks as f64 * scene.repeats as f64,
             repeats: scene.repeats as usize,
@@ -138,7 +159,7 @@ impl Preflight {
         let parts = [
             (
                 in_flight * self.cells * BYTES_PER_CELL,
-                "the grid covers the droplet in cells of about r_p: lower droplet.contact_radius_um or raise particles.radius_um()",
+                "the grid covers the droplet in cells of about r_p: lower droplet.contact_radius_um or raise particles.radius_um",
             ),
             (
                 in_flight * (self.world_bytes - self.cells * BYTES_PER_CELL),
@@ -180,13 +201,85 @@ pub fn bytes(b: f64) -> String {
     format!("{v:.3} {}", units[k])
 }
 
-/// The machine's available memory, bytes (`MemAvailable` of `/proc/meminfo`),
-/// if known.
+/// The memory this process may still take, bytes, if known: the least of
+/// the machine's available memory (`MemAvailable`), what its control
+/// group's limit leaves (a batch node's: cgroup v2 `memory.max` less
+/// `memory.current`, or v1's `limit_in_bytes` less `usage_in_bytes`), and
+/// what its address-space limit (`ulimit -v`, RLIMIT_AS) leaves above its
+/// current size.
 pub fn available_memory_bytes() -> Option<f64> {
+    [
+        machine_available(),
+        cgroup_available(),
+        address_space_available(),
+    ]
+    .into_iter()
+    .flatten()
+    .reduce(f64::min)
+}
+
+/// A number from the first whitespace-separated word of a small system file.
+fn read_number(path: &str) -> Option<f64> {
+    let text = std::fs::read_to_string(path).ok()?;
+    text.split_whitespace().next()?.parse().ok()
+}
+
+/// `MemAvailable` of `/proc/meminfo`, bytes.
+fn machine_available() -> Option<f64> {
     let text = std::fs::read_to_string("/proc/meminfo").ok()?;
     let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
     let kb: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
     Some(kb * 1024.0)
+}
+
+/// What the process's control group's memory limit leaves, bytes.
+fn cgroup_available() -> Option<f64> {
+    let own = std::fs::read_to_string("/proc/self/cgroup").ok()?;
+    // cgroup v2: the line "0::/path".
+    if let Some(path) = own.lines().find_map(|l| l.strip_prefix("0::")) {
+        let dir = format!("/sys/fs/cgroup{}", path.trim_end_matches('/'));
+        if let Some(limit) = read_number(&format!("{dir}/memory.max")) {
+            let used = read_number(&format!("{dir}/memory.current")).unwrap_or(0.0);
+            return Some((limit - used).max(0.0));
+        }
+    }
+    // cgroup v1: a "memory" controller line "N:memory:/path".
+    let path = own.lines().find_map(|l| {
+        let mut parts = l.splitn(3, ':');
+        let (_, controllers, path) = (parts.next()?, parts.next()?, parts.next()?);
+        controllers
+            .split(',')
+            .any(|c| c == "memory")
+            .then_some(path)
+    })?;
+    let dir = format!("/sys/fs/cgroup/memory{}", path.trim_end_matches('/'));
+    let limit = read_number(&format!("{dir}/memory.limit_in_bytes"))?;
+    // An unlimited v1 group reports a huge number (about 2^63).
+    if limit > 1e18 {
+        return None;
+    }
+    let used = read_number(&format!("{dir}/memory.usage_in_bytes")).unwrap_or(0.0);
+    Some((limit - used).max(0.0))
+}
+
+/// What the address-space limit leaves above the process's current size,
+/// bytes (from `/proc/self/limits` and `VmSize` of `/proc/self/status`).
+fn address_space_available() -> Option<f64> {
+    let limits = std::fs::read_to_string("/proc/self/limits").ok()?;
+    let line = limits
+        .lines()
+        .find(|l| l.starts_with("Max address space"))?;
+    let soft: f64 = line.split_whitespace().nth(3)?.parse().ok()?;
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let size_kb: f64 = status
+        .lines()
+        .find(|l| l.starts_with("VmSize:"))?
+        .split_whitespace()
+        .nth(1)?
+        .parse()
+        .ok()?;
+    // Each worker thread reserves its stack (2 MiB, Rust's default) too.
+    Some((soft - size_kb * 1024.0 - 64.0 * 2.0 * 1048576.0).max(0.0))
 }
 
 #[cfg(test)]

@@ -171,8 +171,8 @@ pub fn resume_folder(
     };
     let scene = stopped_run_scene(dir)?;
     let checkpoints = checkpoint_dir(dir);
-    let record = fs::read_to_string(checkpoints.join("target"))
-        .with_context(|| format!("cannot read {}/target", checkpoints.display()))?;
+    let record = crate::scene::text::read_text_file(&checkpoints.join("target"))
+        .map_err(|why| anyhow::anyhow!("cannot read {}/target: {why}", checkpoints.display()))?;
     let (target, force) = parse_target_record(&record)
         .with_context(|| format!("{}/target is damaged", checkpoints.display()))?;
     let threads = preflight(&scene, threads)?;
@@ -191,8 +191,8 @@ pub fn stopped_run_scene(dir: &Path) -> Result<Scene> {
             checkpoint::CHECKPOINT_DIR
         );
     }
-    let text = fs::read_to_string(&scene_path)
-        .with_context(|| format!("cannot read {}", scene_path.display()))?;
+    let text = crate::scene::text::read_text_file(&scene_path)
+        .map_err(|why| anyhow::anyhow!("cannot read {}: {why}", scene_path.display()))?;
     Ok(parse_scene(&text, &scene_path.display().to_string())?.scene)
 }
 

@@ -53,8 +53,8 @@ fn stat(summary: &Value, name: &str) -> Option<(f64, f64, usize)> {
 
 fn read_summary(dir: &Path) -> Result<Value> {
     let path = dir.join("summary.json");
-    let text = std::fs::read_to_string(&path)
-        .with_context(|| format!("cannot read {}", path.display()))?;
+    let text = crate::scene::text::read_text_file(&path)
+        .map_err(|why| anyhow::anyhow!("cannot read {}: {why}", path.display()))?;
     let value: Value =
         serde_json::from_str(&text).with_context(|| format!("{} is not JSON", path.display()))?;
     if !value["observables"].is_object() {

@@ -176,6 +176,44 @@ fn ladder(scene: &Scene, factors: &[f64]) -> Vec<f64> {
     steps
 }
 
+/// Most ticks of the finest step of a ladder: the study runs every step
+/// to the end several times (a tracer, a free walk, the whole model).
+pub const MAX_LADDER_TICKS: f64 = 1e8;
+
+/// Most repeats per step (the statistics rows go to 64).
+pub const MAX_LADDER_REPEATS: u32 = 1000;
+
+/// Refuses a ladder the study cannot run: a step the scene's validation
+/// refuses (it must divide `t_max` into whole ticks), too many ticks or
+/// repeats, or a step whose runs would not fit in memory; before anything
+/// runs.
+fn check_ladder(scene: &Scene, steps: &[f64], repeats: u32, threads: usize) -> Result<()> {
+    anyhow::ensure!(
+        repeats <= MAX_LADDER_REPEATS,
+        "--repeats {repeats}: a convergence study takes at most {MAX_LADDER_REPEATS} repeats per time step"
+    );
+    for &dt in steps {
+        let ticks = scene.droplet.drying_time_s / dt;
+        anyhow::ensure!(
+            ticks <= MAX_LADDER_TICKS,
+            "time step {dt} s gives {ticks:e} ticks; a convergence study runs every step several times, so its finest step may give at most {MAX_LADDER_TICKS:e} (give --dt steps of at least {:e} s)",
+            scene.droplet.drying_time_s / MAX_LADDER_TICKS
+        );
+        let mut s = scene.clone();
+        s.time_step_s = dt;
+        s.repeats = repeats;
+        crate::scene::parse_scene(&crate::scene::to_ron(&s), "the convergence ladder")
+            .map_err(|e| anyhow::anyhow!("time step {dt} s: {e}"))?;
+        let preflight = crate::sim::preflight::Preflight::of(&s);
+        if let Some(available) = crate::sim::preflight::available_memory_bytes() {
+            preflight
+                .fits(preflight.threads(threads), available)
+                .map_err(|e| anyhow::anyhow!("time step {dt} s with {repeats} repeats: {e}"))?;
+        }
+    }
+    Ok(())
+}
+
 /// Runs the whole study.
 pub fn study(scene: &Scene, factors: &[f64], repeats: u32, threads: usize) -> Result<Vec<Row>> {
     let steps = ladder(scene, factors);
@@ -184,6 +222,7 @@ pub fn study(scene: &Scene, factors: &[f64], repeats: u32, threads: usize) -> Re
         "no time step of the ladder is shorter than drying_time_s = {} s",
         scene.droplet.drying_time_s
     );
+    check_ladder(scene, &steps, repeats, threads)?;
     let mut rows = advection_rows(scene, &steps);
     rows.extend(diffusion_rows(scene, &steps));
     let runs = steps
@@ -421,28 +460,38 @@ pub fn write_csv(path: &Path, rows: &[Row]) -> Result<()> {
 
 /// Reads a `convergence.csv` back (to re-plot it without rerunning).
 pub fn read_csv(path: &Path) -> Result<Vec<Row>> {
-    let text = std::fs::read_to_string(path)?;
+    // Regression: `--replot nope.csv` said "No such file" without the path.
+    let text = crate::scene::text::read_text_file(path)
+        .map_err(|why| anyhow::anyhow!("cannot read {}: {why}", path.display()))?;
     let optional =
         |s: &str| -> Result<Option<f64>> { Ok(if s.is_empty() { None } else { Some(s.parse()?) }) };
     text.lines()
+        .enumerate()
         .skip(1)
-        .filter(|l| !l.trim().is_empty())
-        .map(|line| {
+        .filter(|(_, l)| !l.trim().is_empty())
+        .map(|(k, line)| {
+            let at = || {
+                format!(
+                    "{}:{}: {}",
+                    path.display(),
+                    k + 1,
+                    crate::scene::text::sanitize(line, 80)
+                )
+            };
             let f: Vec<&str> = line.split(',').collect();
-            anyhow::ensure!(
-                f.len() == 7,
-                "{}: expected 7 columns in {line:?}",
-                path.display()
-            );
-            Ok(Row {
-                measure: f[0].to_string(),
-                time_step_s: f[1].parse()?,
-                repeats: f[2].parse()?,
-                wall_s: f[3].parse()?,
-                error: f[4].parse()?,
-                uncertainty: optional(f[5])?,
-                order: optional(f[6])?,
-            })
+            anyhow::ensure!(f.len() == 7, "{}: expected 7 columns", at());
+            let row = || -> anyhow::Result<Row> {
+                Ok(Row {
+                    measure: f[0].to_string(),
+                    time_step_s: f[1].parse()?,
+                    repeats: f[2].parse()?,
+                    wall_s: f[3].parse()?,
+                    error: f[4].parse()?,
+                    uncertainty: optional(f[5])?,
+                    order: optional(f[6])?,
+                })
+            };
+            anyhow::Context::with_context(row(), at)
         })
         .collect()
 }
