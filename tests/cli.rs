@@ -43,6 +43,14 @@ fn set_overrides_fields_and_is_validated_like_the_file() {
         deposit::scene::StepConvention::Planar
     );
     assert_eq!(loaded.scene.outputs.profile_bins, 7);
+    // Regression: an optional section could not be removed.
+    let mut adsorbing = load_scene(Some(std::path::Path::new(
+        "scenes/examples/adc-1s-adsorption.ron",
+    )))
+    .unwrap();
+    assert!(adsorbing.scene.adsorption.is_some());
+    apply_overrides(&mut adsorbing, &["adsorption=None".into()]).unwrap();
+    assert!(adsorbing.scene.adsorption.is_none());
     let trajectory = loaded.scene.outputs.trajectory.unwrap();
     assert_eq!(trajectory.every_ticks, 5);
     assert_eq!(

@@ -1,15 +1,20 @@
 //! Seeded fuzzing of the files `deposit` reads besides scenes: deposit
 //! tables for `analyse` (CSV, TSV, trackpy's), mutated a thousand ways
 //! (extreme numbers, deleted or repeated text, quotes, control bytes, a
-//! byte-order mark, coincident points). Each must be refused with an error
-//! naming the file, or analysed; nothing may panic, allocate without bound
-//! or hang.
+//! byte-order mark, coincident points); sweep files; and the checkpoint
+//! folders of stopped runs (bit flips, truncation, swapped, deleted or
+//! foreign files). Each must be refused with an error naming the file, or
+//! taken: a resumed run must then give exactly the uninterrupted run's
+//! outputs. Nothing may panic, allocate without bound or hang.
 
 use deposit::io::deposit_file::ReadOptions;
 use deposit::studies::analyse::{AnalyseOptions, analyse_path};
 use rand::RngExt;
 use rand_mt::Mt64;
+mod common;
+
 use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::path::{Path, PathBuf};
 
 /// Values that broke `analyse` once, and their neighbours.
 const EXTREMES: &[&str] = &[
@@ -182,4 +187,241 @@ fn mutated_deposit_tables_are_refused_or_analysed_but_never_panic() {
         "{analysed} analysed, {refused} refused"
     );
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// One random mutation of a sweep file's text.
+fn mutate_sweep(text: &str, rng: &mut Mt64) -> String {
+    let values = [
+        "0",
+        "-1",
+        "1e308",
+        "NaN",
+        "[]",
+        "\"\"",
+        "()",
+        "Uniform",
+        "Profile(flux: [])",
+        "Profile(flux: [(0.0, 1.0), (1.0, 1e300)])",
+        "\"/etc\"",
+        "\"../x\"",
+        "[1.0, 1.0]",
+    ];
+    match rng.random_range(0..4) {
+        0 => {
+            let at = floor_char(text, rng.random_range(0..text.len()));
+            let v = values[rng.random_range(0..values.len())];
+            format!("{}{v}{}", &text[..at], &text[at..])
+        }
+        1 => {
+            let a = floor_char(text, rng.random_range(0..text.len()));
+            let b = floor_char(text, (a + rng.random_range(1..10)).min(text.len()));
+            format!("{}{}", &text[..a], &text[b..])
+        }
+        2 => text.replacen("0.05", values[rng.random_range(0..values.len())], 1),
+        _ => text.replacen(
+            "droplet.drying_time_s",
+            ["seed", "particles", "nosuch", "droplet", ""][rng.random_range(0..5)],
+            1,
+        ),
+    }
+}
+
+#[test]
+fn mutated_sweep_files_are_refused_or_loaded_but_never_panic() {
+    let dir = std::env::temp_dir().join(format!("deposit-fuzz-sweeps-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bases = [
+        std::fs::read_to_string("tests/sweeps/tiny.ron").unwrap(),
+        r#"Sweep(name: "f", base: "default", fields: [(field: "droplet.evaporation", values: [Uniform, Profile(flux: [(0.0, 1.0), (1.0, 3.0)])]), (field: "seed", values: [1, 2])], log_x: true)"#.to_string(),
+    ];
+    let mut rng = Mt64::new(7);
+    let (mut loaded, mut refused) = (0, 0);
+    for case in 0..600 {
+        let mut text = bases[case % bases.len()].clone();
+        for _ in 0..rng.random_range(1..3) {
+            text = mutate_sweep(&text, &mut rng);
+        }
+        let path = dir.join("fuzz.ron");
+        std::fs::write(&path, &text).unwrap();
+        let outcome = catch_unwind(AssertUnwindSafe(|| {
+            deposit::studies::sweep::load(&path).map(|l| l.points.len())
+        }));
+        match outcome {
+            Err(_) => panic!("case {case} panicked; the sweep was:\n{text}"),
+            Ok(Ok(_)) => loaded += 1,
+            Ok(Err(e)) => {
+                let message = format!("{e:#}");
+                assert!(
+                    message.contains("fuzz.ron"),
+                    "case {case}: the error names no file: {message}"
+                );
+                refused += 1;
+            }
+        }
+    }
+    eprintln!("{loaded} loaded, {refused} refused");
+    assert!(
+        loaded > 30 && refused > 30,
+        "{loaded} loaded, {refused} refused"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for entry in std::fs::read_dir(from).unwrap() {
+        let entry = entry.unwrap();
+        let target = to.join(entry.file_name());
+        match entry.file_type().unwrap().is_dir() {
+            true => copy_dir(&entry.path(), &target),
+            false => {
+                std::fs::copy(entry.path(), target).unwrap();
+            }
+        }
+    }
+}
+
+/// The files of a stopped run's folder that a mutation may touch.
+fn files_of(dir: &Path) -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir.join("checkpoint"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .chain(std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().path()))
+        .filter(|p| p.is_file())
+        .collect();
+    files.sort();
+    files
+}
+
+/// One random damage to a stopped run's folder; says what it did.
+fn damage(dir: &Path, other: &Path, rng: &mut Mt64) -> String {
+    let files = files_of(dir);
+    let file = &files[rng.random_range(0..files.len())];
+    let name = file.strip_prefix(dir).unwrap().display().to_string();
+    let mut bytes = std::fs::read(file).unwrap();
+    match rng.random_range(0..5) {
+        0 if !bytes.is_empty() => {
+            let bit = rng.random_range(0..bytes.len() * 8);
+            bytes[bit / 8] ^= 1 << (bit % 8);
+            std::fs::write(file, bytes).unwrap();
+            format!("flipped bit {bit} of {name}")
+        }
+        1 => {
+            let keep = rng.random_range(0..bytes.len().max(1));
+            std::fs::write(file, &bytes[..keep]).unwrap();
+            format!("cut {name} to {keep} bytes")
+        }
+        2 => {
+            let second = &files[rng.random_range(0..files.len())];
+            let theirs = std::fs::read(second).unwrap();
+            std::fs::write(second, &bytes).unwrap();
+            std::fs::write(file, theirs).unwrap();
+            format!(
+                "swapped {name} and {}",
+                second.strip_prefix(dir).unwrap().display()
+            )
+        }
+        3 => {
+            std::fs::remove_file(file).unwrap();
+            format!("deleted {name}")
+        }
+        _ => {
+            // The same file from another run (another seed).
+            let foreign = other.join(file.strip_prefix(dir).unwrap());
+            if foreign.is_file() {
+                std::fs::copy(&foreign, file).unwrap();
+            }
+            format!("replaced {name} by another run's")
+        }
+    }
+}
+
+#[test]
+fn damaged_checkpoint_folders_are_refused_or_resume_to_the_same_bytes() {
+    use deposit::sim::control::{Interrupted, RunControl};
+    use deposit::sim::repeats::{resume_folder, run_in_folder, run_to_folder};
+    let tmp = std::env::temp_dir().join(format!("deposit-fuzz-checkpoints-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&tmp);
+    std::fs::create_dir_all(&tmp).unwrap();
+    let mut scene = common::small_scene(12.0, 120, 0.2, 2e-4, "adc").scene;
+    scene.repeats = 3;
+    scene.outputs.trajectory = Some(deposit::scene::TrajectorySpec {
+        every_ticks: 100,
+        formats: vec![
+            deposit::scene::TrajectoryFormat::Xyz,
+            deposit::scene::TrajectoryFormat::Gsd,
+        ],
+    });
+    run_to_folder(&scene, 1, &tmp.join("whole"), false, &|_| {}).unwrap();
+    let stop = RunControl {
+        stop_after_tick: Some(150),
+        ..RunControl::default()
+    };
+    let stopped = |scene: &deposit::scene::Scene, name: &str| -> PathBuf {
+        let Err(e) = run_in_folder(scene, 1, &tmp.join(name), false, &stop, &|_| {}) else {
+            panic!("the run finished before its stop");
+        };
+        e.downcast_ref::<Interrupted>()
+            .expect("stopped")
+            .folder
+            .clone()
+    };
+    let pristine = stopped(&scene, "pristine");
+    // Repeat 0 finished, so that the folder holds a finished record too.
+    deposit::sim::run::run_repeat_in(&scene, 0, Some(&pristine), &RunControl::default(), &|_| {})
+        .unwrap();
+    let mut foreign_scene = scene.clone();
+    foreign_scene.seed += 1;
+    let foreign = stopped(&foreign_scene, "foreign");
+    let reference = common::outputs(&tmp.join("whole"), false);
+    let mut rng = Mt64::new(99);
+    let (mut refused, mut resumed) = (0, 0);
+    for case in 0..40 {
+        let dir = tmp.join(format!(".case{case}.partial-1"));
+        copy_dir(&pristine, &dir);
+        // The target record names where the outputs go: this case's own.
+        let target = tmp.join(format!("case{case}"));
+        std::fs::write(
+            dir.join("checkpoint/target"),
+            format!("{}\nno-force\n", target.display()),
+        )
+        .unwrap();
+        let what = damage(&dir, &foreign, &mut rng);
+        let outcome = catch_unwind(AssertUnwindSafe(|| {
+            resume_folder(&dir, 1, &RunControl::default(), &|_| {})
+        }));
+        match outcome {
+            Err(_) => panic!("case {case} ({what}) panicked"),
+            Ok(Err(e)) => {
+                let message = format!("{e:#}");
+                assert!(
+                    message.contains(&tmp.display().to_string()),
+                    "case {case} ({what}): no file named: {message}"
+                );
+                refused += 1;
+            }
+            Ok(Ok((out, _))) => {
+                // Taken: then exactly the uninterrupted run's outputs.
+                let got = common::outputs(&out, false);
+                assert_eq!(
+                    got.keys().collect::<Vec<_>>(),
+                    reference.keys().collect::<Vec<_>>(),
+                    "case {case} ({what})"
+                );
+                for (name, bytes) in &reference {
+                    if name.ends_with(".gsd") {
+                        let same = common::gsd_frames(&tmp.join("whole").join(name))
+                            == common::gsd_frames(&out.join(name));
+                        assert!(same, "case {case} ({what}): {name} differs");
+                    } else {
+                        assert!(bytes == &got[name], "case {case} ({what}): {name} differs");
+                    }
+                }
+                resumed += 1;
+            }
+        }
+    }
+    eprintln!("{refused} refused, {resumed} resumed to the same bytes");
+    assert!(refused > 10, "{refused} refused, {resumed} resumed");
+    std::fs::remove_dir_all(&tmp).unwrap();
 }

@@ -514,6 +514,7 @@ fn xyz_columns(path: &Path, frame: u64, comment: &str) -> Result<(usize, Option<
 /// `--radius-um`).
 fn read_gsd(path: &Path, options: &ReadOptions) -> Result<DepositFile> {
     use hoomd_gsd::file_layer::{GsdFile, Mode};
+    crate::io::trajectory::check_gsd_file(path)?;
     let gsd = GsdFile::open(path, Mode::Read)
         .map_err(|e| anyhow::anyhow!("{}: not a readable GSD file: {e}", path.display()))?;
     let frames = gsd.n_frames();

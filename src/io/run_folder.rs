@@ -333,21 +333,31 @@ fn reclaim_dead_partials(parent: &Path, name: &str) {
         let path = entry.path();
         let is_dir = entry.file_type().is_ok_and(|t| t.is_dir());
         let alive = Path::new("/proc").join(pid.to_string()).exists();
-        // A folder that holds a checkpoint or a summary is kept (a stopped
+        // A folder that holds saved repeats or a summary is kept (a stopped
         // run, or finished outputs whose final move failed), and so is one
-        // that a resuming process (of another pid) works in.
-        let worth_keeping = [
-            CHECKPOINT_DIR,
-            "summary.json",
-            "convergence.csv",
-            "analysis.txt",
-        ]
-        .iter()
-        .any(|name| path.join(name).exists());
+        // that a resuming process (of another pid) works in. A checkpoint
+        // folder with nothing saved in it (a run killed or aborted before
+        // its first checkpoint) holds nothing to resume.
+        let worth_keeping = holds_saved_repeats(&path)
+            || ["summary.json", "convergence.csv", "analysis.txt"]
+                .iter()
+                .any(|name| path.join(name).exists());
         if is_dir && !alive && !worth_keeping && !folder_lock::in_use(&path) {
             let _ = fs::remove_dir_all(&path);
         }
     }
+}
+
+/// Whether the temporary folder `dir` holds a saved repeat (a checkpoint
+/// `.state` or a finished `.done`).
+fn holds_saved_repeats(dir: &Path) -> bool {
+    fs::read_dir(dir.join(CHECKPOINT_DIR)).is_ok_and(|entries| {
+        entries.flatten().any(|e| {
+            let name = e.file_name();
+            let name = name.to_string_lossy();
+            name.ends_with(".state") || name.ends_with(".done")
+        })
+    })
 }
 
 /// Temporary folders of stopped runs with the target `target`
@@ -377,6 +387,9 @@ pub fn runs_beside(target: &Path) -> Vec<PathBuf> {
         .filter(|e| e.file_name().to_string_lossy().starts_with(&prefix))
         .map(|e| e.path())
         .filter(|p| p.join(CHECKPOINT_DIR).join("scene.ron").is_file())
+        // Nothing saved and nobody working in it: nothing to take up (the
+        // next run reclaims it).
+        .filter(|p| holds_saved_repeats(p) || folder_lock::in_use(p))
         .collect();
     found.sort();
     found
@@ -594,20 +607,28 @@ mod tests {
         let stopped = dir.join(".big.partial-41");
         fs::create_dir_all(stopped.join("checkpoint")).unwrap();
         fs::write(stopped.join("checkpoint/scene.ron"), "Scene()").unwrap();
+        fs::write(stopped.join("checkpoint/repeat-0.state"), "saved").unwrap();
         // A crashed run without a checkpoint, and another target's stopped run.
         fs::create_dir_all(dir.join(".big.partial-42")).unwrap();
         fs::create_dir_all(dir.join(".bigger.partial-43/checkpoint")).unwrap();
         fs::write(dir.join(".bigger.partial-43/checkpoint/scene.ron"), "").unwrap();
+        fs::write(dir.join(".bigger.partial-43/checkpoint/repeat-0.done"), "").unwrap();
+        // Regression: a run aborted (exit 134) before its first checkpoint
+        // left a folder with scene.ron and nothing saved, offered forever.
+        let aborted = dir.join(".big.partial-4000000001");
+        fs::create_dir_all(aborted.join("checkpoint")).unwrap();
+        fs::write(aborted.join("checkpoint/scene.ron"), "Scene()").unwrap();
         assert_eq!(
             stopped_runs_beside(&dir.join("big")),
             std::slice::from_ref(&stopped)
         );
         // A dead process's half-written folder without a checkpoint is
-        // reclaimed by the next run; the stopped run is not.
+        // reclaimed by the next run, and so is the aborted one; the stopped
+        // run is not.
         let dead = dir.join(".big.partial-4000000000");
         fs::create_dir_all(&dead).unwrap();
         drop(RunFolder::create(&dir.join("big"), false, FolderKind::Run).unwrap());
-        assert!(!dead.exists() && stopped.exists());
+        assert!(!dead.exists() && !aborted.exists() && stopped.exists());
         // And a new run with this process's id does not delete one.
         let own = dir.join(format!(".big.partial-{}", std::process::id()));
         fs::create_dir_all(own.join("checkpoint")).unwrap();

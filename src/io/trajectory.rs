@@ -85,9 +85,64 @@ fn prefix_hash(path: &Path, length: u64) -> std::io::Result<Option<xxhash_rust::
     Ok(Some(hasher))
 }
 
+/// Refuses a GSD file whose index points past its end (a file cut short or
+/// damaged), before the `hoomd-gsd` library opens it: its reader asserts on
+/// such an index, ending the process, where it should return an error.
+/// The checks: the 256-byte header, the index within the file, and every
+/// used index entry (frame, rows, location, columns, id, type, flags: 32
+/// bytes) of a known type with its data inside the file.
+pub fn check_gsd_file(path: &Path) -> Result<()> {
+    use std::io::{Read, Seek};
+    let damaged = |why: &str| anyhow::anyhow!("{} is not a whole GSD file: {why}", path.display());
+    let mut file = File::open(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let length = file
+        .metadata()
+        .with_context(|| format!("cannot read {}", path.display()))?
+        .len();
+    let mut header = [0u8; 256];
+    file.read_exact(&mut header)
+        .map_err(|_| damaged("shorter than its header"))?;
+    let word = |bytes: &[u8], at: usize| u64::from_ne_bytes(bytes[at..at + 8].try_into().unwrap());
+    let (index_at, entries) = (word(&header, 8), word(&header, 16));
+    let index_end = entries
+        .checked_mul(32)
+        .and_then(|size| size.checked_add(index_at))
+        .filter(|&end| end <= length)
+        .ok_or_else(|| damaged("its index lies beyond its end"))?;
+    file.seek(SeekFrom::Start(index_at))
+        .with_context(|| format!("cannot read {}", path.display()))?;
+    let mut index = vec![0u8; (index_end - index_at) as usize];
+    file.read_exact(&mut index)
+        .map_err(|_| damaged("its index is cut short"))?;
+    for entry in index.chunks_exact(32) {
+        let (rows, location) = (word(entry, 8), word(entry, 16));
+        if location == 0 {
+            break; // the unused rest of the index
+        }
+        let columns = u32::from_ne_bytes(entry[24..28].try_into().unwrap()) as u64;
+        let element = match entry[30] {
+            1 | 5 | 11 => 1,
+            2 | 6 => 2,
+            3 | 7 | 9 => 4,
+            4 | 8 | 10 => 8,
+            _ => return Err(damaged("an index entry of unknown type")),
+        };
+        let fits = rows
+            .checked_mul(columns)
+            .and_then(|n| n.checked_mul(element))
+            .and_then(|size| size.checked_add(location))
+            .is_some_and(|end| end <= length);
+        if !fits {
+            return Err(damaged("a chunk lies beyond its end (was it cut short?)"));
+        }
+    }
+    Ok(())
+}
+
 /// xxh3 of a GSD file's first frame's positions, as stored (f32).
 fn gsd_first_frame_hash(path: &Path) -> Result<u64> {
     use hoomd_gsd::file_layer::{GsdFile, Mode};
+    check_gsd_file(path)?;
     let file = GsdFile::open(path, Mode::Read)
         .map_err(|e| anyhow::anyhow!("cannot read {}: {e}", path.display()))?;
     let positions = file
@@ -151,6 +206,7 @@ pub fn verify_finished(
                 path.display()
             );
         }
+        check_gsd_file(&path)?;
         let frames = hoomd_gsd::file_layer::GsdFile::open(&path, hoomd_gsd::file_layer::Mode::Read)
             .map_err(|e| anyhow::anyhow!("cannot read {}: {e}", path.display()))?
             .n_frames();
@@ -309,6 +365,7 @@ impl TrajectoryWriter {
             let cannot = |e: &dyn std::fmt::Display| {
                 anyhow::anyhow!("cannot reopen {}: {e}", path.display())
             };
+            check_gsd_file(&path)?;
             let present =
                 hoomd_gsd::file_layer::GsdFile::open(&path, hoomd_gsd::file_layer::Mode::Read)
                     .map_err(|e| cannot(&e))?

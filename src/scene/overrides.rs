@@ -62,6 +62,10 @@ fn override_value(text: &str) -> Result<Value, String> {
         && text.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
         && !matches!(text, "true" | "false");
     if bare_word {
+        // `None` removes an optional section (`--set adsorption=None`).
+        if text == "None" {
+            return Ok(Value::Null);
+        }
         if matches!(
             text.to_ascii_lowercase().as_str(),
             "inf" | "infinity" | "nan"
