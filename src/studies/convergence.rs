@@ -391,12 +391,22 @@ pub fn write_png(path: &Path, title: &str, rows: &[Row]) -> Result<()> {
                     .total_cmp(&a.time_step_s)
                     .then(a.repeats.cmp(&b.repeats))
             });
+            // Along the ladder each point is a time step; along the
+            // statistics rows, a number of repeats.
+            let labels = points
+                .iter()
+                .map(|r| match m.starts_with("stat_se") {
+                    true => format!(" n = {}", r.repeats),
+                    false => format!(" dt = {}", crate::io::plot::tick_label(r.time_step_s)),
+                })
+                .collect();
             ErrorSeries {
                 name: m.to_string(),
                 points: points
                     .iter()
                     .map(|r| (r.wall_s, r.error, r.uncertainty))
                     .collect(),
+                labels,
             }
         })
         .collect();

@@ -35,8 +35,8 @@ fn axes<'a, 'b, X, Y>(
     (y_range, y_desc): (Y, &str),
 ) -> anyhow::Result<Chart<'a, 'b, X::CoordDescType, Y::CoordDescType>>
 where
-    X: AsRangedCoord,
-    Y: AsRangedCoord,
+    X: AsRangedCoord<Value = f64>,
+    Y: AsRangedCoord<Value = f64>,
     X::CoordDescType: ValueFormatter<X::Value>,
     Y::CoordDescType: ValueFormatter<Y::Value>,
 {
@@ -51,6 +51,8 @@ where
         .configure_mesh()
         .x_desc(x_desc)
         .y_desc(y_desc)
+        .x_label_formatter(&|v| tick_label(*v))
+        .y_label_formatter(&|v| tick_label(*v))
         .label_style(("sans-serif", 16))
         .axis_desc_style(("sans-serif", 20))
         .draw()
@@ -157,6 +159,25 @@ pub struct ErrorSeries {
     pub name: String,
     /// The points.
     pub points: Vec<(f64, f64, Option<f64>)>,
+    /// A label beside each point (its time step, or its repeats), or none.
+    pub labels: Vec<String>,
+}
+
+/// A tick label as a person writes it: `0.001`, `1e-5`, `250`, never
+/// `99999999e-5` (a log axis's ticks land on values like 9.9999999e-5).
+pub fn tick_label(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    // Three significant figures, then the shortest form.
+    let rounded: f64 = format!("{v:.2e}").parse().unwrap_or(v);
+    if (1e-3..1e5).contains(&rounded.abs()) {
+        let text = format!("{rounded:.6}");
+        text.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        let text = format!("{rounded:e}");
+        text.replace("e0", "").to_string()
+    }
 }
 
 /// Log-log chart of each series (error against cost: one line per measure,
@@ -206,6 +227,18 @@ pub fn write_error_vs_cost_png(
                 dots: true,
             };
             line_with_bars(&mut chart, &s.name, colour, &points, marks)?;
+            let labelled = s.points.iter().zip(&s.labels).filter(|(p, _)| positive(p));
+            chart
+                .draw_series(labelled.map(|(&(x, y, _), label)| {
+                    // Beside the dot, a few pixels up and right.
+                    EmptyElement::at((x, y))
+                        + Text::new(
+                            label.clone(),
+                            (5, -14),
+                            ("sans-serif", 12).into_font().color(&colour),
+                        )
+                }))
+                .map_err(plot_error)?;
         }
     }
     draw_legend(&mut chart, SeriesLabelPosition::UpperLeft, 15)?;
@@ -233,7 +266,7 @@ pub fn write_front_png(
         (title, 24),
         70,
         (0f64..1f64, "t / t_max"),
-        (0f64..top, "radius, um"),
+        (0f64..top, "radius, µm"),
     )?;
     let t = |f: &FrontRow| f.time_s / drying_time_s;
     let red = RGBColor(200, 30, 30);

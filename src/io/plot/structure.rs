@@ -65,6 +65,38 @@ impl<'a> Categories<'a> {
     }
 }
 
+/// The fixed palette of `animation.gif`: white, the states' colours, and
+/// greys for the contact line, the text and the edges.
+fn gif_palette() -> Vec<RGBColor> {
+    let mut palette = vec![WHITE, BLACK];
+    palette.extend(ColourState::ALL.iter().map(|s| state_colour(*s)));
+    palette.extend((1..12).map(|k| {
+        let v = (k * 255 / 12) as u8;
+        RGBColor(v, v, v)
+    }));
+    // Half-way mixes of each state with white: the edges of the discs.
+    palette.extend(ColourState::ALL.iter().map(|s| {
+        let RGBColor(r, g, b) = state_colour(*s);
+        RGBColor(
+            ((r as u16 + 255) / 2) as u8,
+            ((g as u16 + 255) / 2) as u8,
+            ((b as u16 + 255) / 2) as u8,
+        )
+    }));
+    palette
+}
+
+/// The index of the palette colour nearest to the pixel `p` (RGB).
+fn nearest_colour(palette: &[RGBColor], p: &[u8]) -> u8 {
+    let distance = |c: &RGBColor| {
+        let d = |a: u8, b: u8| (a as i32 - b as i32).pow(2);
+        d(c.0, p[0]) + d(c.1, p[1]) + d(c.2, p[2])
+    };
+    (0..palette.len())
+        .min_by_key(|&k| distance(&palette[k]))
+        .unwrap_or(0) as u8
+}
+
 /// Disc radius in pixels below which a picture is a density map.
 const SMALLEST_DISC_PX: f64 = 1.5;
 
@@ -269,12 +301,37 @@ impl Structure<'_> {
         let Some(first) = frames.first() else {
             return Ok(());
         };
-        let root = BitMapBackend::gif(path, first.size(), delay_ms)
-            .map_err(plot_error)?
-            .into_drawing_area();
+        let (w, h) = first.size();
+        let palette = gif_palette();
+        let flat: Vec<u8> = palette.iter().flat_map(|c| [c.0, c.1, c.2]).collect();
+        let file = std::fs::File::create(path)
+            .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", path.display()))?;
+        let mut encoder =
+            gif::Encoder::new(std::io::BufWriter::new(file), w as u16, h as u16, &flat)
+                .map_err(plot_error)?;
+        encoder
+            .set_repeat(gif::Repeat::Infinite)
+            .map_err(plot_error)?;
+        let mut rgb = vec![0u8; (w * h * 3) as usize];
+        let mut nearest = std::collections::HashMap::new();
         for frame in frames {
-            frame.draw(&root)?;
-            root.present().map_err(plot_error)?;
+            {
+                let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
+                frame.draw(&root)?;
+                root.present().map_err(plot_error)?;
+            }
+            // One palette for every frame, so that a state keeps its colour.
+            let indices: Vec<u8> = rgb
+                .chunks_exact(3)
+                .map(|p| {
+                    *nearest
+                        .entry([p[0], p[1], p[2]])
+                        .or_insert_with(|| nearest_colour(&palette, p))
+                })
+                .collect();
+            let mut gif_frame = gif::Frame::from_indexed_pixels(w as u16, h as u16, &indices, None);
+            gif_frame.delay = (delay_ms / 10) as u16;
+            encoder.write_frame(&gif_frame).map_err(plot_error)?;
         }
         Ok(())
     }
