@@ -15,7 +15,7 @@ use deposit::scene::{
     load_scene,
 };
 use deposit::sim::control::{EXIT_INTERRUPTED, Interrupted, RunControl};
-use deposit::sim::repeats::{AlreadyFinished, resume_folder, run_in_folder};
+use deposit::sim::repeats::{AlreadyFinished, resume_folder};
 
 /// The bench build counts heap bytes (`--features heap-profile`); the shipped
 /// binary uses the system allocator untouched.
@@ -608,41 +608,27 @@ fn run_scene(args: &RunArgs) -> Result<LoadedScene> {
 }
 
 fn run(args: RunArgs) -> Result<()> {
+    use deposit::sim::launch::{Launch, Start};
     let loaded = run_scene(&args)?;
     let scene = &loaded.scene;
     let target = args.output.target(&scene.name);
     let threads = args.output.threads();
+    let control = args.limits.control()?;
+    let launch = Launch {
+        scene,
+        target: &target,
+        threads,
+        force: args.output.force,
+        resume: args.resume,
+        control: &control,
+    };
+    if let Start::Resumed(dir) = launch.start()? {
+        return resume(&dir, &args.limits, args.output.threads);
+    }
+    for note in launch.notes() {
+        eprintln!("{note}");
+    }
     let total = deposit::scene::derive(scene).total_ticks * scene.repeats as u64;
-    use deposit::io::folder_lock::{in_use, owner_of};
-    let waiting = deposit::io::run_folder::runs_beside(&target);
-    let (live, stopped): (Vec<_>, Vec<_>) = waiting.iter().partition(|dir| in_use(dir));
-    // A stopped run no process works in is taken up; else a live one is
-    // refused by name (or waited for, with --wait).
-    if let (true, Some(dir)) = (args.resume, stopped.last().or(live.last())) {
-        let waiting = deposit::sim::repeats::stopped_run_scene(dir)?;
-        use deposit::sim::checkpoint::fingerprint;
-        if fingerprint(&waiting) != fingerprint(scene) {
-            anyhow::bail!(
-                "--resume: the stopped run in {} is of another scene (or deposit version); resume it with `deposit resume`, or delete it",
-                dir.display()
-            );
-        }
-        return resume(dir, &args.limits, args.output.threads);
-    }
-    for stopped in &stopped {
-        eprintln!(
-            "note: a stopped run with this target is in {}; `deposit resume {}` would take it up",
-            stopped.display(),
-            stopped.display()
-        );
-    }
-    for live in &live {
-        eprintln!(
-            "note: {} is running with this target in {}; this run's outputs go beside it if it finishes first",
-            owner_of(live),
-            live.display()
-        );
-    }
     // The threads the run will use: no more than its repeats and domains.
     let used = deposit::sim::preflight::Preflight::of(scene).threads(threads);
     let bar = Progress::new(
@@ -656,20 +642,12 @@ fn run(args: RunArgs) -> Result<()> {
         args.limits.progress_every,
         false,
     );
-    let progress = |ticks: u64| bar.add(ticks);
-    let control = args.limits.control()?;
-    let (dir, ensemble) = run_in_folder(
-        scene,
-        threads,
-        &target,
-        args.output.force,
-        &control,
-        &progress,
-    )
-    .map_err(|e| match e.downcast_ref::<Interrupted>() {
-        Some(_) => e,
-        None => e.context(format!("scene {}", loaded.origin)),
-    })?;
+    let (dir, ensemble) = launch
+        .run(&|ticks: u64| bar.add(ticks))
+        .map_err(|e| match e.downcast_ref::<Interrupted>() {
+            Some(_) => e,
+            None => e.context(format!("scene {}", loaded.origin)),
+        })?;
     bar.finish();
     emit(&deposit::io::report::run_summary(
         &loaded.origin,

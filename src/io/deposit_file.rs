@@ -103,7 +103,7 @@ pub fn read_deposit(path: &Path, options: &ReadOptions) -> Result<DepositFile> {
 
 /// Refuses what no deposit holds: no particles, non-finite or huge
 /// coordinates, radii out of range or too unequal.
-fn check_values(deposit: &DepositFile) -> Result<()> {
+pub fn check_values(deposit: &DepositFile) -> Result<()> {
     let path = deposit.path.display();
     if deposit.positions.is_empty() {
         bail!("{path}: no particles in it");

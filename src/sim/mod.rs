@@ -6,6 +6,7 @@
 pub mod checkpoint;
 pub mod control;
 pub(crate) mod observer;
+pub mod launch;
 pub mod preflight;
 pub mod repeats;
 pub mod run;

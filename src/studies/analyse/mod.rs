@@ -25,7 +25,7 @@ use crate::io::deposit_file::{DepositFile, ReadOptions, read_deposit};
 
 pub use centre::estimate_centre;
 pub use report::report;
-pub use write::write_outputs;
+pub use write::{numbers, write_outputs};
 
 /// Deepest overlap accepted, as a fraction of the contact distance
 /// `r_i + r_j` (located coordinates are noisy; a simulated deposit overlaps
@@ -180,6 +180,14 @@ pub fn analyse_path(path: &Path, options: &AnalyseOptions) -> Result<Vec<Analyse
             Ok(measure_file(file, options, run.as_ref()))
         })
         .collect()
+}
+
+/// Measures one deposit given in memory (Python's arrays): the same checks
+/// as a file's values and overlaps, then [`measure_file`]'s measures.
+pub fn analyse_file(file: DepositFile, options: &AnalyseOptions) -> Result<Analysed> {
+    crate::io::deposit_file::check_values(&file)?;
+    check_overlaps(&file)?;
+    Ok(measure_file(file, options, None))
 }
 
 /// Measures one deposit read from a file.

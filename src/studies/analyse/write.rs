@@ -50,8 +50,8 @@ pub fn write_outputs(
     folder.commit()
 }
 
-/// `analysis.json`'s entry of one deposit.
-fn numbers(a: &Analysed) -> serde_json::Value {
+/// `analysis.json`'s entry of one deposit (also Python's `summary`).
+pub fn numbers(a: &Analysed) -> serde_json::Value {
     let m = &a.measures;
     let h = &m.headline;
     let morphology = &m.morphology;

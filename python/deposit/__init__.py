@@ -1,0 +1,164 @@
+"""deposit: colloidal deposits from drying droplets, from Python.
+
+A thin layer over the same Rust library as the ``deposit`` command line, so
+that Python and the CLI cannot disagree (Kolegov & Barash, Phys. Rev. E 100,
+033304, 2019; the model is ``docs/MODEL.md``). Units are micrometres (um)
+and seconds (s) throughout.
+
+    import deposit
+    scene = deposit.load_scene("scenes/paper/adc-1s.ron")
+    scene.set("droplet.drying_time_s", 2.5)        # as --set
+    sim = deposit.Simulation(scene, repeat=0)      # the CLI's repeat 0, bit for bit
+    sim.run_to_end()
+    xy = sim.positions_um                          # N x 2 array, um
+
+``deposit.run`` is the CLI's ``deposit run`` (folder, checkpoints,
+resume) and returns the summary; ``deposit.analyse`` measures any deposit
+as ``deposit analyse`` does; ``deposit.read_run`` reads a run folder's
+tables (as pandas DataFrames when pandas is installed).
+"""
+
+import csv
+import json
+import os
+import sys
+
+from . import _deposit
+from ._deposit import STATES, Scene, Simulation, default_scene, load_scene, load_scene_str
+
+__version__ = _deposit.__version__
+
+__all__ = [
+    "STATES",
+    "Scene",
+    "Simulation",
+    "analyse",
+    "default_scene",
+    "load_scene",
+    "load_scene_str",
+    "read_run",
+    "run",
+]
+
+
+class _TextBar:
+    """A progress line on stderr when tqdm is not installed."""
+
+    def __init__(self, total, label):
+        self.total, self.done, self.label, self.shown = max(total, 1), 0, label, -1
+
+    def update(self, ticks):
+        self.done += ticks
+        percent = int(100 * self.done / self.total)
+        if percent != self.shown:
+            self.shown = percent
+            sys.stderr.write(f"\r{self.label}: {percent}% of the ticks")
+            sys.stderr.flush()
+
+    def close(self):
+        sys.stderr.write("\n")
+
+
+def _bar(total, label):
+    try:
+        from tqdm.auto import tqdm
+    except ImportError:
+        return _TextBar(total, label)
+    return tqdm(total=total, desc=label, unit="tick", unit_scale=True)
+
+
+def run(scene, out=None, repeats=None, threads=None, resume=False, force=False, progress=True):
+    """Runs ``scene`` as ``deposit run`` does and returns its summary (the
+    dict of ``summary.json``); ``summary["folder"]`` is where the outputs
+    went (``out``, default ``runs/<name>``). ``resume=True`` takes up a
+    stopped run of the same scene waiting beside ``out``. A progress bar is
+    drawn (tqdm in a notebook when installed, else a text line); Ctrl-C
+    stops the run with every repeat checkpointed, raising KeyboardInterrupt.
+    """
+    bar = None
+    if progress:
+        total = scene.total_ticks * (repeats if repeats is not None else scene.repeats)
+        bar = _bar(total, scene.name)
+    try:
+        summary, folder = _deposit.run(
+            scene,
+            out=None if out is None else os.fspath(out),
+            repeats=repeats,
+            threads=threads,
+            resume=resume,
+            force=force,
+            progress=None if bar is None else bar.update,
+        )
+    finally:
+        if bar is not None:
+            bar.close()
+    summary["folder"] = os.fspath(folder)
+    return summary
+
+
+def analyse(x_um, y_um, radius_um, contact_factor=1.02, centre=None, contact_radius_um=None, bins=20):
+    """Measures a deposit of discs (centres ``x_um``, ``y_um``; a radius for
+    all, or one per disc, in um) exactly as ``deposit analyse`` does.
+
+    Returns a dict: ``summary`` (the headline numbers, the morphology's
+    counts, the contact peak), and tables as dicts of numpy columns, ready
+    for ``pandas.DataFrame``: ``morphology`` (class, size, count),
+    ``order_profile`` (annulus, from_edge_dp, hexatic_order, area_fraction),
+    ``profile`` (rt_low, rt_high, density in N_p / R^2) and ``particles``
+    (psi6, class, component). ``centre`` defaults to the circle through the
+    outermost discs, ``contact_radius_um`` to the outer edge.
+    """
+    import numpy as np
+
+    x = np.ascontiguousarray(x_um, dtype=np.float64)
+    y = np.ascontiguousarray(y_um, dtype=np.float64)
+    if np.ndim(radius_um) == 0:
+        radius = float(radius_um)
+    else:
+        radius = np.ascontiguousarray(radius_um, dtype=np.float64)
+    return _deposit.analyse(
+        x, y, radius, contact_factor=contact_factor, centre=centre, contact_radius_um=contact_radius_um, bins=bins
+    )
+
+
+def _table(path):
+    """A CSV file as a pandas DataFrame, or (without pandas) a dict of
+    columns of floats where they parse."""
+    try:
+        import pandas as pd
+    except ImportError:
+        pd = None
+    if pd is not None:
+        return pd.read_csv(path)
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    columns = {}
+    for name in rows[0].keys() if rows else []:
+        values = [r[name] for r in rows]
+        try:
+            columns[name] = [float(v) if v != "" else float("nan") for v in values]
+        except ValueError:
+            columns[name] = values
+    return columns
+
+
+def read_run(folder):
+    """Every table of a run folder: ``profile``, ``front``, ``front_angular``,
+    ``morphology``, ``order_profile`` (pandas DataFrames when pandas is
+    installed, else dicts of columns), ``particles`` (one per repeat, in
+    order) and ``summary`` (the dict of ``summary.json``)."""
+    folder = os.fspath(folder)
+    tables = {}
+    for name in ["profile", "front", "front_angular", "morphology", "order_profile"]:
+        path = os.path.join(folder, f"{name}.csv")
+        if os.path.exists(path):
+            tables[name] = _table(path)
+    repeats = sorted(
+        int(f[len("particles-") : -len(".csv")])
+        for f in os.listdir(folder)
+        if f.startswith("particles-") and f.endswith(".csv")
+    )
+    tables["particles"] = [_table(os.path.join(folder, f"particles-{k}.csv")) for k in repeats]
+    with open(os.path.join(folder, "summary.json")) as f:
+        tables["summary"] = json.load(f)
+    return tables

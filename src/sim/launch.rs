@@ -1,0 +1,99 @@
+//! What `deposit run` does with a scene and a target, in one place for the
+//! command line and for Python (`deposit.run`): with `resume`, take up the
+//! stopped run waiting beside the target (refusing one of another scene, or
+//! a live one by name unless the control waits), else run afresh into the
+//! target; the notes on what waits beside the target go to `note`.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Result, bail};
+
+use crate::analysis::ensemble::Ensemble;
+use crate::io::folder_lock::{in_use, owner_of};
+use crate::io::run_folder::runs_beside;
+use crate::scene::Scene;
+use crate::sim::checkpoint::fingerprint;
+use crate::sim::control::RunControl;
+use crate::sim::repeats::{resume_folder, run_in_folder, stopped_run_scene};
+
+/// A run to start or take up.
+pub struct Launch<'a> {
+    /// The scene.
+    pub scene: &'a Scene,
+    /// Where the outputs go.
+    pub target: &'a Path,
+    /// Worker threads.
+    pub threads: usize,
+    /// Replace an earlier run folder at the target.
+    pub force: bool,
+    /// Take up a stopped run of the same scene waiting beside the target.
+    pub resume: bool,
+    /// Signals, wall time, checkpoints, waiting for a live owner.
+    pub control: &'a RunControl,
+}
+
+/// How a launch went ahead.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Start {
+    /// A fresh run.
+    Fresh,
+    /// The stopped run in this folder, taken up.
+    Resumed(PathBuf),
+}
+
+impl Launch<'_> {
+    /// Whether the launch will take up a stopped run, and which (before it
+    /// starts: for a progress bar's label); errors as [`Launch::run`] would.
+    pub fn start(&self) -> Result<Start> {
+        let waiting = runs_beside(self.target);
+        let (live, stopped): (Vec<&PathBuf>, Vec<&PathBuf>) = waiting.iter().partition(|d| in_use(d));
+        // A stopped run no process works in is taken up; else a live one
+        // (refused by name, or waited for).
+        let Some(dir) = stopped.last().or(live.last()).filter(|_| self.resume) else {
+            return Ok(Start::Fresh);
+        };
+        if fingerprint(&stopped_run_scene(dir)?) != fingerprint(self.scene) {
+            bail!(
+                "--resume: the stopped run in {} is of another scene (or deposit version); resume it with `deposit resume`, or delete it",
+                dir.display()
+            );
+        }
+        Ok(Start::Resumed((*dir).clone()))
+    }
+
+    /// The notes on what waits beside the target of a fresh run.
+    pub fn notes(&self) -> Vec<String> {
+        let waiting = runs_beside(self.target);
+        waiting
+            .iter()
+            .map(|dir| match in_use(dir) {
+                true => format!(
+                    "note: {} is running with this target in {}; this run's outputs go beside it if it finishes first",
+                    owner_of(dir),
+                    dir.display()
+                ),
+                false => format!(
+                    "note: a stopped run with this target is in {}; `deposit resume {}` would take it up",
+                    dir.display(),
+                    dir.display()
+                ),
+            })
+            .collect()
+    }
+
+    /// Runs or takes up the run (see [`Launch::start`]); its folder and
+    /// ensemble.
+    pub fn run(&self, progress: &(dyn Fn(u64) + Sync)) -> Result<(PathBuf, Ensemble)> {
+        match self.start()? {
+            Start::Resumed(dir) => resume_folder(&dir, self.threads, self.control, progress),
+            Start::Fresh => run_in_folder(
+                self.scene,
+                self.threads,
+                self.target,
+                self.force,
+                self.control,
+                progress,
+            ),
+        }
+    }
+}
