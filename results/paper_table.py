@@ -1,5 +1,6 @@
-"""Writes the headline-numbers table of results/paper.md from the run folders
-of the ten paper scenes: python3 results/paper_table.py RUNS_DIR > table.md
+"""Writes the two tables of results/paper.md (headline numbers; the ring's
+inner front) from the run folders of the ten paper scenes:
+python3 results/paper_table.py RUNS_DIR > tables.md
 (RUNS_DIR holds a-1s/, dc-1s/, ... as written by `deposit run --out`)."""
 
 import json
@@ -16,6 +17,11 @@ COLUMNS = [
     ("critical_radius_over_r", "r_cri / R"),
     ("ring_hexatic_order", "ring \\|psi6\\|"),
 ]
+FRONT_COLUMNS = [
+    ("inner_front_over_r", "r_in / R"),
+    ("front_width_dp", "front width / d_p"),
+    ("front_roughness_beta", "beta"),
+]
 
 
 def show(stat):
@@ -25,8 +31,9 @@ def show(stat):
     return f"{stat['mean']:.3f} ± {sd:.3f}" if sd is not None else f"{stat['mean']:.3f}"
 
 
-def main(runs):
-    head = ["scene", "ring in"] + [c[1] for c in COLUMNS] + ["wall s (2 threads)"]
+def table(runs, columns, wall):
+    head = ["scene", "ring in"] + [c[1] for c in columns]
+    head += ["wall s (2 threads)"] if wall else []
     print("| " + " | ".join(head) + " |")
     print("|" + " --- |" * len(head))
     for scene in SCENES:
@@ -38,9 +45,16 @@ def main(runs):
             continue
         o = s["observables"]
         cells = [f"**{scene}**", f"{s['repeats_with_ring']}/{s['repeats']}"]
-        cells += [show(o[key]) for key, _ in COLUMNS]
-        cells.append(f"{s['performance']['wall_time_s']:.0f}")
+        cells += [show(o.get(key)) for key, _ in columns]
+        if wall:
+            cells.append(f"{s['performance']['wall_time_s']:.0f}")
         print("| " + " | ".join(cells) + " |")
+
+
+def main(runs):
+    table(runs, COLUMNS, wall=True)
+    print()
+    table(runs, FRONT_COLUMNS, wall=False)
 
 
 if __name__ == "__main__":

@@ -40,6 +40,11 @@ pub struct Comparison {
     pub ring: Option<f64>,
     /// Whether the two agree.
     pub pass: bool,
+    /// Whether both summaries measure the observable at all: a summary
+    /// written before the observable existed has no entry for it (where a
+    /// measured but absent one, such as a ring number without a ring, is
+    /// `null`). Such a row is shown but neither passes nor fails.
+    pub measured_in_both: bool,
 }
 
 fn stat(summary: &Value, name: &str) -> Option<(f64, f64, usize)> {
@@ -100,6 +105,9 @@ pub fn compare_runs(scene: &str, a: &Path, b: &Path) -> Result<Vec<Comparison>> 
     let (sa, sb) = (read_summary(a)?, read_summary(b)?);
     let mut rows = Vec::new();
     for o in &OBSERVABLES {
+        let measured_in_both = [&sa, &sb]
+            .iter()
+            .all(|s| s["observables"].get(o.name).is_some());
         let (first, second) = (stat(&sa, o.name), stat(&sb, o.name));
         let (z, ring, pass) = match (first, second) {
             (Some((ma, sda, na)), Some((mb, sdb, nb))) => {
@@ -122,6 +130,7 @@ pub fn compare_runs(scene: &str, a: &Path, b: &Path) -> Result<Vec<Comparison>> 
             z,
             ring,
             pass,
+            measured_in_both,
         });
     }
     Ok(rows)
@@ -164,6 +173,14 @@ fn show(stat: Option<(f64, f64, usize)>) -> String {
     })
 }
 
+fn verdict(r: &Comparison) -> &'static str {
+    match (r.measured_in_both, r.pass) {
+        (false, _) => "not measured by both",
+        (true, true) => "pass",
+        (true, false) => "FAIL",
+    }
+}
+
 /// The comparison table, in Markdown, and whether everything passed.
 pub fn report(rows: &[Comparison], first: &str, second: &str) -> (String, bool) {
     let mut md = String::new();
@@ -185,10 +202,14 @@ pub fn report(rows: &[Comparison], first: &str, second: &str) -> (String, bool) 
             r.observable,
             show(r.first),
             show(r.second),
-            if r.pass { "pass" } else { "FAIL" }
+            verdict(r)
         );
     }
-    let failed = rows.iter().filter(|r| !r.pass).count();
+    let failed = rows
+        .iter()
+        .filter(|r| r.measured_in_both && !r.pass)
+        .count();
+    let unmeasured = rows.iter().filter(|r| !r.measured_in_both).count();
     let worst = rows
         .iter()
         .filter_map(|r| r.z.filter(|_| r.ring.is_none()).map(f64::abs))
@@ -196,8 +217,14 @@ pub fn report(rows: &[Comparison], first: &str, second: &str) -> (String, bool) 
     let _ = writeln!(
         md,
         "\n{} comparisons, {failed} failed; largest |z| outside the quantised observables {worst:.2}.",
-        rows.len()
+        rows.len() - unmeasured
     );
+    if unmeasured > 0 {
+        let _ = writeln!(
+            md,
+            "{unmeasured} rows not compared: an observable one of the two summaries does not measure (written by a version before it existed)."
+        );
+    }
     (md, failed == 0)
 }
 
@@ -245,6 +272,30 @@ mod tests {
             .find(|r| r.observable == "peak_density")
             .unwrap();
         assert!(!peak.pass, "z = -4.5 fails");
+        std::fs::remove_dir_all(root).unwrap();
+    }
+
+    #[test]
+    fn an_observable_one_summary_never_measured_is_not_a_failure() {
+        let root = std::env::temp_dir().join(format!("deposit-compare-old-{}", std::process::id()));
+        summary(&root.join("a"), 1.0, 0.1);
+        summary(&root.join("b"), 1.0, 0.1);
+        // An older summary: no entry at all for one observable.
+        let path = root.join("a/summary.json");
+        let mut old: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        old["observables"].as_object_mut().unwrap().remove("front_width_dp");
+        std::fs::write(&path, old.to_string()).unwrap();
+        let rows = compare_runs("s", &root.join("a"), &root.join("b")).unwrap();
+        let width = rows.iter().find(|r| r.observable == "front_width_dp").unwrap();
+        assert!(!width.measured_in_both);
+        let (md, all_pass) = report(&rows, "a", "b");
+        assert!(all_pass, "{md}");
+        assert!(md.contains("not measured by both"), "{md}");
+        // A measured-but-absent value (null: no ring) against a value fails.
+        old["observables"]["front_width_dp"] = Value::Null;
+        std::fs::write(&path, old.to_string()).unwrap();
+        let rows = compare_runs("s", &root.join("a"), &root.join("b")).unwrap();
+        assert!(!report(&rows, "a", "b").1);
         std::fs::remove_dir_all(root).unwrap();
     }
 }

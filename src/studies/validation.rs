@@ -461,11 +461,14 @@ fn page_text(results: &Path) -> Result<String> {
          20 bins, and for a flat deposit that is the top of its noise. The flat level \
          itself, the centre density, is 0.359 ± 0.003 (`results/paper.md`), near the \
          paper's 0.35; the tolerance was set before looking and is left as it is.\n\n\
-         Ordered at 10 s, not at 1 s: the ring's mean `|psi6|` is in `results/paper.md` \
-         (0.62 at 1 s, 0.77 at 10 s with diffusion).\n\n## Deegan's inner front\n\n\
+         Ordered at 10 s, not at 1 s: the ring's mean `|psi6|` over its Voronoi \
+         neighbours is {} at 1 s and {} at 10 s with diffusion (ADC; `results/paper.md`).\n\n\
+         ## Deegan's inner front\n\n\
          The ring's inner front from Deegan et al.'s mass balance, `R_f(0) - w(t)` with the \
          measured ring packing fraction, against the measured `r_in(t)` (front.csv), from a \
-         tenth of `t_max` (before that the ring is a few diameters wide) to the critical time.\n"
+         tenth of `t_max` (before that the ring is a few diameters wide) to the critical time.\n",
+        show_observable(results, "adc-1s", "ring_hexatic_order")?,
+        show_observable(results, "adc-10s", "ring_hexatic_order")?,
     );
     let checks = vec![
         deegan_front(results, "adc-1s", 0.7)?,
@@ -486,6 +489,62 @@ fn page_text(results: &Path) -> Result<String> {
     );
     out.push_str(&morphology_section(results)?);
     out.push_str(&order_section(results)?);
+    out.push_str(&roughness_section(results)?);
+    Ok(out)
+}
+
+fn read_summary(results: &Path, scene: &str) -> Result<serde_json::Value> {
+    let path = results.join(scene).join("summary.json");
+    let text = std::fs::read_to_string(&path)
+        .with_context(|| format!("cannot read {}", path.display()))?;
+    serde_json::from_str(&text).with_context(|| format!("{} is not JSON", path.display()))
+}
+
+/// `mean ± sd` of one observable of a committed run, or `absent`.
+fn show_observable(results: &Path, scene: &str, name: &str) -> Result<String> {
+    let stat = &read_summary(results, scene)?["observables"][name];
+    Ok(match stat["mean"].as_f64() {
+        Some(mean) => format!("{mean:.3} ± {:.3}", stat["sd"].as_f64().unwrap_or(0.0)),
+        None => "absent".into(),
+    })
+}
+
+/// The growth exponent of the ring's inner front against Yunker et al.'s
+/// three universality classes. Their experiments are not this model, so the
+/// rows are set beside them, not passed or failed.
+fn roughness_section(results: &Path) -> Result<String> {
+    let mut out = String::from(
+        "\n## The roughness of the ring's inner front (Yunker et al., PRL 110, 035501, 2013)\n\n\
+         The front's width `w(t)` over sectors of about 4 `d_p` and its growth exponent \
+         `beta` (`w ~ t^beta`, 0.1 `t_max` to `t_cri`), mean ± sd of the 10 per-repeat \
+         fits (MODEL.md, \"The front's roughness\"). Yunker et al. measured `beta` = 0.5 for \
+         spheres (a Poisson-like process: columns grow independently), 0.33 (KPZ) for \
+         slightly anisotropic ellipsoids and 0.68 (KPZ with quenched disorder) for strongly \
+         anisotropic ones. This model's discs are spheres, so 0.5 is the class to expect \
+         if its front grew as theirs did.\n\n\
+         | scene | `beta` | width at `t_cri`, `d_p` | Yunker et al., spheres |\n\
+         | --- | --- | --- | --- |\n",
+    );
+    for scene in ["a-1s", "ac-1s", "adc-1s", "adc-10s"] {
+        let _ = writeln!(
+            out,
+            "| {scene} | {} | {} | 0.5 |",
+            show_observable(results, scene, "front_roughness_beta")?,
+            show_observable(results, scene, "front_width_dp")?,
+        );
+    }
+    out.push_str(
+        "\nNot the spheres' class. Without diffusion the front is a fringe of radial \
+         chains several diameters deep, which roughens faster than independent columns: \
+         a chain that gets ahead shadows its neighbours, as in ballistic deposition, and \
+         the flux onto the front grows as the drop dries (the flow speed goes as \
+         `1 / (t_max - t)`), which steepens `w(t)` further; against the front's mean \
+         advance instead of time the exponent is still about 1 (`results/paper.md`). \
+         With diffusion the front is flat to a particle (width about one `d_p`) and \
+         `beta`, the slope of a width that hardly rises above the lattice, is not \
+         determined (sd near 1). This drop's ring is 15-30 layers deep and built in an \
+         accelerating flow.\n",
+    );
     Ok(out)
 }
 
@@ -527,22 +586,83 @@ fn order_section(results: &Path) -> Result<String> {
         let ((p1, a1), (p10, a10)) = (cell(short.get(k)), cell(long.get(k)));
         let _ = writeln!(out, "| {}.5 | {p1} | {a1} | {p10} | {a10} |", k);
     }
-    out.push_str(
-        "\nWhat it says (for the runs committed with this page). **At 1 s the answer is \
-         no**: apart from the outermost row, lined up along the band's edge (0.71), \
-         `|psi6|` is 0.60-0.64 across the whole ring, with no ordered outer part: \
-         particles arrive faster than they can rattle into place (`t_max` < `d_p^2/D`). \
-         **At 10 s, yes, in part**: the ring is ordered, `|psi6|` about 0.84, from 4 to 10 \
-         `d_p` from the edge, and disordered, about 0.6, in its innermost 2-3 diameters; \
-         the crossover (`|psi6|` halfway between) sits at about 12 `d_p` from the edge, \
-         one or two diameters before the ring ends (area fraction falling through 0.7). \
-         The inner rows are the ones deposited last, when the flow speeds up towards \
-         `t_max` and particles arrive too fast to order, which is the mechanism Marin et \
-         al. proposed (the \"rush hour\"); this model has no flow singularity inside the \
-         band, and its outermost two rows are slightly less ordered than the middle of \
-         the ring, which their experiments did not show.\n",
-    );
+    out.push_str(&order_verdict(&profile_numbers(&short), &profile_numbers(&long)));
     Ok(out)
+}
+
+/// `(|psi6| mean, area fraction mean)` of each annulus of an order profile.
+fn profile_numbers(rows: &[Vec<String>]) -> Vec<(f64, f64)> {
+    rows.iter()
+        .filter_map(|r| {
+            let num = |k: usize| r.get(k).and_then(|v| v.parse::<f64>().ok());
+            Some((num(2)?, num(4)?))
+        })
+        .collect()
+}
+
+/// What the two profiles say about Marin et al.'s ordered outer ring, with
+/// the numbers read from the profiles: the dense ring is the run of annuli,
+/// after the outermost, with area fraction at least 0.7.
+fn order_verdict(short: &[(f64, f64)], long: &[(f64, f64)]) -> String {
+    let dense = |p: &[(f64, f64)]| -> Vec<(usize, f64)> {
+        p.iter()
+            .enumerate()
+            .skip(1)
+            .take_while(|(_, (_, area))| *area >= 0.7)
+            .map(|(k, (psi, _))| (k, *psi))
+            .collect()
+    };
+    let (dense_short, dense_long) = (dense(short), dense(long));
+    if dense_short.is_empty() || dense_long.is_empty() {
+        return "\nNo annulus after the outermost reaches area fraction 0.7: no dense ring \
+                to read.\n"
+            .into();
+    }
+    let range = |d: &[(usize, f64)]| {
+        d.iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), (_, p)| {
+                (lo.min(*p), hi.max(*p))
+            })
+    };
+    let (lo_short, hi_short) = range(&dense_short);
+    let (_, hi_long) = range(&dense_long);
+    let disordered = dense_short.iter().map(|(_, p)| p).sum::<f64>() / dense_short.len() as f64;
+    // Where the 10 s ring is within 0.03 of its best, and where, past that,
+    // it falls below halfway to the 1 s ring's mean.
+    let ordered: Vec<usize> = dense_long
+        .iter()
+        .filter(|(_, p)| *p >= hi_long - 0.03)
+        .map(|(k, _)| *k)
+        .collect();
+    let halfway = 0.5 * (hi_long + disordered);
+    let last_ordered = *ordered.last().unwrap_or(&0);
+    let crossover = long
+        .iter()
+        .enumerate()
+        .skip(last_ordered)
+        .find(|(_, (p, _))| *p < halfway);
+    let crossing = crossover.map_or("beyond the profile".into(), |(k, (_, area))| {
+        format!("at {k}.5 `d_p` from the edge (area fraction {area:.2})")
+    });
+    format!(
+        "\nWhat it says (the numbers are read from the profiles above). **At 1 s the \
+         answer is no**: apart from the outermost row, lined up along the band's edge \
+         ({:.2}), `|psi6|` is {lo_short:.2}-{hi_short:.2} across the whole dense ring \
+         (area fraction at least 0.7), with no ordered outer part: particles arrive faster \
+         than they can rattle into place (`t_max` < `d_p^2/D`). **At 10 s, yes, in part**: \
+         the ring is ordered, `|psi6|` up to {hi_long:.2}, from {} to {} `d_p` from the \
+         edge, and the order falls below halfway to the 1 s ring's mean ({disordered:.2}) \
+         {crossing}, where the ring ends. The inner rows are the ones deposited last, when \
+         the flow speeds up towards `t_max` and particles arrive too fast to order, which \
+         is the mechanism Marin et al. proposed (the \"rush hour\"); this model has no flow \
+         singularity inside the band, and its outermost rows ({:.2}, {:.2}) are less ordered \
+         than the middle of the ring, which their experiments did not show.\n",
+        short[0].0,
+        ordered.first().copied().unwrap_or(0),
+        last_ordered + 1,
+        long[0].0,
+        long.get(1).map_or(f64::NAN, |r| r.0),
+    )
 }
 
 /// The morphology of the ADC paper runs, from their `summary.json`.
