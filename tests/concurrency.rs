@@ -187,7 +187,7 @@ fn a_stopped_run_beside_a_live_one_is_offered_and_the_live_one_is_not() {
     };
     assert_eq!(
         deposit::io::run_folder::stopped_runs_beside(&target),
-        [free.clone()]
+        std::slice::from_ref(&free)
     );
     assert!(deposit::io::run_folder::stopped_runs_beside(&tmp.join("other")).is_empty());
     std::fs::remove_dir_all(&tmp).unwrap();

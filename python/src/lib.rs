@@ -29,9 +29,15 @@ fn to_py(e: anyhow::Error) -> PyErr {
     let message = format!("{e:#}");
     if e.downcast_ref::<SceneError>().is_some() {
         PyValueError::new_err(message)
-    } else if e.downcast_ref::<deposit::sim::control::Interrupted>().is_some() {
+    } else if e
+        .downcast_ref::<deposit::sim::control::Interrupted>()
+        .is_some()
+    {
         PyKeyboardInterrupt::new_err(message)
-    } else if e.chain().any(|c| c.downcast_ref::<std::io::Error>().is_some()) {
+    } else if e
+        .chain()
+        .any(|c| c.downcast_ref::<std::io::Error>().is_some())
+    {
         PyOSError::new_err(message)
     } else {
         PyRuntimeError::new_err(message)
@@ -145,7 +151,13 @@ struct Simulation {
 
 impl Simulation {
     /// The particle columns by id: positions, states, species.
-    fn by_id(&mut self) -> (Vec<glam::DVec2>, Vec<deposit::model::components::ColourState>, Vec<u8>) {
+    fn by_id(
+        &mut self,
+    ) -> (
+        Vec<glam::DVec2>,
+        Vec<deposit::model::components::ColourState>,
+        Vec<u8>,
+    ) {
         let particles = self.sim.particles();
         let (positions, states) = particles.by_id();
         (positions, states, particles.species_by_id())
@@ -159,7 +171,8 @@ impl Simulation {
     fn new(scene: &Scene, repeat: u32) -> PyResult<Self> {
         let scene = scene.loaded.scene.clone();
         let seed = deposit::scene::repeat_seed(scene.seed, repeat);
-        let sim = deposit::sim::Simulation::new(&scene, seed).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        let sim = deposit::sim::Simulation::new(&scene, seed)
+            .map_err(|e| PyValueError::new_err(e.to_string()))?;
         Ok(Self { sim, scene, repeat })
     }
 
@@ -209,7 +222,9 @@ impl Simulation {
     /// The fixing radius `R_f` of the last tick, um.
     #[getter]
     fn fixing_radius_um(&self) -> f64 {
-        self.sim.resource::<deposit::model::resources::FixingRadius>().radius_um
+        self.sim
+            .resource::<deposit::model::resources::FixingRadius>()
+            .radius_um
     }
 
     /// Every particle's centre, um, by particle id: an N x 2 array (a copy).
@@ -225,7 +240,11 @@ impl Simulation {
     #[getter]
     fn states<'py>(&mut self, py: Python<'py>) -> Bound<'py, PyArray1<u8>> {
         let (_, states, _) = self.by_id();
-        states.iter().map(|s| *s as u8).collect::<Vec<u8>>().into_pyarray(py)
+        states
+            .iter()
+            .map(|s| *s as u8)
+            .collect::<Vec<u8>>()
+            .into_pyarray(py)
     }
 
     /// Every particle's radius, um, by id.
@@ -242,14 +261,20 @@ impl Simulation {
     #[getter]
     fn species<'py>(&mut self, py: Python<'py>) -> Bound<'py, PyArray1<u8>> {
         let (positions, _, species) = self.by_id();
-        let species = if species.is_empty() { vec![0; positions.len()] } else { species };
+        let species = if species.is_empty() {
+            vec![0; positions.len()]
+        } else {
+            species
+        };
         species.into_pyarray(py)
     }
 
     /// The observables of this moment: tick, time, fixing radius, the
     /// count per state, the ring's inner front and the radial density.
     fn observe<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        use deposit::analysis::observe::{FRONT_AREA_FRACTION, inner_front, radial_profile, state_counts};
+        use deposit::analysis::observe::{
+            FRONT_AREA_FRACTION, inner_front, radial_profile, state_counts,
+        };
         let derived = deposit::scene::derive(&self.scene);
         let bins = self.scene.outputs.profile_bins as usize;
         let tick = self.sim.tick();
@@ -270,7 +295,10 @@ impl Simulation {
         out.set_item("tick", tick)?;
         out.set_item("time_s", tick as f64 * self.scene.time_step_s)?;
         out.set_item("fixing_radius_um", rf)?;
-        for (state, count) in deposit::model::components::ColourState::ALL.iter().zip(counts) {
+        for (state, count) in deposit::model::components::ColourState::ALL
+            .iter()
+            .zip(counts)
+        {
             out.set_item(state.name(), count)?;
         }
         out.set_item("inner_front_um", front)?;
@@ -313,9 +341,17 @@ fn run<'py>(
     let finished = Arc::new(AtomicBool::new(false));
     let outcome = std::thread::scope(|scope| -> PyResult<_> {
         let worker = {
-            let (done, finished, control, scene, target) = (done.clone(), finished.clone(), &control, &scene, &target);
+            let (done, finished, control, scene, target) =
+                (done.clone(), finished.clone(), &control, &scene, &target);
             scope.spawn(move || {
-                let launch = deposit::sim::launch::Launch { scene, target, threads, force, resume, control };
+                let launch = deposit::sim::launch::Launch {
+                    scene,
+                    target,
+                    threads,
+                    force,
+                    resume,
+                    control,
+                };
                 let result = launch.run(&|ticks| {
                     done.fetch_add(ticks, Ordering::Relaxed);
                 });
@@ -338,20 +374,28 @@ fn run<'py>(
                 shown = now;
             }
         }
-        let result = py.detach(|| worker.join()).map_err(|_| PyRuntimeError::new_err("the run's thread panicked"))?;
+        let result = py
+            .detach(|| worker.join())
+            .map_err(|_| PyRuntimeError::new_err("the run's thread panicked"))?;
         if let Some(bar) = &progress {
             bar.call1((done.load(Ordering::Relaxed) - shown,))?;
         }
         match (result, interrupted) {
-            (Err(e), Some(signal)) if e.downcast_ref::<deposit::sim::control::Interrupted>().is_some() => {
+            (Err(e), Some(signal))
+                if e.downcast_ref::<deposit::sim::control::Interrupted>()
+                    .is_some() =>
+            {
                 let message = format!("{e:#}");
-                Err(PyKeyboardInterrupt::new_err(format!("{message} ({signal})")))
+                Err(PyKeyboardInterrupt::new_err(format!(
+                    "{message} ({signal})"
+                )))
             }
             (result, _) => Ok(result),
         }
     })?;
     let (dir, ensemble) = outcome.map_err(to_py)?;
-    let summary = serde_json::to_string(&ensemble.summary).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    let summary = serde_json::to_string(&ensemble.summary)
+        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
     let json = py.import("json")?;
     Ok((json.call_method1("loads", (summary,))?.unbind(), dir))
 }
@@ -383,12 +427,19 @@ fn analyse<'py>(
     }
     let radii: Vec<f64> = match radius_um.extract::<f64>() {
         Ok(r) => vec![r; x.len()],
-        Err(_) => radius_um.extract::<PyReadonlyArray1<'py, f64>>()?.as_slice()?.to_vec(),
+        Err(_) => radius_um
+            .extract::<PyReadonlyArray1<'py, f64>>()?
+            .as_slice()?
+            .to_vec(),
     };
     let file = deposit::io::deposit_file::DepositFile {
         path: PathBuf::from("<arrays>"),
         read_as: "numpy arrays".into(),
-        positions: x.iter().zip(y).map(|(a, b)| glam::DVec2::new(*a, *b)).collect(),
+        positions: x
+            .iter()
+            .zip(y)
+            .map(|(a, b)| glam::DVec2::new(*a, *b))
+            .collect(),
         radii,
         species: None,
         lines: Vec::new(),
@@ -407,12 +458,19 @@ fn analyse<'py>(
 }
 
 /// The dict of one analysed deposit.
-fn analysed_dict<'py>(py: Python<'py>, a: &deposit::studies::analyse::Analysed) -> PyResult<Bound<'py, PyDict>> {
+fn analysed_dict<'py>(
+    py: Python<'py>,
+    a: &deposit::studies::analyse::Analysed,
+) -> PyResult<Bound<'py, PyDict>> {
     let m = &a.measures;
     let morphology = &m.morphology;
     let out = PyDict::new(py);
-    let json = serde_json::to_string(&deposit::studies::analyse::numbers(a)).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
-    out.set_item("summary", py.import("json")?.call_method1("loads", (json,))?)?;
+    let json = serde_json::to_string(&deposit::studies::analyse::numbers(a))
+        .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    out.set_item(
+        "summary",
+        py.import("json")?.call_method1("loads", (json,))?,
+    )?;
     let columns = |pairs: Vec<(&str, Bound<'py, PyAny>)>| -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         for (k, v) in pairs {
@@ -424,36 +482,118 @@ fn analysed_dict<'py>(py: Python<'py>, a: &deposit::studies::analyse::Analysed) 
     out.set_item(
         "morphology",
         columns(vec![
-            ("class", h.iter().map(|r| r.0.name()).collect::<Vec<_>>().into_pyobject(py)?.into_any()),
-            ("size", h.iter().map(|r| r.1).collect::<Vec<u32>>().into_pyarray(py).into_any()),
-            ("count", h.iter().map(|r| r.2).collect::<Vec<u32>>().into_pyarray(py).into_any()),
+            (
+                "class",
+                h.iter()
+                    .map(|r| r.0.name())
+                    .collect::<Vec<_>>()
+                    .into_pyobject(py)?
+                    .into_any(),
+            ),
+            (
+                "size",
+                h.iter()
+                    .map(|r| r.1)
+                    .collect::<Vec<u32>>()
+                    .into_pyarray(py)
+                    .into_any(),
+            ),
+            (
+                "count",
+                h.iter()
+                    .map(|r| r.2)
+                    .collect::<Vec<u32>>()
+                    .into_pyarray(py)
+                    .into_any(),
+            ),
         ])?,
     )?;
     let rows = &m.order_profile;
     out.set_item(
         "order_profile",
         columns(vec![
-            ("annulus", (0..rows.len() as u32).collect::<Vec<u32>>().into_pyarray(py).into_any()),
-            ("from_edge_dp", (0..rows.len()).map(|k| k as f64 + 0.5).collect::<Vec<f64>>().into_pyarray(py).into_any()),
-            ("hexatic_order", rows.iter().map(|r| r.hexatic_order.unwrap_or(f64::NAN)).collect::<Vec<f64>>().into_pyarray(py).into_any()),
-            ("area_fraction", rows.iter().map(|r| r.area_fraction).collect::<Vec<f64>>().into_pyarray(py).into_any()),
+            (
+                "annulus",
+                (0..rows.len() as u32)
+                    .collect::<Vec<u32>>()
+                    .into_pyarray(py)
+                    .into_any(),
+            ),
+            (
+                "from_edge_dp",
+                (0..rows.len())
+                    .map(|k| k as f64 + 0.5)
+                    .collect::<Vec<f64>>()
+                    .into_pyarray(py)
+                    .into_any(),
+            ),
+            (
+                "hexatic_order",
+                rows.iter()
+                    .map(|r| r.hexatic_order.unwrap_or(f64::NAN))
+                    .collect::<Vec<f64>>()
+                    .into_pyarray(py)
+                    .into_any(),
+            ),
+            (
+                "area_fraction",
+                rows.iter()
+                    .map(|r| r.area_fraction)
+                    .collect::<Vec<f64>>()
+                    .into_pyarray(py)
+                    .into_any(),
+            ),
         ])?,
     )?;
     let n = m.profile.len() as f64;
     out.set_item(
         "profile",
         columns(vec![
-            ("rt_low", (0..m.profile.len()).map(|b| b as f64 / n).collect::<Vec<f64>>().into_pyarray(py).into_any()),
-            ("rt_high", (0..m.profile.len()).map(|b| (b + 1) as f64 / n).collect::<Vec<f64>>().into_pyarray(py).into_any()),
+            (
+                "rt_low",
+                (0..m.profile.len())
+                    .map(|b| b as f64 / n)
+                    .collect::<Vec<f64>>()
+                    .into_pyarray(py)
+                    .into_any(),
+            ),
+            (
+                "rt_high",
+                (0..m.profile.len())
+                    .map(|b| (b + 1) as f64 / n)
+                    .collect::<Vec<f64>>()
+                    .into_pyarray(py)
+                    .into_any(),
+            ),
             ("density", m.profile.clone().into_pyarray(py).into_any()),
         ])?,
     )?;
     out.set_item(
         "particles",
         columns(vec![
-            ("psi6", m.order.iter().map(|o| o.unwrap_or(f64::NAN)).collect::<Vec<f64>>().into_pyarray(py).into_any()),
-            ("class", morphology.class_of.iter().map(|c| c.name()).collect::<Vec<_>>().into_pyobject(py)?.into_any()),
-            ("component", morphology.component_of.clone().into_pyarray(py).into_any()),
+            (
+                "psi6",
+                m.order
+                    .iter()
+                    .map(|o| o.unwrap_or(f64::NAN))
+                    .collect::<Vec<f64>>()
+                    .into_pyarray(py)
+                    .into_any(),
+            ),
+            (
+                "class",
+                morphology
+                    .class_of
+                    .iter()
+                    .map(|c| c.name())
+                    .collect::<Vec<_>>()
+                    .into_pyobject(py)?
+                    .into_any(),
+            ),
+            (
+                "component",
+                morphology.component_of.clone().into_pyarray(py).into_any(),
+            ),
         ])?,
     )?;
     Ok(out)

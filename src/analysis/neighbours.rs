@@ -108,7 +108,8 @@ pub fn first_deep_overlap(
     let (smallest, largest) = radii.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), r| {
         (lo.min(*r), hi.max(*r))
     });
-    if positions.is_empty() || !(smallest > 0.0) {
+    // NaN radii are refused with the non-positive ones.
+    if positions.is_empty() || smallest.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
         return None;
     }
     let side = 2.0 * largest;

@@ -27,7 +27,7 @@ pub fn angular_front(
     (outer_um, width_um): (f64, f64),
     threshold: f64,
     scratch: &mut Vec<f64>,
-    front: &mut Vec<f64>,
+    front: &mut [f64],
 ) {
     let sectors = front.len().max(1);
     // The cells reach inward at most far enough for a front; a sparse file

@@ -46,7 +46,8 @@ impl Launch<'_> {
     /// starts: for a progress bar's label); errors as [`Launch::run`] would.
     pub fn start(&self) -> Result<Start> {
         let waiting = runs_beside(self.target);
-        let (live, stopped): (Vec<&PathBuf>, Vec<&PathBuf>) = waiting.iter().partition(|d| in_use(d));
+        let (live, stopped): (Vec<&PathBuf>, Vec<&PathBuf>) =
+            waiting.iter().partition(|d| in_use(d));
         // A stopped run no process works in is taken up; else a live one
         // (refused by name, or waited for).
         let Some(dir) = stopped.last().or(live.last()).filter(|_| self.resume) else {

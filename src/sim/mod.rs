@@ -5,8 +5,8 @@
 
 pub mod checkpoint;
 pub mod control;
-pub(crate) mod observer;
 pub mod launch;
+pub(crate) mod observer;
 pub mod preflight;
 pub mod repeats;
 pub mod run;

@@ -19,7 +19,9 @@ pub struct CountingAllocator;
 // counters are only atomics on the side.
 unsafe impl GlobalAlloc for CountingAllocator {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let p = unsafe { System.alloc(layout) };
+        let p =
+            // SAFETY: the caller's contract of `GlobalAlloc`, forwarded unchanged.
+            unsafe { System.alloc(layout) };
         if !p.is_null() {
             record_growth(layout.size());
         }
@@ -27,12 +29,15 @@ unsafe impl GlobalAlloc for CountingAllocator {
     }
 
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: the caller's contract of `GlobalAlloc`, forwarded unchanged.
         unsafe { System.dealloc(ptr, layout) };
         LIVE_BYTES.fetch_sub(layout.size(), Ordering::Relaxed);
     }
 
     unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        let p = unsafe { System.alloc_zeroed(layout) };
+        let p =
+            // SAFETY: the caller's contract of `GlobalAlloc`, forwarded unchanged.
+            unsafe { System.alloc_zeroed(layout) };
         if !p.is_null() {
             record_growth(layout.size());
         }
@@ -40,7 +45,9 @@ unsafe impl GlobalAlloc for CountingAllocator {
     }
 
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        let p = unsafe { System.realloc(ptr, layout, new_size) };
+        let p =
+            // SAFETY: the caller's contract of `GlobalAlloc`, forwarded unchanged.
+            unsafe { System.realloc(ptr, layout, new_size) };
         if !p.is_null() {
             LIVE_BYTES.fetch_sub(layout.size(), Ordering::Relaxed);
             record_growth(new_size);

@@ -282,11 +282,18 @@ mod tests {
         summary(&root.join("b"), 1.0, 0.1);
         // An older summary: no entry at all for one observable.
         let path = root.join("a/summary.json");
-        let mut old: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
-        old["observables"].as_object_mut().unwrap().remove("front_width_dp");
+        let mut old: Value =
+            serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        old["observables"]
+            .as_object_mut()
+            .unwrap()
+            .remove("front_width_dp");
         std::fs::write(&path, old.to_string()).unwrap();
         let rows = compare_runs("s", &root.join("a"), &root.join("b")).unwrap();
-        let width = rows.iter().find(|r| r.observable == "front_width_dp").unwrap();
+        let width = rows
+            .iter()
+            .find(|r| r.observable == "front_width_dp")
+            .unwrap();
         assert!(!width.measured_in_both);
         let (md, all_pass) = report(&rows, "a", "b");
         assert!(all_pass, "{md}");

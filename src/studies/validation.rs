@@ -586,7 +586,10 @@ fn order_section(results: &Path) -> Result<String> {
         let ((p1, a1), (p10, a10)) = (cell(short.get(k)), cell(long.get(k)));
         let _ = writeln!(out, "| {}.5 | {p1} | {a1} | {p10} | {a10} |", k);
     }
-    out.push_str(&order_verdict(&profile_numbers(&short), &profile_numbers(&long)));
+    out.push_str(&order_verdict(
+        &profile_numbers(&short),
+        &profile_numbers(&long),
+    ));
     Ok(out)
 }
 
