@@ -106,23 +106,35 @@ impl Annuli {
         (((self.outer_um - r) / self.width_um).max(0.0) as usize).min(self.area.len() - 1)
     }
 
-    /// The dense ring: the outermost annulus in the outer half of the
-    /// deposit whose area fraction is at least [`DENSE_AREA_FRACTION`]
-    /// (stragglers beyond the ring, a few diameters out, leave the outermost
-    /// annuli sparse; a dense cluster at the centre is no ring), the
-    /// unbroken run of dense annuli inward from it, and the inner edge of
-    /// its last annulus, `r_in`; `None` if no such annulus is dense.
+    /// The dense ring: of the unbroken runs of annuli whose area fraction is
+    /// at least [`DENSE_AREA_FRACTION`] and which begin in the outer half of
+    /// the deposit, the one that holds the most disc area (the outermost of
+    /// equals): its first annulus and the inner edge of its last, `r_in`;
+    /// `None` if no annulus there is dense. Stragglers beyond the ring leave
+    /// the outermost annuli sparse, and a fringe of chains outside it (a
+    /// drop whose edge evaporates little) can be a short dense run of its
+    /// own; a dense cluster at the centre is no ring.
     pub fn dense_ring(&self) -> Option<(usize, f64)> {
         let dense = |k: usize| self.area_fraction(k) >= DENSE_AREA_FRACTION;
         let outer_half = |k: usize| self.inner_edge(k) >= 0.5 * self.outer_um;
-        let first = (0..self.area.len())
-            .take_while(|&k| outer_half(k))
-            .find(|&k| dense(k))?;
-        let last = (first..self.area.len())
-            .take_while(|&k| dense(k))
-            .last()
-            .expect("the first is dense");
-        Some((first, self.inner_edge(last)))
+        let mut best: Option<(usize, usize, f64)> = None;
+        let mut k = 0;
+        while k < self.area.len() && outer_half(k) {
+            if !dense(k) {
+                k += 1;
+                continue;
+            }
+            let last = (k..self.area.len())
+                .take_while(|&j| dense(j))
+                .last()
+                .expect("k is dense");
+            let held: f64 = self.area[k..=last].iter().sum();
+            if best.is_none_or(|(_, _, most)| held > most) {
+                best = Some((k, last, held));
+            }
+            k = last + 1;
+        }
+        best.map(|(first, last, _)| (first, self.inner_edge(last)))
     }
 
     /// Mean area fraction of annuli `from..to`, weighted by their areas.
@@ -168,6 +180,33 @@ mod tests {
             })
             .sum();
         assert!((disc_between(d, a, inner, 100.0) - numeric).abs() < 1e-6);
+    }
+
+    #[test]
+    fn the_ring_is_the_heaviest_dense_run_not_a_fringe_outside_it() {
+        // A fringe one annulus wide at 40 um, sparse annuli, then a ring five
+        // annuli wide at 30-35 um: discs of radius 0.5 on square lattices.
+        let lattice = |lo: f64, hi: f64, spacing: f64| -> Vec<DVec2> {
+            let n = (hi / spacing).ceil() as i32;
+            let mut out = Vec::new();
+            for i in -n..=n {
+                for j in -n..=n {
+                    let p = DVec2::new(i as f64, j as f64) * spacing;
+                    if (lo..hi).contains(&p.length()) {
+                        out.push(p);
+                    }
+                }
+            }
+            out
+        };
+        let mut points = lattice(39.5, 40.5, 1.0);
+        points.extend(lattice(30.0, 35.0, 1.0));
+        points.extend(lattice(0.0, 29.0, 4.0));
+        let radii = vec![0.5; points.len()];
+        let annuli = Annuli::of(&points, &radii, DVec2::ZERO);
+        let (first, r_in) = annuli.dense_ring().unwrap();
+        assert!((r_in - 30.0).abs() < 1.5, "r_in {r_in}");
+        assert!(annuli.inner_edge(first) < 36.0, "first annulus {first}");
     }
 
     #[test]
