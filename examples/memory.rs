@@ -28,16 +28,16 @@ fn main() {
         (peak_bytes() - base) as f64 / n
     );
     let grid = sim
-        .resource::<deposit::model::grid::CellGrid>()
+        .resource::<deposit::engine::grid::CellGrid>()
         .heap_bytes() as f64
         / n;
     let domains = sim
-        .resource::<deposit::model::domains::Domains>()
+        .resource::<deposit::engine::domains::Domains>()
         .heap_bytes() as f64
         / n;
     let clearances = sim
         .world()
-        .get_resource::<deposit::model::clearance::Clearances>()
+        .get_resource::<deposit::engine::clearance::Clearances>()
         .map_or(0.0, |c| c.heap_bytes() as f64 / n);
     println!(
         "  of which the grid {grid:.1}, the domains {domains:.1}, the certificates {clearances:.1} B/particle; the rest is the ECS (and the domains' random streams)"

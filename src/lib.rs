@@ -11,7 +11,9 @@
 //!
 //! The crate is layered; each layer uses only those listed before it (no
 //! module cycles):
-//! * [`model`]: components, resources, closed-form physics, the cell list;
+//! * [`model`]: components, resources, closed-form physics;
+//! * [`engine`]: the spatial grid, the domains, the parallel sweep and the
+//!   clearance certificates (no rule of the model: speed only);
 //! * [`scene`]: the RON description of a run, its validation and overrides;
 //! * [`systems`]: what runs inside a tick, and the schedule built from a scene;
 //! * [`analysis`]: observables of a configuration, per repeat and over repeats;
@@ -23,6 +25,7 @@
 #![warn(missing_docs)]
 
 pub mod analysis;
+pub mod engine;
 pub mod io;
 pub mod model;
 pub mod scene;

@@ -6,6 +6,7 @@
 
 use bevy_ecs::prelude::*;
 
+use crate::engine::parallel::Reach;
 use crate::model::components::ColourState;
 use crate::model::resources::{Adsorption, CaptureTicks, Clock, DomainStreams};
 use crate::model::stream::RandomStream;
@@ -27,22 +28,27 @@ pub fn adsorb(
 ) {
     let p = adsorption.probability_per_tick;
     // Nothing moves: the sweep needs no halo and adds no drift.
-    context.sweep(&mut particles, 0.0, &mut streams.0, false, |task, rng| {
-        for row in task.rows() {
-            let from = match task.state(row) {
-                ColourState::Green => 0,
-                ColourState::Yellow => 1,
-                _ => continue,
-            };
-            // `<` and `<=` differ only when the draw equals `p` exactly
-            // (probability 2^-53): an equivalent mutant.
-            if uniform(rng) < p {
-                task.set_state(row, ColourState::Red);
-                task.tally.adsorbed[from] += 1;
-                task.tally.changes += 1;
+    context.sweep(
+        &mut particles,
+        Reach::InPlace,
+        &mut streams.0,
+        |task, rng| {
+            for row in task.rows() {
+                let from = match task.state(row) {
+                    ColourState::Green => 0,
+                    ColourState::Yellow => 1,
+                    _ => continue,
+                };
+                // `<` and `<=` differ only when the draw equals `p` exactly
+                // (probability 2^-53): an equivalent mutant.
+                if uniform(rng) < p {
+                    task.set_state(row, ColourState::Red);
+                    task.tally.adsorbed[from] += 1;
+                    task.tally.changes += 1;
+                }
             }
-        }
-    });
+        },
+    );
     // With a trajectory: the tick each newly red particle was captured.
     if let Some(capture) = capture.as_mut() {
         let tick = clock.tick as u32;

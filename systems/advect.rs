@@ -5,12 +5,12 @@ use bevy_ecs::prelude::*;
 
 use glam::DVec2;
 
+use crate::engine::parallel::{DomainTask, Reach};
 use crate::model::components::ColourState;
 use crate::model::flow::Flow;
 use crate::model::resources::{Clock, DiffusionStep, Droplet};
 use crate::model::species::{SizeBands, StepLengths};
 use crate::systems::movement::{FixingBands, apply_move, displace_as};
-use crate::systems::sweep::DomainTask;
 use crate::systems::{MoveContext, ParticleColumns};
 
 /// Moves each green particle radially by `v_r(r, t) dt` (um), with the
@@ -36,7 +36,6 @@ pub fn advect(
     let dt = clock.time_step_s;
     let inverse_radius_squared = 1.0 / (droplet.contact_radius_um * droplet.contact_radius_um);
     let longest_um = longest_step_um(&droplet, &flow, &sizes, diffusion_um, time_s, dt);
-    let halo_um = longest_um + context.grid.geometry().block_reach_um();
     let tick = AdvectionTick {
         flow: &flow,
         bands,
@@ -48,7 +47,8 @@ pub fn advect(
         longest_um,
     };
     let mut units = vec![(); context.domains.count()];
-    context.sweep(&mut particles, halo_um, &mut units, true, |task, _| {
+    let reach = Reach::Steps { longest_um };
+    context.sweep(&mut particles, reach, &mut units, |task, _| {
         if task.grid().sized() {
             advect_domain::<true>(task, &tick);
         } else {

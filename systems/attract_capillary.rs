@@ -4,34 +4,12 @@
 
 use bevy_ecs::prelude::*;
 
+use crate::engine::clearance::certificate_reach_um;
+use crate::engine::grid::OVERLAP_TOLERANCE;
+use crate::engine::parallel::{DomainTask, Reach};
 use crate::model::components::ColourState;
-use crate::model::grid::{GridGeometry, OVERLAP_TOLERANCE};
 use crate::model::resources::CapillaryReach;
-use crate::systems::sweep::DomainTask;
 use crate::systems::{MoveContext, ParticleColumns};
-
-/// Radius, in units of `r_max + r_min` (one contact distance `2 r_p` for one
-/// size), around a capillary landing point within which clearance
-/// certificates are dropped. A certificate made at `q` promises no other
-/// centre within the contact distance plus its clearance, and a clearance is
-/// at most `r_min`; its particle has moved less than the clearance since. So
-/// only certificates of particles within `r_max + r_max + r_min + r_min`
-/// (`4 r_p = 2` contacts) can cover the landing point; 2.25 keeps a margin.
-pub const CERTIFICATE_REACH_CONTACTS: f64 = 2.25;
-
-/// The radius around a landing point whose certificates a jump drops, um.
-pub fn certificate_reach_um(grid: &GridGeometry) -> f64 {
-    CERTIFICATE_REACH_CONTACTS * (grid.largest_radius_um() + grid.certificate_cap_um())
-}
-
-/// How far (along each axis) a capillary jump reads or writes from the
-/// particle it moves, um: the reach, plus the landing's block or the
-/// certificates cleared around it, whichever reaches farther.
-pub fn capillary_halo_um(reach_um: f64, grid: &GridGeometry) -> f64 {
-    let cell_um = grid.side_um();
-    let block = grid.block_reach_um();
-    reach_um + (certificate_reach_um(grid) + cell_um).max(block) + cell_um
-}
 
 /// For each black particle `i`, finds the nearest other black or red particle
 /// `j` with centre distance `<= R_n`. If there is one and they do not already
@@ -52,54 +30,49 @@ pub fn attract_capillary(
     let clear_um = certificate_reach_um(&geometry);
     // A jump reads within R_n (the ring walk one cell beyond), checks its
     // landing's block and clears certificates around it.
-    let halo_um = capillary_halo_um(reach_um, &geometry);
     let mut units = vec![(); context.domains.count()];
-    context.sweep(&mut particles, halo_um, &mut units, false, |task, _| {
-        for row in task.rows() {
-            if task.state(row) != ColourState::Black {
-                continue;
-            }
-            let p = task.position(row);
-            // Touching a black or red disc, the particle cannot jump: its
-            // nearest black or red neighbour is at most that far. The disc it
-            // touched last tick (pinned for good) usually still does.
-            if let Some(w) = task.witness(row) {
-                let d2 = (task.position(w as usize) - p).length_squared();
-                let touching_um = contact_of(task, row, w as usize) * (1.0 + OVERLAP_TOLERANCE);
-                if task.state(w as usize).is_pinned() && d2 <= touching_um * touching_um {
+    context.sweep(
+        &mut particles,
+        Reach::Jumps { reach_um },
+        &mut units,
+        |task, _| {
+            for row in task.rows() {
+                if task.state(row) != ColourState::Black {
                     continue;
                 }
+                let p = task.position(row);
+                // Touching a black or red disc, the particle cannot jump: its
+                // nearest black or red neighbour is at most that far. The disc it
+                // touched last tick (pinned for good) usually still does.
+                if let Some(w) = task.witness(row) {
+                    let d2 = (task.position(w as usize) - p).length_squared();
+                    let touching_um = contact_of(task, row, w as usize) * (1.0 + OVERLAP_TOLERANCE);
+                    if task.state(w as usize).is_pinned() && d2 <= touching_um * touching_um {
+                        continue;
+                    }
+                }
+                let Some((partner, distance)) =
+                    task.nearest_within(row, reach_um, ColourState::is_pinned)
+                else {
+                    continue;
+                };
+                let contact_um = contact_of(task, row, partner as usize);
+                if distance <= contact_um * (1.0 + OVERLAP_TOLERANCE) {
+                    task.set_witness(row, partner);
+                    continue;
+                }
+                let anchor = task.position(partner as usize);
+                let target = anchor + (p - anchor) * (contact_um / distance);
+                if task.blocker(row, partner, target).is_none() {
+                    task.move_to(row, p, target, distance - contact_um);
+                    task.clear_certificates_near(row, target, clear_um);
+                    task.set_witness(row, partner);
+                    task.tally.capillary_jumps += 1;
+                    task.tally.changes += 1;
+                }
             }
-            let neighbours = task.neighbours();
-            let Some((partner, distance)) = task.grid().nearest_within(
-                neighbours,
-                row as u32,
-                p,
-                reach_um,
-                ColourState::is_pinned,
-            ) else {
-                continue;
-            };
-            let contact_um = contact_of(task, row, partner as usize);
-            if distance <= contact_um * (1.0 + OVERLAP_TOLERANCE) {
-                task.set_witness(row, partner);
-                continue;
-            }
-            let anchor = task.position(partner as usize);
-            let target = anchor + (p - anchor) * (contact_um / distance);
-            if task
-                .grid()
-                .blocker(neighbours, row as u32, partner, target)
-                .is_none()
-            {
-                task.move_to(row, p, target, distance - contact_um);
-                task.clear_certificates_near(row, target, clear_um);
-                task.set_witness(row, partner);
-                task.tally.capillary_jumps += 1;
-                task.tally.changes += 1;
-            }
-        }
-    });
+        },
+    );
 }
 
 #[cfg(test)]
@@ -193,15 +166,15 @@ mod tests {
             .resource_mut::<crate::model::resources::FixingRadius>()
             .radius_um = 15.0;
         {
-            let mut clearances = world.resource_mut::<crate::model::clearance::Clearances>();
+            let mut clearances = world.resource_mut::<crate::engine::clearance::Clearances>();
             let (_, certificates) = clearances.parts_mut();
             certificates.budget_um.copy_from_slice(&[0.3; 4]);
         }
         world.run_system_once(attract_capillary).unwrap();
         assert_eq!(particles(&mut world)[0].0, DVec2::new(1.3, 0.0));
-        let mut clearances = world.resource_mut::<crate::model::clearance::Clearances>();
+        let mut clearances = world.resource_mut::<crate::engine::clearance::Clearances>();
         let (_, certificates) = clearances.parts_mut();
-        let none = crate::model::clearance::NO_CERTIFICATE;
+        let none = crate::engine::clearance::NO_CERTIFICATE;
         // The red partner, 0.7 um from the landing, is within reach too.
         assert_eq!(certificates.budget_um, &[none, none, none, 0.3]);
     }

@@ -4,12 +4,12 @@
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 
+use crate::engine::parallel::{DomainTask, Reach};
 use crate::model::components::ColourState;
 use crate::model::resources::{DiffusionStep, DomainStreams};
 use crate::model::species::StepLengths;
 use crate::model::stream::RandomStream;
 use crate::systems::movement::{FixingBands, apply_move, displace_as};
-use crate::systems::sweep::DomainTask;
 use crate::systems::{MoveContext, ParticleColumns};
 
 /// Scale of a signed 32-bit integer to `[-1, 1)`.
@@ -47,21 +47,17 @@ pub fn diffuse(
     let bands = context.bands();
     let max_substep_um = context.limits.max_substep_um;
     let lengths = StepLengths::of(step.length_um, context.species.as_deref());
-    let halo_um = lengths.longest_um() + context.grid.geometry().block_reach_um();
-    context.sweep(
-        &mut particles,
-        halo_um,
-        &mut streams.0,
-        true,
-        |task, rng| {
-            let steps = (&bands, &lengths, max_substep_um);
-            if task.grid().sized() {
-                diffuse_domain::<true>(task, rng, steps);
-            } else {
-                diffuse_domain::<false>(task, rng, steps);
-            }
-        },
-    );
+    let reach = Reach::Steps {
+        longest_um: lengths.longest_um(),
+    };
+    context.sweep(&mut particles, reach, &mut streams.0, |task, rng| {
+        let steps = (&bands, &lengths, max_substep_um);
+        if task.grid().sized() {
+            diffuse_domain::<true>(task, rng, steps);
+        } else {
+            diffuse_domain::<false>(task, rng, steps);
+        }
+    });
 }
 
 /// One domain's diffusion sweep, compiled for several sizes (`SIZED`: each

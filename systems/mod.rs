@@ -14,7 +14,7 @@
 //!    neighbour.
 //!
 //! The moving systems (3-5) sweep the particles in row order, domain by domain
-//! ([`sweep`]), and apply every accepted move at once, so later particles see
+//! (`engine::parallel`), and apply every accepted move at once, so later particles see
 //! it; [`movement`] is the collision-checked move of 3 and 4. Every system
 //! reads and writes the particle components as the columns of their one table
 //! (bevy's contiguous queries): row `k` of every column is one particle.
@@ -30,7 +30,6 @@ pub mod diffuse;
 pub mod movement;
 pub mod schedule;
 pub mod sort_rows_by_domain;
-pub mod sweep;
 pub mod update_fixing_radius;
 
 pub use adsorb::adsorb;
@@ -44,14 +43,14 @@ pub use update_fixing_radius::update_fixing_radius;
 use bevy_ecs::prelude::*;
 use bevy_ecs::system::SystemParam;
 
-use crate::model::clearance::Clearances;
+use crate::engine::clearance::Clearances;
+use crate::engine::domains::Domains;
+use crate::engine::grid::CellGrid;
+use crate::engine::parallel::{self, DomainTask, Reach, SweepParts};
 use crate::model::components::{ColourState, Position, Species};
-use crate::model::domains::Domains;
-use crate::model::grid::CellGrid;
 use crate::model::resources::{Droplet, FixingRadius, MoveLimits, NumericsCounters, TickActivity};
 use crate::model::species::{SizeBands, SpeciesTable};
 use crate::systems::movement::FixingBands;
-use crate::systems::sweep::{DomainTask, SweepView, finish_sweep, sweep_domains};
 
 /// The positions and states of the particles, read and written as columns,
 /// and their species (in worlds of several species).
@@ -119,49 +118,26 @@ impl MoveContext<'_> {
         ))
     }
 
-    /// One sweep of `visit` over every domain (see [`sweep`]); `halo_um` is
-    /// how far an update may reach, `extras` one value per domain. The
-    /// sweep's longest move counts in the certificates' drift when
-    /// `counts_in_drift` (diffusion, advection; a capillary jump clears the
-    /// certificates near its landing point instead).
+    /// One sweep of `visit` over every domain ([`parallel::sweep`]), for
+    /// updates that do what `reach` says; `extras` holds one value per domain.
     pub fn sweep<E: Send>(
         &mut self,
         particles: &mut ParticleColumns,
-        halo_um: f64,
+        reach: Reach,
         extras: &mut [E],
-        counts_in_drift: bool,
         visit: impl Fn(&mut DomainTask, &mut E) + Sync,
     ) {
         let context = &mut *self;
         with_columns(particles, |columns| {
-            let (drift_um, certificates) = match context.clearances.as_deref_mut() {
-                Some(c) => {
-                    let (drift, certificates) = c.parts_mut();
-                    (drift, Some(certificates))
-                }
-                None => (&[][..], None),
+            let parts = SweepParts {
+                grid: &mut context.grid,
+                domains: &mut context.domains,
+                clearances: context.clearances.as_deref_mut(),
+                counters: &mut context.counters,
+                activity: &mut context.activity,
             };
-            let view = SweepView::new(columns, &mut context.grid, certificates);
-            sweep_domains(
-                &mut context.domains,
-                &view,
-                drift_um,
-                halo_um,
-                extras,
-                visit,
-            );
+            parallel::sweep(parts, columns, reach, extras, visit);
         });
-        let clearances = if counts_in_drift {
-            self.clearances.as_deref_mut()
-        } else {
-            None
-        };
-        finish_sweep(
-            &mut self.domains,
-            &mut self.counters,
-            &mut self.activity,
-            clearances,
-        );
     }
 }
 
@@ -173,8 +149,8 @@ pub(crate) mod test_support {
     use bevy_ecs::prelude::*;
     use glam::DVec2;
 
+    use crate::engine::grid::CellGrid;
     use crate::model::components::{ColourState, ParticleId, Position, Species};
-    use crate::model::grid::CellGrid;
     use crate::model::resources::*;
     use crate::scene::{Scene, parse_scene};
     use crate::sim::setup::build_world_with;
@@ -210,7 +186,7 @@ pub(crate) mod test_support {
         let mut world = build_world_with(&test_scene(particles.len()), &positions, &states, 1)
             .expect("test particles overlap");
         assert_eq!(
-            world.resource::<crate::model::domains::Domains>().count(),
+            world.resource::<crate::engine::domains::Domains>().count(),
             1,
             "test worlds are one domain"
         );
@@ -277,49 +253,46 @@ pub(crate) mod test_support {
     }
 
     /// Runs `f` on the one domain's task of a test world (as a moving system's
-    /// sweep would), then adds its tally to the world's counters.
+    /// sweep would, with an unbounded reach: one domain after another), then
+    /// adds its tally to the world's counters.
     pub fn with_task<R: Send>(
         world: &mut World,
-        f: impl FnOnce(&mut crate::systems::sweep::DomainTask) -> R + Send,
+        f: impl FnOnce(&mut crate::engine::parallel::DomainTask) -> R + Send,
     ) -> R {
-        use crate::model::clearance::Clearances;
-        use crate::model::domains::Domains;
-        use crate::systems::sweep::{SweepView, finish_sweep, sweep_domains};
+        use crate::engine::clearance::Clearances;
+        use crate::engine::domains::Domains;
+        use crate::engine::parallel::{Reach, SweepParts, sweep};
         let mut grid = world.remove_resource::<CellGrid>().unwrap();
         let mut domains = world.remove_resource::<Domains>().unwrap();
         let mut clearances = world.remove_resource::<Clearances>();
+        let mut counters = *world.resource::<NumericsCounters>();
+        let mut activity = *world.resource::<TickActivity>();
         let f = std::sync::Mutex::new(Some(f));
         let out = std::sync::Mutex::new(None);
         let mut query = world.query::<(&mut Position, &mut ColourState, Option<&Species>)>();
         for (mut p, mut s, species) in query.contiguous_iter_mut(world).unwrap() {
-            let (drift, certificates) = match clearances.as_mut() {
-                Some(c) => {
-                    let (drift, certificates) = c.parts_mut();
-                    (drift, Some(certificates))
-                }
-                None => (&[][..], None),
-            };
             let columns = (
                 p.bypass_change_detection(),
                 s.bypass_change_detection(),
                 species.unwrap_or(&[]),
             );
-            let view = SweepView::new(columns, &mut grid, certificates);
-            let mut units = vec![(); domains.count()];
-            sweep_domains(&mut domains, &view, drift, 0.0, &mut units, |task, _| {
+            let parts = SweepParts {
+                grid: &mut grid,
+                domains: &mut domains,
+                clearances: clearances.as_mut(),
+                counters: &mut counters,
+                activity: &mut activity,
+            };
+            let reach = Reach::Steps {
+                longest_um: f64::INFINITY,
+            };
+            let mut units = vec![(); parts.domains.count()];
+            sweep(parts, columns, reach, &mut units, |task, _| {
                 if let Some(f) = f.lock().unwrap().take() {
                     *out.lock().unwrap() = Some(f(task));
                 }
             });
         }
-        let mut counters = *world.resource::<NumericsCounters>();
-        let mut activity = *world.resource::<TickActivity>();
-        finish_sweep(
-            &mut domains,
-            &mut counters,
-            &mut activity,
-            clearances.as_mut(),
-        );
         world.insert_resource(counters);
         world.insert_resource(activity);
         world.insert_resource(grid);

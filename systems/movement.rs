@@ -19,10 +19,10 @@
 
 use glam::DVec2;
 
+use crate::engine::grid::{Blocker, Candidate, MAX_SPECIES};
+use crate::engine::parallel::DomainTask;
 use crate::model::components::ColourState;
-use crate::model::grid::{Blocker, Candidate, MAX_SPECIES};
 use crate::model::species::SizeBands;
-use crate::systems::sweep::DomainTask;
 
 /// Every species' [`FixingBand`] of the tick (species 0 alone for one size).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -150,8 +150,7 @@ fn displace_in_one_step<const SIZED: bool>(
     };
     if let Some(blocked_by) = task.certified_outcome_as::<SIZED>(row, trial, length_squared) {
         debug_assert_eq!(
-            task.grid()
-                .blocker(task.neighbours(), row as u32, row as u32, trial),
+            task.blocker(row, row as u32, trial),
             blocked_by,
             "certificate wrong for row {row}"
         );
@@ -168,9 +167,7 @@ fn displace_in_one_step<const SIZED: bool>(
     }
     let length = length_squared.sqrt();
     let cap = task.grid().certificate_cap_um();
-    let scan = task
-        .grid()
-        .scan_as::<SIZED>(task.neighbours(), row as u32, trial, cap);
+    let scan = task.scan_as::<SIZED>(row, trial, cap);
     if scan.blocker.is_some() {
         // Certified around the trial point, `length` from the particle.
         task.certify(row, &scan, length);
@@ -199,27 +196,19 @@ fn substepped_end<const SIZED: bool>(
     // The discs near the whole path, gathered once (the grid does not change
     // while the particle walks); a very long path scans at every sub-step.
     let mut near = [Candidate::default(); 48];
-    let gathered = task.grid().gather_along(
-        task.neighbours(),
-        row as u32,
-        (from, from + displacement),
-        &mut near,
-    );
+    debug_assert_eq!(from, task.position(row));
+    let gathered = task.gather_along(row, from + displacement, &mut near);
     let mut end = from;
     for k in 1..=(substeps as u64) {
         // From the start each time, so that rounding does not accumulate.
         let trial = from + displacement * (k as f64 / substeps);
         let blocker = match gathered {
             Some(count) => task.grid().blocker_among(&near[..count], trial),
-            None => {
-                task.grid()
-                    .blocker_as::<SIZED>(task.neighbours(), row as u32, row as u32, trial)
-            }
+            None => task.blocker_as::<SIZED>(row, row as u32, trial),
         };
         debug_assert_eq!(
             blocker,
-            task.grid()
-                .blocker(task.neighbours(), row as u32, row as u32, trial),
+            task.blocker(row, row as u32, trial),
             "the gathered discs miss one"
         );
         if let Some(blocker) = blocker {
@@ -262,7 +251,7 @@ mod tests {
     ) -> (
         MoveResult,
         Vec<(DVec2, ColourState)>,
-        crate::model::domains::DomainTally,
+        crate::engine::domains::DomainTally,
     ) {
         let mut world = world_with(fixing_um, discs);
         let band = FixingBand::new(fixing_um, RP);

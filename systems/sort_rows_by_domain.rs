@@ -8,10 +8,10 @@
 
 use bevy_ecs::prelude::*;
 
-use crate::model::clearance::Clearances;
+use crate::engine::clearance::Clearances;
+use crate::engine::domains::{Domains, RowMover};
+use crate::engine::grid::CellGrid;
 use crate::model::components::{ColourState, ParticleId, Position, Species};
-use crate::model::domains::{Domains, RowMover};
-use crate::model::grid::CellGrid;
 use crate::model::resources::CaptureTicks;
 
 /// Every particle column, for a renumbering: moves whole rows.

@@ -3,7 +3,7 @@
 
 mod common;
 
-use deposit::model::clearance::Clearances;
+use deposit::engine::clearance::Clearances;
 use deposit::model::resources::{Adsorption, CapillaryReach, DiffusionStep, DomainStreams};
 use deposit::sim::setup::build_world;
 use deposit::systems::schedule::{build_schedule, system_names};

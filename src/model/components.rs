@@ -2,7 +2,7 @@
 //! (colour) it is in, and, in a drop of several sizes, which species it is.
 //!
 //! All particles live in one table whose rows are the sweep order (grouped by
-//! domain, see [`crate::model::domains`]); a renumbering moves a particle's
+//! domain, see [`crate::engine::domains`]); a renumbering moves a particle's
 //! components to another row together, so its [`ParticleId`] names it for
 //! good while its row may change.
 

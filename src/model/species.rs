@@ -5,9 +5,12 @@
 
 use bevy_ecs::prelude::Resource;
 
-use crate::model::grid::MAX_SPECIES;
 use crate::model::physics;
 use crate::model::resources::{Droplet, FixingRadius};
+
+/// Most species a scene may have (their radii live in the grid's geometry,
+/// which is copied into every sweep, and in fixed arrays here).
+pub const MAX_SPECIES: usize = 8;
 
 /// The species table; present only in worlds of several species, indexed
 /// by the particles' [`Species`](crate::model::components::Species).

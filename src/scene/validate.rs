@@ -272,7 +272,7 @@ fn species(c: &Checker, p: &ParticleSpec) -> Checked {
     c.count_in(
         FIELD,
         list.len() as u64,
-        (1, crate::model::grid::MAX_SPECIES as u64),
+        (1, crate::model::species::MAX_SPECIES as u64),
         "species",
     )?;
     for (k, s) in list.iter().enumerate() {

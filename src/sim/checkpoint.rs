@@ -29,11 +29,11 @@ use glam::DVec2;
 use serde::{Deserialize, Serialize, de::DeserializeOwned};
 
 use crate::analysis::repeat::{FrontSample, RepeatOutput, Snapshot};
+use crate::engine::clearance::Clearances;
+use crate::engine::domains::Domains;
+use crate::engine::grid::CellGrid;
 use crate::io::trajectory::TrajectoryMark;
-use crate::model::clearance::Clearances;
 use crate::model::components::{ColourState, ParticleId, Position, Species};
-use crate::model::domains::Domains;
-use crate::model::grid::CellGrid;
 use crate::model::resources::{
     CaptureTicks, Clock, DomainStreams, FixingRadius, NumericsCounters, TickActivity,
 };

@@ -4,7 +4,7 @@
 //! should take. `deposit check` prints it; `deposit run` refuses a scene that
 //! would not fit in the machine's available memory, naming the field to change.
 
-use crate::model::domains::Domains;
+use crate::engine::domains::Domains;
 use crate::scene::{Scene, derive};
 use crate::sim::setup::{grid_geometry, static_halo_um};
 

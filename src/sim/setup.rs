@@ -12,10 +12,10 @@ use bevy_ecs::system::RunSystemOnce;
 
 use crate::systems::sort_rows_by_domain::{RenumberParams, RowOrder, renumber};
 
-use crate::model::clearance::Clearances;
+use crate::engine::clearance::Clearances;
+use crate::engine::domains::Domains;
+use crate::engine::grid::{CellGrid, GridGeometry};
 use crate::model::components::{ColourState, ParticleId, Position, Species};
-use crate::model::domains::Domains;
-use crate::model::grid::{CellGrid, GridGeometry};
 use crate::model::physics;
 use crate::model::resources::*;
 use crate::model::species::SpeciesTable;
@@ -62,14 +62,18 @@ impl std::error::Error for SetupError {}
 /// diffusion step plus the overlap scan's block. The domains are sized for
 /// it (advection's reach depends on the tick and is checked at each sweep).
 pub(crate) fn static_halo_um(scene: &Scene, derived: &Derived, grid: &GridGeometry) -> f64 {
+    use crate::engine::parallel::Reach;
     let capillary = match (scene.effects.capillary_attraction, scene.capillary) {
-        (true, Some(c)) => crate::systems::attract_capillary::capillary_halo_um(c.reach_um, grid),
+        (true, Some(c)) => Reach::Jumps {
+            reach_um: c.reach_um,
+        }
+        .halo_um(grid),
         _ => 0.0,
     };
     let step = species_table(scene, derived).map_or(derived.diffusion_step_um, |t| {
         t.diffusion_step_um.iter().copied().fold(0.0, f64::max)
     });
-    capillary.max(step + grid.block_reach_um())
+    capillary.max(Reach::Steps { longest_um: step }.halo_um(grid))
 }
 
 /// The cell grid's geometry for a scene: cells from the smallest radius,

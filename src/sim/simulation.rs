@@ -5,8 +5,8 @@
 use bevy_ecs::prelude::*;
 use glam::DVec2;
 
+use crate::engine::grid::{CellGrid, GridView};
 use crate::model::components::{ColourState, ParticleId, Position, Species};
-use crate::model::grid::{CellGrid, GridView};
 use crate::model::resources::{Clock, TickActivity};
 use crate::model::species::SpeciesTable;
 use crate::scene::Scene;

@@ -7,7 +7,7 @@ use std::fmt::Write as _;
 
 use bevy_ecs::prelude::World;
 
-use crate::model::grid::GridGeometry;
+use crate::engine::grid::GridGeometry;
 use crate::scene::{Derived, LoadedScene, Scene, derive};
 use crate::studies::validity;
 use crate::systems::schedule::{build_schedule, system_names};

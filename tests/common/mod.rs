@@ -2,8 +2,8 @@
 #![allow(dead_code)]
 
 use bevy_ecs::prelude::*;
+use deposit::engine::grid::OVERLAP_TOLERANCE;
 use deposit::model::components::{ColourState, ParticleId, Position};
-use deposit::model::grid::OVERLAP_TOLERANCE;
 use deposit::scene::derive;
 use deposit::scene::{LoadedScene, parse_scene};
 use deposit::sim::Simulation;

@@ -48,9 +48,7 @@ pub const EMPTY: u32 = 0;
 /// closer than `2 r_p (1 - OVERLAP_TOLERANCE)`, so touching discs are allowed.
 pub const OVERLAP_TOLERANCE: f64 = 1e-9;
 
-/// Most species a scene may have (their radii live in the grid's geometry,
-/// which is copied into every sweep).
-pub const MAX_SPECIES: usize = 8;
+pub use crate::model::species::MAX_SPECIES;
 
 /// Widest block a scan reads, cells (its rows are read as one bit field of
 /// at most 57 bits, the most a shifted 64-bit read of two words can hold).
@@ -418,7 +416,7 @@ impl GridGeometry {
     /// blocks it, the nearest other disc, and the free margin that every
     /// other disc but that nearest one keeps beyond the contact distance
     /// (limited by the block's reach, and at most `cap_um`), for a
-    /// certificate (see `crate::model::clearance`).
+    /// certificate (see `crate::engine::clearance`).
     #[inline]
     pub fn scan(&self, o: &impl Occupancy, row: u32, trial: DVec2, cap_um: f64) -> Scan {
         if self.sized() {
@@ -807,7 +805,7 @@ impl CellGrid {
     }
 
     /// The cells and the occupancy bitmap, for the shared view of a sweep.
-    pub fn cells_mut(&mut self) -> (&mut [u32], &mut [u64]) {
+    pub(in crate::engine) fn cells_mut(&mut self) -> (&mut [u32], &mut [u64]) {
         (&mut self.cells, &mut self.bits)
     }
 

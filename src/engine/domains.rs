@@ -31,7 +31,7 @@ use std::ops::Range;
 use bevy_ecs::prelude::Resource;
 use glam::DVec2;
 
-use crate::model::grid::GridGeometry;
+use crate::engine::grid::GridGeometry;
 
 /// The smallest domain side, um: a domain then holds about a thousand
 /// particles at the paper's area fraction, enough work per task.

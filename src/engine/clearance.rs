@@ -14,7 +14,7 @@
 //! so their homes are neighbours), which moves at most once a sweep. Within
 //! the current sweep it is the longest move so far of the particle's own
 //! domain and of its neighbours of the colours already swept (see
-//! [`crate::model::domains`]): nobody else near it has moved yet. Far from the
+//! [`crate::engine::domains`]): nobody else near it has moved yet. Far from the
 //! fast flow at the contact line, the bound is the small local steps, and a
 //! certificate lasts many ticks. A capillary jump, which can land anywhere, clears
 //! the certificates around its landing point. A skipped scan is one that would
@@ -38,6 +38,7 @@
 //! margin is capped at `r_p`, so a capillary landing can only break the
 //! certificates of particles within `2 r_p + 2 r_p` of it, which it clears.
 
+use crate::engine::grid::GridGeometry;
 use bevy_ecs::prelude::Resource;
 
 /// No certificate.
@@ -135,6 +136,29 @@ pub fn budget(margin_um: f64, shift_um: f64, completed_drift_um: f64) -> f64 {
     } else {
         NO_CERTIFICATE
     }
+}
+
+/// Radius, in units of `r_max + r_min` (one contact distance `2 r_p` for one
+/// size), around a capillary landing point within which clearance
+/// certificates are dropped. A certificate made at `q` promises no other
+/// centre within the contact distance plus its clearance, and a clearance is
+/// at most `r_min`; its particle has moved less than the clearance since. So
+/// only certificates of particles within `r_max + r_max + r_min + r_min`
+/// (`4 r_p = 2` contacts) can cover the landing point; 2.25 keeps a margin.
+pub const CERTIFICATE_REACH_CONTACTS: f64 = 2.25;
+
+/// The radius around a landing point whose certificates a jump drops, um.
+pub fn certificate_reach_um(grid: &GridGeometry) -> f64 {
+    CERTIFICATE_REACH_CONTACTS * (grid.largest_radius_um() + grid.certificate_cap_um())
+}
+
+/// How far (along each axis) a capillary jump reads or writes from the
+/// particle it moves, um: the reach, plus the landing's block or the
+/// certificates cleared around it, whichever reaches farther.
+pub fn capillary_halo_um(reach_um: f64, grid: &GridGeometry) -> f64 {
+    let cell_um = grid.side_um();
+    let block = grid.block_reach_um();
+    reach_um + (certificate_reach_um(grid) + cell_um).max(block) + cell_um
 }
 
 #[cfg(test)]
