@@ -102,7 +102,6 @@ impl<'a> SweepView<'a> {
             _borrows: PhantomData,
         }
     }
-
 }
 
 impl Occupancy for SweepView<'_> {
