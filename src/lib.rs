@@ -19,12 +19,14 @@
 //! * [`analysis`]: observables of a configuration, per repeat and over repeats;
 //! * [`io`]: output folders, files, trajectories, pictures, reports;
 //! * [`sim`]: building a world, [`sim::Simulation::step`], the run loop, repeats;
-//! * [`studies`]: `check`, convergence, sweeps, benchmarks.
+//! * [`studies`]: `check`, convergence, sweeps, benchmarks;
+//! * [`cli`]: the handler of each subcommand (the binary parses and dispatches).
 //!
 //! Units: micrometres (um) and seconds (s) throughout.
 #![warn(missing_docs)]
 
 pub mod analysis;
+pub mod cli;
 pub mod engine;
 pub mod io;
 pub mod model;

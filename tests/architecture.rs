@@ -5,8 +5,8 @@
 use std::path::Path;
 
 /// The layers, in order: a module may use only those before it.
-const LAYERS: [&str; 8] = [
-    "model", "engine", "scene", "systems", "analysis", "io", "sim", "studies",
+const LAYERS: [&str; 9] = [
+    "model", "engine", "scene", "systems", "analysis", "io", "sim", "studies", "cli",
 ];
 
 fn sources(dir: &Path, out: &mut Vec<std::path::PathBuf>) {

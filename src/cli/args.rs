@@ -1,0 +1,182 @@
+//! The options several commands share, as clap arguments: where a command
+//! writes and on how many threads, when a long run stops and saves itself,
+//! and the arguments of `run` and `convergence`.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, Result};
+
+use crate::io::run_folder::default_out_dir;
+use crate::scene::Effect;
+use crate::sim::control::RunControl;
+
+/// Where a command writes and how many threads it uses (run, sweep, convergence).
+#[derive(clap::Args, Default)]
+pub struct OutputArgs {
+    /// Output folder (default: under runs/, named after the scene or sweep;
+    /// -2, -3, ... appended if taken).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Replace the output folder if it is an earlier output folder of deposit
+    /// (nothing else is ever replaced).
+    #[arg(long)]
+    pub force: bool,
+    /// Worker threads for the repeats (default: all cores). Results do not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
+
+impl OutputArgs {
+    /// The output folder, or a fresh `runs/<name>` folder.
+    pub fn target(&self, name: &str) -> PathBuf {
+        self.out.clone().unwrap_or_else(|| default_out_dir(name))
+    }
+
+    /// The worker threads: as asked, or all cores.
+    pub fn threads(&self) -> usize {
+        self.threads
+            .unwrap_or_else(|| {
+                std::thread::available_parallelism()
+                    .map(|n| n.get())
+                    .unwrap_or(1)
+            })
+            .max(1)
+    }
+}
+
+/// When a long run stops on its own and how often it saves itself. No
+/// `Default`: clap's attributes are the one source of its defaults, and the
+/// bare `deposit` is parsed as `deposit run` to get them.
+#[derive(clap::Args)]
+pub struct LimitArgs {
+    /// Stop cleanly with a checkpoint after this much wall time (HH:MM:SS,
+    /// MM:SS or seconds), exiting with code 75; give a few minutes less than
+    /// the batch job's limit. `deposit resume` goes on.
+    #[arg(long, value_name = "HH:MM:SS", value_parser = crate::sim::control::parse_wall_time)]
+    pub walltime: Option<std::time::Duration>,
+    /// Checkpoint every repeat in progress this often (HH:MM:SS, MM:SS or
+    /// seconds of wall time), so that a crash loses at most this much.
+    #[arg(long, value_name = "HH:MM:SS", default_value = "10:00", value_parser = crate::sim::control::parse_wall_time)]
+    pub checkpoint_every: std::time::Duration,
+    /// Off a terminal (a batch job's log), print a progress line this often.
+    #[arg(long, value_name = "HH:MM:SS", default_value = "1:00", value_parser = crate::sim::control::parse_wall_time)]
+    pub progress_every: std::time::Duration,
+    /// When another process works in the stopped run to be resumed, wait
+    /// for it to end instead of refusing (then go on, or, if it finished
+    /// the run, exit 0 with nothing to do).
+    #[arg(long)]
+    pub wait: bool,
+}
+
+impl LimitArgs {
+    /// The run control: these limits, and a stop on SIGINT or SIGTERM (a
+    /// second one ends the process at once).
+    pub fn control(&self) -> Result<RunControl> {
+        let control = RunControl {
+            deadline: self.walltime.map(|w| std::time::Instant::now() + w),
+            checkpoint_every: Some(self.checkpoint_every),
+            wait_for_folder: self.wait,
+            ..RunControl::default()
+        };
+        for signal in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+            signal_hook::flag::register_conditional_shutdown(
+                signal,
+                130,
+                control.stop_requested.clone(),
+            )
+            .context("cannot install the signal handler")?;
+            signal_hook::flag::register(signal, control.stop_requested.clone())
+                .context("cannot install the signal handler")?;
+        }
+        Ok(control)
+    }
+}
+
+/// An effect, as named by `--without`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum EffectArg {
+    /// Brownian motion.
+    Diffusion,
+    /// Capillary flow.
+    Advection,
+    /// Capillary attraction.
+    Capillary,
+}
+
+impl From<EffectArg> for Effect {
+    fn from(arg: EffectArg) -> Self {
+        match arg {
+            EffectArg::Diffusion => Effect::Diffusion,
+            EffectArg::Advection => Effect::Advection,
+            EffectArg::Capillary => Effect::Capillary,
+        }
+    }
+}
+
+/// No `Default` (see [`LimitArgs`]).
+#[derive(clap::Args)]
+pub struct RunArgs {
+    /// Scene file (RON); the built-in default scene when omitted.
+    pub scene: Option<PathBuf>,
+    #[command(flatten)]
+    /// Where to write, how many threads.
+    pub output: OutputArgs,
+    #[command(flatten)]
+    /// When to stop and how often to save.
+    pub limits: LimitArgs,
+    /// If a stopped run of the same scene and target is waiting beside
+    /// --out, take it up instead of starting again (so that one command in a
+    /// job script or a row workflow starts or continues a run).
+    #[arg(long)]
+    pub resume: bool,
+    /// Number of repeats (overrides the scene).
+    #[arg(long)]
+    pub repeats: Option<u32>,
+    /// Base seed (overrides the scene).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Switch an effect off (repeatable).
+    #[arg(long, value_enum)]
+    pub without: Vec<EffectArg>,
+    /// Override a field: `--set droplet.drying_time_s=2.5` (value in RON; repeatable).
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    pub set: Vec<String>,
+    /// Stream trajectories (extended XYZ and GSD) with a frame every K ticks.
+    #[arg(long, value_name = "K")]
+    pub trajectory_every: Option<u64>,
+    /// Write animation.gif of repeat 0 with this many frames (default 60 when given bare).
+    #[arg(long, value_name = "FRAMES", num_args = 0..=1, default_missing_value = "60")]
+    pub animate: Option<u32>,
+}
+
+#[derive(clap::Args)]
+/// The arguments of `deposit convergence`.
+pub struct ConvergenceArgs {
+    /// Scene file (RON); the built-in default scene when omitted.
+    pub scene: Option<PathBuf>,
+    /// Time steps, s, comma-separated (default: 8, 4, 2, 1, 1/2, 1/4 times the scene's).
+    #[arg(long, value_delimiter = ',')]
+    pub dt: Vec<f64>,
+    /// Repeats per time step for the whole-model measures (default: the scene's, at least 2).
+    #[arg(long)]
+    pub repeats: Option<u32>,
+    #[command(flatten)]
+    /// Where to write, how many threads.
+    pub output: OutputArgs,
+    /// Only re-plot an existing convergence.csv into convergence.png beside it.
+    #[arg(long, value_name = "CSV")]
+    pub replot: Option<PathBuf>,
+}
+
+/// Parses `X,Y` (um) for `--centre`.
+pub fn parse_point(text: &str) -> Result<glam::DVec2, String> {
+    let parts: Vec<f64> = text
+        .split(',')
+        .map(|p| p.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| format!("`{text}` is not X,Y in um"))?;
+    match parts[..] {
+        [x, y] if x.is_finite() && y.is_finite() => Ok(glam::DVec2::new(x, y)),
+        _ => Err(format!("`{text}` is not X,Y in um")),
+    }
+}

@@ -1,0 +1,71 @@
+//! `deposit convergence`: a scene at a ladder of time steps, or a re-plot.
+
+use anyhow::Result;
+
+use super::args::ConvergenceArgs;
+use super::{emit, load};
+
+/// `deposit convergence [SCENE]`: the ladder of time steps run and written,
+/// or an existing convergence.csv re-plotted.
+pub fn convergence(args: ConvergenceArgs) -> Result<()> {
+    use crate::io::run_folder::{FolderKind, RunFolder};
+    use crate::studies::convergence::{
+        DEFAULT_FACTORS, convergence_table, read_csv, study, write_csv, write_png,
+    };
+    if let Some(csv) = &args.replot {
+        let rows = read_csv(csv)?;
+        if rows.is_empty() {
+            anyhow::bail!(
+                "{}: no rows to plot (the header alone, or an empty file)",
+                csv.display()
+            );
+        }
+        let png = csv.with_file_name("convergence.png");
+        if png.exists() && !args.output.force {
+            anyhow::bail!(
+                "{} exists; pass --force to replace it with the re-plot",
+                png.display()
+            );
+        }
+        write_png(&png, "error against run time", &rows)?;
+        emit(&format!(
+            "re-plotted {} rows into {}\n",
+            rows.len(),
+            png.display()
+        ));
+        return Ok(());
+    }
+    let loaded = load(args.scene.as_ref())?;
+    let scene = &loaded.scene;
+    let factors: Vec<f64> = if args.dt.is_empty() {
+        DEFAULT_FACTORS.to_vec()
+    } else {
+        for dt in &args.dt {
+            if !(*dt > 0.0 && *dt < scene.droplet.drying_time_s) {
+                anyhow::bail!(
+                    "--dt {dt}: every time step must lie in (0, drying_time_s = {} s)",
+                    scene.droplet.drying_time_s
+                );
+            }
+        }
+        args.dt.iter().map(|dt| dt / scene.time_step_s).collect()
+    };
+    let repeats = args.repeats.unwrap_or(scene.repeats).max(2);
+    let output = &args.output;
+    let target = output.target(&format!("{}-convergence", scene.name));
+    // The folder is claimed before the study runs, so that a bad --out fails at once.
+    let folder = RunFolder::create(&target, output.force, FolderKind::Convergence)?;
+    let rows = study(scene, &factors, repeats, output.threads())?;
+    write_csv(&folder.file("convergence.csv"), &rows)?;
+    write_png(
+        &folder.file("convergence.png"),
+        &format!(
+            "{}: error against run time ({repeats} repeats per dt)",
+            scene.name
+        ),
+        &rows,
+    )?;
+    let dir = folder.commit()?;
+    emit(&convergence_table(&scene.name, &dir, &rows));
+    Ok(())
+}

@@ -1,0 +1,59 @@
+//! The handlers of the `deposit` commands, one file per subcommand (the
+//! binary, `src/main.rs`, parses the command line with clap and dispatches
+//! here), and the options they share ([`args`]). Each handler prints what
+//! the library built; nothing here computes a number.
+
+pub mod analyse;
+pub mod args;
+pub mod bench;
+pub mod check;
+pub mod compare;
+pub mod convergence;
+pub mod run;
+pub mod sweep;
+pub mod validate;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::Result;
+
+use crate::scene::{LoadedScene, load_scene};
+use crate::sim::control::{EXIT_INTERRUPTED, Interrupted};
+use crate::sim::repeats::AlreadyFinished;
+
+/// Writes to standard output, ignoring a closed pipe (`deposit check x | head`).
+pub fn emit(text: &str) {
+    use std::io::Write;
+    let _ = std::io::stdout().lock().write_all(text.as_bytes());
+}
+
+/// The scene of a command: the file given, or the built-in default.
+pub fn load(path: Option<&PathBuf>) -> Result<LoadedScene> {
+    Ok(load_scene(path.map(|p| p.as_path()))?)
+}
+
+/// The exit code of a command's result, its error printed: 75 for a run or
+/// sweep stopped with a checkpoint (to be resumed), 0 for a run another
+/// process already finished, 1 for every other error.
+pub fn exit_code(result: Result<()>) -> ExitCode {
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e)
+            if e.downcast_ref::<Interrupted>().is_some()
+                || e.downcast_ref::<crate::studies::sweep::SweepStopped>()
+                    .is_some() =>
+        {
+            eprintln!("{e:#}");
+            ExitCode::from(EXIT_INTERRUPTED as u8)
+        }
+        Err(e) if e.downcast_ref::<AlreadyFinished>().is_some() => {
+            eprintln!("{e:#}");
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,137 @@
+//! `deposit run` and `deposit resume`: a scene run (or taken up) with a
+//! progress bar, and its summary printed.
+
+use std::path::Path;
+
+use anyhow::{Context, Result};
+
+use super::args::{LimitArgs, OutputArgs, RunArgs};
+use super::{emit, load};
+use crate::io::progress::Progress;
+use crate::io::report::plural;
+use crate::scene::{LoadedScene, TrajectoryFormat, TrajectorySpec, apply_overrides, disable};
+use crate::sim::control::Interrupted;
+use crate::sim::repeats::resume_folder;
+
+/// The scene of `deposit run`, with every command-line change applied and
+/// validated.
+pub fn run_scene(args: &RunArgs) -> Result<LoadedScene> {
+    let mut loaded = load(args.scene.as_ref())?;
+    if let Some(repeats) = args.repeats {
+        loaded.scene.repeats = repeats;
+    }
+    if let Some(seed) = args.seed {
+        loaded.scene.seed = seed;
+    }
+    apply_overrides(&mut loaded, &args.set)?;
+    if let Some(every_ticks) = args.trajectory_every {
+        let formats = loaded
+            .scene
+            .outputs
+            .trajectory
+            .take()
+            .map(|t| t.formats)
+            .unwrap_or_else(TrajectoryFormat::both);
+        loaded.scene.outputs.trajectory = Some(TrajectorySpec {
+            every_ticks,
+            formats,
+        });
+    }
+    if let Some(frames) = args.animate {
+        loaded.scene.outputs.animation_frames = Some(frames);
+    }
+    for effect in &args.without {
+        disable(&mut loaded.scene, (*effect).into());
+    }
+    loaded
+        .revalidate()
+        .context("after command-line overrides")?;
+    Ok(loaded)
+}
+
+/// `deposit run [SCENE]` (and the bare `deposit`): runs the scene, or takes
+/// up its stopped run with `--resume`, and prints the summary.
+pub fn run(args: RunArgs) -> Result<()> {
+    use crate::sim::launch::{Launch, Start};
+    let loaded = run_scene(&args)?;
+    let scene = &loaded.scene;
+    let target = args.output.target(&scene.name);
+    let threads = args.output.threads();
+    let control = args.limits.control()?;
+    let launch = Launch {
+        scene,
+        target: &target,
+        threads,
+        force: args.output.force,
+        resume: args.resume,
+        control: &control,
+    };
+    if let Start::Resumed(dir) = launch.start()? {
+        return resume(&dir, &args.limits, args.output.threads);
+    }
+    for note in launch.notes() {
+        eprintln!("{note}");
+    }
+    let total = crate::scene::derive(scene).total_ticks * scene.repeats as u64;
+    // The threads the run will use: no more than its repeats and domains.
+    let used = crate::sim::preflight::Preflight::of(scene).threads(threads);
+    let bar = Progress::new(
+        total,
+        format!(
+            "{}: {} on {}",
+            scene.name,
+            plural(scene.repeats as usize, "repeat"),
+            plural(used, "thread")
+        ),
+        args.limits.progress_every,
+        false,
+    );
+    let (dir, ensemble) = launch
+        .run(&|ticks: u64| bar.add(ticks))
+        .map_err(|e| match e.downcast_ref::<Interrupted>() {
+            Some(_) => e,
+            None => e.context(format!("scene {}", loaded.origin)),
+        })?;
+    bar.finish();
+    emit(&crate::io::report::run_summary(
+        &loaded.origin,
+        &ensemble.summary,
+        &dir,
+    ));
+    Ok(())
+}
+
+/// `deposit resume DIR`: takes up the stopped run in `dir` and prints the
+/// summary.
+pub fn resume(dir: &Path, limits: &LimitArgs, threads: Option<usize>) -> Result<()> {
+    let threads = OutputArgs {
+        threads,
+        ..OutputArgs::default()
+    }
+    .threads();
+    let control = limits.control()?;
+    let scene = crate::sim::repeats::stopped_run_scene(dir)?;
+    let total = crate::scene::derive(&scene).total_ticks * scene.repeats as u64;
+    let bar = Progress::new(
+        total,
+        format!(
+            "{}: resumed on {}",
+            scene.name,
+            plural(
+                crate::sim::preflight::Preflight::of(&scene).threads(threads),
+                "thread"
+            )
+        ),
+        limits.progress_every,
+        true,
+    );
+    let progress = |ticks: u64| bar.add(ticks);
+    let (out, ensemble) = resume_folder(dir, threads, &control, &progress)?;
+    bar.finish();
+    emit(&crate::io::report::run_summary(
+        &dir.display().to_string(),
+        &ensemble.summary,
+        &out,
+    ));
+    Ok(())
+}
