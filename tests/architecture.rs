@@ -1,15 +1,19 @@
 //! The layering of the crate (see `src/lib.rs`): each top-level module uses
-//! only the modules of earlier layers, so there is no cycle between them. The
-//! test reads the sources (outside their `#[cfg(test)]` parts and doc comments).
+//! only the modules of earlier layers, so there is no cycle between them, and
+//! inside a folder no two files use each other, directly or around a loop.
+//! The test reads the sources (outside their `#[cfg(test)]` parts and
+//! comments) and parses every `crate::` and `super::` path, grouped imports
+//! (`use crate::{a::b, c::{d, e}}`) included.
 
-use std::path::Path;
+use std::collections::{BTreeMap, BTreeSet};
+use std::path::{Path, PathBuf};
 
 /// The layers, in order: a module may use only those before it.
 const LAYERS: [&str; 9] = [
     "model", "engine", "scene", "systems", "analysis", "io", "sim", "studies", "cli",
 ];
 
-fn sources(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
+fn sources(dir: &Path, out: &mut Vec<PathBuf>) {
     for entry in std::fs::read_dir(dir).unwrap() {
         let path = entry.unwrap().path();
         if path.is_dir() {
@@ -20,44 +24,244 @@ fn sources(dir: &Path, out: &mut Vec<std::path::PathBuf>) {
     }
 }
 
-/// The `crate::<module>` paths used by the code of one file.
-fn used_modules(text: &str) -> Vec<String> {
+/// The code of a file without its tests and its comments.
+fn code_of(text: &str) -> String {
     let code = text.split("#[cfg(test)]").next().unwrap_or("");
     code.lines()
-        .filter(|l| !l.trim_start().starts_with("//"))
-        .flat_map(|l| l.match_indices("crate::").map(move |(i, _)| &l[i + 7..]))
-        .map(|rest| {
-            rest.chars()
-                .take_while(|c| c.is_alphanumeric() || *c == '_')
-                .collect()
+        .map(|l| match l.find("//") {
+            Some(i) => &l[..i],
+            None => l,
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// Parses the path tree after `crate::` or `super::` at `rest`: its
+/// segments, expanded over `{...}` groups, each path as its segments.
+fn paths_at(rest: &str) -> Vec<Vec<String>> {
+    fn tree(chars: &[char], i: &mut usize) -> Vec<Vec<String>> {
+        let skip_space = |i: &mut usize| {
+            while *i < chars.len() && chars[*i].is_whitespace() {
+                *i += 1;
+            }
+        };
+        skip_space(i);
+        if *i < chars.len() && chars[*i] == '{' {
+            *i += 1;
+            let mut out = Vec::new();
+            loop {
+                skip_space(i);
+                if *i >= chars.len() || chars[*i] == '}' {
+                    *i += 1;
+                    return out;
+                }
+                out.extend(tree(chars, i));
+                skip_space(i);
+                if *i < chars.len() && chars[*i] == ',' {
+                    *i += 1;
+                }
+            }
+        }
+        let start = *i;
+        while *i < chars.len() && (chars[*i].is_alphanumeric() || chars[*i] == '_') {
+            *i += 1;
+        }
+        let segment: String = chars[start..*i].iter().collect();
+        if segment.is_empty() {
+            return vec![Vec::new()];
+        }
+        if chars.get(*i) == Some(&':') && chars.get(*i + 1) == Some(&':') {
+            *i += 2;
+            return tree(chars, i)
+                .into_iter()
+                .map(|mut tail| {
+                    tail.insert(0, segment.clone());
+                    tail
+                })
+                .collect();
+        }
+        // `self`, `as` renames and the like end the path here.
+        vec![vec![segment]]
+    }
+    let chars: Vec<char> = rest.chars().collect();
+    tree(&chars, &mut 0)
+}
+
+/// Every `crate::` path of `code`, with `super::` resolved against the
+/// module path `module` of the file.
+fn used_paths(code: &str, module: &[String]) -> Vec<Vec<String>> {
+    let mut out = Vec::new();
+    for (prefix, base) in [("crate::", Vec::new()), ("super::", parent(module))] {
+        for (i, _) in code.match_indices(prefix) {
+            // `crate::` inside a longer identifier (`mycrate::`) is not ours.
+            let before = code[..i].chars().last();
+            if before.is_some_and(|c| c.is_alphanumeric() || c == '_') {
+                continue;
+            }
+            for path in paths_at(&code[i + prefix.len()..]) {
+                let mut full = base.clone();
+                full.extend(path);
+                out.push(full);
+            }
+        }
+    }
+    out
+}
+
+fn parent(module: &[String]) -> Vec<String> {
+    module[..module.len().saturating_sub(1)].to_vec()
+}
+
+/// The module path of a source file: `src/engine/grid/scan.rs` is
+/// `engine::grid::scan`, a folder's `mod.rs` the folder, `systems/x.rs`
+/// `systems::x`.
+fn module_of(root: &Path, file: &Path) -> Vec<String> {
+    let relative = file.strip_prefix(root).unwrap();
+    let mut parts: Vec<String> = relative
+        .iter()
+        .map(|p| p.to_string_lossy().trim_end_matches(".rs").to_string())
+        .collect();
+    if parts[0] == "src" {
+        parts.remove(0);
+    }
+    if parts.last().is_some_and(|p| p == "mod") {
+        parts.pop();
+    }
+    parts
+}
+
+fn crate_files() -> Vec<(Vec<String>, String)> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut files = Vec::new();
+    sources(&root.join("src"), &mut files);
+    sources(&root.join("systems"), &mut files);
+    files
+        .into_iter()
+        .filter(|f| !f.ends_with("src/main.rs") && !f.ends_with("src/lib.rs"))
+        .map(|f| {
+            let code = code_of(&std::fs::read_to_string(&f).unwrap());
+            (module_of(root, &f), code)
         })
         .collect()
 }
 
 #[test]
 fn every_module_uses_only_earlier_layers() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    for (layer, name) in LAYERS.iter().enumerate() {
-        let dir = if *name == "systems" {
-            root.join("systems")
-        } else {
-            root.join("src").join(name)
-        };
-        let mut files = Vec::new();
-        sources(&dir, &mut files);
-        assert!(!files.is_empty(), "no sources for {name}");
-        for file in files {
-            let text = std::fs::read_to_string(&file).unwrap();
-            for used in used_modules(&text) {
-                let Some(position) = LAYERS.iter().position(|l| *l == used) else {
-                    continue;
-                };
-                assert!(
-                    position <= layer,
-                    "{} (layer {name}) uses crate::{used}, a later layer",
-                    file.display()
+    for (module, code) in crate_files() {
+        let layer = LAYERS
+            .iter()
+            .position(|l| *l == module[0])
+            .unwrap_or_else(|| panic!("{} is in no layer", module.join("::")));
+        for used in used_paths(&code, &module) {
+            let Some(position) = used
+                .first()
+                .and_then(|u| LAYERS.iter().position(|l| l == u))
+            else {
+                continue;
+            };
+            assert!(
+                position <= layer,
+                "{} (layer {}) uses crate::{}, a later layer",
+                module.join("::"),
+                LAYERS[layer],
+                used.join("::")
+            );
+        }
+    }
+}
+
+/// The files of each folder and which of their siblings each one uses (a
+/// folder's `mod.rs` is its interface and takes no part).
+fn sibling_graph() -> BTreeMap<Vec<String>, BTreeMap<String, BTreeSet<String>>> {
+    let files = crate_files();
+    let modules: BTreeSet<Vec<String>> = files.iter().map(|(m, _)| m.clone()).collect();
+    let mut graph: BTreeMap<Vec<String>, BTreeMap<String, BTreeSet<String>>> = BTreeMap::new();
+    for (module, code) in &files {
+        // A folder's root module has children below it; it is no sibling.
+        let is_folder = modules
+            .iter()
+            .any(|m| m.len() > module.len() && m.starts_with(module));
+        if module.len() < 2 || is_folder {
+            continue;
+        }
+        let folder = parent(module);
+        let me = module.last().unwrap().clone();
+        let edges = graph
+            .entry(folder.clone())
+            .or_default()
+            .entry(me.clone())
+            .or_default();
+        for used in used_paths(code, module) {
+            if used.len() > folder.len() && used.starts_with(&folder) {
+                let sibling = &used[folder.len()];
+                let exists = modules.iter().any(|m| {
+                    m.len() > folder.len() && m.starts_with(&folder) && &m[folder.len()] == sibling
+                });
+                if *sibling != me && exists {
+                    edges.insert(sibling.clone());
+                }
+            }
+        }
+    }
+    graph
+}
+
+#[test]
+fn no_two_files_of_a_folder_use_each_other() {
+    for (folder, edges) in sibling_graph() {
+        // Depth-first search for a back edge: a loop of files.
+        fn visit(
+            node: &str,
+            edges: &BTreeMap<String, BTreeSet<String>>,
+            path: &mut Vec<String>,
+            done: &mut BTreeSet<String>,
+        ) -> Option<Vec<String>> {
+            if let Some(k) = path.iter().position(|p| p == node) {
+                let mut cycle = path[k..].to_vec();
+                cycle.push(node.to_string());
+                return Some(cycle);
+            }
+            if done.contains(node) {
+                return None;
+            }
+            path.push(node.to_string());
+            for next in edges.get(node).into_iter().flatten() {
+                if let Some(cycle) = visit(next, edges, path, done) {
+                    return Some(cycle);
+                }
+            }
+            path.pop();
+            done.insert(node.to_string());
+            None
+        }
+        let mut done = BTreeSet::new();
+        for node in edges.keys() {
+            if let Some(cycle) = visit(node, &edges, &mut Vec::new(), &mut done) {
+                panic!(
+                    "files of {} use each other in a loop: {}",
+                    folder.join("::"),
+                    cycle.join(" -> ")
                 );
             }
         }
     }
+}
+
+#[test]
+fn grouped_imports_are_parsed() {
+    let code = "use crate::{model::physics, engine::{grid::Scan, parallel}};\nuse super::geometry::GridGeometry;";
+    let module: Vec<String> = ["engine", "grid", "scan"].map(String::from).to_vec();
+    let paths: Vec<String> = used_paths(code, &module)
+        .iter()
+        .map(|p| p.join("::"))
+        .collect();
+    assert_eq!(
+        paths,
+        [
+            "model::physics",
+            "engine::grid::Scan",
+            "engine::parallel",
+            "engine::grid::geometry::GridGeometry"
+        ]
+    );
 }

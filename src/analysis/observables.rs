@@ -3,11 +3,26 @@
 //! printed summary and of `sweep.csv`, its names are the keys there. Adding an
 //! observable is one entry in this table.
 
+use serde::{Deserialize, Serialize};
+
 use crate::analysis::deposit::{ring_hexatic_order, ring_packing_fraction};
 use crate::analysis::observe;
-use crate::analysis::repeat::FrontSample;
 use crate::analysis::roughness::{GrowthFit, fit_growth};
 use glam::DVec2;
+
+/// One sample of the fixing radius and the ring front.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct FrontSample {
+    /// Time `j dt` after tick `j`, s.
+    pub time_s: f64,
+    /// `R_f(t)` from the formula, um.
+    pub fixing_radius_um: f64,
+    /// Measured inner front `r_in(t)`, um.
+    pub inner_front_um: f64,
+    /// Width of the front along the contact line: the sd of `r_in(phi)`
+    /// over its sectors, um (MODEL.md "The front's roughness").
+    pub front_width_um: f64,
+}
 
 use crate::model::components::ColourState;
 use crate::model::resources::Droplet;

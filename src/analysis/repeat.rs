@@ -5,25 +5,11 @@ use glam::DVec2;
 use serde::{Deserialize, Serialize};
 
 use crate::analysis::morphology::Morphology;
-use crate::analysis::observables::Observables;
+use crate::analysis::observables::{FrontSample, Observables};
 use crate::analysis::order_profile::OrderRow;
 use crate::analysis::species::SpeciesPlacement;
 use crate::model::components::ColourState;
 use crate::model::resources::NumericsCounters;
-
-/// One sample of the fixing radius and the ring front.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct FrontSample {
-    /// Time `j dt` after tick `j`, s.
-    pub time_s: f64,
-    /// `R_f(t)` from the formula, um.
-    pub fixing_radius_um: f64,
-    /// Measured inner front `r_in(t)`, um.
-    pub inner_front_um: f64,
-    /// Width of the front along the contact line: the sd of `r_in(phi)`
-    /// over its sectors, um (MODEL.md "The front's roughness").
-    pub front_width_um: f64,
-}
 
 /// The configuration at one instant (kept for the evolution picture and the
 /// animation).

@@ -16,6 +16,10 @@ use std::fs::{self, File, TryLockError};
 use std::os::unix::fs::MetadataExt;
 use std::path::{Path, PathBuf};
 
+/// The folder inside a run's temporary folder that holds its checkpoints
+/// (`crate::sim::checkpoint`) and its owner record.
+pub const CHECKPOINT_DIR: &str = "checkpoint";
+
 use anyhow::{Context, Result, bail};
 
 /// The file in a run's `checkpoint/` folder that names the process working in it.
@@ -48,9 +52,7 @@ pub fn in_use(dir: &Path) -> bool {
 
 /// Who holds (or last held) the lock of `dir`, from its owner record.
 pub fn owner_of(dir: &Path) -> String {
-    let record = dir
-        .join(crate::io::run_folder::CHECKPOINT_DIR)
-        .join(OWNER_FILE);
+    let record = dir.join(CHECKPOINT_DIR).join(OWNER_FILE);
     crate::scene::text::read_text_file(&record)
         .ok()
         .map(|text| crate::scene::text::sanitize(text.trim(), 80))
@@ -150,7 +152,7 @@ impl FolderLock {
     /// Writes this process into the folder's owner record, when it has a
     /// `checkpoint/` folder (a run writes it again once it has made one).
     pub fn record_owner(&self) -> Result<()> {
-        let checkpoints = self.path.join(crate::io::run_folder::CHECKPOINT_DIR);
+        let checkpoints = self.path.join(CHECKPOINT_DIR);
         if !checkpoints.is_dir() {
             return Ok(());
         }

@@ -25,9 +25,7 @@ use anyhow::{Context, Result, bail};
 
 use crate::io::folder_lock::{self, FolderLock};
 
-/// The folder inside a run's temporary folder that holds its checkpoints
-/// (`crate::sim::checkpoint`) and its owner record.
-pub const CHECKPOINT_DIR: &str = "checkpoint";
+pub use crate::io::folder_lock::CHECKPOINT_DIR;
 
 /// What kind of output a folder holds: which files prove that an existing
 /// folder is an earlier output of this program, and so may be replaced.

@@ -11,6 +11,7 @@
 //! what would be valid; nothing here panics on bad input.
 
 pub mod derived;
+mod error;
 pub mod load;
 pub mod overrides;
 pub mod schema;

@@ -2,7 +2,7 @@
 //! can run, one validator per section, each error naming the file, the field,
 //! its line and what would be valid.
 
-use super::load::{SceneError, field_error};
+use super::error::{SceneError, field_error};
 use super::schema::*;
 use super::text::{sanitize, show_number};
 use crate::model::physics;

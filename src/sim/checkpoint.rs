@@ -28,7 +28,8 @@ use bevy_ecs::prelude::{Resource, World};
 use glam::DVec2;
 use serde::{Deserialize, Serialize, de::DeserializeOwned};
 
-use crate::analysis::repeat::{FrontSample, RepeatOutput, Snapshot};
+use crate::analysis::observables::FrontSample;
+use crate::analysis::repeat::{RepeatOutput, Snapshot};
 use crate::engine::clearance::Clearances;
 use crate::engine::domains::Domains;
 use crate::engine::grid::CellGrid;

@@ -2,8 +2,9 @@
 //! fixing radius and the ring front every few ticks, and the snapshots for the
 //! pictures, read from the cell list's mirrors after a tick.
 
+use crate::analysis::observables::FrontSample;
 use crate::analysis::observe;
-use crate::analysis::repeat::{FrontSample, Snapshot};
+use crate::analysis::repeat::Snapshot;
 use crate::analysis::roughness;
 use crate::model::components::ColourState;
 use crate::model::physics;
