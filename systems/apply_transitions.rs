@@ -55,7 +55,7 @@ pub struct TransitionRecords<'w> {
 }
 
 /// Rows per parallel chunk of the transitions (each row is independent).
-const CHUNK_ROWS: usize = 8192;
+const CHUNK_ROWS: usize = 2048;
 
 /// What one chunk of rows did: counts per state, changes, pass-overs.
 #[derive(Default, Clone, Copy)]

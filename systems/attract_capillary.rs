@@ -161,6 +161,7 @@ mod tests {
         ];
         let states = [Black, Red, Green, Green];
         let mut world = crate::sim::setup::build_world_with(&scene, &discs, &states, 1).unwrap();
+        one_domain(&mut world, 1);
         world.resource_mut::<crate::model::resources::Clock>().tick = 1;
         world
             .resource_mut::<crate::model::resources::FixingRadius>()
@@ -176,7 +177,17 @@ mod tests {
         let (_, certificates) = clearances.parts_mut();
         let none = crate::engine::clearance::NO_CERTIFICATE;
         // The red partner, 0.7 um from the landing, is within reach too.
-        assert_eq!(certificates.budget_um, &[none, none, none, 0.3]);
+        let budgets = certificates.budget_um.to_vec();
+        let ids: Vec<u32> = world
+            .query::<&crate::model::components::ParticleId>()
+            .iter(&world)
+            .map(|id| id.0)
+            .collect();
+        let mut by_id = [0.0; 4];
+        for (row, id) in ids.iter().enumerate() {
+            by_id[*id as usize] = budgets[row];
+        }
+        assert_eq!(by_id, [none, none, none, 0.3]);
     }
 
     #[test]

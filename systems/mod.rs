@@ -165,8 +165,8 @@ pub(crate) mod test_support {
     pub const THETA0_DEG: f64 = 30.0;
 
     /// The test droplet: `R` = 20 um, 30 degrees, `t_max` = 1 s, `dt` = 1e-3 s,
-    /// `r_p` = 0.5 um, every effect on. It is one domain, so the rows keep the
-    /// order the particles are given in.
+    /// `r_p` = 0.5 um, every effect on. Its worlds are made one domain
+    /// ([`one_domain`]), so the rows keep the order the particles are given in.
     pub fn test_scene(count: usize) -> Scene {
         let text = format!(
             "Scene(name: \"unit\", droplet: (contact_radius_um: {R}, contact_angle_deg: {THETA0_DEG}, drying_time_s: 1.0), \
@@ -209,14 +209,25 @@ pub(crate) mod test_support {
         let states: Vec<ColourState> = particles.iter().map(|&(_, _, s)| s).collect();
         let mut world =
             build_world_with(scene, &positions, &states, 1).expect("test particles overlap");
-        assert_eq!(
-            world.resource::<crate::engine::domains::Domains>().count(),
-            1,
-            "test worlds are one domain"
-        );
+        one_domain(&mut world, 1);
         world.resource_mut::<Clock>().tick = 1;
         world.resource_mut::<FixingRadius>().radius_um = fixing_radius_um;
         world
+    }
+
+    /// Makes `world` (built with `seed`) one domain, with its random stream
+    /// and certificates: each system is then one pass over the rows in order.
+    pub fn one_domain(world: &mut World, seed: u64) {
+        use crate::engine::{clearance::Clearances, domains::Domains, grid::CellGrid};
+        let grid = *world.resource::<CellGrid>().geometry();
+        let count = world.query::<&Position>().iter(world).count();
+        world.insert_resource(Domains::whole(&grid, count));
+        if world.contains_resource::<DomainStreams>() {
+            world.insert_resource(DomainStreams::seeded(seed, 1));
+        }
+        if world.contains_resource::<Clearances>() {
+            world.insert_resource(Clearances::new(count, 1));
+        }
     }
 
     /// Radii of the two species of the sized test worlds, um.
@@ -255,6 +266,7 @@ pub(crate) mod test_support {
         let mut world =
             crate::sim::setup::build_world_with_species(&scene, &positions, &states, species, 1)
                 .expect("test particles overlap");
+        one_domain(&mut world, 1);
         world.resource_mut::<Clock>().tick = 1;
         world.resource_mut::<FixingRadius>().radius_um = fixing_radii_um[0];
         world.resource_mut::<SpeciesTable>().fixing_radius_um = fixing_radii_um.to_vec();

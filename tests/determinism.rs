@@ -46,9 +46,9 @@ fn same_seed_same_bytes_whatever_the_thread_count() {
 
 #[test]
 fn one_repeat_over_many_domains_gives_the_same_bytes_on_one_and_two_threads() {
-    // R = 120 um: 25 domains, so a single repeat sweeps them concurrently on
-    // two threads; the capillary halo fits the allowance, so every sweep that
-    // can run in parallel does.
+    // R = 120 um: many domains, so a single repeat sweeps them concurrently
+    // on two threads; the capillary halo is beyond the domains' allowance, so
+    // the capillary sweep runs over blocks of domains.
     let tmp = std::env::temp_dir().join(format!("deposit-domains-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&tmp);
     let mut scene = common::small_scene(120.0, 5000, 0.4, 2e-4, "adc").scene;

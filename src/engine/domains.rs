@@ -33,9 +33,11 @@ use glam::DVec2;
 
 use crate::engine::grid::GridGeometry;
 
-/// The smallest domain side, um: a domain then holds about a thousand
-/// particles at the paper's area fraction, enough work per task.
-pub const MIN_DOMAIN_SIDE_UM: f64 = 32.0;
+/// The smallest domain side, um: a domain then holds about 250 particles
+/// at the paper's area fraction, enough work per task, and the paper's drop
+/// (a grid 113 um wide) is cut into 7 x 7 domains, so that two cores have
+/// work beside each other in every colour.
+pub const MIN_DOMAIN_SIDE_UM: f64 = 16.0;
 
 /// What one domain's updates did during the current sweep (summed over
 /// domains after the sweep: sums and maxima, so the order does not matter).
@@ -116,6 +118,16 @@ impl Domains {
     pub fn new(grid: &GridGeometry, halo_um: f64, count: usize) -> Self {
         let per_side =
             Self::per_side_for(grid.cells_per_side() as f64, grid.side_um(), halo_um) as usize;
+        Self::with_per_side(grid, per_side, count)
+    }
+
+    /// One domain over the whole grid (the unit tests' worlds: every sweep
+    /// is then one pass over the rows in order).
+    pub fn whole(grid: &GridGeometry, count: usize) -> Self {
+        Self::with_per_side(grid, 1, count)
+    }
+
+    fn with_per_side(grid: &GridGeometry, per_side: usize, count: usize) -> Self {
         let cells_per_domain = grid.cells_per_side().div_ceil(per_side);
         let mut position_of = Vec::with_capacity(per_side * per_side);
         let mut colour_ranges: [Range<usize>; 4] = Default::default();
@@ -207,6 +219,52 @@ impl Domains {
             .flat_map(move |dy| (-1i64..=1).map(move |dx| (ix as i64 + dx, iy as i64 + dy)))
             .filter(move |&(x, y)| x >= 0 && y >= 0 && x < n && y < n)
             .map(move |(x, y)| self.index_of[(y * n + x) as usize] as usize)
+    }
+
+    /// The block side (in domains) of a sweep whose updates reach `halo_um`
+    /// from the particle they move (MODEL.md "Sweep order"): 1 (the domains'
+    /// own colours) when the halo fits the allowance, otherwise the smallest
+    /// `k` whose blocks of `k x k` domains, coloured like the domains, keep
+    /// the reach of two blocks of one colour apart; `None` when none does.
+    pub fn block_for(&self, halo_um: f64) -> Option<usize> {
+        (1..=self.per_side).find(|&k| halo_um <= self.reach_allowance_um(k))
+    }
+
+    /// How far an update may reach from its particle when the blocks of
+    /// `k x k` domains of one colour run concurrently, um: half the gap `k L`
+    /// between two of them, less the allowance their particles may stray and
+    /// two cells (the allowance itself for `k = 1`).
+    pub fn reach_allowance_um(&self, block: usize) -> f64 {
+        let cell_um = self.grid.side_um();
+        block as f64 * self.side_um() / 2.0 - self.allowance_um - 2.0 * cell_um
+    }
+
+    /// Blocks of `block x block` domains per side.
+    pub fn blocks_per_side(&self, block: usize) -> usize {
+        self.per_side.div_ceil(block)
+    }
+
+    /// Colour (0..4) of block `b` (`by * blocks_per_side + bx`).
+    pub fn block_colour(&self, b: usize, block: usize) -> usize {
+        let n = self.blocks_per_side(block);
+        ((b % n) & 1) | (((b / n) & 1) << 1)
+    }
+
+    /// The domains of block `b` of `block x block` domains, in index order
+    /// (colour by colour, then row by row, as the domains are numbered).
+    pub fn domains_of_block(&self, b: usize, block: usize) -> impl Iterator<Item = usize> + '_ {
+        let n = self.blocks_per_side(block);
+        let (x0, y0) = ((b % n) * block, (b / n) * block);
+        let (x1, y1) = (
+            (x0 + block).min(self.per_side),
+            (y0 + block).min(self.per_side),
+        );
+        (0..4).flat_map(move |colour| {
+            (y0..y1)
+                .flat_map(move |iy| (x0..x1).map(move |ix| (ix, iy)))
+                .filter(move |&(ix, iy)| (ix & 1) | ((iy & 1) << 1) == colour)
+                .map(move |(ix, iy)| self.index_of[iy * self.per_side + ix] as usize)
+        })
     }
 
     /// Colour of domain `d` (0..4).
@@ -417,5 +475,20 @@ mod tests {
             }
         }
         assert_eq!(domains.rows(domains.count() - 1).end, 6);
+    }
+
+    #[test]
+    fn blocks_of_one_domain_are_the_domains_own_colours() {
+        let grid = GridGeometry::new(60.0, 0.35);
+        let domains = Domains::new(&grid, 1.5, 0);
+        assert!((domains.reach_allowance_um(1) - domains.allowance_um()).abs() < 1e-12);
+        assert_eq!(domains.block_for(domains.allowance_um()), Some(1));
+        let beyond = domains.allowance_um() + 1e-9;
+        assert_eq!(domains.block_for(beyond), Some(2));
+        for b in 0..domains.blocks_per_side(1).pow(2) {
+            let of_block: Vec<usize> = domains.domains_of_block(b, 1).collect();
+            assert_eq!(of_block.len(), 1);
+            assert_eq!(domains.block_colour(b, 1), domains.colour_of(of_block[0]));
+        }
     }
 }

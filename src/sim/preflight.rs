@@ -331,9 +331,17 @@ mod tests {
 
     #[test]
     fn threads_are_capped_at_the_work() {
-        let p = Preflight::of(&load_scene(None).unwrap().scene);
-        // The default scene: 2 repeats of one domain per colour.
-        assert_eq!(p.threads(100_000), 2);
+        let mut scene = load_scene(None).unwrap().scene;
+        // The default scene (R = 30 um): 2 repeats of 4 domains per colour
+        // (4 x 4 domains of at least 16 um).
+        let p = Preflight::of(&scene);
+        assert_eq!(p.domains_per_colour, 4.0);
+        assert_eq!(p.threads(100_000), 8);
+        assert_eq!(p.threads(3), 3);
         assert_eq!(p.threads(0), 1);
+        // A drop of one domain: the repeats are all the work.
+        scene.droplet.contact_radius_um = 12.0;
+        scene.particles.count = 10;
+        assert_eq!(Preflight::of(&scene).threads(100_000), 2);
     }
 }

@@ -58,23 +58,17 @@ impl fmt::Display for SetupError {
 
 impl std::error::Error for SetupError {}
 
-/// How far an update of this scene may reach from the particle it moves,
-/// whatever the tick, um: a capillary jump's reach and landing, or one
-/// diffusion step plus the overlap scan's block. The domains are sized for
-/// it (advection's reach depends on the tick and is checked at each sweep).
+/// How far a diffusion or advection update of this scene may reach from the
+/// particle it moves, whatever the tick, um: one diffusion step plus the
+/// overlap scan's block. The domains are sized for it (advection's reach
+/// depends on the tick and is checked at each sweep; the capillary sweep,
+/// which reaches farther, runs class by class of a coarser colouring).
 pub(crate) fn static_halo_um(scene: &Scene, derived: &Derived, grid: &GridGeometry) -> f64 {
     use crate::engine::parallel::Reach;
-    let capillary = match (scene.effects.capillary_attraction, scene.capillary) {
-        (true, Some(c)) => Reach::Jumps {
-            reach_um: c.reach_um,
-        }
-        .halo_um(grid),
-        _ => 0.0,
-    };
     let step = species_table(scene, derived).map_or(derived.diffusion_step_um, |t| {
         t.diffusion_step_um.iter().copied().fold(0.0, f64::max)
     });
-    capillary.max(Reach::Steps { longest_um: step }.halo_um(grid))
+    Reach::Steps { longest_um: step }.halo_um(grid)
 }
 
 /// The cell grid's geometry for a scene: cells from the smallest radius,

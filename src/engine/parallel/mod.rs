@@ -1,7 +1,9 @@
 //! The sweep of a moving system (diffusion, advection, capillary attraction)
 //! over the domains: colour by colour, the domains of one colour in parallel
 //! when the decomposition keeps them apart, each domain's rows in order (see
-//! `src/model/domains.rs` for why that is exactly the sequential result).
+//! `src/engine/domains.rs` for why that is exactly the sequential result).
+//! A jump sweep reaching beyond the allowance colours blocks of domains
+//! instead ([`Domains::block_for`]), blocks far enough apart for its reach.
 //!
 //! During a sweep every update goes through a [`DomainTask`]: it reads the
 //! particle columns and the grid anywhere, and writes only its own rows, the
@@ -29,7 +31,6 @@ use std::ops::Range;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use glam::DVec2;
-use rayon::prelude::*;
 
 use crate::engine::clearance::{self, Certificates, Clearances, NO_CERTIFICATE, NO_PARTNER};
 use crate::engine::domains::{DomainTally, Domains};
@@ -586,9 +587,19 @@ pub fn sweep<E: Send>(
     } = parts;
     assert_eq!(extras.len(), domains.count());
     let halo_um = reach.halo_um(grid.geometry());
+    // The order depends on the reach and the decomposition, never on the
+    // threads: the four colours of the domains, of blocks of domains for
+    // jumps that reach beyond the allowance (sweeps counted in the drift
+    // keep the domains' colours, whose order the certificates' drift bound
+    // follows), or the domains' colours one domain at a time.
+    let block = match domains.block_for(halo_um) {
+        Some(1) => Some(1),
+        Some(k) if !reach.counts_in_drift() => Some(k),
+        _ => None,
+    };
     let concurrent = rayon::current_num_threads() > 1
         && domains.count() > 1
-        && halo_um <= domains.allowance_um()
+        && block.is_some()
         && !domains.renumber_due;
     {
         let (drift_um, certificates) = match clearances.as_deref_mut() {
@@ -602,10 +613,12 @@ pub fn sweep<E: Send>(
         let plan = Plan {
             drift_um,
             concurrent,
+            block: block.unwrap_or(1),
             reach_um: reach.bound_um(),
         };
         // SAFETY: `concurrent` only when the halo computed from `reach` fits
-        // the allowance and every particle is within its home's allowance;
+        // the reach allowance of the blocks coloured (`block_for`) and
+        // every particle is within its home's allowance;
         // each task refuses updates beyond `reach` (`within_reach`).
         unsafe { sweep_domains(domains, &view, plan, extras, visit) };
     }
@@ -627,23 +640,27 @@ struct Plan<'d> {
     /// Drift bound of the completed sweeps, per domain, um (empty without
     /// certificates).
     drift_um: &'d [f64],
-    /// The domains of one colour at the same time.
+    /// The domains (or blocks) of one colour at the same time.
     concurrent: bool,
+    /// The side, in domains, of the blocks coloured: 1 for the domains'
+    /// own colours, more for a jump sweep that reaches beyond the allowance.
+    block: usize,
     /// How far from its particle an update may look or land, um.
     reach_um: f64,
 }
 
-/// Runs `visit` on every domain, colour by colour; the domains of one colour
-/// concurrently when `plan` says so, otherwise one after another in the same
-/// order.
+/// Runs `visit` on every domain, colour by colour; the domains (or blocks
+/// of domains) of one colour concurrently when `plan` says so, otherwise one
+/// after another in the same order.
 ///
 /// # Safety
 ///
 /// `plan.concurrent` only if every update of a task stays within
 /// `plan.reach_um` of its particle, that reach plus the reach of the scans
-/// (the halo) is at most the domains' allowance, and every particle lies
-/// within the allowance of its home domain: then two tasks of one colour
-/// touch disjoint rows, cells and certificates. [`sweep`] makes sure of the
+/// (the halo) is at most [`Domains::reach_allowance_um`] of `plan.block`,
+/// and every particle lies within the allowance of its home domain: then two
+/// tasks of one colour (of domains or blocks) touch disjoint rows, cells and
+/// certificates. [`sweep`] makes sure of the
 /// first two and the row layout of the third.
 unsafe fn sweep_domains<E: Send>(
     domains: &mut Domains,
@@ -652,58 +669,13 @@ unsafe fn sweep_domains<E: Send>(
     extras: &mut [E],
     visit: impl Fn(&mut DomainTask, &mut E) + Sync,
 ) {
-    let allowance = DVec2::splat(domains.allowance_um());
-    // A reach a hair longer than declared: the rounding of `from + step`,
-    // relative to the step and absolute to the position (1e-6 um, far inside
-    // the two cells by which the regions of one colour stay apart).
-    let reach = plan.reach_um * (1.0 + 1e-9) + 1e-6;
-    let reach_squared_um2 = reach * reach;
     // The tallies are lent to the tasks; the geometry stays shared.
     let mut tallies = std::mem::take(&mut domains.tallies);
-    let geometry: &Domains = domains;
-    for colour in 0..4 {
-        let range = geometry.colour(colour);
-        let (earlier, this_and_later) = tallies.split_at_mut(range.start);
-        // The neighbours already swept in this sweep are of earlier colours,
-        // whose indices come before this colour's.
-        let earlier: &[DomainTally] = earlier;
-        let run = |d: usize, tally: &mut DomainTally, extra: &mut E| {
-            let (lo, hi) = geometry.home(d);
-            let earlier_longest_um = geometry
-                .neighbourhood(d)
-                .filter(|&k| k < range.start)
-                .map(|k| earlier[k].longest_move_um)
-                .fold(0.0, f64::max);
-            let mut task = DomainTask {
-                view,
-                rows: geometry.rows(d),
-                tally,
-                home: (lo - allowance, hi + allowance),
-                earlier_longest_um,
-                completed_drift_um: plan.drift_um.get(d).copied().unwrap_or(0.0),
-                concurrent: plan.concurrent,
-                reach_squared_um2,
-                region: (lo - 2.0 * allowance, hi + 2.0 * allowance),
-            };
-            visit(&mut task, extra);
-        };
-        let tallies_of_colour = &mut this_and_later[..range.len()];
-        let extras_of_colour = &mut extras[range.clone()];
-        if plan.concurrent {
-            tallies_of_colour
-                .par_iter_mut()
-                .zip(extras_of_colour.par_iter_mut())
-                .enumerate()
-                .for_each(|(k, (tally, extra))| run(range.start + k, tally, extra));
-        } else {
-            for (k, (tally, extra)) in tallies_of_colour
-                .iter_mut()
-                .zip(extras_of_colour.iter_mut())
-                .enumerate()
-            {
-                run(range.start + k, tally, extra);
-            }
-        }
+    let tasks = order::TaskFactory::new(domains, view, &plan);
+    if plan.block == 1 {
+        order::sweep_colours(&tasks, &mut tallies, extras, &visit);
+    } else {
+        order::sweep_blocks(&tasks, &mut tallies, extras, &visit);
     }
     domains.tallies = tallies;
 }
@@ -744,6 +716,8 @@ fn finish_sweep(
         *tally = DomainTally::default();
     }
 }
+
+mod order;
 
 #[cfg(test)]
 mod tests;

@@ -109,12 +109,35 @@ fn a_sweep_runs_concurrently_only_when_its_halo_fits_the_allowance() {
         Ran::Sequentially
     );
     // A capillary reach as wide as the allowance leaves no room for the
-    // landing's neighbourhood.
+    // landing's neighbourhood in the domains' colours, but blocks of domains
+    // keep it apart: the jumps run concurrently, block by block.
     let jumps = Reach::Jumps {
         reach_um: allowance,
     };
+    let grid = *world.resource::<CellGrid>().geometry();
+    let block = world.resource::<Domains>().block_for(jumps.halo_um(&grid));
+    assert!(block.is_some_and(|k| k > 1), "{block:?}");
     assert_eq!(
         sweep_world(&mut world, 2, jumps, |_, _| {}),
+        Ran::Concurrently
+    );
+    // Steps as long are counted in the certificates' drift, which follows
+    // the domains' colours: they run one domain at a time instead.
+    let long_steps = Reach::Steps {
+        longest_um: allowance,
+    };
+    assert_eq!(
+        sweep_world(&mut world, 2, long_steps, |_, _| {}),
+        Ran::Sequentially
+    );
+    // A reach beyond every block's allowance: one domain at a time.
+    let wide = Reach::Jumps { reach_um: 1e3 };
+    assert_eq!(
+        world.resource::<Domains>().block_for(wide.halo_um(&grid)),
+        None
+    );
+    assert_eq!(
+        sweep_world(&mut world, 2, wide, |_, _| {}),
         Ran::Sequentially
     );
     assert_eq!(
@@ -221,6 +244,104 @@ fn the_write_regions_of_one_colour_never_meet() {
                     .max(lo_a - widen - (hi_b + widen))
                     .max_element();
                 assert!(gap >= 2.0 * cell - 1e-9, "domains {a} and {b}: gap {gap}");
+            }
+        }
+    }
+}
+
+/// The domains a jump sweep of capillary reach `reach_um` visits, in the
+/// order it visits them on `threads` threads (one list per task).
+fn jump_visits(world: &mut World, threads: usize, reach_um: f64) -> Vec<usize> {
+    let visits = Mutex::new(Vec::new());
+    let domains = world.resource::<Domains>().clone();
+    sweep_world(world, threads, Reach::Jumps { reach_um }, |task, _| {
+        let rows = task.rows();
+        // The domain whose rows these are (empty domains share a start).
+        let d = (0..domains.count())
+            .find(|&d| domains.rows(d) == rows)
+            .unwrap();
+        visits.lock().unwrap().push(d);
+    });
+    visits.into_inner().unwrap()
+}
+
+#[test]
+fn a_jump_sweep_over_blocks_visits_every_domain_once_block_by_block() {
+    let mut world = wide_world();
+    let allowance = world.resource::<Domains>().allowance_um();
+    let grid = *world.resource::<CellGrid>().geometry();
+    let domains = world.resource::<Domains>().clone();
+    let domains = &domains;
+    let reach_um = allowance;
+    let k = domains
+        .block_for(Reach::Jumps { reach_um }.halo_um(&grid))
+        .unwrap();
+    // The order MODEL.md states: colour by colour of the blocks, row by
+    // row, each block's domains in index order.
+    let blocks = domains.blocks_per_side(k).pow(2);
+    let expected: Vec<usize> = (0..4)
+        .flat_map(|c| (0..blocks).filter(move |&b| domains.block_colour(b, k) == c))
+        .flat_map(|b| {
+            let mut of_block: Vec<usize> = domains.domains_of_block(b, k).collect();
+            let sorted = {
+                let mut s = of_block.clone();
+                s.sort_unstable();
+                s
+            };
+            assert_eq!(of_block, sorted, "block {b}: not in index order");
+            of_block.dedup();
+            of_block
+        })
+        .collect();
+    let mut seen = expected.clone();
+    seen.sort_unstable();
+    assert_eq!(seen, (0..domains.count()).collect::<Vec<_>>());
+    // Empty domains are found by their (shared) empty row range: compare
+    // the occupied ones.
+    let occupied = |v: Vec<usize>| -> Vec<usize> {
+        v.into_iter()
+            .filter(|&d| !domains.rows(d).is_empty())
+            .collect()
+    };
+    assert_eq!(
+        occupied(jump_visits(&mut world, 1, reach_um)),
+        occupied(expected.clone())
+    );
+    let mut two = occupied(jump_visits(&mut world, 2, reach_um));
+    two.sort_unstable();
+    let mut all = occupied(expected);
+    all.sort_unstable();
+    assert_eq!(two, all, "2 threads: a domain missed or repeated");
+}
+
+#[test]
+fn the_write_regions_of_blocks_of_one_colour_never_meet() {
+    // Two domains in different blocks of one colour are `k L` apart; their
+    // regions (home widened by the allowance and the blocks' reach
+    // allowance) keep two cells between them.
+    let world = wide_world();
+    let domains = world.resource::<Domains>();
+    let cell = world.resource::<CellGrid>().geometry().side_um();
+    for k in 2..=3 {
+        let widen = DVec2::splat(domains.allowance_um() + domains.reach_allowance_um(k));
+        let blocks = domains.blocks_per_side(k).pow(2);
+        for a_block in 0..blocks {
+            for b_block in (a_block + 1..blocks)
+                .filter(|&b| domains.block_colour(b, k) == domains.block_colour(a_block, k))
+            {
+                for a in domains.domains_of_block(a_block, k) {
+                    for b in domains.domains_of_block(b_block, k) {
+                        let (lo_a, hi_a) = domains.home(a);
+                        let (lo_b, hi_b) = domains.home(b);
+                        let gap = (lo_b - widen - (hi_a + widen))
+                            .max(lo_a - widen - (hi_b + widen))
+                            .max_element();
+                        assert!(
+                            gap >= 2.0 * cell - 1e-9,
+                            "k {k}, domains {a} and {b}: gap {gap}"
+                        );
+                    }
+                }
             }
         }
     }

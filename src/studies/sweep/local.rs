@@ -4,8 +4,8 @@
 //! sweep with every finished point kept and the points in progress
 //! checkpointed (exit 75); the same command with `--resume` goes on, and the
 //! final `sweep.csv` equals that of a sweep that never stopped, wall time
-//! aside. Points run side by side when their repeats (times the domains a
-//! repeat can use) would leave cores idle. The folder holds a self-contained
+//! aside. Points run side by side when their repeats would leave cores
+//! idle. The folder holds a self-contained
 //! copy of the sweep (`sweep.ron`, `base.ron`), so `deposit collect` works
 //! on it.
 
@@ -75,12 +75,14 @@ enum PointEnd {
     Failed(anyhow::Error),
 }
 
-/// How many points run side by side and on how many threads each: a point
-/// uses at most its repeats times the domains of one repeat.
+/// How many points run side by side and on how many threads each. Repeats
+/// side by side use the cores fully, the domains of one repeat less so
+/// (BENCHMARKS.md: 1.4-1.6x on two): so the points fill the cores with their
+/// repeats first, and the threads left over go to each point's domains.
 fn concurrency(points: &[Point], threads: usize) -> (usize, usize) {
     let per_point = points
         .iter()
-        .map(|p| Preflight::of(&p.scene.scene).threads(threads))
+        .map(|p| Preflight::of(&p.scene.scene).repeats.min(threads))
         .max()
         .unwrap_or(1)
         .max(1);

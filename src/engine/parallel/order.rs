@@ -1,0 +1,158 @@
+//! The order of a sweep's domains and who runs them: the domains' colours
+//! (`sweep_colours`) or the colours of blocks of domains (`sweep_blocks`,
+//! MODEL.md "Sweep order"), and the task of each domain.
+
+use glam::DVec2;
+use rayon::prelude::*;
+
+use super::{DomainTask, Plan, SweepView};
+use crate::engine::domains::{DomainTally, Domains};
+
+/// The domains of each colour in turn, concurrently when the plan says so.
+pub(super) fn sweep_colours<E: Send>(
+    tasks: &TaskFactory,
+    tallies: &mut [DomainTally],
+    extras: &mut [E],
+    visit: &(impl Fn(&mut DomainTask, &mut E) + Sync),
+) {
+    for colour in 0..4 {
+        let range = tasks.domains.colour(colour);
+        let (earlier, this_and_later) = tallies.split_at_mut(range.start);
+        // The neighbours already swept in this sweep are of earlier
+        // colours, whose indices come before this colour's.
+        let earlier: &[DomainTally] = earlier;
+        let run = |d: usize, tally: &mut DomainTally, extra: &mut E| {
+            let earlier_longest_um = tasks
+                .domains
+                .neighbourhood(d)
+                .filter(|&k| k < range.start)
+                .map(|k| earlier[k].longest_move_um)
+                .fold(0.0, f64::max);
+            visit(&mut tasks.task(d, tally, earlier_longest_um), extra);
+        };
+        let tallies = &mut this_and_later[..range.len()];
+        let extras = &mut extras[range.clone()];
+        let first = range.start;
+        if tasks.plan.concurrent {
+            (tallies
+                .par_iter_mut()
+                .zip(extras.par_iter_mut())
+                .enumerate())
+            .for_each(|(k, (tally, extra))| run(first + k, tally, extra));
+        } else {
+            for (k, (tally, extra)) in tallies.iter_mut().zip(extras.iter_mut()).enumerate() {
+                run(first + k, tally, extra);
+            }
+        }
+    }
+}
+
+/// Per-domain values lent to the blocks of one colour, each domain's to the
+/// one block that holds it.
+struct Lent<T>(*mut T, usize);
+
+// SAFETY: each element is reached only through the one block holding its
+// domain (`sweep_blocks`), so no two threads touch the same element.
+unsafe impl<T: Send> Sync for Lent<T> {}
+
+impl<T> Lent<T> {
+    /// # Safety
+    ///
+    /// No other reference to element `d` while the result lives.
+    #[allow(clippy::mut_from_ref)]
+    unsafe fn get(&self, d: usize) -> &mut T {
+        assert!(d < self.1);
+        // SAFETY: in bounds; exclusive by the caller's promise.
+        unsafe { &mut *self.0.add(d) }
+    }
+}
+
+/// The blocks of `plan.block x plan.block` domains of each colour in turn,
+/// concurrently when the plan says so; a block's domains one after another
+/// in index order. Only for sweeps not counted in the drift: no certificate
+/// is consulted, and an unbounded drift makes sure none would cover a move.
+pub(super) fn sweep_blocks<E: Send>(
+    tasks: &TaskFactory,
+    tallies: &mut [DomainTally],
+    extras: &mut [E],
+    visit: &(impl Fn(&mut DomainTask, &mut E) + Sync),
+) {
+    let (domains, k) = (tasks.domains, tasks.plan.block);
+    let lent = (
+        Lent(tallies.as_mut_ptr(), tallies.len()),
+        Lent(extras.as_mut_ptr(), extras.len()),
+    );
+    let run_block = |b: usize| {
+        for d in domains.domains_of_block(b, k) {
+            // SAFETY: domain `d` belongs to block `b` alone, and each block
+            // runs once per sweep, so nothing else holds its tally or extra.
+            let (tally, extra) = unsafe { (lent.0.get(d), lent.1.get(d)) };
+            visit(&mut tasks.task(d, tally, f64::INFINITY), extra);
+        }
+    };
+    let blocks = domains.blocks_per_side(k).pow(2);
+    for colour in 0..4 {
+        let of_colour = |&b: &usize| domains.block_colour(b, k) == colour;
+        if tasks.plan.concurrent {
+            (0..blocks)
+                .into_par_iter()
+                .filter(of_colour)
+                .for_each(run_block);
+        } else {
+            (0..blocks).filter(of_colour).for_each(run_block);
+        }
+    }
+}
+
+/// Builds the task of each domain of one sweep.
+pub(super) struct TaskFactory<'f, 'v, 'a> {
+    domains: &'f Domains,
+    view: &'v SweepView<'a>,
+    plan: &'f Plan<'f>,
+    /// How far a particle may stray from its home domain, um (each axis).
+    allowance: DVec2,
+    /// How far a task's writes may lie from its home square, um: the
+    /// allowance plus the reach allowed by the blocks coloured.
+    region: DVec2,
+    /// Square of the declared reach (with a rounding margin), um^2.
+    reach_squared_um2: f64,
+}
+
+impl<'f, 'v, 'a> TaskFactory<'f, 'v, 'a> {
+    pub(super) fn new(domains: &'f Domains, view: &'v SweepView<'a>, plan: &'f Plan<'f>) -> Self {
+        // A reach a hair longer than declared: the rounding of `from + step`,
+        // relative to the step and absolute to the position (1e-6 um, far inside
+        // the two cells by which the regions of one colour stay apart).
+        let reach = plan.reach_um * (1.0 + 1e-9) + 1e-6;
+        let allowance = domains.allowance_um();
+        Self {
+            domains,
+            view,
+            plan,
+            allowance: DVec2::splat(allowance),
+            region: DVec2::splat(allowance + domains.reach_allowance_um(plan.block)),
+            reach_squared_um2: reach * reach,
+        }
+    }
+
+    /// The task of domain `d`, lent its tally.
+    fn task<'t>(
+        &'t self,
+        d: usize,
+        tally: &'t mut DomainTally,
+        earlier_longest_um: f64,
+    ) -> DomainTask<'t, 'a> {
+        let (lo, hi) = self.domains.home(d);
+        DomainTask {
+            view: self.view,
+            rows: self.domains.rows(d),
+            tally,
+            home: (lo - self.allowance, hi + self.allowance),
+            earlier_longest_um,
+            completed_drift_um: self.plan.drift_um.get(d).copied().unwrap_or(0.0),
+            concurrent: self.plan.concurrent,
+            reach_squared_um2: self.reach_squared_um2,
+            region: (lo - self.region, hi + self.region),
+        }
+    }
+}
