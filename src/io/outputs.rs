@@ -232,7 +232,7 @@ fn write_morphology_pictures(
     profile: &OrderProfileStats,
 ) -> Result<()> {
     use crate::io::plot::deposit::{
-        DepositPicture, write_morphology_png, write_order_map_png, write_order_profile_png,
+        DepositPicture, MeanAndSpread, OrderProfilePoint, write_morphology_png, write_order_map_png, write_order_profile_png,
     };
     let sizes = DiscSizes::of(scene, first);
     let radii = match sizes.radii.is_empty() {
@@ -264,13 +264,16 @@ fn write_morphology_pictures(
     let rows: Vec<_> = profile
         .iter()
         .enumerate()
-        .map(|(k, (order, fraction))| {
-            let order = order.map(|o| (o.mean, o.sd_or_zero()));
-            (
-                k as f64 + 0.5,
-                order,
-                (fraction.mean, fraction.sd_or_zero()),
-            )
+        .map(|(k, (order, fraction))| OrderProfilePoint {
+            distance_dp: k as f64 + 0.5,
+            hexatic_order: order.map(|o| MeanAndSpread {
+                mean: o.mean,
+                sd: o.sd_or_zero(),
+            }),
+            area_fraction: MeanAndSpread {
+                mean: fraction.mean,
+                sd: fraction.sd_or_zero(),
+            },
         })
         .collect();
     write_order_profile_png(

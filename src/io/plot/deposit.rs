@@ -8,6 +8,8 @@
 use std::path::Path;
 
 use glam::DVec2;
+use plotters::chart::DualCoordChartContext;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use super::palette::{CLASSES, NO_ORDER, order_colour, ring_grey, series};
@@ -138,10 +140,34 @@ pub fn write_order_map_png(
         .write_png(path)
 }
 
-/// One annulus of the order profile: distance from the outer edge (in
-/// diameters), `|psi6|` (mean, sd) where any disc has one, area fraction
-/// (mean, sd).
-pub type OrderProfilePoint = (f64, Option<(f64, f64)>, (f64, f64));
+/// A mean and its spread (the sample sd over repeats; 0 for one deposit).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MeanAndSpread {
+    /// The mean.
+    pub mean: f64,
+    /// The sample standard deviation (0 when there is one value).
+    pub sd: f64,
+}
+
+/// One annulus of the order profile.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OrderProfilePoint {
+    /// Distance of the annulus's middle from the outer edge, in diameters.
+    pub distance_dp: f64,
+    /// `|psi6|` where any disc of the annulus has one.
+    pub hexatic_order: Option<MeanAndSpread>,
+    /// The area fraction.
+    pub area_fraction: MeanAndSpread,
+}
+
+/// The order profile's chart: `|psi6|` on the left axis, the area fraction
+/// on the right, `extent` diameters from the edge.
+type OrderChart<'a, 'b> = DualCoordChartContext<
+    'a,
+    BitMapBackend<'b>,
+    Cartesian2d<RangedCoordf64, RangedCoordf64>,
+    Cartesian2d<RangedCoordf64, RangedCoordf64>,
+>;
 
 /// `order_profile.png`: `|psi6|` (left axis) and the area fraction (right
 /// axis) against the distance from the outer edge, the first 40 diameters;
@@ -153,7 +179,7 @@ pub fn write_order_profile_png(
     rows: &[OrderProfilePoint],
 ) -> anyhow::Result<()> {
     register_font();
-    let rows: Vec<&OrderProfilePoint> = rows.iter().take(40).collect();
+    let rows = &rows[..rows.len().min(40)];
     let extent = rows.len().max(1) as f64;
     let root = BitMapBackend::new(path, (1000, 700)).into_drawing_area();
     root.fill(&WHITE).map_err(plot_error)?;
@@ -181,63 +207,74 @@ pub fn write_order_profile_png(
         .axis_desc_style(("sans-serif", 20))
         .draw()
         .map_err(plot_error)?;
+    draw_sparse_annuli(&mut chart, rows)?;
+    draw_order_series(&mut chart, rows)?;
+    draw_area_series(&mut chart, rows)?;
+    draw_legend(&mut chart, SeriesLabelPosition::UpperRight, 16)?;
+    root.present().map_err(plot_error)?;
+    Ok(())
+}
+
+/// Grey bands over the annuli too sparse for `|psi6|` to mean much.
+fn draw_sparse_annuli(chart: &mut OrderChart, rows: &[OrderProfilePoint]) -> anyhow::Result<()> {
     let sparse = RGBColor(225, 225, 225).mix(0.7).filled();
+    let band = |r: &OrderProfilePoint| {
+        Rectangle::new([(r.distance_dp - 0.5, 0.0), (r.distance_dp + 0.5, 1.05)], sparse)
+    };
     chart
         .draw_series(
             rows.iter()
-                .filter(|r| r.2.0 < DENSE_AREA_FRACTION)
-                .map(|r| Rectangle::new([(r.0 - 0.5, 0.0), (r.0 + 0.5, 1.05)], sparse)),
+                .filter(|r| r.area_fraction.mean < DENSE_AREA_FRACTION)
+                .map(band),
         )
         .map_err(plot_error)?
         .label(format!(
             "area fraction < {DENSE_AREA_FRACTION}: |psi6| means little"
         ))
         .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 20, y + 6)], sparse));
-    let order_colour = series(0);
-    let psi: Vec<(f64, f64, f64)> = rows
+    Ok(())
+}
+
+/// Mean `|psi6|` with its spread, on the left axis.
+fn draw_order_series(chart: &mut OrderChart, rows: &[OrderProfilePoint]) -> anyhow::Result<()> {
+    let colour = series(0);
+    let psi: Vec<(f64, MeanAndSpread)> = rows
         .iter()
-        .filter_map(|r| r.1.map(|(m, s)| (r.0, m, s)))
+        .filter_map(|r| r.hexatic_order.map(|o| (r.distance_dp, o)))
         .collect();
     chart
         .draw_series(LineSeries::new(
-            psi.iter().map(|p| (p.0, p.1)),
-            order_colour.stroke_width(2),
+            psi.iter().map(|&(x, o)| (x, o.mean)),
+            colour.stroke_width(2),
         ))
         .map_err(plot_error)?
         .label("mean |psi6| (left)")
-        .legend(move |(x, y)| {
-            PathElement::new(vec![(x, y), (x + 20, y)], order_colour.stroke_width(2))
-        });
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
     chart
-        .draw_series(psi.iter().map(|p| {
-            ErrorBar::new_vertical(p.0, p.1 - p.2, p.1, p.1 + p.2, order_colour.filled(), 6)
+        .draw_series(psi.iter().map(|&(x, o)| {
+            ErrorBar::new_vertical(x, o.mean - o.sd, o.mean, o.mean + o.sd, colour.filled(), 6)
         }))
         .map_err(plot_error)?;
-    let area_colour = series(1);
+    Ok(())
+}
+
+/// The area fraction with its spread, on the right axis.
+fn draw_area_series(chart: &mut OrderChart, rows: &[OrderProfilePoint]) -> anyhow::Result<()> {
+    let colour = series(1);
     chart
         .draw_secondary_series(LineSeries::new(
-            rows.iter().map(|r| (r.0, r.2.0)),
-            area_colour.stroke_width(2),
+            rows.iter().map(|r| (r.distance_dp, r.area_fraction.mean)),
+            colour.stroke_width(2),
         ))
         .map_err(plot_error)?
         .label("area fraction (right)")
-        .legend(move |(x, y)| {
-            PathElement::new(vec![(x, y), (x + 20, y)], area_colour.stroke_width(2))
-        });
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2)));
     chart
         .draw_secondary_series(rows.iter().map(|r| {
-            ErrorBar::new_vertical(
-                r.0,
-                r.2.0 - r.2.1,
-                r.2.0,
-                r.2.0 + r.2.1,
-                area_colour.filled(),
-                6,
-            )
+            let a = r.area_fraction;
+            ErrorBar::new_vertical(r.distance_dp, a.mean - a.sd, a.mean, a.mean + a.sd, colour.filled(), 6)
         }))
         .map_err(plot_error)?;
-    draw_legend(&mut chart, SeriesLabelPosition::UpperRight, 16)?;
-    root.present().map_err(plot_error)?;
     Ok(())
 }
 

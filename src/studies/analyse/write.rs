@@ -19,7 +19,7 @@ use glam::DVec2;
 use super::Analysed;
 use crate::analysis::ensemble::Stat;
 use crate::io::plot::deposit::{
-    DepositPicture, all_pinned, write_morphology_png, write_order_map_png, write_order_profile_png,
+    DepositPicture, MeanAndSpread, OrderProfilePoint, all_pinned, write_morphology_png, write_order_map_png, write_order_profile_png,
 };
 use crate::io::run_folder::{FolderKind, RunFolder};
 
@@ -202,12 +202,13 @@ fn pictures(folder: &RunFolder, a: &Analysed) -> Result<()> {
         .order_profile
         .iter()
         .enumerate()
-        .map(|(k, r)| {
-            (
-                k as f64 + 0.5,
-                r.hexatic_order.map(|v| (v, 0.0)),
-                (r.area_fraction, 0.0),
-            )
+        .map(|(k, r)| OrderProfilePoint {
+            distance_dp: k as f64 + 0.5,
+            hexatic_order: r.hexatic_order.map(|mean| MeanAndSpread { mean, sd: 0.0 }),
+            area_fraction: MeanAndSpread {
+                mean: r.area_fraction,
+                sd: 0.0,
+            },
         })
         .collect();
     write_order_profile_png(
