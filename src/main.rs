@@ -6,7 +6,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-use deposit::cli::args::{ConvergenceArgs, LimitArgs, OutputArgs, RunArgs, parse_point};
+use deposit::cli::args::{AnalyseArgs, BenchArgs, ConvergenceArgs, LimitArgs, OutputArgs, RunArgs};
 use deposit::cli::{
     analyse, bench, check, compare, convergence, emit, exit_code, run, sweep, validate,
 };
@@ -106,41 +106,7 @@ enum Command {
     /// particles-<k>.csv, a table of centres (x_um, y_um; or trackpy's x, y
     /// in pixels with --pixel-um; CSV or TSV), or a frame of a .xyz or .gsd
     /// trajectory.
-    Analyse {
-        /// A file of particle centres, or a run folder.
-        path: PathBuf,
-        /// Radius of every particle, um, when the file has no radius_um column.
-        #[arg(long)]
-        radius_um: Option<f64>,
-        /// Micrometres per pixel, for coordinates in pixels (trackpy's x, y).
-        #[arg(long)]
-        pixel_um: Option<f64>,
-        /// The frame to take: of trackpy's frame column, or of a trajectory
-        /// (default: the last).
-        #[arg(long)]
-        frame: Option<u64>,
-        /// Centre of the deposit, um (default: a run's droplet axis, or
-        /// estimated from the outermost discs).
-        #[arg(long, value_name = "X,Y", value_parser = parse_point)]
-        centre: Option<glam::DVec2>,
-        /// The contact line's radius R, um (default: a run's, or the
-        /// outermost disc's edge).
-        #[arg(long)]
-        contact_radius_um: Option<f64>,
-        /// Discs touch within F (r_i + r_j); the report suggests F from the
-        /// pair distribution when located positions need more.
-        #[arg(long, value_name = "F", default_value_t = deposit::analysis::morphology::CONTACT_FACTOR)]
-        contact_factor: f64,
-        /// Bins of the radial density profile.
-        #[arg(long, default_value_t = 20)]
-        bins: usize,
-        /// Also write the tables and pictures here (analysis.txt, ...).
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// Replace --out if it is an earlier analysis folder.
-        #[arg(long)]
-        force: bool,
-    },
+    Analyse(AnalyseArgs),
     /// The validation page: exact checks (rerun) and the comparisons with the
     /// paper (from results/paper), as Markdown.
     Validate {
@@ -152,25 +118,7 @@ enum Command {
         write: Option<PathBuf>,
     },
     /// Measure throughput, scaling, memory and parallel speed-up (prints Markdown).
-    Bench {
-        /// Shorten every part (a smoke test, not a measurement).
-        #[arg(long)]
-        quick: bool,
-        /// Largest system of the scaling series and the large scenes (9000,
-        /// 90000, 900000 or 9000000).
-        #[arg(long, default_value_t = 9_000_000)]
-        max_particles: u32,
-        /// Run the large scenes of scenes/large/ to the end (the 9M one takes
-        /// about an hour) instead of their first ticks.
-        #[arg(long)]
-        full_large: bool,
-        /// Only this part of the benchmark.
-        #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(deposit::studies::bench::PARTS))]
-        only: Option<String>,
-        /// Also write the report to this file (e.g. BENCHMARKS.md's results section).
-        #[arg(long)]
-        write: Option<PathBuf>,
-    },
+    Bench(BenchArgs),
 }
 
 /// Parses the command line and dispatches, one arm per subcommand (longer
@@ -214,52 +162,13 @@ fn main() -> ExitCode {
         }
         Command::Convergence(args) => convergence::convergence(args),
         Command::Validate { results, write } => validate::validate(&results, write),
-        Command::Analyse {
-            path,
-            radius_um,
-            pixel_um,
-            frame,
-            centre,
-            contact_radius_um,
-            contact_factor,
-            bins,
-            out,
-            force,
-        } => {
-            let options = deposit::studies::analyse::AnalyseOptions {
-                read: deposit::io::deposit_file::ReadOptions {
-                    radius_um,
-                    pixel_um,
-                    frame,
-                },
-                centre,
-                contact_radius_um,
-                contact_factor,
-                profile_bins: bins,
-            };
-            analyse::analyse(&path, &options, out.as_deref(), force)
-        }
+        Command::Analyse(args) => analyse::analyse(args),
         Command::Compare {
             first,
             second,
             write,
         } => compare::compare(&first, &second, write),
-        Command::Bench {
-            quick,
-            max_particles,
-            full_large,
-            only,
-            write,
-        } => bench::bench(
-            deposit::studies::bench::BenchOptions {
-                quick,
-                max_particles,
-                full_large,
-                only: only
-                    .and_then(|o| deposit::studies::bench::PARTS.into_iter().find(|p| *p == o)),
-            },
-            write,
-        ),
+        Command::Bench(args) => bench::bench(args),
     };
     exit_code(result)
 }

@@ -1,19 +1,15 @@
 //! `deposit analyse`: a deposit measured as a run measures its own.
 
-use std::path::Path;
-
 use anyhow::Result;
 
+use super::args::AnalyseArgs;
 use super::emit;
 
 /// `deposit analyse PATH`: checks the options, measures every deposit of
 /// `path`, prints the reports and writes the outputs into `out` if given.
-pub fn analyse(
-    path: &Path,
-    options: &crate::studies::analyse::AnalyseOptions,
-    out: Option<&Path>,
-    force: bool,
-) -> Result<()> {
+pub fn analyse(args: AnalyseArgs) -> Result<()> {
+    let (path, options) = (args.path.as_path(), &args.options());
+    let (out, force) = (args.out.as_deref(), args.force);
     use crate::studies::analyse::{analyse_path, report, write_outputs};
     let positive = |v: Option<f64>| v.is_none_or(|v| v.is_finite() && v > 0.0);
     anyhow::ensure!(

@@ -180,3 +180,93 @@ pub fn parse_point(text: &str) -> Result<glam::DVec2, String> {
         _ => Err(format!("`{text}` is not X,Y in um")),
     }
 }
+
+/// The arguments of `deposit analyse`.
+#[derive(clap::Args)]
+pub struct AnalyseArgs {
+    /// A file of particle centres, or a run folder.
+    pub path: PathBuf,
+    /// Radius of every particle, um, when the file has no radius_um column.
+    #[arg(long)]
+    pub radius_um: Option<f64>,
+    /// Micrometres per pixel, for coordinates in pixels (trackpy's x, y).
+    #[arg(long)]
+    pub pixel_um: Option<f64>,
+    /// The frame to take: of trackpy's frame column, or of a trajectory
+    /// (default: the last).
+    #[arg(long)]
+    pub frame: Option<u64>,
+    /// Centre of the deposit, um (default: a run's droplet axis, or
+    /// estimated from the outermost discs).
+    #[arg(long, value_name = "X,Y", value_parser = parse_point)]
+    pub centre: Option<glam::DVec2>,
+    /// The contact line's radius R, um (default: a run's, or the
+    /// outermost disc's edge).
+    #[arg(long)]
+    pub contact_radius_um: Option<f64>,
+    /// Discs touch within F (r_i + r_j); the report suggests F from the
+    /// pair distribution when located positions need more.
+    #[arg(long, value_name = "F", default_value_t = crate::analysis::morphology::CONTACT_FACTOR)]
+    pub contact_factor: f64,
+    /// Bins of the radial density profile.
+    #[arg(long, default_value_t = 20)]
+    pub bins: usize,
+    /// Also write the tables and pictures here (analysis.txt, ...).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Replace --out if it is an earlier analysis folder.
+    #[arg(long)]
+    pub force: bool,
+}
+
+impl AnalyseArgs {
+    /// What the analysis reads and assumes.
+    pub fn options(&self) -> crate::studies::analyse::AnalyseOptions {
+        crate::studies::analyse::AnalyseOptions {
+            read: crate::io::deposit_file::ReadOptions {
+                radius_um: self.radius_um,
+                pixel_um: self.pixel_um,
+                frame: self.frame,
+            },
+            centre: self.centre,
+            contact_radius_um: self.contact_radius_um,
+            contact_factor: self.contact_factor,
+            profile_bins: self.bins,
+        }
+    }
+}
+
+/// The arguments of `deposit bench`.
+#[derive(clap::Args)]
+pub struct BenchArgs {
+    /// Shorten every part (a smoke test, not a measurement).
+    #[arg(long)]
+    pub quick: bool,
+    /// Largest system of the scaling series and the large scenes (9000,
+    /// 90000, 900000 or 9000000).
+    #[arg(long, default_value_t = 9_000_000)]
+    pub max_particles: u32,
+    /// Run the large scenes of scenes/large/ to the end (the 9M one takes
+    /// about an hour) instead of their first ticks.
+    #[arg(long)]
+    pub full_large: bool,
+    /// Only this part of the benchmark.
+    #[arg(long, value_parser = clap::builder::PossibleValuesParser::new(crate::studies::bench::PARTS))]
+    pub only: Option<String>,
+    /// Also write the report to this file (e.g. BENCHMARKS.md's results section).
+    #[arg(long)]
+    pub write: Option<PathBuf>,
+}
+
+impl BenchArgs {
+    /// The parts and sizes to measure.
+    pub fn options(&self) -> crate::studies::bench::BenchOptions {
+        use crate::studies::bench::PARTS;
+        crate::studies::bench::BenchOptions {
+            quick: self.quick,
+            max_particles: self.max_particles,
+            full_large: self.full_large,
+            only: (self.only.as_deref()).and_then(|o| PARTS.into_iter().find(|p| *p == o)),
+        }
+    }
+}

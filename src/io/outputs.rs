@@ -232,7 +232,8 @@ fn write_morphology_pictures(
     profile: &OrderProfileStats,
 ) -> Result<()> {
     use crate::io::plot::deposit::{
-        DepositPicture, MeanAndSpread, OrderProfilePoint, write_morphology_png, write_order_map_png, write_order_profile_png,
+        DepositPicture, MeanAndSpread, OrderProfilePoint, write_morphology_png,
+        write_order_map_png, write_order_profile_png,
     };
     let sizes = DiscSizes::of(scene, first);
     let radii = match sizes.radii.is_empty() {

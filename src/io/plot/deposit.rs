@@ -219,7 +219,10 @@ pub fn write_order_profile_png(
 fn draw_sparse_annuli(chart: &mut OrderChart, rows: &[OrderProfilePoint]) -> anyhow::Result<()> {
     let sparse = RGBColor(225, 225, 225).mix(0.7).filled();
     let band = |r: &OrderProfilePoint| {
-        Rectangle::new([(r.distance_dp - 0.5, 0.0), (r.distance_dp + 0.5, 1.05)], sparse)
+        Rectangle::new(
+            [(r.distance_dp - 0.5, 0.0), (r.distance_dp + 0.5, 1.05)],
+            sparse,
+        )
     };
     chart
         .draw_series(
@@ -272,7 +275,14 @@ fn draw_area_series(chart: &mut OrderChart, rows: &[OrderProfilePoint]) -> anyho
     chart
         .draw_secondary_series(rows.iter().map(|r| {
             let a = r.area_fraction;
-            ErrorBar::new_vertical(r.distance_dp, a.mean - a.sd, a.mean, a.mean + a.sd, colour.filled(), 6)
+            ErrorBar::new_vertical(
+                r.distance_dp,
+                a.mean - a.sd,
+                a.mean,
+                a.mean + a.sd,
+                colour.filled(),
+                6,
+            )
         }))
         .map_err(plot_error)?;
     Ok(())

@@ -19,7 +19,8 @@ use glam::DVec2;
 use super::Analysed;
 use crate::analysis::ensemble::Stat;
 use crate::io::plot::deposit::{
-    DepositPicture, MeanAndSpread, OrderProfilePoint, all_pinned, write_morphology_png, write_order_map_png, write_order_profile_png,
+    DepositPicture, MeanAndSpread, OrderProfilePoint, all_pinned, write_morphology_png,
+    write_order_map_png, write_order_profile_png,
 };
 use crate::io::run_folder::{FolderKind, RunFolder};
 
