@@ -336,7 +336,6 @@ fn run<'py>(
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
         .max(1);
     let control = deposit::sim::control::RunControl::default();
-    let stop = control.stop_requested.clone();
     let done = Arc::new(AtomicU64::new(0));
     let finished = Arc::new(AtomicBool::new(false));
     let outcome = std::thread::scope(|scope| -> PyResult<_> {
@@ -359,45 +358,86 @@ fn run<'py>(
                 result
             })
         };
-        // Here, holding the GIL only between polls: Ctrl-C and the bar.
-        let mut shown = 0;
-        let mut interrupted = None;
-        while !finished.load(Ordering::Acquire) {
-            py.detach(|| std::thread::sleep(POLL));
-            if let Err(e) = py.check_signals() {
-                stop.store(true, Ordering::Relaxed);
-                interrupted = Some(e);
-            }
-            if let Some(bar) = &progress {
-                let now = done.load(Ordering::Relaxed);
-                bar.call1((now - shown,))?;
-                shown = now;
-            }
-        }
+        let watch = Watch {
+            done: &done,
+            finished: &finished,
+            stop: &control.stop_requested,
+            progress: progress.as_ref(),
+        };
+        let interrupted = watch.until_finished(py)?;
         let result = py
             .detach(|| worker.join())
             .map_err(|_| PyRuntimeError::new_err("the run's thread panicked"))?;
-        if let Some(bar) = &progress {
-            bar.call1((done.load(Ordering::Relaxed) - shown,))?;
-        }
-        match (result, interrupted) {
-            (Err(e), Some(signal))
-                if e.downcast_ref::<deposit::sim::control::Interrupted>()
-                    .is_some() =>
-            {
-                let message = format!("{e:#}");
-                Err(PyKeyboardInterrupt::new_err(format!(
-                    "{message} ({signal})"
-                )))
-            }
-            (result, _) => Ok(result),
-        }
-    })?;
-    let (dir, ensemble) = outcome.map_err(to_py)?;
+        Ok(interrupted_as_python(result, interrupted))
+    })??;
+    let (dir, ensemble) = outcome;
     let summary = serde_json::to_string(&ensemble.summary)
         .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
     let json = py.import("json")?;
     Ok((json.call_method1("loads", (summary,))?.unbind(), dir))
+}
+
+/// What the Python thread watches while a run works in its own thread.
+struct Watch<'a, 'py> {
+    /// Ticks done so far (all repeats).
+    done: &'a AtomicU64,
+    /// Set by the run's thread when it returns.
+    finished: &'a AtomicBool,
+    /// The run's stop flag, raised on Ctrl-C.
+    stop: &'a AtomicBool,
+    /// A callable given the ticks done since its last call (a tqdm bar's
+    /// `update`).
+    progress: Option<&'a Bound<'py, PyAny>>,
+}
+
+impl<'py> Watch<'_, 'py> {
+    /// Holds the GIL only between polls: reports progress, and on Ctrl-C
+    /// raises the stop flag (the run then checkpoints and returns). Returns
+    /// the signal's error, if one came.
+    fn until_finished(&self, py: Python<'py>) -> PyResult<Option<PyErr>> {
+        let mut shown = 0;
+        let mut interrupted = None;
+        while !self.finished.load(Ordering::Acquire) {
+            py.detach(|| std::thread::sleep(POLL));
+            if let Err(e) = py.check_signals() {
+                self.stop.store(true, Ordering::Relaxed);
+                interrupted = Some(e);
+            }
+            shown = self.report(shown)?;
+        }
+        self.report(shown)?;
+        Ok(interrupted)
+    }
+
+    /// Gives the progress callable the ticks done since `shown`; returns
+    /// the ticks done.
+    fn report(&self, shown: u64) -> PyResult<u64> {
+        let now = self.done.load(Ordering::Relaxed);
+        if let Some(bar) = self.progress {
+            bar.call1((now - shown,))?;
+        }
+        Ok(now)
+    }
+}
+
+/// A run's result for Python: a run stopped by Ctrl-C is a
+/// `KeyboardInterrupt` naming the signal and the folder to resume.
+fn interrupted_as_python<T>(
+    result: anyhow::Result<T>,
+    interrupted: Option<PyErr>,
+) -> PyResult<T> {
+    match (result, interrupted) {
+        (Err(e), Some(signal))
+            if e.downcast_ref::<deposit::sim::control::Interrupted>()
+                .is_some() =>
+        {
+            let message = format!("{e:#}");
+            Err(PyKeyboardInterrupt::new_err(format!(
+                "{message} ({signal})"
+            )))
+        }
+        (result, _) => result.map_err(to_py),
+    }
 }
 
 /// Measures a deposit given as centres (um) and radii, exactly as `deposit
