@@ -422,10 +422,7 @@ impl<'py> Watch<'_, 'py> {
 
 /// A run's result for Python: a run stopped by Ctrl-C is a
 /// `KeyboardInterrupt` naming the signal and the folder to resume.
-fn interrupted_as_python<T>(
-    result: anyhow::Result<T>,
-    interrupted: Option<PyErr>,
-) -> PyResult<T> {
+fn interrupted_as_python<T>(result: anyhow::Result<T>, interrupted: Option<PyErr>) -> PyResult<T> {
     match (result, interrupted) {
         (Err(e), Some(signal))
             if e.downcast_ref::<deposit::sim::control::Interrupted>()

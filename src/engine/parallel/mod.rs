@@ -586,17 +586,7 @@ pub fn sweep<E: Send>(
         activity,
     } = parts;
     assert_eq!(extras.len(), domains.count());
-    let halo_um = reach.halo_um(grid.geometry());
-    // The order depends on the reach and the decomposition, never on the
-    // threads: the four colours of the domains, of blocks of domains for
-    // jumps that reach beyond the allowance (sweeps counted in the drift
-    // keep the domains' colours, whose order the certificates' drift bound
-    // follows), or the domains' colours one domain at a time.
-    let block = match domains.block_for(halo_um) {
-        Some(1) => Some(1),
-        Some(k) if !reach.counts_in_drift() => Some(k),
-        _ => None,
-    };
+    let block = block_of(domains, reach, grid.geometry());
     let concurrent = rayon::current_num_threads() > 1
         && domains.count() > 1
         && block.is_some()
@@ -632,6 +622,21 @@ pub fn sweep<E: Send>(
         Ran::Concurrently
     } else {
         Ran::Sequentially
+    }
+}
+
+/// The side, in domains, of the blocks whose colours order a sweep of
+/// `reach`, if the domains of one colour can run concurrently. The order
+/// depends on the reach and the decomposition, never on the threads: the
+/// four colours of the domains, of blocks of domains for jumps that reach
+/// beyond the allowance (sweeps counted in the drift keep the domains'
+/// colours, whose order the certificates' drift bound follows), or (`None`)
+/// the domains' colours one domain at a time.
+fn block_of(domains: &Domains, reach: Reach, grid: &GridGeometry) -> Option<usize> {
+    match domains.block_for(reach.halo_um(grid)) {
+        Some(1) => Some(1),
+        Some(k) if !reach.counts_in_drift() => Some(k),
+        _ => None,
     }
 }
 

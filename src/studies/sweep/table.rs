@@ -183,24 +183,56 @@ pub fn field_unit(field: &str) -> Option<&'static str> {
 /// `sweep.png`: every `plot` number against the first swept field, one line
 /// per combination of the other fields' values.
 fn plot(sweep: &Sweep, rows: &[PointRow], path: &Path) -> Result<()> {
-    use crate::io::plot::{SweepAxes, SweepLine, write_sweep_png};
+    use crate::io::plot::{SweepAxes, write_sweep_png};
     let first = &sweep.fields[0].field;
-    // The first field's values in the order of the file; x is the value
-    // when it is a number, else its position in the list.
-    let xs: Vec<&str> =
-        rows.iter()
-            .map(|r| r.values[0].1.as_str())
-            .fold(Vec::new(), |mut seen, v| {
-                if !seen.contains(&v) {
-                    seen.push(v);
-                }
-                seen
-            });
-    let numeric = xs.iter().all(|v| v.parse::<f64>().is_ok());
-    let x_of = |v: &str| match numeric {
-        true => v.parse::<f64>().ok(),
-        false => xs.iter().position(|x| *x == v).map(|k| k as f64),
+    let x = XValues::of(rows);
+    let lines = sweep_lines(sweep, rows, &x);
+    let x_label = match (x.numeric, field_unit(first)) {
+        (false, _) => format!("{first} (value number: {})", x.values.join(", ")),
+        (true, Some(unit)) => format!("{first} ({unit})"),
+        (true, None) => first.clone(),
     };
+    let axes = SweepAxes {
+        x_label,
+        y_label: format!("value{}, mean ± sd over repeats", y_unit(sweep)),
+        log_x: sweep.log_x,
+        log_y: sweep.log_y,
+    };
+    write_sweep_png(path, &format!("sweep {}", sweep.name), &axes, &lines)
+}
+
+/// The first field's values in the order of the file, and where each lies
+/// on the x axis: the value when every one is a number, else its position
+/// in the list.
+struct XValues<'r> {
+    values: Vec<&'r str>,
+    numeric: bool,
+}
+
+impl<'r> XValues<'r> {
+    fn of(rows: &'r [PointRow]) -> Self {
+        let mut values: Vec<&str> = Vec::new();
+        for v in rows.iter().map(|r| r.values[0].1.as_str()) {
+            if !values.contains(&v) {
+                values.push(v);
+            }
+        }
+        let numeric = values.iter().all(|v| v.parse::<f64>().is_ok());
+        Self { values, numeric }
+    }
+
+    fn x_of(&self, v: &str) -> Option<f64> {
+        match self.numeric {
+            true => v.parse::<f64>().ok(),
+            false => self.values.iter().position(|x| *x == v).map(|k| k as f64),
+        }
+    }
+}
+
+/// One line per plotted number and per value of the other fields, its
+/// points (x, mean, sd) in the order of the rows.
+fn sweep_lines(sweep: &Sweep, rows: &[PointRow], x: &XValues) -> Vec<crate::io::plot::SweepLine> {
+    use crate::io::plot::SweepLine;
     let mut lines: Vec<SweepLine> = Vec::new();
     for key in &sweep.plot {
         for row in rows {
@@ -215,7 +247,7 @@ fn plot(sweep: &Sweep, rows: &[PointRow], path: &Path) -> Result<()> {
             let Some(read) = row.numbers.iter().find(|r| &r.key == key) else {
                 continue;
             };
-            let (Some(x), Some(mean)) = (x_of(&row.values[0].1), read.mean) else {
+            let (Some(x), Some(mean)) = (x.x_of(&row.values[0].1), read.mean) else {
                 continue;
             };
             let point = (x, mean, read.sd.unwrap_or(0.0));
@@ -228,6 +260,12 @@ fn plot(sweep: &Sweep, rows: &[PointRow], path: &Path) -> Result<()> {
             }
         }
     }
+    lines
+}
+
+/// The y axis's unit, ` (unit)`, when every plotted number has the same
+/// one (and it is not a pure number); empty otherwise.
+fn y_unit(sweep: &Sweep) -> String {
     let units: Vec<&str> = sweep
         .plot
         .iter()
@@ -238,22 +276,10 @@ fn plot(sweep: &Sweep, rows: &[PointRow], path: &Path) -> Result<()> {
                 .map(|n| n.unit)
         })
         .collect();
-    let y_unit = match units.first() {
+    match units.first() {
         Some(u) if units.iter().all(|v| v == u) && *u != "1" => {
             format!(" ({})", crate::io::plot::display_unit(u))
         }
         _ => String::new(),
-    };
-    let x_label = match (numeric, field_unit(first)) {
-        (false, _) => format!("{first} (value number: {})", xs.join(", ")),
-        (true, Some(unit)) => format!("{first} ({unit})"),
-        (true, None) => first.clone(),
-    };
-    let axes = SweepAxes {
-        x_label,
-        y_label: format!("value{y_unit}, mean ± sd over repeats"),
-        log_x: sweep.log_x,
-        log_y: sweep.log_y,
-    };
-    write_sweep_png(path, &format!("sweep {}", sweep.name), &axes, &lines)
+    }
 }
