@@ -274,43 +274,60 @@ fn read_table(path: &Path, options: &ReadOptions, size: u64) -> Result<DepositFi
         lines: Vec::new(),
     };
     for (k, line) in lines {
-        let fields = split_fields(line, delimiter);
-        let value = |c: usize, name: &str| -> Result<f64> {
-            let text = fields.get(c).map(String::as_str).unwrap_or("");
-            match text.parse::<f64>() {
-                Ok(v) if v.is_finite() => Ok(v),
-                _ => bail!(
-                    "{}:{}: column {name}: `{}` is not a finite number",
-                    path.display(),
-                    k + 1,
-                    sanitize(text, 40)
-                ),
-            }
+        let row = TableRow {
+            path,
+            line: k + 1,
+            fields: split_fields(line, delimiter),
         };
         if let (Some(c), Some(want)) = (columns.frame, frames)
-            && value(c, "frame")? != want as f64
+            && row.number(c, "frame")? != want as f64
         {
             continue;
         }
         let radius = match columns.radius {
-            Some(c) => value(c, "radius_um")?,
+            Some(c) => row.number(c, "radius_um")?,
             None => options.radius_um.expect("checked with the header"),
         };
         let (x, y) = (
-            value(columns.x, &names[columns.x])?,
-            value(columns.y, &names[columns.y])?,
+            row.number(columns.x, &names[columns.x])?,
+            row.number(columns.y, &names[columns.y])?,
         );
         deposit.positions.push(DVec2::new(x, y) * columns.scale);
         deposit.radii.push(radius);
-        deposit.lines.push(k + 1);
+        deposit.lines.push(row.line);
         if let (Some(list), Some(c)) = (deposit.species.as_mut(), columns.species) {
             list.push(sanitize(
-                fields.get(c).map(String::as_str).unwrap_or(""),
+                row.fields.get(c).map(String::as_str).unwrap_or(""),
                 40,
             ));
         }
     }
     Ok(deposit)
+}
+
+/// One data line of a table, for located errors.
+struct TableRow<'a> {
+    path: &'a Path,
+    /// Line number, from 1.
+    line: usize,
+    fields: Vec<String>,
+}
+
+impl TableRow<'_> {
+    /// Column `c` (named `name`) as a finite number, or an error naming the
+    /// file, the line and the column.
+    fn number(&self, c: usize, name: &str) -> Result<f64> {
+        let text = self.fields.get(c).map(String::as_str).unwrap_or("");
+        match text.parse::<f64>() {
+            Ok(v) if v.is_finite() => Ok(v),
+            _ => bail!(
+                "{}:{}: column {name}: `{}` is not a finite number",
+                self.path.display(),
+                self.line,
+                sanitize(text, 40)
+            ),
+        }
+    }
 }
 
 /// The frame of a table with a `frame` column: `--frame`, or the one frame
@@ -395,46 +412,16 @@ fn read_xyz(path: &Path, options: &ReadOptions) -> Result<DepositFile> {
         let count = frame_count(path, frame, &line)?;
         next_line(&mut reader, path, &mut line)?
             .with_context(|| format!("{}: frame {frame} ends after its count", path.display()))?;
-        let (pos, radius) = xyz_columns(path, frame, &line)?;
+        let columns = xyz_columns(path, frame, &line)?;
         let wanted = options.frame.is_none_or(|f| f == frame);
-        let capacity = if wanted {
-            count.min(1 << 20) as usize
-        } else {
-            0
+        let xyz = XyzFrame {
+            path,
+            frame,
+            count,
+            columns,
         };
-        let mut deposit = DepositFile {
-            path: path.to_path_buf(),
-            read_as: format!("extended XYZ, frame {frame}"),
-            positions: Vec::with_capacity(capacity),
-            radii: Vec::new(),
-            species: None,
-            lines: Vec::new(),
-        };
-        for k in 0..count {
-            next_line(&mut reader, path, &mut line)?.with_context(|| {
-                format!(
-                    "{}: frame {frame} ends after {k} of its {count} particles",
-                    path.display()
-                )
-            })?;
-            if !wanted {
-                continue;
-            }
-            let (p, r) = xyz_particle(&line, (pos, radius), options.radius_um).map_err(
-                |column| match column {
-                    Some(c) => anyhow::anyhow!(
-                        "{}: frame {frame}, particle {k}: column {c} is not a number",
-                        path.display()
-                    ),
-                    None => {
-                        anyhow::anyhow!("{}: no radius column; give --radius-um", path.display())
-                    }
-                },
-            )?;
-            deposit.positions.push(p);
-            deposit.radii.push(r);
-        }
-        if wanted {
+        let deposit = xyz.read(&mut reader, &mut line, wanted.then_some(options))?;
+        if let Some(deposit) = deposit {
             taken = Some(deposit);
             if options.frame.is_some() {
                 break;
@@ -446,6 +433,67 @@ fn read_xyz(path: &Path, options: &ReadOptions) -> Result<DepositFile> {
         Some(f) => format!("{}: no frame {f} (it has {frame})", path.display()),
         None => format!("{}: no frame in it", path.display()),
     })
+}
+
+/// One frame of an extended XYZ file, after its count and comment lines.
+struct XyzFrame<'a> {
+    path: &'a Path,
+    frame: u64,
+    /// Particles the frame says it holds.
+    count: u64,
+    /// The position's and the radius's columns, from the comment line.
+    columns: XyzColumns,
+}
+
+impl XyzFrame<'_> {
+    /// Reads the frame's particle lines: kept (`Some`) when `wanted` gives
+    /// the options to read them with, skipped otherwise.
+    fn read(
+        &self,
+        reader: &mut impl BufRead,
+        line: &mut String,
+        wanted: Option<&ReadOptions>,
+    ) -> Result<Option<DepositFile>> {
+        let (path, frame, count) = (self.path, self.frame, self.count);
+        let capacity = wanted.map_or(0, |_| count.min(1 << 20) as usize);
+        let mut deposit = DepositFile {
+            path: path.to_path_buf(),
+            read_as: format!("extended XYZ, frame {frame}"),
+            positions: Vec::with_capacity(capacity),
+            radii: Vec::new(),
+            species: None,
+            lines: Vec::new(),
+        };
+        for k in 0..count {
+            next_line(reader, path, line)?.with_context(|| {
+                format!(
+                    "{}: frame {frame} ends after {k} of its {count} particles",
+                    path.display()
+                )
+            })?;
+            let Some(options) = wanted else {
+                continue;
+            };
+            let (p, r) =
+                xyz_particle(line, self.columns, options.radius_um).map_err(
+                    |column| match column {
+                        Some(c) => anyhow::anyhow!(
+                            "{}: frame {frame}, particle {k}: column {c} is not a number",
+                            path.display()
+                        ),
+                        None => {
+                            anyhow::anyhow!(
+                                "{}: no radius column; give --radius-um",
+                                path.display()
+                            )
+                        }
+                    },
+                )?;
+            deposit.positions.push(p);
+            deposit.radii.push(r);
+        }
+        Ok(wanted.map(|_| deposit))
+    }
 }
 
 /// The particle count that opens frame `frame` (at most
@@ -470,9 +518,10 @@ fn frame_count(path: &Path, frame: u64, line: &str) -> Result<u64> {
 /// no radius at all.
 fn xyz_particle(
     line: &str,
-    (pos, radius): (usize, Option<usize>),
+    columns: XyzColumns,
     radius_um: Option<f64>,
 ) -> std::result::Result<(DVec2, f64), Option<usize>> {
+    let XyzColumns { pos, radius } = columns;
     let words: Vec<&str> = line.split_whitespace().collect();
     let number = |c: usize| {
         words
@@ -489,8 +538,17 @@ fn xyz_particle(
     Ok((position, r))
 }
 
+/// Where a particle line of an extended XYZ frame holds its numbers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct XyzColumns {
+    /// The word column of `pos` (x; y follows).
+    pos: usize,
+    /// The word column of `radius`, if the frame has one.
+    radius: Option<usize>,
+}
+
 /// The word columns of `pos` and `radius` in an extended XYZ comment line.
-fn xyz_columns(path: &Path, frame: u64, comment: &str) -> Result<(usize, Option<usize>)> {
+fn xyz_columns(path: &Path, frame: u64, comment: &str) -> Result<XyzColumns> {
     let properties = comment
         .split_whitespace()
         .find_map(|w| w.strip_prefix("Properties="))
@@ -529,7 +587,7 @@ fn xyz_columns(path: &Path, frame: u64, comment: &str) -> Result<(usize, Option<
     }
     let pos =
         pos.with_context(|| format!("{}: frame {frame}: no pos in Properties", path.display()))?;
-    Ok((pos, radius))
+    Ok(XyzColumns { pos, radius })
 }
 
 /// Reads frame `options.frame` (default the last) of a GSD (HOOMD) file:
