@@ -3,6 +3,7 @@
 use std::fmt::Write as _;
 
 use super::Analysed;
+use crate::analysis::deposit::{DepositMeasures, Headline};
 use crate::analysis::morphology::{ComponentClass, Morphology};
 
 fn show(v: Option<f64>) -> String {
@@ -27,22 +28,7 @@ pub fn report(a: &Analysed) -> String {
     let (r, how) = &a.contact_radius;
     let _ = writeln!(out, "  contact radius R {r:.3} um: {how}");
     out.push_str(&contact_lines(a));
-    let h = &m.headline;
-    let _ = writeln!(
-        out,
-        "  density (N_p / R^2): peak {:.4}, centre {:.4}, ring {}; plateau packing {:.4}",
-        h.peak_density,
-        h.centre_density,
-        show(h.ring_density),
-        h.plateau_packing_fraction
-    );
-    let _ = writeln!(
-        out,
-        "  ring: r_in / R {}, packing {}, |psi6| {}",
-        show(h.inner_front_over_r),
-        show(h.ring_packing_fraction),
-        show(h.ring_hexatic_order)
-    );
+    out.push_str(&headline_lines(&m.headline));
     out.push_str(&morphology_lines(&m.morphology));
     let _ = writeln!(
         out,
@@ -50,6 +36,29 @@ pub fn report(a: &Analysed) -> String {
         m.front_width_um,
         m.angular_front.len()
     );
+    out.push_str(&species_and_edge_lines(m));
+    out
+}
+
+/// The densities, and the ring's front, packing and order.
+fn headline_lines(h: &Headline) -> String {
+    format!(
+        "  density (N_p / R^2): peak {:.4}, centre {:.4}, ring {}; plateau packing {:.4}\n  \
+         ring: r_in / R {}, packing {}, |psi6| {}\n",
+        h.peak_density,
+        h.centre_density,
+        show(h.ring_density),
+        h.plateau_packing_fraction,
+        show(h.inner_front_over_r),
+        show(h.ring_packing_fraction),
+        show(h.ring_hexatic_order)
+    )
+}
+
+/// Each species' ring, and the order and packing of the first diameters
+/// from the edge.
+fn species_and_edge_lines(m: &DepositMeasures) -> String {
+    let mut out = String::new();
     for s in &m.species {
         let _ = writeln!(
             out,
