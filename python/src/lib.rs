@@ -325,12 +325,7 @@ fn run<'py>(
     force: bool,
     progress: Option<Bound<'py, PyAny>>,
 ) -> PyResult<(Py<PyAny>, PathBuf)> {
-    let mut loaded = scene.loaded.clone();
-    if let Some(r) = repeats {
-        loaded.scene.repeats = r;
-        loaded.revalidate().map_err(scene_error)?;
-    }
-    let scene = loaded.scene;
+    let scene = with_repeats(scene, repeats)?;
     let target = out.unwrap_or_else(|| deposit::io::run_folder::default_out_dir(&scene.name));
     let threads = threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
@@ -375,6 +370,16 @@ fn run<'py>(
         .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
     let json = py.import("json")?;
     Ok((json.call_method1("loads", (summary,))?.unbind(), dir))
+}
+
+/// The scene to run: `scene`'s, with `repeats` if given (validated again).
+fn with_repeats(scene: &Scene, repeats: Option<u32>) -> PyResult<deposit::scene::Scene> {
+    let mut loaded = scene.loaded.clone();
+    if let Some(r) = repeats {
+        loaded.scene.repeats = r;
+        loaded.revalidate().map_err(scene_error)?;
+    }
+    Ok(loaded.scene)
 }
 
 /// What the Python thread watches while a run works in its own thread.

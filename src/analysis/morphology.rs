@@ -178,6 +178,23 @@ pub fn analyse(positions: &[DVec2], radii: &[f64], centre: DVec2) -> Morphology 
     analyse_with(positions, radii, None, centre, CONTACT_FACTOR)
 }
 
+/// The box-counting dimension of the discs whose centres lie inside the
+/// ring's inner front `r_in`, boxes from one mean diameter up to `r_in`.
+fn dimension_inside(
+    positions: &[DVec2],
+    radii: &[f64],
+    centre: DVec2,
+    r_in: f64,
+) -> Option<BoxDimension> {
+    let mean_radius = radii.iter().sum::<f64>() / radii.len() as f64;
+    let inside: Vec<DVec2> = positions
+        .iter()
+        .filter(|p| (**p - centre).length() < r_in)
+        .map(|p| *p - centre)
+        .collect();
+    box_counting_dimension(&inside, 2.0 * mean_radius, r_in)
+}
+
 /// [`analyse`] with discs touching within `contact_factor (r_i + r_j)`,
 /// and, for several sizes, each disc's species (each species' own ring is
 /// found apart, [`ring_front_of_species`]).
@@ -223,15 +240,8 @@ pub fn analyse_with(
         Some(r_in) => snakes(&graph, positions, centre, &component, &ring, r_in),
         None => Vec::new(),
     };
-    let box_dimension = inner_front_um.and_then(|r_in| {
-        let mean_radius = radii.iter().sum::<f64>() / radii.len() as f64;
-        let inside: Vec<DVec2> = positions
-            .iter()
-            .filter(|p| (**p - centre).length() < r_in)
-            .map(|p| *p - centre)
-            .collect();
-        box_counting_dimension(&inside, 2.0 * mean_radius, r_in)
-    });
+    let box_dimension =
+        inner_front_um.and_then(|r_in| dimension_inside(positions, radii, centre, r_in));
     Morphology {
         class_of,
         component_of: component,

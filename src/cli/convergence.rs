@@ -9,47 +9,13 @@ use super::{emit, load};
 /// or an existing convergence.csv re-plotted.
 pub fn convergence(args: ConvergenceArgs) -> Result<()> {
     use crate::io::run_folder::{FolderKind, RunFolder};
-    use crate::studies::convergence::{
-        DEFAULT_FACTORS, convergence_table, read_csv, study, write_csv, write_png,
-    };
+    use crate::studies::convergence::{convergence_table, study, write_csv, write_png};
     if let Some(csv) = &args.replot {
-        let rows = read_csv(csv)?;
-        if rows.is_empty() {
-            anyhow::bail!(
-                "{}: no rows to plot (the header alone, or an empty file)",
-                csv.display()
-            );
-        }
-        let png = csv.with_file_name("convergence.png");
-        if png.exists() && !args.output.force {
-            anyhow::bail!(
-                "{} exists; pass --force to replace it with the re-plot",
-                png.display()
-            );
-        }
-        write_png(&png, "error against run time", &rows)?;
-        emit(&format!(
-            "re-plotted {} rows into {}\n",
-            rows.len(),
-            png.display()
-        ));
-        return Ok(());
+        return replot(csv, args.output.force);
     }
     let loaded = load(args.scene.as_ref())?;
     let scene = &loaded.scene;
-    let factors: Vec<f64> = if args.dt.is_empty() {
-        DEFAULT_FACTORS.to_vec()
-    } else {
-        for dt in &args.dt {
-            if !(*dt > 0.0 && *dt < scene.droplet.drying_time_s) {
-                anyhow::bail!(
-                    "--dt {dt}: every time step must lie in (0, drying_time_s = {} s)",
-                    scene.droplet.drying_time_s
-                );
-            }
-        }
-        args.dt.iter().map(|dt| dt / scene.time_step_s).collect()
-    };
+    let factors = ladder(scene, &args.dt)?;
     let repeats = args.repeats.unwrap_or(scene.repeats).max(2);
     let output = &args.output;
     let target = output.target(&format!("{}-convergence", scene.name));
@@ -67,5 +33,49 @@ pub fn convergence(args: ConvergenceArgs) -> Result<()> {
     )?;
     let dir = folder.commit()?;
     emit(&convergence_table(&scene.name, &dir, &rows));
+    Ok(())
+}
+
+/// The ladder's time steps as factors of the scene's: `--dt` (each checked
+/// against the drying time), or the default ladder.
+fn ladder(scene: &crate::scene::Scene, dt: &[f64]) -> Result<Vec<f64>> {
+    if dt.is_empty() {
+        return Ok(crate::studies::convergence::DEFAULT_FACTORS.to_vec());
+    }
+    for dt in dt {
+        if !(*dt > 0.0 && *dt < scene.droplet.drying_time_s) {
+            anyhow::bail!(
+                "--dt {dt}: every time step must lie in (0, drying_time_s = {} s)",
+                scene.droplet.drying_time_s
+            );
+        }
+    }
+    Ok(dt.iter().map(|dt| dt / scene.time_step_s).collect())
+}
+
+/// `--replot CSV`: draws `convergence.png` beside an earlier study's CSV
+/// (replacing one only with `force`).
+fn replot(csv: &std::path::Path, force: bool) -> Result<()> {
+    use crate::studies::convergence::{read_csv, write_png};
+    let rows = read_csv(csv)?;
+    if rows.is_empty() {
+        anyhow::bail!(
+            "{}: no rows to plot (the header alone, or an empty file)",
+            csv.display()
+        );
+    }
+    let png = csv.with_file_name("convergence.png");
+    if png.exists() && !force {
+        anyhow::bail!(
+            "{} exists; pass --force to replace it with the re-plot",
+            png.display()
+        );
+    }
+    write_png(&png, "error against run time", &rows)?;
+    emit(&format!(
+        "re-plotted {} rows into {}\n",
+        rows.len(),
+        png.display()
+    ));
     Ok(())
 }

@@ -231,10 +231,7 @@ fn write_morphology_pictures(
     first: &RepeatOutput,
     profile: &OrderProfileStats,
 ) -> Result<()> {
-    use crate::io::plot::deposit::{
-        DepositPicture, MeanAndSpread, OrderProfilePoint, write_morphology_png,
-        write_order_map_png, write_order_profile_png,
-    };
+    use crate::io::plot::deposit::{DepositPicture, write_morphology_png, write_order_map_png};
     let sizes = DiscSizes::of(scene, first);
     let radii = match sizes.radii.is_empty() {
         true => vec![scene.particles.radius_um(); first.final_positions.len()],
@@ -262,19 +259,24 @@ fn write_morphology_pictures(
         &picture(title),
         &first.final_order,
     )?;
+    write_order_profile(folder, scene, profile)
+}
+
+/// `order_profile.png`: the repeats' mean `|psi6|` and area fraction of each
+/// annulus from the outer edge, with their spreads.
+fn write_order_profile(
+    folder: &RunFolder,
+    scene: &Scene,
+    profile: &OrderProfileStats,
+) -> Result<()> {
+    use crate::io::plot::deposit::{MeanAndSpread, OrderProfilePoint, write_order_profile_png};
     let rows: Vec<_> = profile
         .iter()
         .enumerate()
         .map(|(k, (order, fraction))| OrderProfilePoint {
             distance_dp: k as f64 + 0.5,
-            hexatic_order: order.map(|o| MeanAndSpread {
-                mean: o.mean,
-                sd: o.sd_or_zero(),
-            }),
-            area_fraction: MeanAndSpread {
-                mean: fraction.mean,
-                sd: fraction.sd_or_zero(),
-            },
+            hexatic_order: order.as_ref().map(MeanAndSpread::of),
+            area_fraction: MeanAndSpread::of(fraction),
         })
         .collect();
     write_order_profile_png(

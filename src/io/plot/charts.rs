@@ -180,19 +180,20 @@ pub fn tick_label(v: f64) -> String {
     }
 }
 
-/// Log-log chart of each series (error against cost: one line per measure,
-/// error bars where the measure is statistical) into a PNG; points with a
-/// non-positive coordinate are left out.
-pub fn write_error_vs_cost_png(
-    path: &Path,
-    title: &str,
-    x_desc: &str,
-    y_desc: &str,
-    series: &[ErrorSeries],
-) -> anyhow::Result<()> {
-    let positive = |&(x, y, _): &(f64, f64, Option<f64>)| x > 0.0 && y > 0.0;
-    // The bar's foot is kept above a tenth of the value, where a log axis can show it.
-    let bar = |y: f64, u: f64| ((y - u).max(y * 0.1), y + u);
+/// Whether a point of an error series can be drawn on log axes.
+fn positive(&(x, y, _): &(f64, f64, Option<f64>)) -> bool {
+    x > 0.0 && y > 0.0
+}
+
+/// An error bar's foot and head on a log axis: the foot kept above a tenth
+/// of the value, where the axis can show it.
+fn bar(y: f64, u: f64) -> (f64, f64) {
+    ((y - u).max(y * 0.1), y + u)
+}
+
+/// `(x0, x1, y0, y1)` spanned by the drawable points and their bars (a
+/// default decade when there is none).
+fn log_extent(series: &[ErrorSeries]) -> (f64, f64, f64, f64) {
     let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
     for &(x, y, u) in series
         .iter()
@@ -203,8 +204,22 @@ pub fn write_error_vs_cost_png(
         (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(lo), y1.max(hi));
     }
     if x0 > x1 {
-        (x0, x1, y0, y1) = (1e-3, 1.0, 1e-3, 1.0);
+        return (1e-3, 1.0, 1e-3, 1.0);
     }
+    (x0, x1, y0, y1)
+}
+
+/// Log-log chart of each series (error against cost: one line per measure,
+/// error bars where the measure is statistical) into a PNG; points with a
+/// non-positive coordinate are left out.
+pub fn write_error_vs_cost_png(
+    path: &Path,
+    title: &str,
+    x_desc: &str,
+    y_desc: &str,
+    series: &[ErrorSeries],
+) -> anyhow::Result<()> {
+    let (x0, x1, y0, y1) = log_extent(series);
     let root = canvas(path, (1100, 750))?;
     let mut chart = axes(
         &root,

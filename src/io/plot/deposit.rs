@@ -149,6 +149,16 @@ pub struct MeanAndSpread {
     pub sd: f64,
 }
 
+impl MeanAndSpread {
+    /// The mean and sample sd (0 for one repeat) of an ensemble statistic.
+    pub fn of(stat: &crate::analysis::ensemble::Stat) -> Self {
+        Self {
+            mean: stat.mean,
+            sd: stat.sd_or_zero(),
+        }
+    }
+}
+
 /// One annulus of the order profile.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OrderProfilePoint {
