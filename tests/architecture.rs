@@ -343,3 +343,56 @@ fn no_source_file_is_over_800_lines() {
         .collect();
     assert!(long.is_empty(), "split these files: {long:?}");
 }
+
+/// Functions outside the tests longer than `limit` lines, as `path:line
+/// name (n lines)`: a function starts at a line `fn name(` (after any
+/// qualifiers) and ends at the first `}` line with its indentation, as
+/// rustfmt writes them; everything from a `#[cfg(test)]` module on is a test.
+fn long_functions(path: &Path, limit: usize) -> Vec<String> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    let end = (0..lines.len())
+        .find(|&k| {
+            lines[k].trim() == "#[cfg(test)]"
+                && lines.get(k + 1).is_some_and(|l| l.trim_start().starts_with("mod "))
+        })
+        .unwrap_or(lines.len());
+    let mut long = Vec::new();
+    for k in 0..end {
+        let line = lines[k];
+        let indent = line.len() - line.trim_start().len();
+        let words: Vec<&str> = line.trim_start().split_whitespace().collect();
+        let qualifiers = ["pub", "pub(crate)", "pub(super)", "const", "unsafe", "async"];
+        let Some(at) = words.iter().position(|w| !qualifiers.contains(w)) else {
+            continue;
+        };
+        if words[at] != "fn" || line.trim_end().ends_with(';') {
+            continue;
+        }
+        let name = words.get(at + 1).map_or("", |w| w.split(['(', '<']).next().unwrap_or(""));
+        let closing = format!("{}}}", " ".repeat(indent));
+        let Some(last) = (k + 1..end).find(|&j| lines[j] == closing) else {
+            continue;
+        };
+        let n = last - k + 1;
+        if n > limit {
+            long.push(format!("{}:{} {name} ({n} lines)", path.display(), k + 1));
+        }
+    }
+    long
+}
+
+#[test]
+fn no_function_outside_the_tests_is_over_60_lines() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut files = Vec::new();
+    for dir in ["src", "systems", "python/src"] {
+        sources(&root.join(dir), &mut files);
+    }
+    let long: Vec<String> = files
+        .iter()
+        .filter(|f| !f.ends_with("tests.rs"))
+        .flat_map(|f| long_functions(f, 60))
+        .collect();
+    assert!(long.is_empty(), "split these functions: {long:?}");
+}
