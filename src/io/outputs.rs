@@ -100,7 +100,7 @@ fn pinned_line_circles(scene: &Scene) -> Vec<(f64, plotters::style::RGBColor)> {
     let Some(law) = crate::scene::line_law(scene) else {
         return Vec::new();
     };
-    let line_grey = plotters::style::RGBColor(110, 110, 110);
+    let line_grey = crate::io::plot::palette::PINNED_LINE;
     law.pinned_radii_um()
         .into_iter()
         .skip(1)

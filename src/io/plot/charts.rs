@@ -286,7 +286,7 @@ pub fn write_front_png(
         (0f64..top, "radius, µm"),
     )?;
     let t = |f: &FrontRow| f.time_s / drying_time_s;
-    let red = RGBColor(200, 30, 30);
+    let red = super::palette::RING_FRONT;
     let band: Vec<(f64, f64)> = front
         .iter()
         .map(|f| (t(f), f.inner_front_um.mean + f.inner_front_um.sd_or_zero()))
@@ -303,7 +303,7 @@ pub fn write_front_png(
     let line = |value: fn(&FrontRow) -> f64| -> Vec<_> {
         front.iter().map(|f| (t(f), value(f), None)).collect()
     };
-    let blue = RGBColor(30, 80, 200).to_rgba();
+    let blue = super::palette::FIXING_RADIUS.to_rgba();
     let plain = Marks {
         bar_px: 0,
         dots: false,
@@ -311,7 +311,7 @@ pub fn write_front_png(
     let rf = line(|f| f.fixing_radius_um);
     line_with_bars(&mut chart, "fixing radius R_f(t)", blue, &rf, plain)?;
     if !contact_line.is_empty() {
-        let green = RGBColor(30, 140, 60).to_rgba();
+        let green = super::palette::MOVING_LINE.to_rgba();
         let r: Vec<_> = contact_line.iter().map(|&(x, y)| (x, y, None)).collect();
         line_with_bars(&mut chart, "contact line R(t) (moving)", green, &r, plain)?;
     }
@@ -337,7 +337,7 @@ fn deegan_and_critical<'a, DB: DrawingBackend + 'a, CT: CoordTranslate<From = (f
         .filter_map(|f| f.deegan_inner_front_um.map(|d| (t(f), d.max(0.0))))
         .collect();
     if !deegan.is_empty() {
-        let grey = RGBColor(90, 90, 90);
+        let grey = super::palette::PREDICTION;
         chart
             .draw_series(DashedLineSeries::new(deegan, 8, 5, grey.stroke_width(2)))
             .map_err(plot_error)?

@@ -85,7 +85,7 @@ pub fn write_morphology_png(
         format!("ring ({} components)", m.count(ComponentClass::Ring)),
         ring_grey(0),
     ));
-    let r_in_colour = RGBColor(0, 0, 0);
+    let r_in_colour = super::palette::INNER_FRONT_MARK;
     let circles = m
         .inner_front_um
         .map(|r| (r, r_in_colour))
@@ -227,7 +227,7 @@ pub fn write_order_profile_png(
 
 /// Grey bands over the annuli too sparse for `|psi6|` to mean much.
 fn draw_sparse_annuli(chart: &mut OrderChart, rows: &[OrderProfilePoint]) -> anyhow::Result<()> {
-    let sparse = RGBColor(225, 225, 225).mix(0.7).filled();
+    let sparse = super::palette::SPARSE_BAND.mix(0.7).filled();
     let band = |r: &OrderProfilePoint| {
         Rectangle::new(
             [(r.distance_dp - 0.5, 0.0), (r.distance_dp + 0.5, 1.05)],

@@ -82,3 +82,20 @@ pub fn order_colour(value: f64) -> RGBColor {
 
 /// The colour of a disc without a `|psi6|` in the order map.
 pub const NO_ORDER: RGBColor = RGBColor(215, 215, 215);
+
+/// The fixing radius `R_f(t)` in the front chart.
+pub const FIXING_RADIUS: RGBColor = RGBColor(30, 80, 200);
+/// The ring's inner front `r_in(t)` and its band in the front chart.
+pub const RING_FRONT: RGBColor = RGBColor(200, 30, 30);
+/// A moving contact line's `R(t)` in the front chart.
+pub const MOVING_LINE: RGBColor = RGBColor(30, 140, 60);
+/// A prediction drawn against the measurement (Deegan's front, dashed).
+pub const PREDICTION: RGBColor = RGBColor(90, 90, 90);
+/// The contact line's circle in the deposit pictures.
+pub const CONTACT_CIRCLE: RGBColor = RGBColor(150, 150, 150);
+/// The circles where a stick-jump line was pinned before.
+pub const PINNED_LINE: RGBColor = RGBColor(110, 110, 110);
+/// The ring's inner front drawn over the morphology picture.
+pub const INNER_FRONT_MARK: RGBColor = RGBColor(0, 0, 0);
+/// The annuli too sparse for `|psi6|` in the order profile.
+pub const SPARSE_BAND: RGBColor = RGBColor(225, 225, 225);

@@ -167,7 +167,7 @@ impl Structure<'_> {
         root.draw(&Circle::new(
             to_px(DVec2::ZERO),
             contact,
-            ShapeStyle::from(&RGBColor(150, 150, 150)).stroke_width(2),
+            ShapeStyle::from(&super::palette::CONTACT_CIRCLE).stroke_width(2),
         ))
         .map_err(plot_error)?;
         if self.resolves_discs() {
