@@ -12,7 +12,7 @@ use crate::scene::parse_scene;
 use crate::sim::setup::build_world_with;
 
 /// A drop of 90 um with free particles on a square lattice of pitch
-/// 4 um, rows grouped by domain (3 x 3 domains or more).
+/// 4 um, rows grouped by domain (domains of at least 16 um: 9 or more).
 fn wide_world() -> World {
     let scene = parse_scene(
         "Scene(name: \"engine\", droplet: (contact_radius_um: 90.0, contact_angle_deg: 30.0, \
