@@ -6,7 +6,7 @@
 
 use bevy_ecs::prelude::*;
 
-use crate::engine::parallel::Reach;
+use crate::engine::parallel::{Reach, SweepColumns};
 use crate::model::components::{CaptureTick, ColourState};
 use crate::model::resources::{Adsorption, Clock, DomainStreams};
 use crate::model::stream::RandomStream;
@@ -56,7 +56,7 @@ pub fn adsorb(
         .contiguous_iter_mut()
         .expect("particle components are table components");
     if let Some(mut capture) = capture.next() {
-        with_columns(&mut particles, |(_, states, _)| {
+        with_columns(&mut particles, |SweepColumns { states, .. }| {
             let capture = capture.bypass_change_detection();
             for (c, s) in capture.iter_mut().zip(states.iter()) {
                 if *s == ColourState::Red && *c == CaptureTick::FREE {

@@ -48,7 +48,7 @@ use bevy_ecs::system::SystemParam;
 use crate::engine::clearance::Clearances;
 use crate::engine::domains::Domains;
 use crate::engine::grid::CellGrid;
-use crate::engine::parallel::{self, DomainTask, Reach, SweepParts};
+use crate::engine::parallel::{self, DomainTask, Reach, SweepColumns, SweepParts};
 use crate::model::components::{ColourState, Position, Species};
 use crate::model::resources::{Droplet, FixingRadius, MoveLimits, NumericsCounters, TickActivity};
 use crate::model::species::{SizeBands, SpeciesTable};
@@ -69,19 +69,16 @@ pub type ParticleColumns<'w, 's> = Query<
 /// Runs `f` on the particle columns, the species column empty with one
 /// species (all particles are in one table: they are spawned in one batch
 /// and never change archetype); does nothing in a world without particles.
-pub fn with_columns(
-    particles: &mut ParticleColumns,
-    f: impl FnOnce((&mut [Position], &mut [ColourState], &[Species])),
-) {
+pub fn with_columns(particles: &mut ParticleColumns, f: impl FnOnce(SweepColumns)) {
     let mut tables = particles
         .contiguous_iter_mut()
         .expect("particle components are table components");
     if let Some((mut positions, mut states, species)) = tables.next() {
-        f((
-            positions.bypass_change_detection(),
-            states.bypass_change_detection(),
-            species.unwrap_or(&[]),
-        ));
+        f(SweepColumns {
+            positions: positions.bypass_change_detection(),
+            states: states.bypass_change_detection(),
+            species: species.unwrap_or(&[]),
+        });
     }
     assert!(tables.next().is_none(), "particles span several tables");
 }
@@ -297,7 +294,7 @@ pub(crate) mod test_support {
     ) -> R {
         use crate::engine::clearance::Clearances;
         use crate::engine::domains::Domains;
-        use crate::engine::parallel::{Reach, SweepParts, sweep};
+        use crate::engine::parallel::{Reach, SweepColumns, SweepParts, sweep};
         let mut grid = world.remove_resource::<CellGrid>().unwrap();
         let mut domains = world.remove_resource::<Domains>().unwrap();
         let mut clearances = world.remove_resource::<Clearances>();
@@ -307,11 +304,11 @@ pub(crate) mod test_support {
         let out = std::sync::Mutex::new(None);
         let mut query = world.query::<(&mut Position, &mut ColourState, Option<&Species>)>();
         for (mut p, mut s, species) in query.contiguous_iter_mut(world).unwrap() {
-            let columns = (
-                p.bypass_change_detection(),
-                s.bypass_change_detection(),
-                species.unwrap_or(&[]),
-            );
+            let columns = SweepColumns {
+                positions: p.bypass_change_detection(),
+                states: s.bypass_change_detection(),
+                species: species.unwrap_or(&[]),
+            };
             let parts = SweepParts {
                 grid: &mut grid,
                 domains: &mut domains,

@@ -354,22 +354,33 @@ fn long_functions(path: &Path, limit: usize) -> Vec<String> {
     let end = (0..lines.len())
         .find(|&k| {
             lines[k].trim() == "#[cfg(test)]"
-                && lines.get(k + 1).is_some_and(|l| l.trim_start().starts_with("mod "))
+                && lines
+                    .get(k + 1)
+                    .is_some_and(|l| l.trim_start().starts_with("mod "))
         })
         .unwrap_or(lines.len());
     let mut long = Vec::new();
     for k in 0..end {
         let line = lines[k];
         let indent = line.len() - line.trim_start().len();
-        let words: Vec<&str> = line.trim_start().split_whitespace().collect();
-        let qualifiers = ["pub", "pub(crate)", "pub(super)", "const", "unsafe", "async"];
+        let words: Vec<&str> = line.split_whitespace().collect();
+        let qualifiers = [
+            "pub",
+            "pub(crate)",
+            "pub(super)",
+            "const",
+            "unsafe",
+            "async",
+        ];
         let Some(at) = words.iter().position(|w| !qualifiers.contains(w)) else {
             continue;
         };
         if words[at] != "fn" || line.trim_end().ends_with(';') {
             continue;
         }
-        let name = words.get(at + 1).map_or("", |w| w.split(['(', '<']).next().unwrap_or(""));
+        let name = words
+            .get(at + 1)
+            .map_or("", |w| w.split(['(', '<']).next().unwrap_or(""));
         let closing = format!("{}}}", " ".repeat(indent));
         let Some(last) = (k + 1..end).find(|&j| lines[j] == closing) else {
             continue;

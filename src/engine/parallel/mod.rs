@@ -38,6 +38,17 @@ use crate::engine::grid::{Blocker, Candidate, CellGrid, EMPTY, GridGeometry, Occ
 use crate::model::components::{ColourState, Position, Species};
 use crate::model::resources::{NumericsCounters, TickActivity};
 
+/// The particle columns a sweep reads and writes: every row's position and
+/// state, and its species (empty with one species).
+pub struct SweepColumns<'a> {
+    /// Each row's centre.
+    pub positions: &'a mut [Position],
+    /// Each row's colour state.
+    pub states: &'a mut [ColourState],
+    /// Each row's species; empty with one species.
+    pub species: &'a [Species],
+}
+
 /// The particle columns, the grid cells and the certificate budgets of one
 /// sweep, shared by the tasks that run concurrently.
 pub(crate) struct SweepView<'a> {
@@ -64,10 +75,15 @@ unsafe impl Sync for SweepView<'_> {}
 impl<'a> SweepView<'a> {
     /// The view over exclusive borrows of everything a sweep touches.
     fn new(
-        (positions, states, species): (&'a mut [Position], &'a mut [ColourState], &'a [Species]),
+        columns: SweepColumns<'a>,
         grid: &'a mut CellGrid,
         certificates: Option<Certificates<'a>>,
     ) -> Self {
+        let SweepColumns {
+            positions,
+            states,
+            species,
+        } = columns;
         assert_eq!(positions.len(), states.len());
         // Several sizes need every row's species; one size reads none.
         assert!(species.len() == positions.len() || !grid.geometry().sized());
@@ -573,7 +589,7 @@ pub enum Ran {
 /// domain (its random stream). The result is the same either way.
 pub fn sweep<E: Send>(
     parts: SweepParts,
-    columns: (&mut [Position], &mut [ColourState], &[Species]),
+    columns: SweepColumns,
     reach: Reach,
     extras: &mut [E],
     visit: impl Fn(&mut DomainTask, &mut E) + Sync,

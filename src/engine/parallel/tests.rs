@@ -56,11 +56,11 @@ fn sweep_world(
     let mut query = world.query::<(&mut Position, &mut ColourState, Option<&Species>)>();
     let mut table = query.contiguous_iter_mut(world).unwrap();
     let (mut p, mut s, species) = table.next().unwrap();
-    let columns = (
-        p.bypass_change_detection(),
-        s.bypass_change_detection(),
-        species.unwrap_or(&[]),
-    );
+    let columns = SweepColumns {
+        positions: p.bypass_change_detection(),
+        states: s.bypass_change_detection(),
+        species: species.unwrap_or(&[]),
+    };
     let mut units = vec![(); domains.count()];
     let parts = SweepParts {
         grid: &mut grid,
