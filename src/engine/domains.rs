@@ -39,6 +39,10 @@ use crate::engine::grid::GridGeometry;
 /// work beside each other in every colour.
 pub const MIN_DOMAIN_SIDE_UM: f64 = 16.0;
 
+/// Domains per side beyond which a drop gets larger domains, not more: 8
+/// per side is 16 per colour, work for several threads to balance.
+pub const MAX_DOMAINS_PER_SIDE: usize = 8;
+
 /// What one domain's updates did during the current sweep (summed over
 /// domains after the sweep: sums and maxima, so the order does not matter).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -169,10 +173,17 @@ impl Domains {
     /// Domains per side of a grid of `cells_per_side` cells of side
     /// `cell_um`, for updates that reach `halo_um`: as many as fit at the
     /// smallest side (at least [`MIN_DOMAIN_SIDE_UM`], at least four times the
-    /// halo plus a cell), then equal domains tiling the grid. In `f64`, for the
+    /// halo plus a cell, and at least the grid over
+    /// [`MAX_DOMAINS_PER_SIDE`]), then equal domains tiling the grid. In `f64`, for the
     /// pre-flight estimate of grids too large to build.
     pub fn per_side_for(cells_per_side: f64, cell_um: f64, halo_um: f64) -> f64 {
-        let side = (4.0 * (halo_um + cell_um)).max(MIN_DOMAIN_SIDE_UM);
+        // No more domains than balance needs: larger domains in a large drop
+        // mean fewer particles leaving their home's allowance, so fewer
+        // regroupings (each drops the clearance certificates).
+        let balanced = cells_per_side * cell_um / MAX_DOMAINS_PER_SIDE as f64;
+        let side = (4.0 * (halo_um + cell_um))
+            .max(MIN_DOMAIN_SIDE_UM)
+            .max(balanced);
         let smallest = (side / cell_um).ceil();
         (cells_per_side / smallest).floor().max(1.0)
     }
