@@ -246,8 +246,9 @@ impl Domains {
     /// between two of them, less the allowance their particles may stray and
     /// two cells (the allowance itself for `k = 1`).
     pub fn reach_allowance_um(&self, block: usize) -> f64 {
-        let cell_um = self.grid.side_um();
-        block as f64 * self.side_um() / 2.0 - self.allowance_um - 2.0 * cell_um
+        // k L / 2 - a - 2 s, written as a + (k - 1) L / 2 (a = L / 4 - s):
+        // exactly the allowance for k = 1, with no rounding between them.
+        self.allowance_um + (block as f64 - 1.0) * self.side_um() / 2.0
     }
 
     /// Blocks of `block x block` domains per side.
