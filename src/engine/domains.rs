@@ -43,6 +43,12 @@ pub const MIN_DOMAIN_SIDE_UM: f64 = 16.0;
 /// per side is 16 per colour, work for several threads to balance.
 pub const MAX_DOMAINS_PER_SIDE: usize = 8;
 
+/// The colour (0..4) of square `(x, y)` of a 2 x 2-coloured checkerboard,
+/// of domains or of blocks of them: `(x mod 2) + 2 (y mod 2)`.
+fn checkerboard(x: usize, y: usize) -> usize {
+    (x & 1) | ((y & 1) << 1)
+}
+
 /// What one domain's updates did during the current sweep (summed over
 /// domains after the sweep: sums and maxima, so the order does not matter).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
@@ -139,7 +145,7 @@ impl Domains {
             let start = position_of.len();
             for iy in 0..per_side {
                 for ix in 0..per_side {
-                    if (ix & 1) | ((iy & 1) << 1) == colour {
+                    if checkerboard(ix, iy) == colour {
                         position_of.push((ix as u32, iy as u32));
                     }
                 }
@@ -259,7 +265,7 @@ impl Domains {
     /// Colour (0..4) of block `b` (`by * blocks_per_side + bx`).
     pub fn block_colour(&self, b: usize, block: usize) -> usize {
         let n = self.blocks_per_side(block);
-        ((b % n) & 1) | (((b / n) & 1) << 1)
+        checkerboard(b % n, b / n)
     }
 
     /// The domains of block `b` of `block x block` domains, in index order
@@ -274,7 +280,7 @@ impl Domains {
         (0..4).flat_map(move |colour| {
             (y0..y1)
                 .flat_map(move |iy| (x0..x1).map(move |ix| (ix, iy)))
-                .filter(move |&(ix, iy)| (ix & 1) | ((iy & 1) << 1) == colour)
+                .filter(move |&(ix, iy)| checkerboard(ix, iy) == colour)
                 .map(move |(ix, iy)| self.index_of[iy * self.per_side + ix] as usize)
         })
     }
@@ -282,7 +288,7 @@ impl Domains {
     /// Colour of domain `d` (0..4).
     pub fn colour_of(&self, d: usize) -> usize {
         let (ix, iy) = self.position_of[d];
-        (ix as usize & 1) | ((iy as usize & 1) << 1)
+        checkerboard(ix as usize, iy as usize)
     }
 
     /// Index of the domain holding `p`.

@@ -226,6 +226,17 @@ fn every_row_is_visited_once_each_domain_in_row_order() {
     }
 }
 
+/// The gap between the homes of domains `a` and `b`, each widened by
+/// `widen`, along the axis where they are farthest apart, um (negative when
+/// the widened squares overlap).
+fn region_gap(domains: &Domains, a: usize, b: usize, widen: DVec2) -> f64 {
+    let (lo_a, hi_a) = domains.home(a);
+    let (lo_b, hi_b) = domains.home(b);
+    (lo_b - widen - (hi_a + widen))
+        .max(lo_a - widen - (hi_b + widen))
+        .max_element()
+}
+
 #[test]
 fn the_write_regions_of_one_colour_never_meet() {
     // Two domains of one colour are a domain apart; their regions (home
@@ -238,11 +249,7 @@ fn the_write_regions_of_one_colour_never_meet() {
         let range = domains.colour(colour);
         for a in range.clone() {
             for b in range.clone().filter(|&b| b > a) {
-                let (lo_a, hi_a) = domains.home(a);
-                let (lo_b, hi_b) = domains.home(b);
-                let gap = (lo_b - widen - (hi_a + widen))
-                    .max(lo_a - widen - (hi_b + widen))
-                    .max_element();
+                let gap = region_gap(domains, a, b, widen);
                 assert!(gap >= 2.0 * cell - 1e-9, "domains {a} and {b}: gap {gap}");
             }
         }
@@ -282,14 +289,8 @@ fn a_jump_sweep_over_blocks_visits_every_domain_once_block_by_block() {
     let expected: Vec<usize> = (0..4)
         .flat_map(|c| (0..blocks).filter(move |&b| domains.block_colour(b, k) == c))
         .flat_map(|b| {
-            let mut of_block: Vec<usize> = domains.domains_of_block(b, k).collect();
-            let sorted = {
-                let mut s = of_block.clone();
-                s.sort_unstable();
-                s
-            };
-            assert_eq!(of_block, sorted, "block {b}: not in index order");
-            of_block.dedup();
+            let of_block: Vec<usize> = domains.domains_of_block(b, k).collect();
+            assert!(of_block.is_sorted(), "block {b}: not in index order");
             of_block
         })
         .collect();
@@ -331,11 +332,7 @@ fn the_write_regions_of_blocks_of_one_colour_never_meet() {
             {
                 for a in domains.domains_of_block(a_block, k) {
                     for b in domains.domains_of_block(b_block, k) {
-                        let (lo_a, hi_a) = domains.home(a);
-                        let (lo_b, hi_b) = domains.home(b);
-                        let gap = (lo_b - widen - (hi_a + widen))
-                            .max(lo_a - widen - (hi_b + widen))
-                            .max_element();
+                        let gap = region_gap(domains, a, b, widen);
                         assert!(
                             gap >= 2.0 * cell - 1e-9,
                             "k {k}, domains {a} and {b}: gap {gap}"
