@@ -91,15 +91,21 @@ mod tests {
         adsorbing_world(&discs, p, seed)
     }
 
-    /// The test droplet with `discs` (states counted by the setup), adsorbing
-    /// with probability `p` per tick, one random stream seeded `seed`.
+    /// What `adsorb` reads: `discs`, adsorbing with probability `p` per
+    /// tick at tick 1, one random stream seeded `seed`, `R_f` = 25 um.
+    fn adsorbing(discs: &[(f64, f64, ColourState)], p: f64, seed: u64) -> BareWorld {
+        BareWorld::new()
+            .particles(discs)
+            .with_resource(Adsorption {
+                probability_per_tick: p,
+            })
+            .clock(1)
+            .with_resource(DomainStreams::seeded(seed, 1))
+            .move_context(25.0)
+    }
+
     fn adsorbing_world(discs: &[(f64, f64, ColourState)], p: f64, seed: u64) -> World {
-        let mut world = world_with(25.0, discs);
-        world.insert_resource(Adsorption {
-            probability_per_tick: p,
-        });
-        world.insert_resource(DomainStreams::seeded(seed, 1));
-        world
+        adsorbing(discs, p, seed).build()
     }
 
     fn red_count(world: &mut World) -> usize {
@@ -138,11 +144,8 @@ mod tests {
 
     #[test]
     fn an_adsorbed_particle_records_its_capture_tick_and_an_earlier_red_keeps_its_own() {
-        let mut world = world_with_captures(25.0, &[(0.0, 0.0, Green), (3.0, 0.0, Red)]);
-        world.insert_resource(Adsorption {
-            probability_per_tick: 1.0,
-        });
-        world.insert_resource(DomainStreams::seeded(3, 1));
+        let discs = [(0.0, 0.0, Green), (3.0, 0.0, Red)];
+        let mut world = adsorbing(&discs, 1.0, 3).capture_ticks().build();
         crate::model::particle::write(&mut world, |p| p.capture[1] = CaptureTick(5));
         world.resource_mut::<Clock>().tick = 7;
         world.run_system_once(adsorb).unwrap();

@@ -196,14 +196,22 @@ mod tests {
 
     use super::*;
     use crate::model::components::ColourState::*;
-    use crate::model::resources::Clock;
     use crate::model::resources::TickActivity;
     use crate::scene::Evaporation;
     use crate::systems::test_support::*;
 
+    /// What `advect` reads (without a moving line or diffusion): `start` at
+    /// tick `tick`, the Deegan flow, `R_f` = 18 um.
+    fn advecting(start: &[(f64, f64, ColourState)], tick: u64) -> BareWorld {
+        BareWorld::new()
+            .particles(start)
+            .clock(tick)
+            .flow()
+            .move_context(18.0)
+    }
+
     fn advect_once(start: &[(f64, f64, ColourState)], tick: u64) -> Vec<(DVec2, ColourState)> {
-        let mut world = world_with(18.0, start);
-        world.resource_mut::<Clock>().tick = tick;
+        let mut world = advecting(start, tick).build();
         world.run_system_once(advect).unwrap();
         particles(&mut world)
     }
@@ -237,9 +245,7 @@ mod tests {
             }
             .flow(0.0),
         ] {
-            let mut world = world_with(18.0, &start);
-            world.resource_mut::<Clock>().tick = 501;
-            world.insert_resource(flow.clone());
+            let mut world = advecting(&start, 501).with_resource(flow.clone()).build();
             world.run_system_once(advect).unwrap();
             let after = particles(&mut world);
             for (k, &(x, y, _)) in start.iter().enumerate() {
@@ -259,8 +265,7 @@ mod tests {
         let flux = vec![(0.0, 10.0), (0.2, 10.0), (0.21, 1.0), (1.0, 1.0)];
         let flow = Evaporation::Profile { flux }.flow(0.0);
         let start = [(2.0, 0.0, Green)];
-        let mut world = world_with(18.0, &start);
-        world.insert_resource(flow.clone());
+        let mut world = advecting(&start, 1).with_resource(flow.clone()).build();
         world.run_system_once(advect).unwrap();
         let moved = particles(&mut world)[0].0.x - 2.0;
         let expected = flow.velocity(2.0, 20.0, 0.0, 1.0) * 1e-3;
@@ -278,7 +283,7 @@ mod tests {
             (11.0, 0.0, Red),
             (0.0, 0.0, Green),
         ];
-        let mut world = world_with(18.0, &start);
+        let mut world = advecting(&start, 1).build();
         world.run_system_once(advect).unwrap();
         assert_eq!(world.resource::<TickActivity>().changes, 2);
     }
@@ -321,8 +326,14 @@ mod tests {
         // a micrometre. The large one (band 12 +- 0.5 um) stops on entering
         // its band; the small one (band 18 +- 0.25 um) goes the whole way.
         let start = [(11.0, 0.0, Green), (0.0, 11.0, Green)];
-        let mut world = sized_world_with([18.0, 12.0], &start, &[1, 0]);
-        world.resource_mut::<Clock>().tick = 1000;
+        let mut world = BareWorld::sized()
+            .particles(&start)
+            .species(&[1, 0])
+            .clock(1000)
+            .flow()
+            .move_context(18.0)
+            .species_table([18.0, 12.0])
+            .build();
         world.run_system_once(advect).unwrap();
         let after = particles(&mut world);
         let large = after[0].0.length();

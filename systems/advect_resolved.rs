@@ -174,13 +174,32 @@ mod tests {
         }
     }
 
+    /// What `advect_resolved` reads: `start` at heights `heights_um` in the
+    /// scene of the `vertical` section `section`, at tick `tick`, the flow,
+    /// `R_f` = 18 um.
+    fn resolved_world(
+        start: &[(f64, f64, ColourState)],
+        section: &str,
+        heights_um: &[f64],
+        tick: u64,
+    ) -> World {
+        BareWorld::vertical(section)
+            .particles(start)
+            .heights(heights_um)
+            .clock(tick)
+            .flow()
+            .vertical_flow()
+            .move_context(18.0)
+            .build()
+    }
+
     #[test]
     fn moves_by_the_resolved_velocity_at_the_particles_height() {
         // Same radius, three heights: the one near the substrate moves least,
         // each by exactly u_r(r, z) dt outward and u_z(r, z) dt up.
         let start = [(6.0, 0.0, Green), (0.0, 6.0, Green), (-6.0, 0.0, Green)];
         let z0 = [0.6, 2.0, 3.9];
-        let mut world = vertical_world(&start, "()", &z0);
+        let mut world = resolved_world(&start, "()", &z0, 1);
         world.run_system_once(advect_resolved).unwrap();
         let after = particles(&mut world);
         let z1 = heights(&mut world);
@@ -205,7 +224,7 @@ mod tests {
     #[test]
     fn marangoni_carries_the_top_inward_and_the_bottom_outward() {
         let start = [(6.0, 0.0, Green), (-6.0, 0.0, Green)];
-        let mut world = vertical_world(&start, "(marangoni_number: 20.0)", &[0.6, 4.2]);
+        let mut world = resolved_world(&start, "(marangoni_number: 20.0)", &[0.6, 4.2], 1);
         world.run_system_once(advect_resolved).unwrap();
         let after = particles(&mut world);
         assert!(after[0].0.length() > 6.0, "bottom outward");
@@ -216,8 +235,7 @@ mod tests {
     fn only_green_particles_move_and_heights_stay_in_range_when_stiff() {
         // Tick 1000 (t = 0.999 s): the flow is 1000 times faster; Ma huge.
         let start = [(5.0, 0.0, Yellow), (0.0, 8.0, Green), (-12.0, 3.0, Green)];
-        let mut world = vertical_world(&start, "(marangoni_number: 1e6)", &[1.0, 1.0, 1.0]);
-        world.resource_mut::<Clock>().tick = 1000;
+        let mut world = resolved_world(&start, "(marangoni_number: 1e6)", &[1.0, 1.0, 1.0], 1000);
         world.run_system_once(advect_resolved).unwrap();
         let after = particles(&mut world);
         assert_eq!(after[0].0, glam::DVec2::new(5.0, 0.0));

@@ -193,6 +193,34 @@ mod tests {
     const RF: f64 = 10.0;
     const EPS: f64 = 1e-9;
 
+    /// What `apply_transitions` reads: `discs` at tick 1, `R_f` = `RF`.
+    fn transitions_world(discs: &[(f64, f64, ColourState)]) -> World {
+        BareWorld::new()
+            .particles(discs)
+            .droplet()
+            .fixing_radius(RF)
+            .clock(1)
+            .transition_records()
+            .build()
+    }
+
+    /// [`transitions_world`] of two species, particle `k` of `kinds[k]`, the
+    /// species' fixing radii `fixing_radii_um`.
+    fn sized_transitions_world(
+        discs: &[(f64, f64, ColourState)],
+        kinds: &[u8],
+        fixing_radii_um: [f64; 2],
+    ) -> World {
+        BareWorld::sized()
+            .particles(discs)
+            .species(kinds)
+            .droplet()
+            .clock(1)
+            .species_table(fixing_radii_um)
+            .transition_records()
+            .build()
+    }
+
     /// Runs the system once on particles at (x, 0) and returns their new states.
     fn after_transitions(particles: &[(f64, ColourState)]) -> Vec<ColourState> {
         // Spread the particles over y so that they never overlap.
@@ -204,7 +232,7 @@ mod tests {
                 (r * angle_step.cos(), r * angle_step.sin(), s)
             })
             .collect();
-        let mut world = world_with(RF, &placed);
+        let mut world = transitions_world(&placed);
         world.run_system_once(apply_transitions).unwrap();
         particles_of(&mut world)
     }
@@ -252,7 +280,7 @@ mod tests {
             .zip(directions)
             .map(|(&(r, s), (x, y))| (r * x, r * y, s))
             .collect();
-        let mut world = world_with(RF, &placed);
+        let mut world = transitions_world(&placed);
         world.run_system_once(apply_transitions).unwrap();
         particles_of(&mut world)
     }
@@ -299,10 +327,8 @@ mod tests {
 
     #[test]
     fn changes_count_every_recolouring_and_nothing_else() {
-        let mut world = world_with(
-            RF,
-            &[(RF, 0.0, Green), (0.0, 2.0, Black), (-3.0, 0.0, Green)],
-        );
+        let mut world =
+            transitions_world(&[(RF, 0.0, Green), (0.0, 2.0, Black), (-3.0, 0.0, Green)]);
         world.run_system_once(apply_transitions).unwrap();
         let activity = *world.resource::<TickActivity>();
         assert_eq!(activity.changes, 1, "only the green disc on R_f changed");
@@ -318,16 +344,13 @@ mod tests {
 
     #[test]
     fn counts_states_and_pass_overs() {
-        let mut world = world_with(
-            RF,
-            &[
-                (RF + 2.0, 0.0, Green),
-                (0.0, RF + 2.0, Black),
-                (0.0, 0.0, Yellow),
-                (-RF, 0.0, Green),
-                (0.0, -RF - 2.0, Yellow),
-            ],
-        );
+        let mut world = transitions_world(&[
+            (RF + 2.0, 0.0, Green),
+            (0.0, RF + 2.0, Black),
+            (0.0, 0.0, Yellow),
+            (-RF, 0.0, Green),
+            (0.0, -RF - 2.0, Yellow),
+        ]);
         world.run_system_once(apply_transitions).unwrap();
         let activity = *world.resource::<TickActivity>();
         // yellow on the axis -> green, green on R_f -> black, the three outside -> red
@@ -349,7 +372,7 @@ mod tests {
             (-10.05, 0.0, Green),
             (0.0, -10.05, Green),
         ];
-        let mut world = sized_world_with([10.0, 9.0], &start, &[1, 0, 1, 0]);
+        let mut world = sized_transitions_world(&start, &[1, 0, 1, 0], [10.0, 9.0]);
         world.run_system_once(apply_transitions).unwrap();
         assert_eq!(particles_of(&mut world), vec![Black, Green, Red, Black]);
         // Yellow turns green five of its own diameters inside its band.
@@ -357,20 +380,18 @@ mod tests {
             (10.0 - 2.5 - EPS, 0.0, Yellow),
             (0.0, 9.0 - 5.0 + EPS, Yellow),
         ];
-        let mut world = sized_world_with([10.0, 9.0], &start, &[0, 1]);
+        let mut world = sized_transitions_world(&start, &[0, 1], [10.0, 9.0]);
         world.run_system_once(apply_transitions).unwrap();
         assert_eq!(particles_of(&mut world), vec![Green, Yellow]);
     }
 
     #[test]
     fn each_chunk_of_rows_reads_its_own_species() {
-        // More rows than one chunk. The world groups its rows by domain, so
-        // the columns are rewritten in row order afterwards (the transitions
-        // read no grid): rows 0..CHUNK_ROWS small (r 0.25), the rest large
-        // (r 0.5). The first row of the second chunk is a large disc at
-        // r = 89.8: black in the large band (around 90), green if it were read
-        // with the first chunk's species (small, band around 100).
-        use crate::model::species::SpeciesTable;
+        // More rows than one chunk, in the order given: rows 0..CHUNK_ROWS
+        // small (r 0.25), the rest large (r 0.5). The first row of the second
+        // chunk is a large disc at r = 89.8: black in the large band (around
+        // 90), green if it were read with the first chunk's species (small,
+        // band around 100).
         let count = CHUNK_ROWS + 101;
         let scene = crate::scene::parse_scene(
             &format!(
@@ -382,28 +403,22 @@ mod tests {
             "unit test",
         )
         .unwrap();
-        let mut positions: Vec<glam::DVec2> = (-60..=60)
-            .flat_map(|i| (-60..=60).map(move |j| glam::DVec2::new(i as f64, j as f64) * 1.2))
-            .filter(|p| p.length() < 70.0)
+        let mut discs: Vec<(f64, f64, ColourState)> = (-60..=60)
+            .flat_map(|i| (-60..=60).map(move |j| (i as f64 * 1.2, j as f64 * 1.2, Green)))
+            .filter(|&(x, y, _)| (x * x + y * y).sqrt() < 70.0)
             .take(count)
             .collect();
-        positions[CHUNK_ROWS] = glam::DVec2::new(89.8, 0.0);
+        discs[CHUNK_ROWS] = (89.8, 0.0, Green);
         let mut species = vec![0u8; CHUNK_ROWS];
         species.resize(count, 1);
-        let mut world = crate::sim::setup::build_world_with_species(
-            &scene,
-            &positions,
-            &vec![Green; count],
-            &species,
-            1,
-        )
-        .unwrap();
-        let mut rows = world.query::<(&mut Position, &mut Species)>();
-        for (k, (mut p, mut s)) in rows.iter_mut(&mut world).enumerate() {
-            (p.0, s.0) = (positions[k], species[k]);
-        }
-        world.resource_mut::<crate::model::resources::Clock>().tick = 1;
-        world.resource_mut::<SpeciesTable>().fixing_radius_um = vec![100.0, 90.0];
+        let mut world = BareWorld::of(scene)
+            .particles(&discs)
+            .species(&species)
+            .droplet()
+            .clock(1)
+            .species_table([100.0, 90.0])
+            .transition_records()
+            .build();
         world.run_system_once(apply_transitions).unwrap();
         let mut states = world.query::<&ColourState>();
         let after: Vec<ColourState> = states.iter(&world).copied().collect();

@@ -83,9 +83,30 @@ mod tests {
     use crate::model::resources::{NumericsCounters, TickActivity};
     use crate::systems::test_support::*;
 
+    /// What `attract_capillary` reads: `start`, the reach `reach_um`, `R_f`
+    /// = 10 um.
+    fn attracting(start: &[(f64, f64, ColourState)], reach_um: f64) -> World {
+        BareWorld::new()
+            .particles(start)
+            .with_resource(CapillaryReach { reach_um })
+            .move_context(10.0)
+            .build()
+    }
+
+    /// [`attracting`] of two species, particle `k` of `kinds[k]`, `R_f` =
+    /// 10 um for both.
+    fn sized_attracting(start: &[(f64, f64, ColourState)], kinds: &[u8], reach_um: f64) -> World {
+        BareWorld::sized()
+            .particles(start)
+            .species(kinds)
+            .with_resource(CapillaryReach { reach_um })
+            .move_context(10.0)
+            .species_table([10.0, 10.0])
+            .build()
+    }
+
     fn attract_once(start: &[(f64, f64, ColourState)], reach_um: f64) -> Vec<(DVec2, ColourState)> {
-        let mut world = world_with(10.0, start);
-        world.insert_resource(CapillaryReach { reach_um });
+        let mut world = attracting(start, reach_um);
         world.run_system_once(attract_capillary).unwrap();
         particles(&mut world)
     }
@@ -130,8 +151,7 @@ mod tests {
     #[test]
     fn jumps_are_counted_as_jumps_and_as_changes() {
         let start = [(0.0, 0.0, Black), (4.0, 0.0, Red), (-8.0, 8.0, Black)];
-        let mut world = world_with(10.0, &start);
-        world.insert_resource(CapillaryReach { reach_um: 7.0 });
+        let mut world = attracting(&start, 7.0);
         world.run_system_once(attract_capillary).unwrap();
         // Particle 0 jumps; particle 2 has nobody within reach.
         assert_eq!(world.resource::<NumericsCounters>().capillary_jumps, 1);
@@ -149,22 +169,20 @@ mod tests {
         // r_p = 0.35 um (a contact of 0.7 um, so 2.25 contacts = 1.575 um is
         // told apart from 2.25 + contact and 2.25 / contact): the black disc
         // at the origin jumps onto the red one at (2, 0), landing at (1.3, 0).
-        let scene = test_scene(4)
+        let scene = test_scene(1)
             .with(|s| s.particles.radius_um = 0.35)
             .unwrap();
         let discs = [
-            DVec2::ZERO,
-            DVec2::new(2.0, 0.0),
-            DVec2::new(1.3, 1.5),  // 1.5 um from the landing: cleared
-            DVec2::new(1.3, -2.0), // 2.0 um from it: kept
+            (0.0, 0.0, Black),
+            (2.0, 0.0, Red),
+            (1.3, 1.5, Green),  // 1.5 um from the landing: cleared
+            (1.3, -2.0, Green), // 2.0 um from it: kept
         ];
-        let states = [Black, Red, Green, Green];
-        let mut world = crate::sim::setup::build_world_with(&scene, &discs, &states, 1).unwrap();
-        one_domain(&mut world, 1);
-        world.resource_mut::<crate::model::resources::Clock>().tick = 1;
-        world
-            .resource_mut::<crate::model::resources::FixingRadius>()
-            .radius_um = 15.0;
+        let mut world = BareWorld::of(scene)
+            .particles(&discs)
+            .with_resource(CapillaryReach { reach_um: 7.0 })
+            .move_context(15.0)
+            .build();
         {
             let mut clearances = world.resource_mut::<crate::engine::clearance::Clearances>();
             let (_, certificates) = clearances.parts_mut();
@@ -208,8 +226,7 @@ mod tests {
         // At exactly the contact distance (and within its 1e-9 tolerance) the
         // pair already touches: no jump, no change counted.
         for gap in [1.0, 1.0 + 0.5e-9] {
-            let mut world = world_with(10.0, &[(0.0, 0.0, Black), (gap, 0.0, Red)]);
-            world.insert_resource(CapillaryReach { reach_um: 7.0 });
+            let mut world = attracting(&[(0.0, 0.0, Black), (gap, 0.0, Red)], 7.0);
             world.run_system_once(attract_capillary).unwrap();
             assert_eq!(particles(&mut world)[0].0, DVec2::ZERO, "gap {gap}");
             assert_eq!(world.resource::<NumericsCounters>().capillary_jumps, 0);
@@ -248,8 +265,7 @@ mod tests {
             (0.0, -6.0, Red),
             (3.0, -6.0, Black),
         ];
-        let mut world = sized_world_with([10.0, 10.0], &start, &[0, 1, 1, 1]);
-        world.insert_resource(CapillaryReach { reach_um: 5.0 });
+        let mut world = sized_attracting(&start, &[0, 1, 1, 1], 5.0);
         world.run_system_once(attract_capillary).unwrap();
         let after = particles(&mut world);
         assert!(
@@ -272,8 +288,7 @@ mod tests {
         // A small black disc 0.9 um from a large red one lands 0.15 um away,
         // well inside its own old disc: the scan of the landing skips it.
         let start = [(0.0, 0.0, Black), (0.9, 0.0, Red)];
-        let mut world = sized_world_with([10.0, 10.0], &start, &[0, 1]);
-        world.insert_resource(CapillaryReach { reach_um: 5.0 });
+        let mut world = sized_attracting(&start, &[0, 1], 5.0);
         world.run_system_once(attract_capillary).unwrap();
         let after = particles(&mut world);
         assert!(

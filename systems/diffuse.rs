@@ -92,13 +92,21 @@ mod tests {
 
     const STEP: f64 = 0.2;
 
+    /// What `diffuse` reads: `start`, steps of `STEP`, one random stream
+    /// seeded `seed`, `R_f` = 15 um.
+    fn diffusing(start: &[(f64, f64, ColourState)], seed: u64) -> BareWorld {
+        BareWorld::new()
+            .particles(start)
+            .with_resource(DiffusionStep { length_um: STEP })
+            .with_resource(DomainStreams::seeded(seed, 1))
+            .move_context(15.0)
+    }
+
     fn diffuse_once(
         particles_in: &[(f64, f64, ColourState)],
         seed: u64,
     ) -> Vec<(DVec2, ColourState)> {
-        let mut world = world_with(15.0, particles_in);
-        world.insert_resource(DiffusionStep { length_um: STEP });
-        world.insert_resource(DomainStreams::seeded(seed, 1));
+        let mut world = diffusing(particles_in, seed).build();
         world.run_system_once(diffuse).unwrap();
         particles(&mut world)
     }
@@ -196,18 +204,13 @@ mod tests {
         // Three free discs far apart: three moves. A green disc touching a red
         // one from the inside, stepping into it in some direction: one rejected
         // move that recolours it yellow, over enough seeds.
-        let mut world = world_with(
-            15.0,
-            &[(0.0, 0.0, Green), (5.0, 0.0, Yellow), (-5.0, 0.0, Green)],
-        );
-        world.insert_resource(DiffusionStep { length_um: STEP });
-        world.insert_resource(DomainStreams::seeded(2, 1));
+        let start = [(0.0, 0.0, Green), (5.0, 0.0, Yellow), (-5.0, 0.0, Green)];
+        let mut world = diffusing(&start, 2).build();
         world.run_system_once(diffuse).unwrap();
         assert_eq!(world.resource::<TickActivity>().changes, 3);
         for seed in 0..40 {
-            let mut world = world_with(15.0, &[(0.0, 0.0, Green), (1.0 + 1e-6, 0.0, Red)]);
-            world.insert_resource(DiffusionStep { length_um: STEP });
-            world.insert_resource(DomainStreams::seeded(seed, 1));
+            let start = [(0.0, 0.0, Green), (1.0 + 1e-6, 0.0, Red)];
+            let mut world = diffusing(&start, seed).build();
             world.run_system_once(diffuse).unwrap();
             let moved = particles(&mut world)[0].0 != DVec2::ZERO;
             // Moved: one change. Blocked by the red disc: recoloured, one change.
@@ -239,10 +242,15 @@ mod tests {
     fn each_species_steps_its_own_length() {
         use crate::model::species::SpeciesTable;
         let start = [(0.0, 0.0, Green), (5.0, 0.0, Green)];
-        let mut world = sized_world_with([15.0, 15.0], &start, &[0, 1]);
-        world.insert_resource(DiffusionStep { length_um: STEP });
+        let mut world = BareWorld::sized()
+            .particles(&start)
+            .species(&[0, 1])
+            .with_resource(DiffusionStep { length_um: STEP })
+            .with_resource(DomainStreams::seeded(3, 1))
+            .move_context(15.0)
+            .species_table([15.0, 15.0])
+            .build();
         world.resource_mut::<SpeciesTable>().diffusion_step_um = vec![0.2, 0.1];
-        world.insert_resource(DomainStreams::seeded(3, 1));
         world.run_system_once(diffuse).unwrap();
         let after = particles(&mut world);
         let moved = |k: usize| (after[k].0 - DVec2::new(start[k].0, start[k].1)).length();
@@ -254,7 +262,7 @@ mod tests {
     fn stokes_einstein_sets_the_species_steps() {
         // D = 0.2 um^2/s for the first species (r 0.25), so 0.1 for r 0.5:
         // steps sqrt(2 D dt) with dt = 1e-3 s.
-        let world = sized_world_with([15.0, 15.0], &[(0.0, 0.0, Green)], &[0]);
+        let world = BareWorld::sized().species_table([15.0, 15.0]).build();
         let table = world.resource::<crate::model::species::SpeciesTable>();
         let expected = [(2.0f64 * 0.2 * 1e-3).sqrt(), (2.0f64 * 0.1 * 1e-3).sqrt()];
         for (k, e) in expected.iter().enumerate() {

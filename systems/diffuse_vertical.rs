@@ -54,11 +54,24 @@ mod tests {
     use crate::model::components::ColourState::*;
     use crate::systems::test_support::*;
 
+    /// What `diffuse_vertical` reads: `start` at heights `heights_um`, at
+    /// tick 1, the test droplet's step, the vertical stream seeded 1.
+    fn vertical_walk(start: &[(f64, f64, ColourState)], heights_um: &[f64]) -> World {
+        BareWorld::vertical("()")
+            .particles(start)
+            .heights(heights_um)
+            .clock(1)
+            .droplet()
+            .diffusion_step()
+            .vertical_stream(1)
+            .build()
+    }
+
     #[test]
     fn free_particles_step_the_fixed_length_and_stay_in_the_film() {
         // The test droplet: R = 20 um, 30 degrees: h(0) = 5.24 um; r_p = 0.5.
         let start = [(0.0, 0.0, Green), (3.0, 0.0, Yellow), (-3.0, 0.0, Red)];
-        let mut world = vertical_world(&start, "()", &[2.0, 4.61, 0.5]);
+        let mut world = vertical_walk(&start, &[2.0, 4.61, 0.5]);
         let step = world.resource::<DiffusionStep>().length_um * std::f64::consts::FRAC_1_SQRT_2;
         for _ in 0..2000 {
             let before = heights(&mut world);
@@ -81,7 +94,7 @@ mod tests {
         let n = 400;
         let mut sum2 = 0.0;
         let runs = 200;
-        let mut world = vertical_world(&[(0.0, 0.0, Green)], "()", &[2.6]);
+        let mut world = vertical_walk(&[(0.0, 0.0, Green)], &[2.6]);
         let l = world.resource::<DiffusionStep>().length_um;
         for _ in 0..runs {
             set_heights(&mut world, &[2.6]);

@@ -64,12 +64,28 @@ mod tests {
             .collect()
     }
 
+    /// What `follow_free_surface` reads: `start` at heights `heights_um` in
+    /// the scene of the `vertical` section `section`, at tick `tick`.
+    fn surface_world(
+        start: &[(f64, f64, ColourState)],
+        section: &str,
+        heights_um: &[f64],
+        tick: u64,
+    ) -> World {
+        BareWorld::vertical(section)
+            .particles(start)
+            .heights(heights_um)
+            .clock(tick)
+            .droplet()
+            .vertical_flow()
+            .build()
+    }
+
     #[test]
     fn the_descending_surface_pushes_down_and_the_band_rests_on_the_substrate() {
         // At t = 0.5 s the film at the axis is half its initial 5.24 um.
         let start = [(0.0, 0.0, Green), (19.0, 0.0, Black)];
-        let mut world = vertical_world(&start, "()", &[4.5, 0.9]);
-        world.resource_mut::<Clock>().tick = 501;
+        let mut world = surface_world(&start, "()", &[4.5, 0.9], 501);
         world.run_system_once(follow_free_surface).unwrap();
         let z = heights(&mut world);
         let top = 30f64.to_radians() * 0.5 * 20.0 / 2.0 - RP;
@@ -81,7 +97,7 @@ mod tests {
     #[test]
     fn with_capture_the_surface_keeps_what_reaches_it() {
         let start = [(0.0, 0.0, Green), (5.0, 0.0, Green), (-5.0, 0.0, Red)];
-        let mut world = vertical_world(&start, "(surface_capture: true)", &[4.9, 2.0, 0.5]);
+        let mut world = surface_world(&start, "(surface_capture: true)", &[4.9, 2.0, 0.5], 1);
         world.run_system_once(follow_free_surface).unwrap();
         assert_eq!(captured(&mut world), [true, false, false]);
         // Held at the top as the film thins.

@@ -159,8 +159,9 @@ impl MoveContext<'_> {
 
 #[cfg(test)]
 pub(crate) mod test_support {
-    //! Tiny hand-built worlds for the systems' unit tests, built through
-    //! [`crate::sim::setup`] like every world.
+    //! Tiny hand-built worlds for the systems' unit tests: a [`BareWorld`]
+    //! holds only what a system reads, so that its test shows what it needs;
+    //! [`world_with`] is the whole world of a run (for the schedule).
 
     use bevy_ecs::prelude::*;
     use glam::DVec2;
@@ -179,8 +180,7 @@ pub(crate) mod test_support {
     pub const THETA0_DEG: f64 = 30.0;
 
     /// The test droplet: `R` = 20 um, 30 degrees, `t_max` = 1 s, `dt` = 1e-3 s,
-    /// `r_p` = 0.5 um, every effect on. Its worlds are made one domain
-    /// ([`one_domain`]), so the rows keep the order the particles are given in.
+    /// `r_p` = 0.5 um, every effect on: the values of every [`BareWorld`].
     pub fn test_scene(count: usize) -> ValidScene {
         let text = format!(
             "Scene(name: \"unit\", droplet: (contact_radius_um: {R}, contact_angle_deg: {THETA0_DEG}, drying_time_s: 1.0), \
@@ -191,41 +191,19 @@ pub(crate) mod test_support {
         parse_scene(&text, "unit test").unwrap()
     }
 
-    /// The test droplet with the given particles, at tick 1 (`t` = 0), and
+    /// The whole world a run of the test droplet builds (every resource of
+    /// every effect: what a schedule needs, where a system's test needs only
+    /// a [`BareWorld`]) with the given particles, at tick 1 (`t` = 0), and
     /// the fixing radius set by hand to `fixing_radius_um`.
     pub fn world_with(fixing_radius_um: f64, particles: &[(f64, f64, ColourState)]) -> World {
-        world_of_scene(&test_scene(particles.len()), fixing_radius_um, particles)
-    }
-
-    /// [`world_with`] for a run that writes a trajectory: the particles carry
-    /// capture ticks.
-    pub fn world_with_captures(
-        fixing_radius_um: f64,
-        particles: &[(f64, f64, ColourState)],
-    ) -> World {
-        let scene = test_scene(particles.len())
-            .with(|s| {
-                s.outputs.trajectory = Some(crate::scene::TrajectorySpec {
-                    every_ticks: 1,
-                    formats: vec![crate::scene::TrajectoryFormat::Xyz],
-                })
-            })
-            .unwrap();
-        world_of_scene(&scene, fixing_radius_um, particles)
-    }
-
-    fn world_of_scene(
-        scene: &ValidScene,
-        fixing_radius_um: f64,
-        particles: &[(f64, f64, ColourState)],
-    ) -> World {
         let positions: Vec<DVec2> = particles
             .iter()
             .map(|&(x, y, _)| DVec2::new(x, y))
             .collect();
         let states: Vec<ColourState> = particles.iter().map(|&(_, _, s)| s).collect();
+        let scene = test_scene(particles.len());
         let mut world =
-            build_world_with(scene, &positions, &states, 1).expect("test particles overlap");
+            build_world_with(&scene, &positions, &states, 1).expect("test particles overlap");
         one_domain(&mut world, 1);
         world.resource_mut::<Clock>().tick = 1;
         world.resource_mut::<FixingRadius>().radius_um = fixing_radius_um;
@@ -234,7 +212,7 @@ pub(crate) mod test_support {
 
     /// Makes `world` (built with `seed`) one domain, with its random stream
     /// and certificates: each system is then one pass over the rows in order.
-    pub fn one_domain(world: &mut World, seed: u64) {
+    fn one_domain(world: &mut World, seed: u64) {
         use crate::engine::{clearance::Clearances, domains::Domains, grid::CellGrid};
         let grid = *world.resource::<CellGrid>().geometry();
         let count = world.query::<&Position>().iter(world).count();
@@ -245,23 +223,6 @@ pub(crate) mod test_support {
         if world.contains_resource::<Clearances>() {
             world.insert_resource(Clearances::new(count, 1));
         }
-    }
-
-    /// The test droplet with a `vertical` section `vertical` (RON, e.g.
-    /// `"(marangoni_number: 3.0)"`), the given particles at the given
-    /// heights (um, by id), at tick 1, `R_f` = 18 um.
-    pub fn vertical_world(
-        particles: &[(f64, f64, ColourState)],
-        vertical: &str,
-        heights_um: &[f64],
-    ) -> World {
-        let vertical = Some(ron::from_str(vertical).expect("a vertical section"));
-        let scene = test_scene(particles.len())
-            .with(|s| s.vertical = vertical)
-            .unwrap();
-        let mut world = world_of_scene(&scene, 18.0, particles);
-        set_heights(&mut world, heights_um);
-        world
     }
 
     /// Sets the heights of the particles, by id, um.
@@ -299,40 +260,248 @@ pub(crate) mod test_support {
         parse_scene(&text, "unit test").unwrap()
     }
 
-    /// A sized test world: particle `k` of `particles` is of species
-    /// `species[k]` (0 small, 1 large); the species' fixing radii set by
-    /// hand to `fixing_radii_um`.
-    pub fn sized_world_with(
-        fixing_radii_um: [f64; 2],
-        particles: &[(f64, f64, ColourState)],
-        species: &[u8],
-    ) -> World {
-        use crate::model::species::SpeciesTable;
-        let positions: Vec<DVec2> = particles
-            .iter()
-            .map(|&(x, y, _)| DVec2::new(x, y))
-            .collect();
-        let states: Vec<ColourState> = particles.iter().map(|&(_, _, s)| s).collect();
-        let scene = sized_test_scene(particles.len());
-        let mut world =
-            crate::sim::setup::build_world_with_species(&scene, &positions, &states, species, 1)
-                .expect("test particles overlap");
-        one_domain(&mut world, 1);
-        world.resource_mut::<Clock>().tick = 1;
-        world.resource_mut::<FixingRadius>().radius_um = fixing_radii_um[0];
-        world.resource_mut::<SpeciesTable>().fixing_radius_um = fixing_radii_um.to_vec();
-        world
+    /// A world that holds only what a test puts in it, so that a system's
+    /// test names what the system reads: `BareWorld::new().particles(..)
+    /// .move_context(r_f).with_resource(..).build()`. A resource left out
+    /// makes `run_system_once` refuse the system (see the test
+    /// `a_bare_world_refuses_a_system_whose_resource_is_missing`). The values
+    /// are the test droplet's ([`test_scene`]), derived as every run derives
+    /// them; the particles are one table, rows in the order given, in one
+    /// domain.
+    pub struct BareWorld {
+        scene: ValidScene,
+        world: World,
+        discs: Option<Vec<(f64, f64, ColourState)>>,
+        species: Vec<u8>,
+        heights_um: Option<Vec<f64>>,
+        capture_ticks: bool,
+        clearances: bool,
+        activity: bool,
+    }
+
+    impl BareWorld {
+        /// An empty world of the test droplet (one species).
+        pub fn new() -> Self {
+            Self::of(test_scene(1))
+        }
+
+        /// An empty world of the sized test droplet ([`sized_test_scene`]).
+        pub fn sized() -> Self {
+            Self::of(sized_test_scene(1))
+        }
+
+        /// An empty world of the test droplet with the `vertical` section
+        /// `section` (RON, e.g. `"(marangoni_number: 3.0)"`).
+        pub fn vertical(section: &str) -> Self {
+            let vertical = Some(ron::from_str(section).expect("a vertical section"));
+            Self::of(test_scene(1).with(|s| s.vertical = vertical).unwrap())
+        }
+
+        /// An empty world whose values come from `scene`.
+        pub fn of(scene: ValidScene) -> Self {
+            Self {
+                scene,
+                world: World::new(),
+                discs: None,
+                species: vec![],
+                heights_um: None,
+                capture_ticks: false,
+                clearances: false,
+                activity: false,
+            }
+        }
+
+        /// The particle columns (id, position, state) of `discs`, particle
+        /// `k` with id `k`, the cell grid that holds them and one domain.
+        pub fn particles(mut self, discs: &[(f64, f64, ColourState)]) -> Self {
+            self.discs = Some(discs.to_vec());
+            self
+        }
+
+        /// A species column: particle `k` of species `kinds[k]`.
+        pub fn species(mut self, kinds: &[u8]) -> Self {
+            self.species = kinds.to_vec();
+            self
+        }
+
+        /// A height column, by id, um.
+        pub fn heights(mut self, heights_um: &[f64]) -> Self {
+            self.heights_um = Some(heights_um.to_vec());
+            self
+        }
+
+        /// A capture-tick column (a run writing a trajectory), all free.
+        pub fn capture_ticks(mut self) -> Self {
+            self.capture_ticks = true;
+            self
+        }
+
+        /// Any resource, as given.
+        pub fn with_resource<T: Resource>(mut self, resource: T) -> Self {
+            self.world.insert_resource(resource);
+            self
+        }
+
+        /// [`Droplet`]: `R`, `theta0`, `t_max`, `r_p`, `R_f(0)`.
+        pub fn droplet(self) -> Self {
+            let droplet = self.scene.derived().droplet;
+            self.with_resource(droplet)
+        }
+
+        /// [`Clock`] at tick `tick` (evaluated at `t = (tick - 1) dt`).
+        pub fn clock(self, tick: u64) -> Self {
+            let time_step_s = self.scene.time_step_s;
+            self.with_resource(Clock { time_step_s, tick })
+        }
+
+        /// [`FixingRadius`], `R_f` set by hand to `radius_um`, the angle
+        /// `theta0`.
+        pub fn fixing_radius(self, radius_um: f64) -> Self {
+            let d = self.scene.derived().droplet;
+            let rf0 = crate::model::physics::fixing_radius(
+                d.contact_radius_um,
+                d.particle_radius_um,
+                d.initial_contact_angle_rad,
+            );
+            self.with_resource(FixingRadius {
+                radius_um,
+                contact_angle_rad: d.initial_contact_angle_rad,
+                clamped: rf0.clamped,
+            })
+        }
+
+        /// [`NumericsCounters`] and [`TickActivity`] (the states counted):
+        /// the transitions' records.
+        pub fn transition_records(mut self) -> Self {
+            self.activity = true;
+            self.with_resource(NumericsCounters::default())
+        }
+
+        /// What a domain's task ([`with_task`]) works on besides the grid
+        /// and the domain that come with the particles: the certificates and
+        /// the counters.
+        pub fn domain_task(mut self) -> Self {
+            self.clearances = true;
+            self.transition_records()
+        }
+
+        /// What [`MoveContext`](super::MoveContext) reads: the droplet, `R_f`
+        /// = `fixing_radius_um`, the sub-step limit and a domain's task (the
+        /// species table is [`Self::species_table`]).
+        pub fn move_context(self, fixing_radius_um: f64) -> Self {
+            let max_substep_um =
+                self.scene.numerics.max_substep_rp * self.scene.particles.smallest_radius_um();
+            self.droplet()
+                .fixing_radius(fixing_radius_um)
+                .domain_task()
+                .with_resource(MoveLimits { max_substep_um })
+        }
+
+        /// The sized droplet's [`SpeciesTable`], the species' fixing radii
+        /// set by hand (and [`FixingRadius`] to the first's, as the scene's
+        /// `R_f` is).
+        pub fn species_table(self, fixing_radii_um: [f64; 2]) -> Self {
+            let mut table = self.scene.derived().species.clone().expect("a sized scene");
+            table.fixing_radius_um = fixing_radii_um.to_vec();
+            self.fixing_radius(fixing_radii_um[0]).with_resource(table)
+        }
+
+        /// The advection's [`Flow`] (the test droplet's Deegan flux).
+        pub fn flow(self) -> Self {
+            let theta0 = self.scene.droplet.contact_angle_deg.to_radians();
+            let flow = self.scene.droplet.evaporation.flow(theta0);
+            self.with_resource(flow)
+        }
+
+        /// [`DiffusionStep`], the test droplet's step length.
+        pub fn diffusion_step(self) -> Self {
+            let length_um = self.scene.derived().diffusion_step_um;
+            self.with_resource(DiffusionStep { length_um })
+        }
+
+        /// The vertical scene's [`Vertical`](crate::model::lubrication::Vertical).
+        pub fn vertical_flow(self) -> Self {
+            let vertical = self.scene.derived().vertical.expect("a vertical scene");
+            self.with_resource(vertical)
+        }
+
+        /// The vertical walk's random stream, seeded `seed`.
+        pub fn vertical_stream(self, seed: u64) -> Self {
+            self.with_resource(crate::model::lubrication::VerticalStream::seeded(seed))
+        }
+
+        /// The world, its particles spawned last (one table, as in a run).
+        pub fn build(mut self) -> World {
+            if let Some(discs) = self.discs.take() {
+                self.spawn(&discs);
+            }
+            if self.activity {
+                let mut counts = [0u64; 4];
+                crate::model::particle::read(&mut self.world, |p| {
+                    for s in p.states {
+                        counts[*s as usize] += 1;
+                    }
+                });
+                self.world
+                    .insert_resource(TickActivity { counts, changes: 0 });
+            }
+            if self.clearances {
+                let count = self.world.query::<&Position>().iter(&self.world).count();
+                let certificates = crate::engine::clearance::Clearances::new(count, 1);
+                self.world.insert_resource(certificates);
+            }
+            self.world
+        }
+
+        /// Spawns `discs` (with the optional columns asked for), and inserts
+        /// the grid holding them and one domain over it.
+        fn spawn(&mut self, discs: &[(f64, f64, ColourState)]) {
+            use crate::model::particle::{self, OptionalColumns};
+            let geometry = self.scene.derived().grid;
+            let mut grid = CellGrid::from_geometry(geometry);
+            let optional = OptionalColumns {
+                species: !self.species.is_empty(),
+                capture: self.capture_ticks,
+                vertical: self.heights_um.is_some(),
+            };
+            particle::spawn(&mut self.world, discs.len() as u32, optional);
+            let (kinds, heights) = (&self.species, &self.heights_um);
+            particle::write(&mut self.world, |columns| {
+                for (k, &(x, y, state)) in discs.iter().enumerate() {
+                    let p = DVec2::new(x, y);
+                    if let Some(&kind) = kinds.get(k) {
+                        columns.species[k] = Species(kind);
+                    }
+                    let kind = kinds.get(k).map_or(0, |&s| s as usize);
+                    let placed = (
+                        &columns.positions[..k],
+                        &columns.species[..k.min(kinds.len())],
+                    );
+                    assert!(
+                        !grid.overlaps_placed(placed, p, kind) && grid.insert(k as u32, p),
+                        "test particle {k} overlaps another or lies off the grid"
+                    );
+                    columns.positions[k] = Position(p);
+                    columns.states[k] = state;
+                    if let Some(z) = heights {
+                        columns.heights[k].z_um = z[k];
+                    }
+                }
+            });
+            let domains = crate::engine::domains::Domains::whole(&geometry, discs.len());
+            self.world.insert_resource(grid);
+            self.world.insert_resource(domains);
+        }
     }
 
     /// Positions and states of all particles, by particle id, after checking
-    /// that the grid agrees with the columns.
+    /// that the grid (in a world with one) agrees with the columns.
     pub fn particles(world: &mut World) -> Vec<(DVec2, ColourState)> {
         let positions: Vec<Position> =
             crate::model::particle::read(world, |p| p.positions.to_vec());
-        assert_eq!(
-            world.resource::<CellGrid>().consistency_error(&positions),
-            None
-        );
+        if let Some(grid) = world.get_resource::<CellGrid>() {
+            assert_eq!(grid.consistency_error(&positions), None);
+        }
         crate::model::particle::rows_by_id(world)
             .into_iter()
             .map(|r| (r.position.0, r.state))
@@ -390,5 +559,25 @@ pub(crate) mod test_support {
         out.into_inner()
             .unwrap()
             .expect("the test world has one domain")
+    }
+
+    #[test]
+    fn a_bare_world_holds_only_what_it_is_given_and_refuses_a_system_missing_one() {
+        use bevy_ecs::system::RunSystemOnce;
+        let resources = |world: &World| world.iter_resources().count();
+        assert_eq!(
+            resources(&BareWorld::new().build()),
+            resources(&World::new())
+        );
+        let discs = [(0.0, 0.0, ColourState::Green)];
+        let moving = || BareWorld::new().particles(&discs).move_context(15.0);
+        let mut world = moving().diffusion_step().build();
+        let refused = world.run_system_once(super::diffuse);
+        assert!(refused.is_err(), "diffuse ran without its random streams");
+        let mut world = moving()
+            .diffusion_step()
+            .with_resource(DomainStreams::seeded(1, 1))
+            .build();
+        world.run_system_once(super::diffuse).unwrap();
     }
 }

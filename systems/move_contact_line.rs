@@ -26,7 +26,6 @@ mod tests {
 
     #[test]
     fn the_line_is_set_at_the_tick_time() {
-        let mut world = world_with(18.0, &[]);
         let law = LineLaw::new(
             LineMode::ConstantAngle,
             2,
@@ -35,9 +34,11 @@ mod tests {
             RP,
         );
         let now = law.at(0.0);
-        world.insert_resource(ContactLine { law, now });
         // Tick 251 is evaluated at t = 0.25 s: a uniform CA drop has R = R0 (1 - t).
-        world.resource_mut::<Clock>().tick = 251;
+        let mut world = BareWorld::new()
+            .clock(251)
+            .with_resource(ContactLine { law, now })
+            .build();
         world.run_system_once(move_contact_line).unwrap();
         let line = world.resource::<ContactLine>().now;
         assert!((line.radius_um - 0.75 * R).abs() < 1e-12);

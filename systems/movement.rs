@@ -246,6 +246,11 @@ mod tests {
     use super::*;
     use crate::systems::test_support::*;
 
+    /// What `displace` works on: a domain's task over `discs`.
+    fn task_world(discs: &[(f64, f64, ColourState)]) -> bevy_ecs::world::World {
+        BareWorld::new().particles(discs).domain_task().build()
+    }
+
     /// Runs one `displace` of particle 0 in a world of the given discs (band
     /// around `fixing_um`, sub-steps of 0.25 um) and returns the result, the
     /// particle's position afterwards and the tally.
@@ -258,7 +263,7 @@ mod tests {
         Vec<(DVec2, ColourState)>,
         crate::engine::domains::DomainTally,
     ) {
-        let mut world = world_with(fixing_um, discs);
+        let mut world = task_world(discs);
         let band = FixingBand::new(fixing_um, RP);
         let from = DVec2::new(discs[0].0, discs[0].1);
         let (result, tally) = with_task(&mut world, |task| {
@@ -365,14 +370,11 @@ mod tests {
         // first move's scan certifies the margin of all but the partner; moves
         // of 0.01 um away from both then need no scan until it is spent, each
         // landing exactly where a scan would have let it.
-        let mut world = world_with(
-            15.0,
-            &[
-                (0.0, 0.0, ColourState::Green),
-                (1.1, 0.0, ColourState::Green),
-                (0.0, 1.3, ColourState::Green),
-            ],
-        );
+        let mut world = task_world(&[
+            (0.0, 0.0, ColourState::Green),
+            (1.1, 0.0, ColourState::Green),
+            (0.0, 1.3, ColourState::Green),
+        ]);
         let band = FixingBand::new(15.0, RP);
         with_task(&mut world, |task| {
             let first = task.rows().next().unwrap();
@@ -405,13 +407,10 @@ mod tests {
         // A green disc pressed against a red partner, a free margin elsewhere:
         // after one scan, a step into the partner is rejected as pinned without
         // a scan and a step away is accepted, as a scan would decide.
-        let mut world = world_with(
-            15.0,
-            &[
-                (0.0, 0.0, ColourState::Green),
-                (1.0 + 1e-7, 0.0, ColourState::Red),
-            ],
-        );
+        let mut world = task_world(&[
+            (0.0, 0.0, ColourState::Green),
+            (1.0 + 1e-7, 0.0, ColourState::Red),
+        ]);
         let band = FixingBand::new(15.0, RP);
         with_task(&mut world, |task| {
             let first = task.rows().next().unwrap();
@@ -440,14 +439,14 @@ mod tests {
         // A small green disc (0.25 um) 0.76 um from a large red one (0.5 um):
         // their contact is 0.75 um, so a step of 0.02 um towards it overlaps
         // (the small-small contact, 0.5 um, would not) and one away does not.
-        let mut world = sized_world_with(
-            [15.0, 15.0],
-            &[
+        let mut world = BareWorld::sized()
+            .particles(&[
                 (0.0, 0.0, ColourState::Green),
                 (0.76, 0.0, ColourState::Red),
-            ],
-            &[0, 1],
-        );
+            ])
+            .species(&[0, 1])
+            .domain_task()
+            .build();
         let band = FixingBand::new(15.0, SMALL);
         with_task(&mut world, |task| {
             let first = task.rows().next().unwrap();

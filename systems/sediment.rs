@@ -44,11 +44,23 @@ mod tests {
     use crate::model::components::ColourState::*;
     use crate::systems::test_support::*;
 
+    /// What `sediment` reads: `start` at heights `heights_um`, settling, at
+    /// tick 1.
+    fn settling_world(start: &[(f64, f64, ColourState)], heights_um: &[f64]) -> World {
+        BareWorld::vertical("(sedimentation: true)")
+            .particles(start)
+            .heights(heights_um)
+            .clock(1)
+            .droplet()
+            .vertical_flow()
+            .build()
+    }
+
     #[test]
     fn free_particles_sink_at_the_stokes_velocity_and_stop_on_the_substrate() {
         // Silica of 0.5 um in water: v_s = 0.655 um/s, 6.55e-4 um per tick.
         let start = [(0.0, 0.0, Green), (3.0, 0.0, Yellow), (-3.0, 0.0, Black)];
-        let mut world = vertical_world(&start, "(sedimentation: true)", &[3.0, 0.5002, 0.5]);
+        let mut world = settling_world(&start, &[3.0, 0.5002, 0.5]);
         let v = world.resource::<Vertical>().settling_um_per_s;
         assert!((v - 0.6548).abs() < 1e-3, "{v}");
         world.run_system_once(sediment).unwrap();
@@ -60,7 +72,7 @@ mod tests {
 
     #[test]
     fn a_huge_time_step_lands_on_the_substrate_not_below() {
-        let mut world = vertical_world(&[(0.0, 0.0, Green)], "(sedimentation: true)", &[4.0]);
+        let mut world = settling_world(&[(0.0, 0.0, Green)], &[4.0]);
         world.resource_mut::<Clock>().time_step_s = 1e6;
         world.run_system_once(sediment).unwrap();
         assert_eq!(heights(&mut world)[0], 0.5);

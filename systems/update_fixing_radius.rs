@@ -50,8 +50,11 @@ mod tests {
     use crate::systems::test_support::*;
 
     fn fixing_at_tick(tick: u64) -> (FixingRadius, f64) {
-        let mut world = world_with(18.0, &[]);
-        world.resource_mut::<Clock>().tick = tick;
+        let mut world = BareWorld::new()
+            .droplet()
+            .clock(tick)
+            .fixing_radius(18.0)
+            .build();
         world.run_system_once(update_fixing_radius).unwrap();
         let theta0 = world.resource::<Droplet>().initial_contact_angle_rad;
         (*world.resource::<FixingRadius>(), theta0)
@@ -90,12 +93,11 @@ mod tests {
     #[test]
     fn each_species_gets_the_fixing_radius_of_its_own_size() {
         use crate::model::species::SpeciesTable;
-        let mut world = sized_world_with(
-            [0.0, 0.0],
-            &[(0.0, 0.0, crate::model::components::ColourState::Green)],
-            &[0],
-        );
-        world.resource_mut::<Clock>().tick = 501;
+        let mut world = BareWorld::sized()
+            .droplet()
+            .clock(501)
+            .species_table([0.0, 0.0])
+            .build();
         world.run_system_once(update_fixing_radius).unwrap();
         let theta = world.resource::<Droplet>().initial_contact_angle_rad * 0.5;
         let table = world.resource::<SpeciesTable>().clone();
