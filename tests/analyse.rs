@@ -4,27 +4,13 @@
 
 mod common;
 
+use common::{deposit, scratch};
 use std::path::Path;
 use std::process::Command;
 
-fn deposit(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_deposit"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap()
-}
-
-fn scratch(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("deposit-analyse-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
 #[test]
 fn a_run_folder_is_analysed_exactly_as_the_run_did() {
-    let tmp = scratch("run");
+    let tmp = scratch("analyse-run");
     let scene = common::small_scene(15.0, 300, 0.5, 2e-4, "adc");
     let run = tmp.join("run");
     deposit::run::repeats::run_to_folder(&scene, 2, &run, false, &|_| {}).unwrap();
@@ -62,7 +48,7 @@ fn a_run_folder_is_analysed_exactly_as_the_run_did() {
 
 #[test]
 fn plain_csv_files_are_read_and_bad_ones_refused_by_line() {
-    let tmp = scratch("files");
+    let tmp = scratch("analyse-files");
     let write = |name: &str, text: &str| {
         let path = tmp.join(name);
         std::fs::write(&path, text).unwrap();
@@ -146,7 +132,7 @@ fn ring_csv(tmp: &Path) -> String {
 
 #[test]
 fn a_contact_radius_or_centre_that_would_lose_the_meaning_is_refused_by_name() {
-    let tmp = scratch("options");
+    let tmp = scratch("analyse-options");
     let ring = ring_csv(&tmp);
     let out = tmp.join("out").display().to_string();
     for (args, expect) in [
@@ -256,7 +242,7 @@ fn the_ring_count_is_said_to_depend_on_the_contact_factor_when_it_does() {
         "{text}"
     );
     // One closed ring of touching discs is one component at any factor.
-    let tmp = scratch("sensitive");
+    let tmp = scratch("analyse-sensitive");
     let ring = ring_csv(&tmp);
     let closed = deposit(&["analyse", &ring, "--radius-um", "0.24"]);
     let text = String::from_utf8_lossy(&closed.stdout);

@@ -1,17 +1,10 @@
 //! Command-line ergonomics: `--set` overrides validated like the file, and
 //! `deposit scenes` listing every scene.
 
-use std::process::Command;
+mod common;
 
+use common::{deposit, deposit_in};
 use deposit::scene::{apply_overrides, load_scene};
-
-fn deposit(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_deposit"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap()
-}
 
 #[test]
 fn set_overrides_fields_and_is_validated_like_the_file() {
@@ -126,8 +119,7 @@ fn check_accepts_set_and_scenes_lists_the_paper_scenes() {
 
 #[test]
 fn animate_writes_a_gif_with_the_requested_frames() {
-    let out = std::env::temp_dir().join(format!("deposit-animate-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&out);
+    let out = common::scratch_path("animate");
     deposit(&[
         "run",
         "--out",
@@ -156,22 +148,6 @@ fn animate_writes_a_gif_with_the_requested_frames() {
     std::fs::remove_dir_all(&out).unwrap();
 }
 
-/// A fresh empty folder under the system's temporary directory.
-fn sandbox(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("deposit-cli-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn deposit_in(dir: &std::path::Path, args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_deposit"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap()
-}
-
 #[test]
 fn no_arguments_runs_the_built_in_default_scene_exactly_as_run_does() {
     // The README's first command, `cargo run --release`, is the binary with
@@ -179,8 +155,8 @@ fn no_arguments_runs_the_built_in_default_scene_exactly_as_run_does() {
     // Regression: it built its options by `Default`, not by clap, so it
     // checkpointed on every tick and logged a progress line on every report
     // (about 300 lines and 1.3 GB of checkpoints for the default scene).
-    let bare_dir = sandbox("no-args");
-    let run_dir = sandbox("no-args-run");
+    let bare_dir = common::scratch("cli-no-args");
+    let run_dir = common::scratch("cli-no-args-run");
     let bare = deposit_in(&bare_dir, &[]);
     let run = deposit_in(&run_dir, &["run"]);
     for (what, out) in [("deposit", &bare), ("deposit run", &run)] {
@@ -232,7 +208,7 @@ fn force_never_replaces_what_is_not_an_earlier_run_folder() {
         "time_step_s=1e-3",
         "--force",
     ];
-    let dir = sandbox("force");
+    let dir = common::scratch("cli-force");
     let inner = dir.join("sandbox");
     std::fs::create_dir_all(&inner).unwrap();
     std::fs::write(inner.join("keep.txt"), "keep").unwrap();
@@ -286,9 +262,7 @@ fn force_never_replaces_what_is_not_an_earlier_run_folder() {
 
 #[test]
 fn collect_and_replot_refuse_what_is_not_theirs() {
-    let tmp = std::env::temp_dir().join(format!("deposit-cli-refuse-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&tmp);
-    std::fs::create_dir_all(&tmp).unwrap();
+    let tmp = common::scratch("cli-refuse");
     // Regression: `collect` took a summary.json of `[]` and wrote an empty table.
     let ws = tmp.join("ws");
     let out = deposit(&[
@@ -352,7 +326,7 @@ fn print_scene_loads_back_to_the_same_scene_and_observables_lists_every_key() {
         );
     }
     // Every number a run writes has its unit in summary.json.
-    let dir = sandbox("units");
+    let dir = common::scratch("cli-units");
     let run = deposit_in(&dir, &["run", "--set", "droplet.drying_time_s=0.05"]);
     assert!(run.status.success());
     let summary: serde_json::Value = serde_json::from_str(
@@ -380,7 +354,7 @@ fn force_replaces_only_folders_of_deposits_own_files_and_never_a_home_ancestor()
         "time_step_s=1e-3",
         "--force",
     ];
-    let dir = sandbox("force-own");
+    let dir = common::scratch("cli-force-own");
     // An earlier run folder with a user's file in it.
     let earlier = dir.join("earlier");
     let mut args = vec!["run", "--out", earlier.to_str().unwrap()];
@@ -413,8 +387,7 @@ fn force_replaces_only_folders_of_deposits_own_files_and_never_a_home_ancestor()
     std::fs::write(ancestor.join("summary.json"), "{}").unwrap();
     let mut args = vec!["run", "--out", ancestor.to_str().unwrap()];
     args.extend(quick);
-    let out = Command::new(env!("CARGO_BIN_EXE_deposit"))
-        .args(&args)
+    let out = common::deposit_command(&args)
         .current_dir(&dir)
         .env("HOME", &home)
         .output()
@@ -432,7 +405,7 @@ fn force_replaces_only_folders_of_deposits_own_files_and_never_a_home_ancestor()
 #[test]
 fn a_file_on_the_output_path_is_named() {
     // Regression: `--out existing_file/sub` said only "File exists".
-    let dir = sandbox("file-on-path");
+    let dir = common::scratch("cli-file-on-path");
     std::fs::write(dir.join("notes.txt"), "keep").unwrap();
     for out in ["notes.txt/sub", "notes.txt/a/b"] {
         let run = deposit_in(&dir, &["run", "--out", out, "--repeats", "1"]);
@@ -454,7 +427,7 @@ fn a_file_on_the_output_path_is_named() {
 fn resuming_a_finished_run_has_nothing_to_do_and_exits_0() {
     // Regression: `run --resume` on a finished target exited 1 ("already
     // holds files"), so a job script resubmitted after success failed.
-    let dir = sandbox("resume-finished");
+    let dir = common::scratch("cli-resume-finished");
     let quick = ["--repeats", "1", "--set", "droplet.drying_time_s=0.01"];
     let with = |extra: &[&str]| -> Vec<String> {
         let mut args: Vec<String> = extra.iter().map(|s| s.to_string()).collect();
@@ -562,8 +535,7 @@ fn without_an_effect_the_automatic_step_is_derived_again() {
     use clap::Parser;
     // `scenes/lab/water-1ul-30deg.ron`'s forms on a drop small enough to
     // load at once: advection sets its automatic step.
-    let tmp = std::env::temp_dir().join(format!("deposit-cli-auto-{}", std::process::id()));
-    std::fs::create_dir_all(&tmp).unwrap();
+    let tmp = common::scratch("cli-auto");
     let text = |advection: bool| {
         format!(
             "Scene(name: \"auto\", droplet: (contact_radius_um: 60.0, contact_angle_deg: 10.0, \

@@ -4,6 +4,7 @@
 
 mod common;
 
+use common::{deposit_command, scratch};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -11,13 +12,6 @@ use deposit::io::folder_lock::{Acquired, FolderLock, in_use};
 use deposit::run::control::{Interrupted, RunControl};
 use deposit::run::repeats::{run_to_folder, start_in_folder};
 use deposit::scene::ValidScene;
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("deposit-lock-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    std::fs::canonicalize(dir).unwrap()
-}
 
 /// An ADC drop with trajectories in both formats whose resumed part takes
 /// a second or two, so that two processes started together overlap.
@@ -50,12 +44,6 @@ fn stopped_run(scene: &ValidScene, target: &Path) -> PathBuf {
         .clone()
 }
 
-fn deposit(args: &[&str]) -> Command {
-    let mut command = Command::new(env!("CARGO_BIN_EXE_deposit"));
-    command.args(args).current_dir(env!("CARGO_MANIFEST_DIR"));
-    command
-}
-
 fn stderr(out: &Output) -> String {
     String::from_utf8_lossy(&out.stderr).into_owned()
 }
@@ -82,7 +70,7 @@ fn assert_same_outputs(a: &Path, b: &Path) {
 
 #[test]
 fn two_resumes_of_one_stopped_run_at_once_let_exactly_one_proceed() {
-    let tmp = scratch("two");
+    let tmp = scratch("lock-two");
     let scene = scene();
     let scene_file = tmp.join("scene.ron");
     std::fs::write(&scene_file, deposit::scene::to_ron(&scene)).unwrap();
@@ -127,7 +115,7 @@ fn two_resumes_of_one_stopped_run_at_once_let_exactly_one_proceed() {
 
 #[test]
 fn a_live_owner_is_named_waited_for_and_never_offered() {
-    let tmp = scratch("owner");
+    let tmp = scratch("lock-owner");
     let scene = scene();
     let scene_file = tmp.join("scene.ron");
     std::fs::write(&scene_file, deposit::scene::to_ron(&scene)).unwrap();
@@ -140,7 +128,7 @@ fn a_live_owner_is_named_waited_for_and_never_offered() {
     };
     assert!(in_use(&left));
     let me = format!("process {}", std::process::id());
-    let resume = deposit(&["resume", left.to_str().unwrap()])
+    let resume = deposit_command(&["resume", left.to_str().unwrap()])
         .output()
         .unwrap();
     assert!(!resume.status.success());
@@ -157,14 +145,14 @@ fn a_live_owner_is_named_waited_for_and_never_offered() {
         target.to_str().unwrap(),
         "--resume",
     ];
-    let run = deposit(&run_args).output().unwrap();
+    let run = deposit_command(&run_args).output().unwrap();
     assert!(!run.status.success(), "{}", stderr(&run));
     assert!(stderr(&run).contains(&me), "{}", stderr(&run));
     assert!(!target.exists(), "nothing was run into the target");
     // With --wait, the job-script form waits for the owner, then goes on.
     let mut wait_args = run_args.to_vec();
     wait_args.push("--wait");
-    let waiter = deposit(&wait_args)
+    let waiter = deposit_command(&wait_args)
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
@@ -179,7 +167,7 @@ fn a_live_owner_is_named_waited_for_and_never_offered() {
 
 #[test]
 fn a_stopped_run_beside_a_live_one_is_offered_and_the_live_one_is_not() {
-    let tmp = scratch("offer");
+    let tmp = scratch("lock-offer");
     let scene = scene();
     let target = tmp.join("cut");
     let free = stopped_run(&scene, &target);

@@ -3,7 +3,8 @@
 //! exact velocity, first order in `dt`; a pinned scene's schedule without the
 //! line's system; the line's scenes refused where they must be.
 
-use deposit::scene::{ValidScene, parse_scene};
+use common::SceneBuilder;
+use deposit::scene::{ContactLine, Evaporation, ValidScene, parse_scene};
 use deposit::sim::Simulation;
 use deposit::sim::setup::build_world_with;
 use deposit::systems::schedule::{build_schedule, system_names};
@@ -13,13 +14,16 @@ mod common;
 
 /// A drop of `R0` = 60 um, 10 degrees, `t_max` = 1 s, with one tracer and
 /// advection only, its line `line` and its flux `evaporation`.
-fn tracer_scene(line: &str, evaporation: &str, dt: f64) -> ValidScene {
-    let text = format!(
-        "Scene(name: \"tracer\", droplet: (contact_radius_um: 60.0, contact_angle_deg: 10.0, drying_time_s: 1.0, \
-         evaporation: {evaporation}, contact_line: {line}), particles: (count: 1, radius_um: 0.35), \
-         effects: (diffusion: false, advection: true, capillary_attraction: false), time_step_s: {dt}, seed: 1)"
-    );
-    parse_scene(&text, "tracer").unwrap()
+fn tracer_scene(line: ContactLine, evaporation: Evaporation, dt: f64) -> ValidScene {
+    SceneBuilder::new("tracer")
+        .contact_radius_um(60.0)
+        .evaporation(evaporation)
+        .contact_line(line)
+        .particles(1, 0.35)
+        .effects("a")
+        .time_step_s(dt)
+        .parse_as("tracer")
+        .unwrap()
 }
 
 /// The tracer's radius after stepping from `r0` to `t_end`.
@@ -60,27 +64,30 @@ fn a_tracer_in_a_constant_angle_drop_follows_the_exact_flow_to_first_order() {
     // Uniform flux: inward, r = r0 (1 - t/t_max)^(1/4). Deegan: outward, RK4.
     let (r0, t_end) = (20.0, 0.5);
     let cases = [
-        ("Uniform", r0 * (1.0f64 - t_end).powf(0.25)),
-        ("Deegan", deegan_reference(r0, t_end)),
+        (Evaporation::Uniform, r0 * (1.0f64 - t_end).powf(0.25)),
+        (Evaporation::Deegan, deegan_reference(r0, t_end)),
     ];
-    for (evaporation, exact) in cases {
+    for (evaporation, exact) in cases.clone() {
         let errors: Vec<f64> = [1e-3, 5e-4]
             .iter()
             .map(|&dt| {
-                let scene = tracer_scene("ConstantAngle", evaporation, dt);
+                let scene = tracer_scene(ContactLine::ConstantAngle, evaporation.clone(), dt);
                 (tracer_radius(&scene, r0, t_end) - exact).abs()
             })
             .collect();
         let moved = (exact - r0).abs();
-        assert!(moved > 1.0, "{evaporation}: the tracer moves ({moved} um)");
+        assert!(
+            moved > 1.0,
+            "{evaporation:?}: the tracer moves ({moved} um)"
+        );
         assert!(
             errors[0] < 1e-2 * moved,
-            "{evaporation}: error {errors:?} of {moved}"
+            "{evaporation:?}: error {errors:?} of {moved}"
         );
         let order = (errors[0] / errors[1]).log2();
         assert!(
             (0.8..1.2).contains(&order),
-            "{evaporation}: first order in dt, got {order:.2} ({errors:?})"
+            "{evaporation:?}: first order in dt, got {order:.2} ({errors:?})"
         );
     }
     // Inward under the uniform flux, outward under Deegan's.
@@ -90,11 +97,16 @@ fn a_tracer_in_a_constant_angle_drop_follows_the_exact_flow_to_first_order() {
 #[test]
 fn only_a_moving_line_has_the_line_system() {
     for (line, expected) in [
-        ("Pinned", false),
-        ("ConstantAngle", true),
-        ("StickJump(receding_angle_deg: 5.0)", true),
+        (ContactLine::Pinned, false),
+        (ContactLine::ConstantAngle, true),
+        (
+            ContactLine::StickJump {
+                receding_angle_deg: 5.0,
+            },
+            true,
+        ),
     ] {
-        let scene = tracer_scene(line, "Deegan", 1e-3);
+        let scene = tracer_scene(line, Evaporation::Deegan, 1e-3);
         let world =
             build_world_with(&scene, &[DVec2::new(5.0, 0.0)], &[Default::default()], 1).unwrap();
         let mut sim = Simulation::from_parts(world, build_schedule(&scene));
@@ -103,12 +115,12 @@ fn only_a_moving_line_has_the_line_system() {
         assert_eq!(
             names.iter().any(|n| n == "move_contact_line"),
             expected,
-            "{line}: {names:?}"
+            "{line:?}: {names:?}"
         );
         let has_resource = sim
             .world()
             .contains_resource::<deposit::model::contact_line::ContactLine>();
-        assert_eq!(has_resource, expected, "{line}");
+        assert_eq!(has_resource, expected, "{line:?}");
     }
 }
 

@@ -18,8 +18,7 @@ fn run(scene: &ValidScene, threads: usize, dir: &Path) -> BTreeMap<String, Vec<u
 
 #[test]
 fn same_seed_same_bytes_whatever_the_thread_count() {
-    let tmp = std::env::temp_dir().join(format!("deposit-determinism-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&tmp);
+    let tmp = common::scratch_path("determinism");
     let scene = common::small_scene(12.0, 150, 0.5, 2e-4, "adc")
         .with(|scene| {
             scene.repeats = 3;
@@ -52,8 +51,7 @@ fn one_repeat_over_many_domains_gives_the_same_bytes_on_one_and_two_threads() {
     // R = 120 um: many domains, so a single repeat sweeps them concurrently
     // on two threads; the capillary halo is beyond the domains' allowance, so
     // the capillary sweep runs over blocks of domains.
-    let tmp = std::env::temp_dir().join(format!("deposit-domains-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&tmp);
+    let tmp = common::scratch_path("domains");
     let scene = common::small_scene(120.0, 5000, 0.4, 2e-4, "adc")
         .with(|scene| {
             scene.repeats = 1;
@@ -74,8 +72,7 @@ fn one_repeat_over_many_domains_gives_the_same_bytes_on_one_and_two_threads() {
 fn a_bidisperse_repeat_gives_the_same_bytes_on_one_and_two_threads() {
     // Two species over 25 domains: the species column moves with the rows
     // and the wider scans stay within the domains' reach.
-    let tmp = std::env::temp_dir().join(format!("deposit-sizes-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&tmp);
+    let tmp = common::scratch_path("sizes");
     let scene = common::small_bidisperse_scene(120.0, 5000, 0.3, 2e-4, "adc")
         .with(|scene| {
             scene.repeats = 1;
@@ -95,8 +92,7 @@ fn a_bidisperse_repeat_gives_the_same_bytes_on_one_and_two_threads() {
 
 #[test]
 fn stopping_at_the_fixed_point_changes_no_output() {
-    let tmp = std::env::temp_dir().join(format!("deposit-frozen-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&tmp);
+    let tmp = common::scratch_path("frozen");
     for effects in ["a", "adc", "dc"] {
         let scene = common::small_scene(12.0, 150, 0.5, 2e-4, effects)
             .with(|scene| {

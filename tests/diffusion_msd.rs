@@ -4,20 +4,23 @@
 
 mod common;
 
-use deposit::scene::parse_scene;
+use common::SceneBuilder;
+use deposit::scene::StepConvention;
 use deposit::sim::Simulation;
 
 /// MSD after `ticks` steps and its standard error, for 3000 particles in a
 /// droplet so large (R = 300 um, area fraction 3e-3: a particle meets another about once per 100 um of path, against 0.4 um travelled) and slow (t_max = 1e5 s)
 /// that collisions and the fixing band play no part.
-fn msd(step: &str, ticks: u64) -> (f64, f64, f64) {
-    let text = format!(
-        "Scene(name: \"msd\", droplet: (contact_radius_um: 300.0, contact_angle_deg: 10.0, drying_time_s: 100000.0), \
-         particles: (count: 3000, radius_um: 0.35), \
-         effects: (diffusion: true, advection: false, capillary_attraction: false), \
-         diffusion: (diffusivity_um2_per_s: 0.2, step: {step}), time_step_s: 0.01, seed: 3)"
-    );
-    let scene = parse_scene(&text, "msd").unwrap();
+fn msd(step: StepConvention, ticks: u64) -> (f64, f64, f64) {
+    let scene = SceneBuilder::new("msd")
+        .contact_radius_um(300.0)
+        .drying_time_s(100000.0)
+        .particles(3000, 0.35)
+        .effects("d")
+        .diffusion(0.2, step)
+        .time_step_s(0.01)
+        .seed(3)
+        .load();
     let mut sim = Simulation::new(&scene, 99).unwrap();
     let (start, _) = common::snapshot(sim.world_mut());
     sim.step_to(ticks);
@@ -43,7 +46,7 @@ fn msd(step: &str, ticks: u64) -> (f64, f64, f64) {
 
 #[test]
 fn paper_step_gives_msd_2_d_t() {
-    let (mean, se, t) = msd("Paper", 400);
+    let (mean, se, t) = msd(StepConvention::Paper, 400);
     let expected = 2.0 * 0.2 * t;
     assert!(
         (mean - expected).abs() < 4.0 * se,
@@ -55,7 +58,7 @@ fn paper_step_gives_msd_2_d_t() {
 
 #[test]
 fn planar_step_gives_msd_4_d_t() {
-    let (mean, se, t) = msd("Planar", 400);
+    let (mean, se, t) = msd(StepConvention::Planar, 400);
     let expected = 4.0 * 0.2 * t;
     assert!(
         (mean - expected).abs() < 4.0 * se,

@@ -5,10 +5,12 @@ mod common;
 
 use common::*;
 use deposit::model::components::ColourState;
-use deposit::scene::parse_scene;
+use deposit::scene::StepConvention;
 use proptest::prelude::*;
 
-fn scene_text(
+/// A drop of the given size, particles and clock, the named effects on
+/// (`d`, `a`, `c`), the capillary reach the paper's 20 `r_p`.
+fn scene(
     radius_um: f64,
     angle_deg: f64,
     count: u32,
@@ -16,18 +18,18 @@ fn scene_text(
     t_max: f64,
     dt: f64,
     effects: &str,
-) -> String {
-    let d = effects.contains('d');
-    let a = effects.contains('a');
-    let c = effects.contains('c');
-    format!(
-        "Scene(name: \"x\", droplet: (contact_radius_um: {radius_um}, contact_angle_deg: {angle_deg}, drying_time_s: {t_max}), \
-         particles: (count: {count}, radius_um: {particle_radius_um}), \
-         effects: (diffusion: {d}, advection: {a}, capillary_attraction: {c}), \
-         diffusion: (diffusivity_um2_per_s: 0.2), capillary: (reach_um: {}), \
-         time_step_s: {dt}, seed: 4, outputs: (front_samples: 100))",
-        20.0 * particle_radius_um
-    )
+) -> SceneBuilder {
+    SceneBuilder::new("x")
+        .contact_radius_um(radius_um)
+        .contact_angle_deg(angle_deg)
+        .drying_time_s(t_max)
+        .particles(count, particle_radius_um)
+        .effects(effects)
+        .diffusion(0.2, StepConvention::Paper)
+        .capillary_reach_um(20.0 * particle_radius_um)
+        .time_step_s(dt)
+        .seed(4)
+        .with(|s| s.outputs.front_samples = 100)
 }
 
 fn pinned_at_end(states: &[ColourState]) -> bool {
@@ -39,11 +41,9 @@ fn pinned_at_end(states: &[ColourState]) -> bool {
 #[test]
 fn stiff_scene_steps_longer_than_a_particle_stay_correct() {
     // t_max = 0.05 s with dt = 1e-3 s: advection steps of several r_p near the edge.
-    let loaded = parse_scene(
-        &scene_text(30.0, 10.0, 1500, 0.35, 0.05, 1e-3, "adc"),
-        "stiff",
-    )
-    .unwrap();
+    let loaded = scene(30.0, 10.0, 1500, 0.35, 0.05, 1e-3, "adc")
+        .parse_as("stiff")
+        .unwrap();
     let states = run_checked(&loaded, 1);
     assert!(pinned_at_end(&states));
     let (repeats, _) = deposit::run::repeats::repeats_in_memory(&loaded, 1, &|_| {}).unwrap();
@@ -61,8 +61,9 @@ fn stiff_scene_steps_longer_than_a_particle_stay_correct() {
 #[test]
 fn a_single_particle_runs() {
     for effects in ["adc", "a", "d"] {
-        let loaded =
-            parse_scene(&scene_text(20.0, 10.0, 1, 0.35, 0.2, 1e-4, effects), "one").unwrap();
+        let loaded = scene(20.0, 10.0, 1, 0.35, 0.2, 1e-4, effects)
+            .parse_as("one")
+            .unwrap();
         let states = run_checked(&loaded, 1);
         assert_eq!(states.len(), 1);
         assert!(pinned_at_end(&states));
@@ -81,11 +82,9 @@ fn a_single_particle_runs() {
 
 #[test]
 fn an_empty_droplet_is_refused() {
-    let e = parse_scene(
-        &scene_text(20.0, 10.0, 0, 0.35, 1.0, 1e-4, "adc"),
-        "empty.ron",
-    )
-    .unwrap_err();
+    let e = scene(20.0, 10.0, 0, 0.35, 1.0, 1e-4, "adc")
+        .parse_as("empty.ron")
+        .unwrap_err();
     assert!(
         e.to_string().contains("particles.count") && e.to_string().contains("at least 1"),
         "{e}"
@@ -96,16 +95,15 @@ fn an_empty_droplet_is_refused() {
 fn near_close_packed_start_runs_and_beyond_is_refused_with_how_many_fit() {
     // R = 20 um: R_f(0) = 15.48 um; 950 discs is an area fraction of 0.51 of the
     // centres' disc, close to random sequential addition's jamming limit 0.547.
-    let text = scene_text(20.0, 10.0, 950, 0.35, 0.3, 2e-4, "adc");
-    let loaded = parse_scene(&text, "dense").unwrap();
+    let loaded = scene(20.0, 10.0, 950, 0.35, 0.3, 2e-4, "adc")
+        .parse_as("dense")
+        .unwrap();
     let states = run_checked(&loaded, 50);
     assert!(pinned_at_end(&states));
-    let crowded = parse_scene(
-        &scene_text(20.0, 10.0, 1200, 0.35, 0.3, 2e-4, "adc"),
-        "crowded.ron",
-    )
-    .unwrap_err()
-    .to_string();
+    let crowded = scene(20.0, 10.0, 1200, 0.35, 0.3, 2e-4, "adc")
+        .parse_as("crowded.ron")
+        .unwrap_err()
+        .to_string();
     let fit = loaded.derived().rsa_capacity;
     assert!(
         crowded.contains("crowded.ron")
@@ -119,7 +117,9 @@ fn near_close_packed_start_runs_and_beyond_is_refused_with_how_many_fit() {
 fn contact_angles_near_the_limits() {
     // 1 degree: R_f(0) exists only for R > 4 r_p / theta0 = 80.2 um; at R = 85 um it is
     // sqrt(R^2 - 4 r_p R / theta0) = 20.169 um, the film there as thick as a particle.
-    let thin = parse_scene(&scene_text(85.0, 1.0, 400, 0.35, 0.2, 2e-4, "adc"), "thin").unwrap();
+    let thin = scene(85.0, 1.0, 400, 0.35, 0.2, 2e-4, "adc")
+        .parse_as("thin")
+        .unwrap();
     let exact = (85.0_f64 * 85.0 - 4.0 * 0.35 * 85.0 / 1.0_f64.to_radians()).sqrt();
     assert!((exact - 20.169).abs() < 5e-4, "{exact}");
     let rf0 = thin.derived().droplet.initial_fixing_radius_um;
@@ -128,33 +128,29 @@ fn contact_angles_near_the_limits() {
         "{rf0} against {exact}"
     );
     assert!(pinned_at_end(&run_checked(&thin, 100)));
-    let steep = parse_scene(
-        &scene_text(15.0, 80.0, 400, 0.35, 0.2, 2e-4, "adc"),
-        "steep",
-    )
-    .unwrap();
+    let steep = scene(15.0, 80.0, 400, 0.35, 0.2, 2e-4, "adc")
+        .parse_as("steep")
+        .unwrap();
     assert!(pinned_at_end(&run_checked(&steep, 100)));
     // 1 degree at R = 60 um: too thin for the particles.
-    let e = parse_scene(
-        &scene_text(60.0, 1.0, 400, 0.35, 0.2, 2e-4, "adc"),
-        "too-thin.ron",
-    )
-    .unwrap_err();
+    let e = scene(60.0, 1.0, 400, 0.35, 0.2, 2e-4, "adc")
+        .parse_as("too-thin.ron")
+        .unwrap_err();
     assert!(e.to_string().contains("too thin"), "{e}");
     for angle in [90.0, 0.0, -5.0] {
         assert!(
-            parse_scene(
-                &scene_text(15.0, angle, 10, 0.35, 0.2, 2e-4, "adc"),
-                "angle"
-            )
-            .is_err()
+            scene(15.0, angle, 10, 0.35, 0.2, 2e-4, "adc")
+                .parse_as("angle")
+                .is_err()
         );
     }
 }
 
 #[test]
 fn a_particle_too_large_for_the_film_is_refused() {
-    let e = parse_scene(&scene_text(20.0, 10.0, 5, 2.0, 1.0, 1e-4, "adc"), "big.ron").unwrap_err();
+    let e = scene(20.0, 10.0, 5, 2.0, 1.0, 1e-4, "adc")
+        .parse_as("big.ron")
+        .unwrap_err();
     let text = e.to_string();
     assert!(
         text.contains("particles.radius_um") && text.contains("R_f(0)"),
@@ -165,29 +161,23 @@ fn a_particle_too_large_for_the_film_is_refused() {
 #[test]
 fn dt_must_divide_t_max_into_whole_ticks() {
     // 0.1 / 3e-4 = 333.33 ticks: the last tick would not end at t_max.
-    let e = parse_scene(
-        &scene_text(12.0, 10.0, 100, 0.35, 0.1, 3e-4, "adc"),
-        "round.ron",
-    )
-    .unwrap_err()
-    .to_string();
+    let e = scene(12.0, 10.0, 100, 0.35, 0.1, 3e-4, "adc")
+        .parse_as("round.ron")
+        .unwrap_err()
+        .to_string();
     assert!(
         e.contains("round.ron") && e.contains("time_step_s") && e.contains("333 ticks"),
         "{e}"
     );
     // Within 1% of a whole tick count is accepted and rounded.
-    let near = parse_scene(
-        &scene_text(12.0, 10.0, 100, 0.35, 0.1, 1.0001e-3, "adc"),
-        "near",
-    )
-    .unwrap();
+    let near = scene(12.0, 10.0, 100, 0.35, 0.1, 1.0001e-3, "adc")
+        .parse_as("near")
+        .unwrap();
     assert_eq!(near.derived().total_ticks, 100);
     assert!(pinned_at_end(&run_checked(&near, 10)));
-    let e = parse_scene(
-        &scene_text(12.0, 10.0, 100, 0.35, 0.1, 0.1, "adc"),
-        "long-dt.ron",
-    )
-    .unwrap_err();
+    let e = scene(12.0, 10.0, 100, 0.35, 0.1, 0.1, "adc")
+        .parse_as("long-dt.ron")
+        .unwrap_err();
     assert!(e.to_string().contains("time_step_s"), "{e}");
 }
 
@@ -209,7 +199,7 @@ proptest! {
         let placement = radicand.sqrt() - particle_radius_um;
         let count = ((fill * placement * placement / (particle_radius_um * particle_radius_um)) as u32).max(1);
         let dt = t_max / ticks as f64;
-        let loaded = parse_scene(&scene_text(radius_um, angle_deg, count, particle_radius_um, t_max, dt, effects), "prop").unwrap();
+        let loaded = scene(radius_um, angle_deg, count, particle_radius_um, t_max, dt, effects).parse_as("prop").unwrap();
         let states = run_checked(&loaded, 1);
         prop_assert!(pinned_at_end(&states));
     }

@@ -4,15 +4,11 @@
 //! EBUSY, and a full disk. Elsewhere each test says it is skipped; the
 //! same failures are also made by hand in `src/io/run_folder.rs`'s unit tests.
 
+mod common;
+
+use common::{deposit, scratch};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("deposit-faults-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    std::fs::canonicalize(dir).unwrap()
-}
 
 /// A tmpfs mounted on a folder for the life of the value.
 struct Mount(PathBuf);
@@ -40,14 +36,6 @@ impl Drop for Mount {
     }
 }
 
-fn deposit(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_deposit"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap()
-}
-
 const QUICK: [&str; 4] = ["--set", "droplet.drying_time_s=0.05", "--repeats", "1"];
 
 /// The `.<name>.partial-<pid>` folder in `dir`.
@@ -66,7 +54,7 @@ fn partial_in(dir: &Path, name: &str) -> PathBuf {
 
 #[test]
 fn a_mount_point_as_out_keeps_the_outputs_and_resume_moves_them_later() {
-    let tmp = scratch("mount");
+    let tmp = scratch("faults-mount");
     let out = tmp.join("out");
     let Some(mount) = Mount::tmpfs(&out, "16m") else {
         return;
@@ -99,7 +87,7 @@ fn a_mount_point_as_out_keeps_the_outputs_and_resume_moves_them_later() {
 
 #[test]
 fn force_onto_a_mount_point_keeps_both_the_earlier_and_the_new_outputs() {
-    let tmp = scratch("force-mount");
+    let tmp = scratch("faults-force-mount");
     let out = tmp.join("out");
     let Some(mount) = Mount::tmpfs(&out, "16m") else {
         return;
@@ -127,7 +115,7 @@ fn force_onto_a_mount_point_keeps_both_the_earlier_and_the_new_outputs() {
 
 #[test]
 fn a_full_disk_is_a_clear_error_naming_the_file() {
-    let tmp = scratch("full");
+    let tmp = scratch("faults-full");
     let disk = tmp.join("disk");
     let Some(mount) = Mount::tmpfs(&disk, "256k") else {
         return;
@@ -166,7 +154,7 @@ fn a_nearly_full_disk_is_named_at_every_level_never_a_sigbus() {
     // it through a memory map, and on a full tmpfs the page that read needs
     // cannot be had. Every level of free space from 4 to 60 kB must now give
     // either a finished run or exit 1 naming ENOSPC and the path.
-    let tmp = scratch("nearly-full");
+    let tmp = scratch("faults-nearly-full");
     let disk = tmp.join("disk");
     let Some(mount) = Mount::tmpfs(&disk, "64k") else {
         return;
@@ -216,7 +204,7 @@ fn a_nearly_full_disk_is_named_at_every_level_never_a_sigbus() {
 fn an_address_space_limit_is_honoured_before_anything_is_allocated() {
     // Regression: only MemAvailable was read, so `ulimit -v` (or a batch
     // node's cgroup) let a 6.5 GB allocation abort the process.
-    let tmp = scratch("rlimit");
+    let tmp = scratch("faults-rlimit");
     let out = tmp.join("run");
     let script = format!(
         "ulimit -v 600000; exec {} run --out {} --repeats 1 --set droplet.contact_radius_um=3000 --set particles.count=10 --set droplet.drying_time_s=0.01",
@@ -238,7 +226,7 @@ fn an_address_space_limit_is_honoured_before_anything_is_allocated() {
 fn a_thousand_profile_times_draw_a_bounded_evolution_picture() {
     // Regression: 1000 profile times made a 134 MB evolution.png and took
     // 2.47 GB; it now draws at most 12 panels (4 rows of 3).
-    let tmp = scratch("panels");
+    let tmp = scratch("faults-panels");
     let out = tmp.join("run");
     let times: Vec<String> = (0..1000).map(|k| format!("{}", k as f64 / 999.0)).collect();
     let set = format!("outputs.profile_times=[{}]", times.join(", "));

@@ -38,13 +38,14 @@ fn every_effect_combination_keeps_every_invariant() {
 fn a_bidisperse_drop_keeps_every_invariant_at_its_own_radii() {
     // Small and large discs (ratio 2) at a dense area fraction, every effect:
     // no overlap at r_i + r_j, nobody beyond the largest R_f,i(0) + r_i.
-    let text = "Scene(name: \"bidisperse\", \
-         droplet: (contact_radius_um: 20.0, contact_angle_deg: 10.0, drying_time_s: 1.0), \
-         particles: (species: [(name: \"small\", count: 300, radius_um: 0.25), (name: \"large\", count: 120, radius_um: 0.5)]), \
-         effects: (diffusion: true, advection: true, capillary_attraction: true), \
-         diffusion: (diffusivity_um2_per_s: 0.3), capillary: (reach_um: 7.0), \
-         time_step_s: 1e-4, seed: 3)";
-    let scene = deposit::scene::parse_scene(text, "bidisperse test").unwrap();
+    let scene = common::SceneBuilder::new("bidisperse")
+        .species(&[("small", 300, 0.25), ("large", 120, 0.5)])
+        .effects("adc")
+        .diffusion(0.3, deposit::scene::StepConvention::Paper)
+        .capillary_reach_um(7.0)
+        .seed(3)
+        .parse_as("bidisperse test")
+        .unwrap();
     let states = run_checked(&scene, 250);
     assert!(
         states

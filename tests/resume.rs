@@ -4,6 +4,7 @@
 
 mod common;
 
+use common::scratch;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -11,13 +12,6 @@ use common::outputs;
 use deposit::run::control::{EXIT_INTERRUPTED, Interrupted, RunControl};
 use deposit::run::repeats::{resume_folder, run_to_folder, start_in_folder};
 use deposit::scene::ValidScene;
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("deposit-resume-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 /// A small ADC scene with three repeats and both trajectory formats.
 fn scene() -> ValidScene {
@@ -59,7 +53,7 @@ fn run_until_stopped(scene: &ValidScene, target: &Path, control: &RunControl) ->
 
 #[test]
 fn a_run_stopped_twice_and_resumed_gives_the_same_bytes() {
-    let tmp = scratch("twice");
+    let tmp = scratch("resume-twice");
     let scene = scene();
     run_to_folder(&scene, 2, &tmp.join("whole"), false, &|_| {}).unwrap();
     let target = tmp.join("cut");
@@ -116,7 +110,7 @@ fn a_run_stopped_twice_and_resumed_gives_the_same_bytes() {
 fn a_bidisperse_run_stopped_and_resumed_gives_the_same_bytes() {
     // The species are not saved: they follow the ids from the placement the
     // resumed world repeats.
-    let tmp = scratch("sizes");
+    let tmp = scratch("resume-sizes");
     let scene = common::small_bidisperse_scene(20.0, 300, 0.5, 2e-4, "adc")
         .with(|scene| {
             scene.repeats = 3;
@@ -137,7 +131,7 @@ fn a_bidisperse_run_stopped_and_resumed_gives_the_same_bytes() {
 
 #[test]
 fn damaged_or_foreign_checkpoints_are_refused_by_name() {
-    let tmp = scratch("damaged");
+    let tmp = scratch("resume-damaged");
     let scene = scene();
     let left = run_until_stopped(&scene, &tmp.join("cut"), &stop_after(300));
     let state = left.join("checkpoint/repeat-0.state");
@@ -171,7 +165,7 @@ fn damaged_or_foreign_checkpoints_are_refused_by_name() {
 
 #[test]
 fn sigint_stops_with_exit_code_75_and_run_resume_finishes_the_same_run() {
-    let tmp = scratch("sigint");
+    let tmp = scratch("resume-sigint");
     let deposit = env!("CARGO_BIN_EXE_deposit");
     // About ten seconds of work on two threads: long enough to be
     // interrupted, and the outputs compared below do not depend on when.
@@ -251,7 +245,7 @@ fn sigint_stops_with_exit_code_75_and_run_resume_finishes_the_same_run() {
 
 #[test]
 fn a_wall_time_limit_stops_with_exit_code_75_and_the_same_command_finishes() {
-    let tmp = scratch("walltime");
+    let tmp = scratch("resume-walltime");
     let deposit = env!("CARGO_BIN_EXE_deposit");
     let out = tmp.join("run");
     let run = |extra: &[&str]| {
@@ -305,7 +299,7 @@ fn a_wall_time_limit_stops_with_exit_code_75_and_the_same_command_finishes() {
 
 #[test]
 fn inconsistent_folders_are_refused_by_name() {
-    let tmp = scratch("consistent");
+    let tmp = scratch("resume-consistent");
     let scene = scene();
     let left = run_until_stopped(&scene, &tmp.join("cut"), &stop_after(300));
     let state = left.join("checkpoint/repeat-0.state");
@@ -357,7 +351,7 @@ fn inconsistent_folders_are_refused_by_name() {
 
 #[test]
 fn finished_repeats_are_bound_to_their_repeat_and_trajectories() {
-    let tmp = scratch("done");
+    let tmp = scratch("resume-done");
     let scene = scene();
     let left = run_until_stopped(&scene, &tmp.join("cut"), &stop_after(300));
     // Repeat 0 taken to its end in the folder: its record is saved there.
@@ -403,7 +397,7 @@ fn a_flipped_bit_in_a_marked_gsd_frame_is_refused_by_name() {
     // Regression: only the first frame's positions were checked, so a bit
     // flipped in a later frame of a stopped run's GSD file was resumed and
     // published.
-    let tmp = scratch("gsd-flip");
+    let tmp = scratch("resume-gsd-flip");
     let scene = scene();
     let left = run_until_stopped(&scene, &tmp.join("cut"), &stop_after(300));
     let gsd = left.join("trajectory-1.gsd");

@@ -5,6 +5,9 @@
 //! would write them today; the version, license and citation files agree.
 //! (The cheap results are regenerated and compared by `.ci/regenerate-results`.)
 
+mod common;
+
+use common::{deposit, scratch};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -12,21 +15,6 @@ use deposit::io::provenance::{COMMIT_LABEL, PARTS_FILE, VERSION, png_text_entrie
 
 fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn deposit(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_deposit"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .unwrap()
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("deposit-stale-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
 }
 
 /// `deposit check FILE --print-scene` with `sets`: the scene as the program
@@ -204,7 +192,7 @@ fn short_run(out: &Path, extra: &[&str]) -> std::process::Output {
 
 #[test]
 fn every_output_names_its_program() {
-    let dir = scratch("outputs");
+    let dir = scratch("stale-outputs");
     let run = dir.join("run");
     let out = short_run(
         &run,
@@ -265,7 +253,7 @@ fn every_output_names_its_program() {
 /// resuming process warns, and summary.json lists both parts.
 #[test]
 fn a_resume_after_a_rebuild_works_and_says_the_code_changed() {
-    let dir = scratch("resume");
+    let dir = scratch("stale-resume");
     let target = dir.join("run");
     // Five seconds of drying take several seconds of wall time (0.5 s took
     // 0.8 s on an idle machine, so a one-second limit raced the run's end).

@@ -2,15 +2,13 @@
 //! row project has one workspace directory per point and collects like a local
 //! sweep.
 
+mod common;
+
 use std::path::Path;
 use std::process::Command;
 
 fn deposit(args: &[&str]) -> std::process::Output {
-    let out = Command::new(env!("CARGO_BIN_EXE_deposit"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap();
+    let out = common::deposit(args);
     assert!(
         out.status.success(),
         "deposit {args:?}: {}",
@@ -203,14 +201,6 @@ fn rows_without_wall_time(path: &Path) -> Vec<Vec<String>> {
         .collect()
 }
 
-fn deposit_raw(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_deposit"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap()
-}
-
 #[test]
 fn a_sweep_stopped_twice_and_resumed_gives_the_uninterrupted_table() {
     let tmp = std::env::temp_dir().join(format!("deposit-sweep-stop-{}", std::process::id()));
@@ -236,7 +226,7 @@ fn a_sweep_stopped_twice_and_resumed_gives_the_uninterrupted_table() {
         &["--walltime", "0.7"][..],
         &["--resume", "--walltime", "0.7"],
     ] {
-        let out = deposit_raw(&[&base[..], extra].concat());
+        let out = common::deposit(&[&base[..], extra].concat());
         let stderr = String::from_utf8_lossy(&out.stderr);
         match out.status.code() {
             Some(75) => {
@@ -248,7 +238,7 @@ fn a_sweep_stopped_twice_and_resumed_gives_the_uninterrupted_table() {
         }
     }
     assert!(stops >= 1, "the sweep was never stopped: make it longer");
-    let out = deposit_raw(&[&base[..], &["--resume"]].concat());
+    let out = common::deposit(&[&base[..], &["--resume"]].concat());
     assert!(
         out.status.success(),
         "{}",

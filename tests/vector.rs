@@ -2,27 +2,18 @@
 //! a run, a sweep and `deposit analyse --vector` write; none without it
 //! (but the run's `final.svg`, written always).
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
 fn deposit(args: &[&str]) {
-    let out = Command::new(env!("CARGO_BIN_EXE_deposit"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap();
+    let out = common::deposit(args);
     assert!(
         out.status.success(),
         "deposit {args:?}: {}",
         String::from_utf8_lossy(&out.stderr)
     );
-}
-
-/// A fresh path under the system's temporary directory (nothing there).
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("deposit-vector-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    dir
 }
 
 /// The files of `dir` ending in `.{extension}`, by name.
@@ -134,7 +125,7 @@ fn check_vectors(dir: &Path, labels: &[(&str, &[&str])]) -> Vec<String> {
 
 #[test]
 fn vector_outputs_put_an_svg_beside_every_png_and_none_without() {
-    let run = scratch("run");
+    let run = common::scratch_path("vector-run");
     let species = "particles=(species: [(name: \"small\", count: 1200, radius_um: 0.25), \
                    (name: \"large\", count: 300, radius_um: 0.5)])";
     let common = ["--repeats", "1", "--set", "droplet.drying_time_s=0.05"];
@@ -167,7 +158,7 @@ fn vector_outputs_put_an_svg_beside_every_png_and_none_without() {
     );
 
     // `deposit analyse --vector` of that run folder.
-    let analysis = scratch("analyse");
+    let analysis = common::scratch_path("vector-analyse");
     let (from, to) = (run.to_str().unwrap(), analysis.to_str().unwrap());
     deposit(&["analyse", from, "--out", to, "--vector"]);
     let pngs = check_vectors(
@@ -185,7 +176,7 @@ fn vector_outputs_put_an_svg_beside_every_png_and_none_without() {
     args.extend(common);
     deposit(&args);
     assert_eq!(names(&run, "svg"), ["final.svg"]);
-    let again = scratch("analyse-again");
+    let again = common::scratch_path("vector-analyse-again");
     deposit(&["analyse", from, "--out", again.to_str().unwrap()]);
     assert!(names(&again, "svg").is_empty());
     for dir in [run, analysis, again] {
@@ -195,7 +186,7 @@ fn vector_outputs_put_an_svg_beside_every_png_and_none_without() {
 
 #[test]
 fn a_sweep_with_vector_outputs_has_sweep_svg_and_its_points_theirs() {
-    let out = scratch("sweep");
+    let out = common::scratch_path("vector-sweep");
     deposit(&[
         "sweep",
         "tests/sweeps/tiny.ron",

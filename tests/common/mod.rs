@@ -4,12 +4,40 @@
 use bevy_ecs::prelude::*;
 use deposit::engine::grid::OVERLAP_TOLERANCE;
 use deposit::model::components::ColourState;
-use deposit::scene::{ValidScene, parse_scene};
+use deposit::scene::ValidScene;
 use deposit::sim::Simulation;
 use glam::DVec2;
 
+pub mod scene_builder;
+pub use scene_builder::SceneBuilder;
+
 /// A scene with the paper's particles, angle and area fraction in a smaller
-/// droplet; `extra` is spliced into the scene (effects, sections, overrides).
+/// droplet, every effect named in `effects` on (`d`, `a`, `c`).
+pub fn small_drop(
+    radius_um: f64,
+    count: u32,
+    drying_time_s: f64,
+    time_step_s: f64,
+    effects: &str,
+) -> SceneBuilder {
+    SceneBuilder::new(&format!("small-{effects}"))
+        .contact_radius_um(radius_um)
+        .drying_time_s(drying_time_s)
+        .particles(count, 0.35)
+        .effects(effects)
+        .diffusion(0.2, deposit::scene::StepConvention::Paper)
+        .capillary_reach_um(7.0)
+        .time_step_s(time_step_s)
+        .seed(11)
+        .repeats(2)
+        .with(|s| {
+            s.outputs.profile_times = vec![0.0, 0.5, 1.0];
+            s.outputs.profile_bins = 10;
+            s.outputs.front_samples = 100;
+        })
+}
+
+/// [`small_drop`], loaded.
 pub fn small_scene(
     radius_um: f64,
     count: u32,
@@ -17,19 +45,9 @@ pub fn small_scene(
     time_step_s: f64,
     effects: &str,
 ) -> ValidScene {
-    let d = effects.contains('d');
-    let a = effects.contains('a');
-    let c = effects.contains('c');
-    let text = format!(
-        "Scene(name: \"small-{effects}\", \
-         droplet: (contact_radius_um: {radius_um}, contact_angle_deg: 10.0, drying_time_s: {drying_time_s}), \
-         particles: (count: {count}, radius_um: 0.35), \
-         effects: (diffusion: {d}, advection: {a}, capillary_attraction: {c}), \
-         diffusion: (diffusivity_um2_per_s: 0.2), capillary: (reach_um: 7.0), \
-         time_step_s: {time_step_s}, seed: 11, repeats: 2, \
-         outputs: (profile_times: [0.0, 0.5, 1.0], profile_bins: 10, front_samples: 100))"
-    );
-    parse_scene(&text, "test scene").unwrap()
+    small_drop(radius_um, count, drying_time_s, time_step_s, effects)
+        .parse_as("test scene")
+        .unwrap()
 }
 
 /// [`small_scene`] with two species instead of the paper's one size: a
@@ -42,15 +60,11 @@ pub fn small_bidisperse_scene(
     time_step_s: f64,
     effects: &str,
 ) -> ValidScene {
-    let mut loaded = small_scene(radius_um, count, drying_time_s, time_step_s, effects);
     let large = count / 3;
-    let species = format!(
-        "(species: [(name: \"small\", count: {}, radius_um: 0.25), (name: \"large\", count: {large}, radius_um: 0.5)])",
-        count - large
-    );
-    deposit::scene::apply_overrides(&mut loaded, &[format!("particles={species}")])
-        .expect("a valid bidisperse scene");
-    loaded
+    small_drop(radius_um, count, drying_time_s, time_step_s, effects)
+        .species(&[("small", count - large, 0.25), ("large", large, 0.5)])
+        .parse_as("test scene")
+        .expect("a valid bidisperse scene")
 }
 
 /// Positions and states by particle index, read from the ECS components.
@@ -249,4 +263,37 @@ pub fn gsd_frames(path: &std::path::Path) -> Vec<GsdFrame> {
             )
         })
         .collect()
+}
+
+/// A fresh path for one test's scratch folder, `deposit-<name>-<pid>` in the
+/// system's temporary folder, not yet made (a leftover of an earlier run
+/// of that name removed); the test removes the folder when it passes.
+pub fn scratch_path(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("deposit-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+/// [`scratch_path`], made, empty, as a canonical path.
+pub fn scratch(name: &str) -> std::path::PathBuf {
+    let dir = scratch_path(name);
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::canonicalize(dir).unwrap()
+}
+
+/// The `deposit` binary with `args`, from the crate's root, not yet started.
+pub fn deposit_command(args: &[&str]) -> std::process::Command {
+    let mut command = std::process::Command::new(env!("CARGO_BIN_EXE_deposit"));
+    command.args(args).current_dir(env!("CARGO_MANIFEST_DIR"));
+    command
+}
+
+/// The `deposit` binary with `args`, from the crate's root, run to its end.
+pub fn deposit(args: &[&str]) -> std::process::Output {
+    deposit_command(args).output().unwrap()
+}
+
+/// The `deposit` binary with `args`, from the folder `dir`, run to its end.
+pub fn deposit_in(dir: &std::path::Path, args: &[&str]) -> std::process::Output {
+    deposit_command(args).current_dir(dir).output().unwrap()
 }
