@@ -6,7 +6,6 @@ mod common;
 
 use common::{deposit, scratch};
 use std::path::Path;
-use std::process::Command;
 
 #[test]
 fn a_run_folder_is_analysed_exactly_as_the_run_did() {

@@ -6,7 +6,7 @@ mod common;
 
 use common::{deposit_command, scratch};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 use deposit::io::folder_lock::{Acquired, FolderLock, in_use};
 use deposit::run::control::{Interrupted, RunControl};
@@ -83,7 +83,7 @@ fn two_resumes_of_one_stopped_run_at_once_let_exactly_one_proceed() {
     let children: Vec<_> = [["resume", left_arg], ["resume", left_arg]]
         .iter()
         .map(|args| {
-            deposit(args)
+            deposit_command(args)
                 .stderr(std::process::Stdio::piped())
                 .stdout(std::process::Stdio::piped())
                 .spawn()

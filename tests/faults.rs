@@ -8,7 +8,7 @@ mod common;
 
 use common::{deposit, scratch};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
 
 /// A tmpfs mounted on a folder for the life of the value.
 struct Mount(PathBuf);

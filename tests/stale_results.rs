@@ -8,8 +8,7 @@
 mod common;
 
 use common::{deposit, scratch};
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::Path;
 
 use deposit::io::provenance::{COMMIT_LABEL, PARTS_FILE, VERSION, png_text_entries};
 

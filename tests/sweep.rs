@@ -5,7 +5,6 @@
 mod common;
 
 use std::path::Path;
-use std::process::Command;
 
 fn deposit(args: &[&str]) -> std::process::Output {
     let out = common::deposit(args);

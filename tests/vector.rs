@@ -5,7 +5,6 @@
 mod common;
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 fn deposit(args: &[&str]) {
     let out = common::deposit(args);
