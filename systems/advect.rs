@@ -332,7 +332,7 @@ mod tests {
             .clock(1000)
             .flow()
             .move_context(18.0)
-            .species_table([18.0, 12.0])
+            .with_species_table([18.0, 12.0])
             .build();
         world.run_system_once(advect).unwrap();
         let after = particles(&mut world);

@@ -216,7 +216,7 @@ mod tests {
             .species(kinds)
             .droplet()
             .clock(1)
-            .species_table(fixing_radii_um)
+            .with_species_table(fixing_radii_um)
             .transition_records()
             .build()
     }
@@ -416,7 +416,7 @@ mod tests {
             .species(&species)
             .droplet()
             .clock(1)
-            .species_table([100.0, 90.0])
+            .with_species_table([100.0, 90.0])
             .transition_records()
             .build();
         world.run_system_once(apply_transitions).unwrap();

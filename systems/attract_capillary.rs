@@ -101,7 +101,7 @@ mod tests {
             .species(kinds)
             .with_resource(CapillaryReach { reach_um })
             .move_context(10.0)
-            .species_table([10.0, 10.0])
+            .with_species_table([10.0, 10.0])
             .build()
     }
 

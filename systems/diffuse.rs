@@ -248,7 +248,7 @@ mod tests {
             .with_resource(DiffusionStep { length_um: STEP })
             .with_resource(DomainStreams::seeded(3, 1))
             .move_context(15.0)
-            .species_table([15.0, 15.0])
+            .with_species_table([15.0, 15.0])
             .build();
         world.resource_mut::<SpeciesTable>().diffusion_step_um = vec![0.2, 0.1];
         world.run_system_once(diffuse).unwrap();
@@ -262,7 +262,7 @@ mod tests {
     fn stokes_einstein_sets_the_species_steps() {
         // D = 0.2 um^2/s for the first species (r 0.25), so 0.1 for r 0.5:
         // steps sqrt(2 D dt) with dt = 1e-3 s.
-        let world = BareWorld::sized().species_table([15.0, 15.0]).build();
+        let world = BareWorld::sized().with_species_table([15.0, 15.0]).build();
         let table = world.resource::<crate::model::species::SpeciesTable>();
         let expected = [(2.0f64 * 0.2 * 1e-3).sqrt(), (2.0f64 * 0.1 * 1e-3).sqrt()];
         for (k, e) in expected.iter().enumerate() {

@@ -387,7 +387,7 @@ pub(crate) mod test_support {
 
         /// What [`MoveContext`](super::MoveContext) reads: the droplet, `R_f`
         /// = `fixing_radius_um`, the sub-step limit and a domain's task (the
-        /// species table is [`Self::species_table`]).
+        /// species table is [`Self::with_species_table`]).
         pub fn move_context(self, fixing_radius_um: f64) -> Self {
             let max_substep_um =
                 self.scene.numerics.max_substep_rp * self.scene.particles.smallest_radius_um();
@@ -400,7 +400,7 @@ pub(crate) mod test_support {
         /// The sized droplet's [`SpeciesTable`], the species' fixing radii
         /// set by hand (and [`FixingRadius`] to the first's, as the scene's
         /// `R_f` is).
-        pub fn species_table(self, fixing_radii_um: [f64; 2]) -> Self {
+        pub fn with_species_table(self, fixing_radii_um: [f64; 2]) -> Self {
             let mut table = self.scene.derived().species.clone().expect("a sized scene");
             table.fixing_radius_um = fixing_radii_um.to_vec();
             self.fixing_radius(fixing_radii_um[0]).with_resource(table)

@@ -96,7 +96,7 @@ mod tests {
         let mut world = BareWorld::sized()
             .droplet()
             .clock(501)
-            .species_table([0.0, 0.0])
+            .with_species_table([0.0, 0.0])
             .build();
         world.run_system_once(update_fixing_radius).unwrap();
         let theta = world.resource::<Droplet>().initial_contact_angle_rad * 0.5;
