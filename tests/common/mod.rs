@@ -1,4 +1,5 @@
-//! Shared helpers of the integration tests: small scenes and invariant checks.
+//! Shared helpers of the integration tests: scenes built from named settings
+//! ([`SceneBuilder`]), invariant checks, scratch folders and the binary.
 #![allow(dead_code, reason = "each test binary uses a part of the helpers")]
 
 use bevy_ecs::prelude::*;
