@@ -119,13 +119,18 @@ fn spread_radially(d: f64, area: f64, cells: SubCells, sector: &mut [f64]) {
         0.5 + (x * (1.0 - x * x).sqrt() + x.asin()) / std::f64::consts::PI
     };
     let (first, last) = (index(d + a), index(d - a));
+    // A sub-cell's outer edge is the inner edge of the one before it (the
+    // same expression, `outer - k step`), so each edge's share is computed
+    // once: half the `asin`s, the same sums.
+    let mut below_outer_edge = match first {
+        0 => below(f64::INFINITY),
+        k => below((outer - k as f64 * step - d) / a),
+    };
     for (k, cell) in sector.iter_mut().enumerate().take(last + 1).skip(first) {
-        let hi = match k {
-            0 => f64::INFINITY,
-            _ => outer - k as f64 * step,
-        };
         let lo = outer - (k + 1) as f64 * step;
-        *cell += area * (below((hi - d) / a) - below((lo - d) / a));
+        let below_inner_edge = below((lo - d) / a);
+        *cell += area * (below_outer_edge - below_inner_edge);
+        below_outer_edge = below_inner_edge;
     }
 }
 

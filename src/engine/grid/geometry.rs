@@ -32,6 +32,9 @@ pub struct GridGeometry {
     /// conversion).
     pub(super) inner_lo: f64,
     pub(super) inner_hi: f64,
+    /// The last cell coordinate, `cells_per_side - 1`, as a float (the hot
+    /// clamps compare without a conversion).
+    pub(super) last_coordinate: f64,
 }
 
 impl GridGeometry {
@@ -56,6 +59,9 @@ impl GridGeometry {
             "size ratio too large for the grid"
         );
         let cells_per_side = (2.0 * half_width_um / side_um).ceil() as usize + 2 * block_half;
+        // The cell coordinates are `i32`s in the hot conversions
+        // (`clamped_index`); a grid that wide could not be allocated anyway.
+        assert!(cells_per_side < 1 << 31, "grid too wide");
         let contact_um = 2.0 * smallest * (1.0 - OVERLAP_TOLERANCE);
         let mut radii = [0.0; MAX_SPECIES];
         radii[..radii_um.len()].copy_from_slice(radii_um);
@@ -73,6 +79,7 @@ impl GridGeometry {
             block_half,
             inner_lo: block_half as f64,
             inner_hi: (cells_per_side - 1 - block_half) as f64,
+            last_coordinate: (cells_per_side - 1) as f64,
         }
     }
 
@@ -176,9 +183,9 @@ impl GridGeometry {
     /// Cell coordinates of a point, clamped to the grid.
     #[inline]
     pub fn coords(&self, p: DVec2) -> (usize, usize) {
-        let max = (self.cells_per_side - 1) as f64;
         let c = (p - self.origin_um) * self.inverse_side;
-        (c.x.clamp(0.0, max) as usize, c.y.clamp(0.0, max) as usize)
+        let last = self.last_coordinate;
+        (clamped_index(c.x, 0.0, last), clamped_index(c.y, 0.0, last))
     }
 
     /// Cell coordinates clamped `block_half` cells inside the border, so that
@@ -188,7 +195,7 @@ impl GridGeometry {
     pub(super) fn inner_coords(&self, p: DVec2) -> (usize, usize) {
         let (lo, hi) = (self.inner_lo, self.inner_hi);
         let c = (p - self.origin_um) * self.inverse_side;
-        (c.x.clamp(lo, hi) as usize, c.y.clamp(lo, hi) as usize)
+        (clamped_index(c.x, lo, hi), clamped_index(c.y, lo, hi))
     }
 
     /// Index of the cell holding `p`.
@@ -197,4 +204,20 @@ impl GridGeometry {
         let (cx, cy) = self.coords(p);
         cy * self.cells_per_side + cx
     }
+}
+
+/// `x` clamped to `[lo, hi]` and truncated to an index (a NaN gives `lo`):
+/// one conversion instruction where `x.clamp(lo, hi) as usize` takes about a
+/// dozen (the saturating float-to-integer cast and the clamp's NaN rules),
+/// twice per coordinate pair on every move and scan. `lo` and `hi` are cell
+/// coordinates of a grid, so `0 <= lo <= hi < 2^31`.
+#[inline(always)]
+fn clamped_index(x: f64, lo: f64, hi: f64) -> usize {
+    debug_assert!(0.0 <= lo && lo <= hi && hi < 2_147_483_648.0);
+    // Written so that a NaN fails the first test and becomes `lo`.
+    let x = if x >= lo { x } else { lo };
+    let x = if x <= hi { x } else { hi };
+    // SAFETY: `x` lies in `[lo, hi]`, within `[0, 2^31)`, and is not NaN, so
+    // its truncation is a representable `i32`.
+    (unsafe { x.to_int_unchecked::<i32>() }) as usize
 }

@@ -268,7 +268,10 @@ impl<'t> DomainTask<'t, '_> {
         }
         // SAFETY: an own row (the token), in bounds (checked above).
         unsafe { (*self.view.positions.add(index)).0 = to };
-        self.record.longest_move_um = self.record.longest_move_um.max(length_um);
+        // Not `f64::max`: its NaN rules cost a blend on every move.
+        if length_um > self.record.longest_move_um {
+            self.record.longest_move_um = length_um;
+        }
         let (lo, hi) = self.home;
         if !(to.cmpge(lo).all() && to.cmplt(hi).all()) {
             self.record.left_home = true;
