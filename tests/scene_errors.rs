@@ -408,7 +408,9 @@ fn bad_species_are_refused_by_field_line_and_species() {
             species(&format!(
                 r#"{small}, (name: "large", count: 30, radius_um: 0.5, diffusivity_um2_per_s: 1e300)"#
             )),
-            vec!["particles.species", "species 1 (large)", "longer than the droplet's radius"],
+            // Regression: it named the species by a 0-based index ("species 1
+            // (large)" for the second), unlike every other species message.
+            vec!["particles.species", "species 2 (\"large\")", "longer than the droplet's radius"],
         ),
         // Regression: a species named `all` collided with profile.csv's rows.
         (

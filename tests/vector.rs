@@ -1,9 +1,12 @@
 //! `outputs.vector: true`: an SVG of the same drawing beside every PNG that
 //! a run, a sweep and `deposit analyse --vector` write; none without it
-//! (but the run's `final.svg`, written always).
+//! (but the run's `final.svg`, written always); each names the program
+//! that wrote it.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
+
+use deposit::io::provenance::{COMMIT_LABEL, SVG_METADATA_ID, VERSION};
 
 fn deposit(args: &[&str]) {
     let out = Command::new(env!("CARGO_BIN_EXE_deposit"))
@@ -106,8 +109,8 @@ fn unescape(text: &str) -> String {
 }
 
 /// Checks that every PNG of `dir` has a well-formed SVG beside it, of the
-/// same size, whose texts include each of `labels` (by picture); returns
-/// the PNGs' names.
+/// same size, stamped with this program's version and commit, whose texts
+/// include each of `labels` (by picture); returns the PNGs' names.
 fn check_vectors(dir: &Path, labels: &[(&str, &[&str])]) -> Vec<String> {
     let pngs = names(dir, "png");
     assert!(!pngs.is_empty(), "{}: no PNG", dir.display());
@@ -116,6 +119,14 @@ fn check_vectors(dir: &Path, labels: &[(&str, &[&str])]) -> Vec<String> {
         let what = svg.display().to_string();
         let text = std::fs::read_to_string(&svg).unwrap_or_else(|e| panic!("{what}: {e}"));
         let (root, texts) = parse_svg(&text, &what);
+        // Each SVG names the program that wrote it, as its PNG does.
+        let stamp = format!("<metadata id=\"{SVG_METADATA_ID}\">");
+        assert_eq!(text.matches(&stamp).count(), 1, "{what}: no one stamp");
+        let program = format!("deposit {VERSION}, commit {COMMIT_LABEL}");
+        assert!(
+            texts.contains(&program),
+            "{what}: {program:?} not among {texts:?}"
+        );
         let (w, h) = png_size(&dir.join(png));
         assert!(
             root.contains(&format!("width=\"{w}\"")) && root.contains(&format!("height=\"{h}\"")),
@@ -185,6 +196,10 @@ fn vector_outputs_put_an_svg_beside_every_png_and_none_without() {
     args.extend(common);
     deposit(&args);
     assert_eq!(names(&run, "svg"), ["final.svg"]);
+    let final_svg = std::fs::read_to_string(run.join("final.svg")).unwrap();
+    parse_svg(&final_svg, "final.svg");
+    let program = format!(">deposit {VERSION}, commit {COMMIT_LABEL}</metadata>");
+    assert!(final_svg.contains(&program), "final.svg is not stamped");
     let again = scratch("analyse-again");
     deposit(&["analyse", from, "--out", again.to_str().unwrap()]);
     assert!(names(&again, "svg").is_empty());

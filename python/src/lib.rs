@@ -447,12 +447,40 @@ fn run<'py>(
         let result = py
             .detach(|| worker.join())
             .map_err(|_| PyRuntimeError::new_err("the run's thread panicked"))?;
-        Ok(interrupted_as_python(result, interrupted, &target))
-    })??;
-    let (dir, ensemble) = outcome;
+        Ok((result, interrupted))
+    })?;
+    let (result, interrupted) = outcome;
+    summary_of(py, result, interrupted, &target)
+}
+
+/// The summary (as a dict) and folder of a run's result. A resume with
+/// nothing left to do (`target` holds this scene's finished run, or the
+/// process it waited for finished it) is the CLI's exit status 0: here the
+/// finished run's summary, read back from its `summary.json` (without the
+/// `program` block, which a fresh run's dict has not either).
+fn summary_of(
+    py: Python<'_>,
+    result: anyhow::Result<(PathBuf, deposit::analysis::ensemble::Ensemble)>,
+    interrupted: Option<PyErr>,
+    target: &std::path::Path,
+) -> PyResult<(Py<PyAny>, PathBuf)> {
+    let json = py.import("json")?;
+    if let Err(e) = &result
+        && e.downcast_ref::<deposit::run::repeats::AlreadyFinished>()
+            .is_some()
+    {
+        let path = target.join("summary.json");
+        let text = deposit::scene::text::read_text_file(&path)
+            .map_err(|why| PyOSError::new_err(format!("{}: {why}", path.display())))?;
+        let summary = json.call_method1("loads", (text,))?.cast_into::<PyDict>()?;
+        if summary.contains("program")? {
+            summary.del_item("program")?;
+        }
+        return Ok((summary.into_any().unbind(), target.to_path_buf()));
+    }
+    let (dir, ensemble) = interrupted_as_python(result, interrupted, target)?;
     let summary = serde_json::to_string(&ensemble.summary)
         .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
-    let json = py.import("json")?;
     Ok((json.call_method1("loads", (summary,))?.unbind(), dir))
 }
 

@@ -180,3 +180,23 @@ def test_scene_sets_the_lab_forms_as_the_cli_does():
     scene.set("time_step_s", "Auto")
     with pytest.raises(ValueError, match="time_step_s"):
         scene.set("time_step_s", "Automatic")
+
+
+def test_resume_of_a_finished_run_returns_its_summary_as_the_cli_exits_0(tmp_path):
+    # Regression: deposit.run(..., resume=True) on a target holding this
+    # scene's finished run raised RuntimeError ("nothing to do"), where
+    # `deposit run --resume` and `deposit resume` exit 0: a notebook cell or
+    # a job script run again after success must not fail.
+    out = tmp_path / "done"
+    first = deposit.run(quick_scene(), out=out, progress=False)
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    again = deposit.run(quick_scene(), out=out, resume=True, progress=False)
+    assert again == first
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before, "the finished run was touched"
+    flags = ["--repeats", "1", "--set", "droplet.drying_time_s=0.05"]
+    for args in [["run", "--out", str(out), "--resume", *flags], ["resume", str(out)]]:
+        result = cli(*args)
+        assert result.returncode == 0 and "nothing to do" in result.stderr, (args, result.stderr)
+    # Without resume=True the folder is still refused, as by the CLI.
+    with pytest.raises(Exception, match="--force|force"):
+        deposit.run(quick_scene(), out=out, progress=False)

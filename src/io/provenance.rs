@@ -1,7 +1,7 @@
 //! Which program wrote an output: its version and the commit of the source
 //! it was built from, taken at build time by `build.rs` (marked dirty when
 //! the program's sources differed from that commit). `scene.ron`,
-//! `summary.json`, the GSD frames and the PNG pictures record it; a run
+//! `summary.json`, the GSD frames and the PNG and SVG pictures record it; a run
 //! carried through several processes records the program of each part, so
 //! that a resume after a rebuild (which the scene's fingerprint allows: the
 //! commit is not in it) says that the code changed between the parts.
@@ -267,15 +267,65 @@ pub fn stamp_png(path: &Path) -> Result<()> {
     std::fs::write(path, out).with_context(|| format!("cannot write {}", path.display()))
 }
 
-/// Stamps every PNG directly in `dir` (a run's, a sweep's or an analysis'
-/// output folder) with this program.
+/// The `id` of the `<metadata>` element that names the program in an SVG:
+/// how a stamp finds its own to replace it.
+pub const SVG_METADATA_ID: &str = "deposit-program";
+
+/// The SVG element that names `program`, as the PNG's `Software` text does:
+/// `<metadata id="deposit-program">deposit 0.1.0, commit <hash></metadata>`
+/// (XML-escaped, though a version and a commit label are plain ASCII).
+fn svg_metadata(program: &Program) -> String {
+    let text = program
+        .describe()
+        .replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;");
+    format!("<metadata id=\"{SVG_METADATA_ID}\">{text}</metadata>")
+}
+
+/// `svg` with this program's `<metadata>` as the root's first child, in
+/// place of any it had; `None` when it has no `<svg ...>` root.
+fn stamped_svg(svg: &str, program: &Program) -> Option<String> {
+    let mut text = svg.to_string();
+    let open = format!("\n<metadata id=\"{SVG_METADATA_ID}\">");
+    if let Some(start) = text.find(&open) {
+        let close = "</metadata>";
+        let end = start + text[start..].find(close)? + close.len();
+        text.replace_range(start..end, "");
+    }
+    let root = text.find("<svg")?;
+    let after = root + text[root..].find('>')? + 1;
+    if text[..after].ends_with("/>") {
+        return None;
+    }
+    text.insert_str(after, &format!("\n{}", svg_metadata(program)));
+    Some(text)
+}
+
+/// Writes this program's `<metadata>` into the SVG at `path` (replacing
+/// any it had; the drawing is untouched).
+pub fn stamp_svg(path: &Path) -> Result<()> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let stamped = stamped_svg(&text, &Program::this())
+        .with_context(|| format!("{} is not an SVG drawing (no <svg> root)", path.display()))?;
+    std::fs::write(path, stamped).with_context(|| format!("cannot write {}", path.display()))
+}
+
+/// Stamps every PNG and SVG directly in `dir` (a run's, a sweep's or an
+/// analysis' output folder) with this program.
 pub fn stamp_pictures_in(dir: &Path) -> Result<()> {
     let entries =
         std::fs::read_dir(dir).with_context(|| format!("cannot list {}", dir.display()))?;
     for entry in entries.flatten() {
         let path = entry.path();
-        if path.extension().is_some_and(|e| e == "png") && path.is_file() {
-            stamp_png(&path)?;
+        if !path.is_file() {
+            continue;
+        }
+        match path.extension().and_then(|e| e.to_str()) {
+            Some("png") => stamp_png(&path)?,
+            Some("svg") => stamp_svg(&path)?,
+            _ => {}
         }
     }
     Ok(())
@@ -380,5 +430,28 @@ mod tests {
         std::fs::write(dir.join("bad.png"), b"\x89PNG\r\n\x1a\nxx").unwrap();
         assert!(stamp_png(&dir.join("bad.png")).is_err());
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_stamped_svg_names_the_program_once_and_keeps_its_drawing() {
+        let drawing = "<svg width=\"4\" height=\"2\" xmlns=\"http://www.w3.org/2000/svg\">\n<rect x=\"0\"/>\n</svg>\n";
+        let a = part("0.1.0", Some("aaaa"), Some(false));
+        let once = stamped_svg(drawing, &a).unwrap();
+        assert_eq!(
+            once,
+            drawing.replacen(
+                "svg\">",
+                "svg\">\n<metadata id=\"deposit-program\">deposit 0.1.0, commit aaaa</metadata>",
+                1
+            )
+        );
+        // Stamped again by another build: its own metadata, once.
+        let b = part("0.2.0", Some("bbbb"), Some(true));
+        let twice = stamped_svg(&once, &b).unwrap();
+        assert_eq!(twice, stamped_svg(drawing, &b).unwrap());
+        assert_eq!(twice.matches("<metadata").count(), 1);
+        assert!(twice.contains(">deposit 0.2.0, commit bbbb-dirty</metadata>"));
+        assert_eq!(stamped_svg("<html></html>", &a), None);
+        assert_eq!(stamped_svg("<svg/>", &a), None);
     }
 }

@@ -473,7 +473,8 @@ fn diffusion(c: &Checker, scene: &Scene) -> Checked {
     let field = "diffusion.diffusivity_um2_per_s";
     c.positive(field, spec.diffusivity_um2_per_s, "um^2/s")?;
     // One step must stay a step: no longer than the droplet; for every
-    // species too (regression: a species' own 1e300 um^2/s passed).
+    // species too (regression: a species' own 1e300 um^2/s passed), named
+    // as `one_species` names it: 1-based, as the user wrote it.
     let steps = super::derived::diffusion_steps_um(scene);
     let kinds = scene.particles.kinds();
     for (k, (kind, step)) in kinds.iter().zip(&steps).enumerate() {
@@ -481,7 +482,8 @@ fn diffusion(c: &Checker, scene: &Scene) -> Checked {
             return c.fail(
                 "particles.species",
                 format!(
-                    "species {k} ({}): its diffusivity {} um^2/s gives a diffusion step sqrt({} D dt) = {} um, longer than the droplet's radius; lower its diffusivity_um2_per_s or time_step_s",
+                    "species {} (\"{}\"): its diffusivity {} um^2/s gives a diffusion step sqrt({} D dt) = {} um, longer than the droplet's radius; lower its diffusivity_um2_per_s or time_step_s",
+                    k + 1,
                     super::text::sanitize(&kind.name, 40),
                     show_number((step * step) / (spec.step.msd_factor() * scene.time_step_s)),
                     spec.step.msd_factor(),
