@@ -107,7 +107,9 @@ def run(scene, out=None, repeats=None, threads=None, resume=False, force=False, 
     """Runs ``scene`` as ``deposit run`` does and returns its summary (the
     dict of ``summary.json``); ``summary["folder"]`` is where the outputs
     went (``out``, default ``runs/<name>``). ``resume=True`` takes up a
-    stopped run of the same scene waiting beside ``out``. A progress bar is
+    stopped run of the same scene waiting beside ``out``; with none there
+    and ``out`` holding this scene's finished run, it returns that run's
+    summary and touches nothing (where ``deposit resume`` exits 0). A progress bar is
     drawn (tqdm when installed, else a text line) when ``progress`` is True,
     or when it is None and stderr is a terminal or a notebook's; Ctrl-C
     stops the run with every repeat checkpointed, raising KeyboardInterrupt
