@@ -79,16 +79,17 @@ impl ChunkTally {
 /// Applies [`next_state`] to the non-red particles of one chunk of rows,
 /// recording the tick of each capture when `capture` is given.
 fn transition_chunk(
-    (positions, species): (&[Position], &[Species]),
+    positions: &[Position],
+    species: &[Species],
     states: &mut [ColourState],
     capture: Option<&mut [CaptureTick]>,
     bands: &SizeBands,
     tick: u32,
 ) -> ChunkTally {
     if species.is_empty() {
-        transition_rows::<false>((positions, species), states, capture, bands, tick)
+        transition_rows::<false>(positions, species, states, capture, bands, tick)
     } else {
-        transition_rows::<true>((positions, species), states, capture, bands, tick)
+        transition_rows::<true>(positions, species, states, capture, bands, tick)
     }
 }
 
@@ -96,7 +97,8 @@ fn transition_chunk(
 /// particle's own band) or for one.
 #[inline]
 fn transition_rows<const SIZED: bool>(
-    (positions, species): (&[Position], &[Species]),
+    positions: &[Position],
+    species: &[Species],
     states: &mut [ColourState],
     mut capture: Option<&mut [CaptureTick]>,
     bands: &SizeBands,
@@ -168,12 +170,10 @@ pub fn apply_transitions(
         total = match capture.as_mut() {
             Some(capture) => chunks
                 .zip(capture.bypass_change_detection().par_chunks_mut(CHUNK_ROWS))
-                .map(|((k, (p, s)), c)| {
-                    transition_chunk((p, kind_chunk(k)), s, Some(c), bands, tick)
-                })
+                .map(|((k, (p, s)), c)| transition_chunk(p, kind_chunk(k), s, Some(c), bands, tick))
                 .reduce(ChunkTally::default, ChunkTally::add),
             None => chunks
-                .map(|(k, (p, s))| transition_chunk((p, kind_chunk(k)), s, None, bands, tick))
+                .map(|(k, (p, s))| transition_chunk(p, kind_chunk(k), s, None, bands, tick))
                 .reduce(ChunkTally::default, ChunkTally::add),
         };
     }

@@ -51,11 +51,10 @@ pub fn diffuse(
         longest_um: lengths.longest_um(),
     };
     context.sweep(&mut particles, reach, &mut streams.0, |task, rng| {
-        let steps = (&bands, &lengths, max_substep_um);
         if task.grid().sized() {
-            diffuse_domain::<true>(task, rng, steps);
+            diffuse_domain::<true>(task, rng, &bands, &lengths, max_substep_um);
         } else {
-            diffuse_domain::<false>(task, rng, steps);
+            diffuse_domain::<false>(task, rng, &bands, &lengths, max_substep_um);
         }
     });
 }
@@ -66,7 +65,9 @@ pub fn diffuse(
 fn diffuse_domain<const SIZED: bool>(
     task: &mut DomainTask,
     rng: &mut RandomStream,
-    (bands, lengths, max_substep_um): (&FixingBands, &StepLengths, f64),
+    bands: &FixingBands,
+    lengths: &StepLengths,
+    max_substep_um: f64,
 ) {
     for row in task.rows() {
         if !matches!(task.state(row), ColourState::Green | ColourState::Yellow) {

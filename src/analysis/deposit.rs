@@ -250,7 +250,7 @@ pub fn measure_deposit(
     );
     let species = match (species, r_in) {
         (Some((of, names)), _) => {
-            species_rings(positions, radii, &order, options.centre, (of, names), r_in)
+            species_rings(positions, radii, &order, options.centre, of, names, r_in)
         }
         (None, _) => Vec::new(),
     };
@@ -273,7 +273,8 @@ fn species_rings(
     radii: &[f64],
     order: &[Option<f64>],
     centre: DVec2,
-    (of, names): (&[u8], &[String]),
+    of: &[u8],
+    names: &[String],
     r_in: Option<f64>,
 ) -> Vec<SpeciesRing> {
     let fronts = crate::analysis::morphology::species_fronts(positions, radii, of, centre);

@@ -16,7 +16,7 @@ pub fn analyse(args: AnalyseArgs) -> Result<()> {
     let text: String = analysed.iter().map(report).collect();
     emit(&text);
     if let Some(out) = out {
-        let dir = write_outputs((out, force), &analysed, &text, args.vector)?;
+        let dir = write_outputs(out, force, &analysed, &text, args.vector)?;
         emit(&format!("written to {}\n", dir.display()));
     }
     Ok(())

@@ -2,6 +2,7 @@
 //! writes and on how many threads, when a long run stops and saves itself,
 //! and the arguments of `run` and `convergence`.
 
+use std::ops::RangeInclusive;
 use std::path::PathBuf;
 
 use anyhow::Result;
@@ -32,7 +33,8 @@ pub const MAX_THREADS: u64 = 4096;
 /// A whole number in `lo..=hi` for an option: the value named and the range
 /// said when it is not (clap adds the option's name: "invalid value '-1'
 /// for '--threads <THREADS>': ...").
-fn whole_in(text: &str, (lo, hi): (u64, u64)) -> Result<u64, String> {
+fn whole_in(text: &str, valid: RangeInclusive<u64>) -> Result<u64, String> {
+    let (lo, hi) = (*valid.start(), *valid.end());
     let range = format!("must be a whole number from {lo} to {hi}");
     match text.trim().parse::<i128>() {
         Ok(v) if (lo as i128..=hi as i128).contains(&v) => Ok(v as u64),
@@ -43,22 +45,22 @@ fn whole_in(text: &str, (lo, hi): (u64, u64)) -> Result<u64, String> {
 
 /// `--threads`: 1 to [`MAX_THREADS`].
 pub fn threads(text: &str) -> Result<usize, String> {
-    whole_in(text, (1, MAX_THREADS)).map(|v| v as usize)
+    whole_in(text, 1..=MAX_THREADS).map(|v| v as usize)
 }
 
 /// `--repeats`: 1 to the scene's most.
 pub fn repeats(text: &str) -> Result<u32, String> {
-    whole_in(text, (1, crate::scene::MAX_REPEATS)).map(|v| v as u32)
+    whole_in(text, 1..=crate::scene::MAX_REPEATS).map(|v| v as u32)
 }
 
 /// `--seed`: any 64-bit whole number from 0.
 pub fn seed(text: &str) -> Result<u64, String> {
-    whole_in(text, (0, u64::MAX))
+    whole_in(text, 0..=u64::MAX)
 }
 
 /// `--trajectory-every`, `--frame` and the like: a count from `1` (or `0`).
 fn count_from(text: &str, lo: u64) -> Result<u64, String> {
-    whole_in(text, (lo, u64::MAX))
+    whole_in(text, lo..=u64::MAX)
 }
 
 /// `--trajectory-every K`: a frame every K ticks, K from 1.
@@ -73,12 +75,12 @@ pub fn frame(text: &str) -> Result<u64, String> {
 
 /// `--animate FRAMES`: 2 to 1000 frames (the scene's outputs.animation_frames).
 pub fn animation_frames(text: &str) -> Result<u32, String> {
-    whole_in(text, (2, 1000)).map(|v| v as u32)
+    whole_in(text, 2..=1000).map(|v| v as u32)
 }
 
 /// `--bins`: 2 to 10000 bins.
 pub fn bins(text: &str) -> Result<usize, String> {
-    whole_in(text, (2, 10_000)).map(|v| v as usize)
+    whole_in(text, 2..=10_000).map(|v| v as usize)
 }
 
 /// A positive, finite number of micrometres (`--radius-um`, `--pixel-um`,

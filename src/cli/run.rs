@@ -96,20 +96,7 @@ fn run_loaded(
     for note in launch.notes() {
         eprintln!("{note}");
     }
-    let total = scene.derived().total_ticks * scene.repeats as u64;
-    // The threads the run will use: no more than its repeats and domains.
-    let used = crate::run::preflight::Preflight::of(scene).threads(threads);
-    let bar = Progress::new(
-        total,
-        format!(
-            "{}: {} on {}",
-            scene.name,
-            plural(scene.repeats as usize, "repeat"),
-            plural(used, "thread")
-        ),
-        args.limits.progress_every,
-        false,
-    );
+    let bar = run_progress(scene, threads, args.limits.progress_every);
     let (dir, ensemble) = start_in_folder(
         scene,
         threads,
@@ -129,6 +116,25 @@ fn run_loaded(
         &dir,
     ));
     Ok(())
+}
+
+/// The progress bar of a run of `scene` on up to `threads` threads: every
+/// tick of every repeat, labelled with the repeats and the threads used.
+fn run_progress(scene: &ValidScene, threads: usize, every: std::time::Duration) -> Progress {
+    let total = scene.derived().total_ticks * scene.repeats as u64;
+    // The threads the run will use: no more than its repeats and domains.
+    let used = crate::run::preflight::Preflight::of(scene).threads(threads);
+    Progress::new(
+        total,
+        format!(
+            "{}: {} on {}",
+            scene.name,
+            plural(scene.repeats as usize, "repeat"),
+            plural(used, "thread")
+        ),
+        every,
+        false,
+    )
 }
 
 /// `deposit resume DIR`: takes up the stopped run in `dir` and prints the

@@ -285,6 +285,13 @@ pub(crate) fn check_target(
     if !is_nonempty_dir(target) {
         return Ok(false);
     }
+    check_replaceable(target, shown, force, kind)?;
+    Ok(true)
+}
+
+/// Whether `--force` may replace the non-empty folder `target`: only when
+/// given, and only for an earlier output of `kind` holding nothing else.
+fn check_replaceable(target: &Path, shown: &Path, force: bool, kind: FolderKind) -> Result<()> {
     if !force {
         bail!(
             "output folder {} already holds files; pass --force to replace it (only an earlier {} of deposit is replaced), or choose another --out",
@@ -315,7 +322,7 @@ pub(crate) fn check_target(
             }
         );
     }
-    Ok(true)
+    Ok(())
 }
 
 /// For outputs written in place, one atomic folder per part (a sweep's

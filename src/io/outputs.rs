@@ -112,7 +112,8 @@ fn pinned_line_circles(scene: &ValidScene) -> Vec<(f64, plotters::style::RGBColo
 /// The structure picture of one snapshot, coloured by state.
 fn snapshot_picture<'a>(
     scene: &ValidScene,
-    (snap, sizes): (&'a Snapshot, &'a DiscSizes),
+    snap: &'a Snapshot,
+    sizes: &'a DiscSizes,
     title: String,
     pixels_per_contact_radius: f64,
 ) -> Structure<'a> {
@@ -503,7 +504,7 @@ fn write_pictures(
             .iter()
             .map(|snap| {
                 let title = format!("t = {} t_max", snap.time_fraction);
-                snapshot_picture(scene, (snap, &sizes), title, 400.0)
+                snapshot_picture(scene, snap, &sizes, title, 400.0)
             })
             .collect();
         Structure::write_panels_png(&panels, files("evolution.png"))?;
@@ -600,7 +601,7 @@ fn write_animation(folder: &RunFolder, scene: &ValidScene, first: &RepeatOutput)
         .iter()
         .map(|snap| {
             let title = format!("{}: t = {:.2} t_max", scene.name, snap.time_fraction);
-            snapshot_picture(scene, (snap, &sizes), title, 300.0)
+            snapshot_picture(scene, snap, &sizes, title, 300.0)
         })
         .collect();
     Structure::write_gif(&frames, &folder.file("animation.gif"), 120)

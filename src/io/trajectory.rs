@@ -341,7 +341,8 @@ impl TrajectoryWriter {
         dir: &Path,
         repeat: u32,
         spec: &TrajectorySpec,
-        (contact_radius_um, radii): (f64, DiscRadii),
+        contact_radius_um: f64,
+        radii: DiscRadii,
         total_ticks: u64,
     ) -> Result<Self> {
         let mut writer =
@@ -369,7 +370,8 @@ impl TrajectoryWriter {
         dir: &Path,
         repeat: u32,
         spec: &TrajectorySpec,
-        (contact_radius_um, radii): (f64, DiscRadii),
+        contact_radius_um: f64,
+        radii: DiscRadii,
         total_ticks: u64,
         mark: TrajectoryMark,
     ) -> Result<Self> {

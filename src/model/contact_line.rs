@@ -105,7 +105,8 @@ fn jump_goes_on(radius: f64, next: f64, largest_particle_um: f64, theta0: f64) -
 fn plan_phases(
     mode: LineMode,
     n: i32,
-    (r0, theta0): (f64, f64),
+    r0: f64,
+    theta0: f64,
     largest_particle_um: f64,
 ) -> Vec<(f64, f64, bool, f64)> {
     let mut plan = Vec::new();
@@ -163,7 +164,8 @@ impl LineLaw {
         let plan = plan_phases(
             mode,
             flux_exponent,
-            (initial_radius_um, initial_angle_rad),
+            initial_radius_um,
+            initial_angle_rad,
             largest_particle_um,
         );
         let total: f64 = plan.iter().map(|p| p.3).sum();

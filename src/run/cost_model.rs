@@ -61,7 +61,8 @@ impl RankEstimate {
 /// `ns_per_step` thread-nanoseconds per particle-step with
 /// `moving_systems` moving systems, costs over `ranks` ranks.
 pub fn over_ranks(
-    (particles, ticks): (f64, f64),
+    particles: f64,
+    ticks: f64,
     ns_per_step: f64,
     moving_systems: u32,
     ranks: u32,
@@ -90,7 +91,7 @@ mod tests {
 
     #[test]
     fn one_rank_exchanges_nothing_and_computes_everything() {
-        let one = over_ranks((9e4, 1e4), NS, 3, 1);
+        let one = over_ranks(9e4, 1e4, NS, 3, 1);
         assert_eq!(one.exchange_s, 0.0);
         assert_eq!(one.received_bytes_per_tick, 0.0);
         assert!((one.compute_s - 9e4 * 1e4 * NS * 1e-9).abs() < 1e-9);
@@ -99,8 +100,8 @@ mod tests {
     #[test]
     fn the_compute_falls_as_one_over_n_and_the_received_bytes_do_not() {
         let (a, b) = (
-            over_ranks((9e4, 1e4), NS, 3, 16),
-            over_ranks((9e4, 1e4), NS, 3, 64),
+            over_ranks(9e4, 1e4, NS, 3, 16),
+            over_ranks(9e4, 1e4, NS, 3, 64),
         );
         assert!((a.compute_s / b.compute_s - 4.0).abs() < 1e-12);
         let every_row = ROW_BYTES * CHANGED_ROWS_PER_PARTICLE_TICK * 9e4;
@@ -115,7 +116,7 @@ mod tests {
         // domains); the even split of the model gives the ranks' mean (the
         // rows per particle and tick were fitted to this run: the check is
         // that the constants say what the measurement said).
-        let two = over_ranks((9e4, 200.0), NS, 3, 2);
+        let two = over_ranks(9e4, 200.0, NS, 3, 2);
         let measured_mean = 1.29e6 * (49.0 / 28.0) / 2.0;
         let ratio = two.received_bytes_per_tick / measured_mean;
         assert!((0.9..1.1).contains(&ratio), "{ratio}");

@@ -80,7 +80,8 @@ impl<'a> RepeatRun<'a> {
                 dir,
                 repeat,
                 spec,
-                (droplet.contact_radius_um, run.disc_radii()),
+                droplet.contact_radius_um,
+                run.disc_radii(),
                 run.derived.total_ticks,
             )?);
         }
@@ -163,12 +164,13 @@ impl<'a> RepeatRun<'a> {
         run.sampler.restore(state.sampler).map_err(damaged)?;
         if let (Some(spec), Some(folder)) = (&scene.outputs.trajectory, folder) {
             let droplet = run.derived.droplet;
-            let radii = (droplet.contact_radius_um, run.disc_radii());
+            let radii = run.disc_radii();
             let total = run.derived.total_ticks;
             run.trajectory = Some(TrajectoryWriter::reopen(
                 folder,
                 repeat,
                 spec,
+                droplet.contact_radius_um,
                 radii,
                 total,
                 state.trajectory,

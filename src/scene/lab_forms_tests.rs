@@ -1,5 +1,6 @@
-//! Tests of the scene's lab forms (`lab_forms.rs`).
+//! Tests of the scene's lab forms (`lab_forms/`).
 use super::*;
+use crate::model::lab;
 use crate::scene::{apply_overrides, parse_scene};
 
 /// The paper's drop in water at 25 C, with `droplet`, `particles`,

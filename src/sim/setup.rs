@@ -295,7 +295,8 @@ pub fn place_particles(
     rng: &mut SimRng,
     grid: &mut CellGrid,
     columns: ParticlesMut,
-    (plan, spread): (&[(u64, f64)], Spread),
+    plan: &[(u64, f64)],
+    spread: Spread,
 ) -> Result<(), u64> {
     let ParticlesMut {
         positions, species, ..
@@ -371,7 +372,7 @@ pub fn build_world(scene: &ValidScene, seed: u64) -> Result<World, SetupError> {
     let plan = placement_plan(scene, derived);
     let spread = Spread::of(scene);
     fill_world(&mut world, RowOrder::Spatial, |grid, columns| {
-        place_particles(&mut rng, grid, columns, (&plan, spread))
+        place_particles(&mut rng, grid, columns, &plan, spread)
     })
     .map_err(too_many)?;
     distribute(&mut world, scene);

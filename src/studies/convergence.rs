@@ -424,8 +424,8 @@ pub fn write_png(path: &Path, title: &str, rows: &[Row]) -> Result<()> {
             }
         })
         .collect();
-    let axes = ("wall time, s", "error");
-    write_error_vs_cost_png(PictureFiles::png_only(path), title, axes, &series)?;
+    let files = PictureFiles::png_only(path);
+    write_error_vs_cost_png(files, title, "wall time, s", "error", &series)?;
     crate::io::provenance::stamp_png(path)
 }
 

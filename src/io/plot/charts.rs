@@ -16,14 +16,27 @@ pub(super) type Chart<'a, DB, X, Y> = ChartContext<'a, DB, Cartesian2d<X, Y>>;
 /// One point of a line: `(x, y)` and an optional vertical bar `[lo, hi]`.
 pub(super) type BarredPoint = (f64, f64, Option<(f64, f64)>);
 
-/// A chart on `root` with a caption (text, pixels), the given axis ranges
-/// and labelled axes, `y_label_px` wide.
+/// One axis of a chart: its range (linear or log) and its label.
+pub(super) struct Axis<'a, R> {
+    pub(super) range: R,
+    pub(super) label: &'a str,
+}
+
+impl<'a, R> Axis<'a, R> {
+    pub(super) fn new(range: R, label: &'a str) -> Self {
+        Self { range, label }
+    }
+}
+
+/// A chart on `root` with a caption `title`, `caption_px` high, and the
+/// given axes, the y axis's labels `y_label_px` wide.
 pub(super) fn axes<'a, DB, X, Y>(
     root: &'a DrawingArea<DB, Shift>,
-    (title, caption_px): (&str, u32),
+    title: &str,
+    caption_px: u32,
     y_label_px: u32,
-    (x_range, x_desc): (X, &str),
-    (y_range, y_desc): (Y, &str),
+    x: Axis<X>,
+    y: Axis<Y>,
 ) -> anyhow::Result<Chart<'a, DB, X::CoordDescType, Y::CoordDescType>>
 where
     DB: DrawingBackend + 'a,
@@ -37,12 +50,12 @@ where
         .margin(20)
         .x_label_area_size(50)
         .y_label_area_size(y_label_px)
-        .build_cartesian_2d(x_range, y_range)
+        .build_cartesian_2d(x.range, y.range)
         .map_err(plot_error)?;
     chart
         .configure_mesh()
-        .x_desc(x_desc)
-        .y_desc(y_desc)
+        .x_desc(x.label)
+        .y_desc(y.label)
         .x_label_formatter(&|v| tick_label(*v))
         .y_label_formatter(&|v| tick_label(*v))
         .label_style(("sans-serif", 16))
@@ -127,10 +140,17 @@ fn draw_profiles<DB: DrawingBackend>(
         * 1.08;
     let mut chart = axes(
         root,
-        (title, 26),
+        title,
+        26,
         70,
-        (0f64..1f64, "r / R"),
-        (0f64..top, "density / (N_p / R²)"),
+        Axis {
+            range: 0f64..1f64,
+            label: "r / R",
+        },
+        Axis {
+            range: 0f64..top,
+            label: "density / (N_p / R²)",
+        },
     )?;
     for (k, (name, profile)) in profiles.iter().enumerate() {
         let points: Vec<_> = profile
@@ -145,7 +165,7 @@ fn draw_profiles<DB: DrawingBackend>(
                 )
             })
             .collect();
-        profile_line(&mut chart, (k, name), series(k).to_rgba(), &points)?;
+        profile_line(&mut chart, k, name, series(k).to_rgba(), &points)?;
     }
     draw_legend(&mut chart, SeriesLabelPosition::UpperLeft, 18)
 }
@@ -201,7 +221,8 @@ macro_rules! with_profile_marker {
 /// its standard-deviation bars; the legend shows the same dash and marker.
 fn profile_line<'a, DB, CT>(
     chart: &mut ChartContext<'a, DB, CT>,
-    (k, name): (usize, &str),
+    k: usize,
+    name: &str,
     colour: RGBAColor,
     points: &[BarredPoint],
 ) -> anyhow::Result<()>
@@ -305,14 +326,12 @@ fn log_extent(series: &[ErrorSeries]) -> (f64, f64, f64, f64) {
 pub fn write_error_vs_cost_png(
     files: PictureFiles,
     title: &str,
-    (x_desc, y_desc): (&str, &str),
+    x_label: &str,
+    y_label: &str,
     series: &[ErrorSeries],
 ) -> anyhow::Result<()> {
     write_picture!(files, (1100, 750), |root| draw_error_vs_cost(
-        &root,
-        title,
-        (x_desc, y_desc),
-        series
+        &root, title, x_label, y_label, series
     ));
     Ok(())
 }
@@ -321,17 +340,25 @@ pub fn write_error_vs_cost_png(
 fn draw_error_vs_cost<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     title: &str,
-    (x_desc, y_desc): (&str, &str),
+    x_label: &str,
+    y_label: &str,
     series: &[ErrorSeries],
 ) -> anyhow::Result<()> {
     root.fill(&WHITE).map_err(plot_error)?;
     let (x0, x1, y0, y1) = log_extent(series);
     let mut chart = axes(
         root,
-        (title, 24),
+        title,
+        24,
         80,
-        ((x0 / 1.5..x1 * 1.5).log_scale(), x_desc),
-        ((y0 / 2.0..y1 * 2.0).log_scale(), y_desc),
+        Axis {
+            range: (x0 / 1.5..x1 * 1.5).log_scale(),
+            label: x_label,
+        },
+        Axis {
+            range: (y0 / 2.0..y1 * 2.0).log_scale(),
+            label: y_label,
+        },
     )?;
     for (k, s) in series.iter().enumerate() {
         let points: Vec<_> = s
@@ -414,10 +441,17 @@ impl FrontChart<'_> {
             * 1.05;
         let mut chart = axes(
             root,
-            (title, 24),
+            title,
+            24,
             70,
-            (0f64..1f64, "t / t_max"),
-            (0f64..top, "radius, µm"),
+            Axis {
+                range: 0f64..1f64,
+                label: "t / t_max",
+            },
+            Axis {
+                range: 0f64..top,
+                label: "radius, µm",
+            },
         )?;
         let t = |f: &FrontRow| f.time_s / drying_time_s;
         let red = super::palette::RING_FRONT;

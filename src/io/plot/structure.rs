@@ -293,9 +293,7 @@ impl Structure<'_> {
         };
         let size = (w * columns as u32, h * rows as u32);
         write_picture!(files, size, |root| Self::draw_panels(
-            &root,
-            panels,
-            (rows, columns)
+            &root, panels, rows, columns
         ));
         Ok(())
     }
@@ -304,7 +302,8 @@ impl Structure<'_> {
     fn draw_panels<DB: DrawingBackend>(
         root: &DrawingArea<DB, Shift>,
         panels: &[Structure],
-        (rows, columns): (usize, usize),
+        rows: usize,
+        columns: usize,
     ) -> anyhow::Result<()> {
         root.fill(&WHITE).map_err(plot_error)?;
         let areas = root.split_evenly((rows, columns));

@@ -3,11 +3,13 @@
 //! order parameter never share one), the legend in a column of its own
 //! beside the panels, where it cannot cover a point.
 
+use std::ops::Range;
+
 use plotters::coord::Shift;
 use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
 use plotters::prelude::*;
 
-use super::charts::{Marks, line_with_bars, tick_label};
+use super::charts::{Axis, Marks, line_with_bars, tick_label};
 use super::palette::series;
 use super::{PictureFiles, plot_error};
 
@@ -153,12 +155,12 @@ fn draw_sweep<DB: DrawingBackend>(
     let body = root.titled(title, ("sans-serif", 24)).map_err(plot_error)?;
     let (plots, legend) = body.split_horizontally(PLOTS_PX);
     let all_x = || panels.iter().flat_map(|p| &p.lines).flat_map(|l| &l.points);
-    let x_range = padded_range(all_x().map(|p| p.0), axes_of.log_x);
+    let (x0, x1) = padded_range(all_x().map(|p| p.0), axes_of.log_x);
     let rows = plots.split_evenly((panels.len().max(1), 1));
     for (k, (panel, area)) in panels.iter().zip(&rows).enumerate() {
         let last = k + 1 == panels.len();
         let x_label = if last { axes_of.x_label.as_str() } else { "" };
-        draw_panel(area, panel, axes_of, (x_range, x_label))?;
+        draw_panel(area, panel, axes_of, x0..x1, x_label)?;
     }
     if !names.is_empty() {
         draw_legend_column(&legend, &names)?;
@@ -203,7 +205,8 @@ fn draw_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     panel: &SweepPanel,
     axes_of: &SweepAxes,
-    ((x0, x1), x_label): ((f64, f64), &str),
+    x_range: Range<f64>,
+    x_label: &str,
 ) -> anyhow::Result<()> {
     let y_values = panel.lines.iter().flat_map(|l| &l.points).flat_map(|p| {
         let low = if axes_of.log_y && p.1 - p.2 <= 0.0 {
@@ -217,16 +220,27 @@ fn draw_panel<DB: DrawingBackend>(
     if !axes_of.log_y && y0 > 0.0 && y0 < 0.5 * y1 {
         y0 = 0.0; // show the zero when the data are not far from it
     }
-    let labels = (x_label, panel.y_label.as_str());
+    let (x0, x1) = (x_range.start, x_range.end);
+    let (xl, yl) = (x_label, panel.y_label.as_str());
     let lines = &panel.lines;
     match (axes_of.log_x, axes_of.log_y) {
-        (false, false) => panel_lines(area, (x0..x1, y0..y1), labels, lines),
-        (true, false) => panel_lines(area, ((x0..x1).log_scale(), y0..y1), labels, lines),
-        (false, true) => panel_lines(area, (x0..x1, (y0..y1).log_scale()), labels, lines),
+        (false, false) => panel_lines(area, Axis::new(x0..x1, xl), Axis::new(y0..y1, yl), lines),
+        (true, false) => panel_lines(
+            area,
+            Axis::new((x0..x1).log_scale(), xl),
+            Axis::new(y0..y1, yl),
+            lines,
+        ),
+        (false, true) => panel_lines(
+            area,
+            Axis::new(x0..x1, xl),
+            Axis::new((y0..y1).log_scale(), yl),
+            lines,
+        ),
         (true, true) => panel_lines(
             area,
-            ((x0..x1).log_scale(), (y0..y1).log_scale()),
-            labels,
+            Axis::new((x0..x1).log_scale(), xl),
+            Axis::new((y0..y1).log_scale(), yl),
             lines,
         ),
     }
@@ -235,8 +249,8 @@ fn draw_panel<DB: DrawingBackend>(
 /// Draws one panel's lines on axes of the given ranges (linear or log).
 fn panel_lines<DB: DrawingBackend, X, Y>(
     area: &DrawingArea<DB, Shift>,
-    (x_range, y_range): (X, Y),
-    (x_label, y_label): (&str, &str),
+    x: Axis<X>,
+    y: Axis<Y>,
     lines: &[SweepLine],
 ) -> anyhow::Result<()>
 where
@@ -247,14 +261,14 @@ where
 {
     let mut chart = ChartBuilder::on(area)
         .margin(15)
-        .x_label_area_size(if x_label.is_empty() { 30 } else { 50 })
+        .x_label_area_size(if x.label.is_empty() { 30 } else { 50 })
         .y_label_area_size(90)
-        .build_cartesian_2d(x_range, y_range)
+        .build_cartesian_2d(x.range, y.range)
         .map_err(plot_error)?;
     chart
         .configure_mesh()
-        .x_desc(x_label)
-        .y_desc(y_label)
+        .x_desc(x.label)
+        .y_desc(y.label)
         .x_label_formatter(&|v| tick_label(*v))
         .y_label_formatter(&|v| tick_label(*v))
         .label_style(("sans-serif", 16))

@@ -29,7 +29,8 @@ use crate::io::run_folder::{FolderKind, RunFolder};
 /// Writes every output of `analysed` (with the printed `report`) into `out`;
 /// with `vector`, an SVG beside each PNG.
 pub fn write_outputs(
-    (out, force): (&Path, bool),
+    out: &Path,
+    force: bool,
     analysed: &[Analysed],
     report: &str,
     vector: bool,

@@ -145,7 +145,6 @@ fn first_and_last(values: &[f64], few: usize) -> String {
 /// Step lengths of the enabled effects, the ordering time and the reach.
 fn movement(out: &mut String, scene: &Scene, d: &Derived) {
     let rp = d.droplet.particle_radius_um;
-    let r = d.droplet.contact_radius_um;
     if scene.effects.diffusion {
         say!(
             out,
@@ -155,18 +154,7 @@ fn movement(out: &mut String, scene: &Scene, d: &Derived) {
         );
     }
     if scene.effects.advection {
-        let dt = scene.time_step_s;
-        let t_max = d.droplet.drying_time_s;
-        let flow = (scene.droplet.evaporation).flow(d.droplet.initial_contact_angle_rad);
-        let flux = flow.label();
-        let mid = flow.velocity(0.5 * r, r, 0.0, t_max) * dt;
-        let edge = flow.velocity(d.droplet.initial_fixing_radius_um - rp, r, 0.0, t_max) * dt;
-        say!(
-            out,
-            "  advection step at t = 0     {mid:.4e} um at r = R/2, {edge:.4e} um = {:.4} r_p at the band ({flux} flux: v_r(R/2) = {:.4e} um/s)",
-            Num(edge / rp),
-            mid / dt
-        );
+        advection_step(out, scene, d);
     }
     if let Some(a) = scene.adsorption {
         let t_max = d.droplet.drying_time_s;
@@ -202,6 +190,24 @@ fn movement(out: &mut String, scene: &Scene, d: &Derived) {
             Num(cap.reach_um / rp)
         );
     }
+}
+
+/// The flow's step in one tick at `t = 0`, at `R/2` and at the fixing band.
+fn advection_step(out: &mut String, scene: &Scene, d: &Derived) {
+    let rp = d.droplet.particle_radius_um;
+    let r = d.droplet.contact_radius_um;
+    let dt = scene.time_step_s;
+    let t_max = d.droplet.drying_time_s;
+    let flow = (scene.droplet.evaporation).flow(d.droplet.initial_contact_angle_rad);
+    let flux = flow.label();
+    let mid = flow.velocity(0.5 * r, r, 0.0, t_max) * dt;
+    let edge = flow.velocity(d.droplet.initial_fixing_radius_um - rp, r, 0.0, t_max) * dt;
+    say!(
+        out,
+        "  advection step at t = 0     {mid:.4e} um at r = R/2, {edge:.4e} um = {:.4} r_p at the band ({flux} flux: v_r(R/2) = {:.4e} um/s)",
+        Num(edge / rp),
+        mid / dt
+    );
 }
 
 /// Ticks and particle-steps.
@@ -266,7 +272,7 @@ fn over_ranks(out: &mut String, scene: &Scene, p: &crate::run::preflight::Prefli
     let e = scene.effects;
     let moving = [e.diffusion, e.advection, e.capillary_attraction];
     let moving = moving.iter().filter(|&&m| m).count() as u32;
-    let repeat = (scene.particles.total_count() as f64, p.ticks as f64);
+    let particles = scene.particles.total_count() as f64;
     say!(
         out,
         "  one repeat over MPI ranks   by docs/SCALING.md's model of this version (every rank receives every changed row; {} GB/s and {} us assumed):",
@@ -274,7 +280,7 @@ fn over_ranks(out: &mut String, scene: &Scene, p: &crate::run::preflight::Prefli
         ASSUMED_LATENCY_S * 1e6
     );
     for ranks in [16, 64, 256, 1024] {
-        let r = over_ranks(repeat, p.ns_per_step, moving, ranks);
+        let r = over_ranks(particles, p.ticks as f64, p.ns_per_step, moving, ranks);
         say!(
             out,
             "                              {ranks:>4} ranks: {:.3e} s ({:.3e} h), {:.0}% of it in the exchange",

@@ -11,7 +11,7 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 
-use super::{Check, table, tracer_order_checks, uniform_tracer_error};
+use super::{Check, TracerLaw, table, tracer_order_checks, uniform_tracer_error};
 use crate::model::physics;
 
 /// The section, or a note when `results/contact-line` is not beside `results`.
@@ -49,10 +49,13 @@ pub(super) fn section(results: &Path) -> Result<String> {
 
 /// The constant-angle uniform tracer at two time steps: error and order.
 fn tracers() -> Result<Vec<Check>> {
-    let line = ("ConstantAngle", 0.25);
+    let line = TracerLaw {
+        line: "ConstantAngle",
+        power: 0.25,
+    };
     let (coarse, n) = uniform_tracer_error(1e-4, "Uniform", line)?;
     let (fine, _) = uniform_tracer_error(5e-5, "Uniform", line)?;
-    Ok(tracer_order_checks("CA, uniform flux: ", (coarse, fine), n))
+    Ok(tracer_order_checks("CA, uniform flux: ", coarse, fine, n))
 }
 
 /// The final mean density per annulus of the run `name` (`r / R` of each
