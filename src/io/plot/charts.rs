@@ -143,14 +143,8 @@ fn draw_profiles<DB: DrawingBackend>(
         title,
         26,
         70,
-        Axis {
-            range: 0f64..1f64,
-            label: "r / R",
-        },
-        Axis {
-            range: 0f64..top,
-            label: "density / (N_p / R²)",
-        },
+        Axis::new(0f64..1f64, "r / R"),
+        Axis::new(0f64..top, "density / (N_p / R²)"),
     )?;
     for (k, (name, profile)) in profiles.iter().enumerate() {
         let points: Vec<_> = profile
@@ -351,14 +345,8 @@ fn draw_error_vs_cost<DB: DrawingBackend>(
         title,
         24,
         80,
-        Axis {
-            range: (x0 / 1.5..x1 * 1.5).log_scale(),
-            label: x_label,
-        },
-        Axis {
-            range: (y0 / 2.0..y1 * 2.0).log_scale(),
-            label: y_label,
-        },
+        Axis::new((x0 / 1.5..x1 * 1.5).log_scale(), x_label),
+        Axis::new((y0 / 2.0..y1 * 2.0).log_scale(), y_label),
     )?;
     for (k, s) in series.iter().enumerate() {
         let points: Vec<_> = s
@@ -444,14 +432,8 @@ impl FrontChart<'_> {
             title,
             24,
             70,
-            Axis {
-                range: 0f64..1f64,
-                label: "t / t_max",
-            },
-            Axis {
-                range: 0f64..top,
-                label: "radius, µm",
-            },
+            Axis::new(0f64..1f64, "t / t_max"),
+            Axis::new(0f64..top, "radius, µm"),
         )?;
         let t = |f: &FrontRow| f.time_s / drying_time_s;
         let red = super::palette::RING_FRONT;

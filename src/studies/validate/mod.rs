@@ -193,12 +193,7 @@ pub fn uniform_tracers() -> Result<Vec<Check>> {
 /// The two rows of a tracer check: the largest relative error at `dt` =
 /// 1e-4 s over `n` tracers, and its ratio to the error at 5e-5 s (first
 /// order), named after `prefix`.
-pub(super) fn tracer_order_checks(
-    prefix: &str,
-    coarse: f64,
-    fine: f64,
-    n: usize,
-) -> Vec<Check> {
+pub(super) fn tracer_order_checks(prefix: &str, coarse: f64, fine: f64, n: usize) -> Vec<Check> {
     let ratio = coarse / fine;
     vec![
         Check {
