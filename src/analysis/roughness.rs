@@ -126,10 +126,10 @@ fn spread_radially(d: f64, area: f64, cells: SubCells, sector: &mut [f64]) {
         0 => below(f64::INFINITY),
         k => below((outer - k as f64 * step - d) / a),
     };
-    for (k, cell) in sector.iter_mut().enumerate().take(last + 1).skip(first) {
+    for k in first..(last + 1).min(sector.len()) {
         let lo = outer - (k + 1) as f64 * step;
         let below_inner_edge = below((lo - d) / a);
-        *cell += area * (below_outer_edge - below_inner_edge);
+        sector[k] += area * (below_outer_edge - below_inner_edge);
         below_outer_edge = below_inner_edge;
     }
 }
