@@ -25,6 +25,14 @@
 //! * [`cli`]: the handler of each subcommand (the binary parses and dispatches).
 //!
 //! Units: micrometres (um) and seconds (s) throughout.
+//!
+//! # A first run
+//!
+//! `examples/one_drop.rs` (`cargo run --release --example one_drop`), run
+//! here as a doctest too: a scene from RON text, twenty ticks, the particles
+//! read by id.
+//!
+#![doc = concat!("```rust\n", include_str!("../examples/one_drop.rs"), "```")]
 #![warn(missing_docs)]
 
 pub mod analysis;

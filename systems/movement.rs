@@ -20,7 +20,7 @@
 use glam::DVec2;
 
 use crate::engine::grid::{Blocker, Candidate, MAX_SPECIES};
-use crate::engine::{DomainTask, OwnRow};
+use crate::engine::{CertifiedOutcome, DomainTask, OwnRow};
 use crate::model::components::ColourState;
 use crate::model::species::SizeBands;
 
@@ -148,22 +148,30 @@ fn displace_in_one_step<'t, const SIZED: bool>(
         end: trial,
         blocked_by: None,
     };
-    if let Some(blocked_by) = task.certified_outcome_as::<SIZED>(row, trial, length_squared) {
-        debug_assert_eq!(
-            task.blocker(row, row, trial),
-            blocked_by,
-            "certificate wrong for row {row:?}"
-        );
-        if blocked_by.is_some() {
+    match task.certified_outcome_as::<SIZED>(row, trial, length_squared) {
+        CertifiedOutcome::Blocked(blocker) => {
+            debug_assert_eq!(
+                task.blocker(row, row, trial),
+                Some(blocker),
+                "certificate wrong for row {row:?}"
+            );
             return MoveResult {
                 end: from,
-                blocked_by,
+                blocked_by: Some(blocker),
             };
         }
-        let length = length_squared.sqrt();
-        task.move_to(row, from, trial, length);
-        task.spend_certificate(row, length);
-        return accepted;
+        CertifiedOutcome::Free => {
+            debug_assert_eq!(
+                task.blocker(row, row, trial),
+                None,
+                "certificate wrong for row {row:?}"
+            );
+            let length = length_squared.sqrt();
+            task.move_to(row, from, trial, length);
+            task.spend_certificate(row, length);
+            return accepted;
+        }
+        CertifiedOutcome::Uncovered => {}
     }
     let length = length_squared.sqrt();
     let cap = task.grid().certificate_cap_um();
@@ -381,14 +389,13 @@ mod tests {
             let squared = step.length_squared();
             assert_eq!(
                 task.certified_outcome(first, from + step, squared),
-                None,
+                CertifiedOutcome::Uncovered,
                 "no certificate yet"
             );
             let mut certified = 0;
             for _ in 0..40 {
-                if task
-                    .certified_outcome(first, from + step, squared)
-                    .is_some()
+                if task.certified_outcome(first, from + step, squared)
+                    != CertifiedOutcome::Uncovered
                 {
                     certified += 1;
                 }
@@ -420,10 +427,13 @@ mod tests {
             assert_eq!(r.blocked_by, Some(Blocker::Pinned), "the scan rejects it");
             assert_eq!(
                 task.certified_outcome(first, into, 1e-4),
-                Some(Some(Blocker::Pinned))
+                CertifiedOutcome::Blocked(Blocker::Pinned)
             );
             let away = DVec2::new(-0.01, 0.0);
-            assert_eq!(task.certified_outcome(first, away, 1e-4), Some(None));
+            assert_eq!(
+                task.certified_outcome(first, away, 1e-4),
+                CertifiedOutcome::Free
+            );
             let r = displace(task, band, 0.25, first, DVec2::ZERO, away);
             assert_eq!(
                 r,
@@ -457,12 +467,18 @@ mod tests {
             // Certified now, with the large disc as its partner.
             assert_eq!(
                 task.certified_outcome(first, into, 4e-4),
-                Some(Some(Blocker::Pinned))
+                CertifiedOutcome::Blocked(Blocker::Pinned)
             );
             let short = DVec2::new(0.005, 0.0);
-            assert_eq!(task.certified_outcome(first, short, 2.5e-5), Some(None));
+            assert_eq!(
+                task.certified_outcome(first, short, 2.5e-5),
+                CertifiedOutcome::Free
+            );
             let away = DVec2::new(-0.02, 0.0);
-            assert_eq!(task.certified_outcome(first, away, 4e-4), Some(None));
+            assert_eq!(
+                task.certified_outcome(first, away, 4e-4),
+                CertifiedOutcome::Free
+            );
         });
     }
 }

@@ -107,4 +107,4 @@ pub mod domains;
 pub mod grid;
 pub(crate) mod parallel;
 
-pub use parallel::{DomainTask, OwnRow, OwnRows, SeenRow};
+pub use parallel::{CertifiedOutcome, DomainTask, OwnRow, OwnRows, SeenRow};

@@ -34,7 +34,7 @@ use crate::model::components::{ColourState, Position, Species};
 use crate::model::resources::{NumericsCounters, TickActivity};
 
 pub use rows::{OwnRow, OwnRows, SeenRow};
-pub use task::DomainTask;
+pub use task::{CertifiedOutcome, DomainTask};
 use view::SweepView;
 
 /// The particle columns a sweep reads and writes: every row's position and

@@ -35,6 +35,19 @@ pub(super) enum Beside<'t> {
     },
 }
 
+/// What a particle's clearance certificate says of a move
+/// ([`DomainTask::certified_outcome`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CertifiedOutcome {
+    /// The certificate does not cover the move (or there is none, or its
+    /// partner is a row this task may not read): a scan decides.
+    Uncovered,
+    /// The certificate covers the move, and nothing blocks it.
+    Free,
+    /// The certificate covers the move, and its partner blocks it.
+    Blocked(Blocker),
+}
+
 /// An own row's index in the certificate columns, checked against the row
 /// count when the certificates exist ([`DomainTask::certificate_slot`]).
 #[derive(Clone, Copy)]
@@ -140,9 +153,11 @@ impl<'t> DomainTask<'t, '_> {
         ignore: impl Into<SeenRow<'t>>,
         trial: DVec2,
     ) -> Option<Blocker> {
-        self.within_reach(row, trial);
-        let ignore = ignore.into().raw();
-        self.view.grid.blocker(self.view, row.raw(), ignore, trial)
+        if self.grid().sized() {
+            self.blocker_as::<true>(row, ignore, trial)
+        } else {
+            self.blocker_as::<false>(row, ignore, trial)
+        }
     }
 
     /// [`blocker`](Self::blocker) in a grid known to be of several sizes or of one.
@@ -324,14 +339,14 @@ impl<'t> DomainTask<'t, '_> {
     }
 
     /// What particle `row`'s certificate says of a move to `trial`, at
-    /// squared distance `length_squared_um2`: `None` when it does not cover the move (scan),
-    /// otherwise the exact outcome, what blocks it (`Some(None)`: free).
+    /// squared distance `length_squared_um2`: the exact outcome of the
+    /// move when the certificate covers it, otherwise that a scan decides.
     pub fn certified_outcome(
         &self,
         row: OwnRow<'t>,
         trial: DVec2,
         length_squared_um2: f64,
-    ) -> Option<Option<Blocker>> {
+    ) -> CertifiedOutcome {
         if self.grid().sized() {
             self.certified_outcome_as::<true>(row, trial, length_squared_um2)
         } else {
@@ -349,32 +364,36 @@ impl<'t> DomainTask<'t, '_> {
         row: OwnRow<'t>,
         trial: DVec2,
         length_squared_um2: f64,
-    ) -> Option<Option<Blocker>> {
+    ) -> CertifiedOutcome {
         // No certificates: a scan decides.
-        let slot = self.certificate_slot(row)?;
+        let Some(slot) = self.certificate_slot(row) else {
+            return CertifiedOutcome::Uncovered;
+        };
         if !clearance::covers_squared(self.budget(slot), length_squared_um2, self.drift_now()) {
-            return None;
+            return CertifiedOutcome::Uncovered;
         }
         let partner = self.partner(slot);
         if partner == NO_PARTNER {
-            return Some(None);
+            return CertifiedOutcome::Free;
         }
         // A partner a task beside this one owns cannot be read: a scan
         // decides instead (never in a valid run: a certificate's partner is
         // within the scan's reach of its particle).
         if !self.may_read(partner) {
-            return None;
+            return CertifiedOutcome::Uncovered;
         }
         let d2 = (self.view.position(partner) - trial).length_squared();
         let grid = &self.view.grid;
         let contact_squared = grid.contact_squared_between::<SIZED>(self.view, row.raw(), partner);
-        Some((d2 < contact_squared).then(|| {
-            if self.view.state(partner).is_pinned() {
+        if d2 < contact_squared {
+            CertifiedOutcome::Blocked(if self.view.state(partner).is_pinned() {
                 Blocker::Pinned
             } else {
                 Blocker::Free
-            }
-        }))
+            })
+        } else {
+            CertifiedOutcome::Free
+        }
     }
 
     /// Spends `length_um` of particle `row`'s certificate on a certified move.
