@@ -62,6 +62,45 @@ fn checkerboard(x: usize, y: usize) -> usize {
 
 /// The decomposition, the rows of each domain, and the per-domain records
 /// of a sweep.
+///
+/// ```
+/// use deposit::engine::domains::{Domains, MIN_DOMAIN_SIDE_UM, RowMover};
+/// use deposit::engine::grid::GridGeometry;
+/// use glam::DVec2;
+///
+/// // A grid 200 um wide, updates that reach 1 um, three particles.
+/// let grid = GridGeometry::new(100.0, 0.35);
+/// let mut domains = Domains::new(&grid, 1.0, None, 3);
+/// assert!(domains.side_um() >= MIN_DOMAIN_SIDE_UM && domains.allowance_um() >= 1.0);
+/// // Two domains of one colour are never neighbours: they may run side by side.
+/// let colour_0: Vec<usize> = domains.colour(0).collect();
+/// for d in &colour_0 {
+///     let mut others = domains.neighbourhood(*d).filter(|n| n != d);
+///     assert!(others.all(|n| domains.colour_of(n) != 0));
+/// }
+/// // The rows start all in domain 0, not grouped; renumbering groups them
+/// // (here the particle columns are one column of old row numbers).
+/// struct OldRows(Vec<usize>, usize);
+/// impl RowMover for OldRows {
+///     fn save(&mut self, row: usize) { self.1 = self.0[row]; }
+///     fn copy(&mut self, dst: usize, src: usize) { self.0[dst] = self.0[src]; }
+///     fn restore(&mut self, dst: usize) { self.0[dst] = self.1; }
+/// }
+/// let positions = [DVec2::new(90.0, 90.0), DVec2::new(-90.0, -90.0), DVec2::ZERO];
+/// assert!(domains.grouping().is_none());
+/// let mut rows = OldRows(vec![0, 1, 2], 0);
+/// domains.renumber(&positions, &mut rows);
+/// assert!(domains.grouping().is_some());
+/// for d in 0..domains.count() {
+///     let (lo, hi) = domains.home(d);
+///     for row in domains.rows(d) {
+///         let p = positions[rows.0[row]];
+///         assert!(p.cmpge(lo).all() && p.cmplt(hi).all(), "row {row} is home");
+///         assert_eq!(domains.domain_of(p), d);
+///     }
+/// }
+/// assert_eq!(domains.rows(domains.count() - 1).end, 3);
+/// ```
 #[derive(Resource, Debug, Clone)]
 pub struct Domains {
     grid: GridGeometry,

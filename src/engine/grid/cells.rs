@@ -15,6 +15,32 @@ pub(super) fn bitmap_words(cells: usize) -> usize {
 }
 
 /// The grid resource: its geometry and one word per cell.
+///
+/// ```
+/// use deposit::engine::grid::{Blocker, CellGrid, EMPTY};
+/// use deposit::model::components::{ColourState, Position};
+/// use glam::DVec2;
+///
+/// // A drop 10 um in half-width, discs of radius 0.5 um: cells of side
+/// // sqrt(2) r_p, so one centre per cell.
+/// let mut grid = CellGrid::new(10.0, 0.5);
+/// assert!(grid.geometry().side_um() < 2f64.sqrt() * 0.5);
+/// let positions = [Position(DVec2::ZERO), Position(DVec2::new(1.5, 0.0))];
+/// let states = [ColourState::Green, ColourState::Red];
+/// for (row, p) in positions.iter().enumerate() {
+///     assert!(grid.insert(row as u32, p.0));
+/// }
+/// assert!(!grid.insert(2, DVec2::new(0.1, 0.0)), "that cell is taken");
+/// assert_eq!(grid.consistency_error(&positions), None);
+/// let cell = grid.geometry().cell_of(positions[1].0);
+/// assert_eq!(grid.occupant(cell), 2, "row 1, plus one");
+/// // Read through a view of the columns: row 0 may not step into the red disc.
+/// let view = grid.view(&positions, &states, &[]);
+/// let trial = DVec2::new(0.6, 0.0);
+/// assert_eq!(grid.geometry().blocker(&view, 0, 0, trial), Some(Blocker::Pinned));
+/// grid.clear();
+/// assert_eq!(grid.occupant(cell), EMPTY);
+/// ```
 #[derive(Resource, Debug, Clone)]
 pub struct CellGrid {
     pub(super) geometry: GridGeometry,
@@ -87,6 +113,19 @@ impl CellGrid {
     /// the particles placed so far (the rows of `placed`, of the species
     /// `placed_species`, empty for one species; all in the grid), whatever
     /// their states.
+    ///
+    /// ```
+    /// use deposit::engine::grid::CellGrid;
+    /// use deposit::model::components::Position;
+    /// use glam::DVec2;
+    ///
+    /// // Placing discs of radius 0.5 um one by one, as a world is built.
+    /// let mut grid = CellGrid::new(10.0, 0.5);
+    /// let placed = [Position(DVec2::ZERO)];
+    /// assert!(grid.insert(0, placed[0].0));
+    /// assert!(grid.overlaps_placed((&placed, &[]), DVec2::new(0.5, 0.0), 0));
+    /// assert!(!grid.overlaps_placed((&placed, &[]), DVec2::new(1.0, 0.0), 0), "touching");
+    /// ```
     pub fn overlaps_placed(
         &self,
         (placed, placed_species): (&[Position], &[Species]),

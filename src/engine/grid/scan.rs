@@ -36,6 +36,32 @@ impl GridGeometry {
     /// cells of the 5 x 5 block, stopping at the first black or red overlap
     /// (the wide block, each disc at its own contact distance, with several
     /// sizes).
+    ///
+    /// ```
+    /// # use deposit::engine::grid::CellGrid;
+    /// # use deposit::model::components::{ColourState, Position};
+    /// # use glam::DVec2;
+    /// // Discs of radius 0.5 um: a green one (row 0) at the origin, a red one
+    /// // (row 1) 1.5 um to its right.
+    /// # let mut grid = CellGrid::new(10.0, 0.5);
+    /// # let positions = [Position(DVec2::ZERO), Position(DVec2::new(1.5, 0.0))];
+    /// # let states = [ColourState::Green, ColourState::Red];
+    /// # for (row, p) in positions.iter().enumerate() {
+    /// #     assert!(grid.insert(row as u32, p.0));
+    /// # }
+    /// # let (g, view) = (grid.geometry(), grid.view(&positions, &states, &[]));
+    /// use deposit::engine::grid::Blocker;
+    ///
+    /// // Row 0 may not move to within 1 um (two radii) of the red disc ...
+    /// assert_eq!(g.blocker(&view, 0, 0, DVec2::new(0.6, 0.0)), Some(Blocker::Pinned));
+    /// // ... and may move away; it never blocks itself.
+    /// assert_eq!(g.blocker(&view, 0, 0, DVec2::new(-0.2, 0.0)), None);
+    /// // A disc not in the grid (row u32::MAX) on top of the green one.
+    /// let outsider = g.blocker(&view, u32::MAX, u32::MAX, DVec2::new(0.4, 0.0));
+    /// assert_eq!(outsider, Some(Blocker::Free));
+    /// // Ignoring row 1 (the partner of a capillary jump, say), nothing pins it.
+    /// assert_eq!(g.blocker(&view, 0, 1, DVec2::new(0.6, 0.0)), None);
+    /// ```
     #[inline]
     pub fn blocker(
         &self,
@@ -54,6 +80,28 @@ impl GridGeometry {
     /// [`blocker`](Self::blocker) for a grid known to be of several sizes
     /// (`SIZED`) or of one: the hot loops are compiled once for each, so
     /// that one size pays nothing for the other.
+    ///
+    /// ```
+    /// # use deposit::engine::grid::CellGrid;
+    /// # use deposit::model::components::{ColourState, Position};
+    /// # use glam::DVec2;
+    /// // Discs of radius 0.5 um: a green one (row 0) at the origin, a red one
+    /// // (row 1) 1.5 um to its right.
+    /// # let mut grid = CellGrid::new(10.0, 0.5);
+    /// # let positions = [Position(DVec2::ZERO), Position(DVec2::new(1.5, 0.0))];
+    /// # let states = [ColourState::Green, ColourState::Red];
+    /// # for (row, p) in positions.iter().enumerate() {
+    /// #     assert!(grid.insert(row as u32, p.0));
+    /// # }
+    /// # let (g, view) = (grid.geometry(), grid.view(&positions, &states, &[]));
+    /// use deposit::engine::grid::Blocker;
+    ///
+    /// // One size: the grid is not sized, and the answer is `blocker`'s.
+    /// assert!(!g.sized());
+    /// let trial = DVec2::new(0.6, 0.0);
+    /// assert_eq!(g.blocker_as::<false>(&view, 0, 0, trial), Some(Blocker::Pinned));
+    /// assert_eq!(g.blocker_as::<false>(&view, 0, 0, trial), g.blocker(&view, 0, 0, trial));
+    /// ```
     #[inline]
     pub fn blocker_as<const SIZED: bool>(
         &self,
@@ -92,6 +140,32 @@ impl GridGeometry {
     /// other disc but that nearest one keeps beyond the contact distance
     /// (limited by the block's reach, and at most `cap_um`), for a
     /// certificate (see `crate::engine::clearance`).
+    ///
+    /// ```
+    /// # use deposit::engine::grid::CellGrid;
+    /// # use deposit::model::components::{ColourState, Position};
+    /// # use glam::DVec2;
+    /// // Discs of radius 0.5 um: a green one (row 0) at the origin, a red one
+    /// // (row 1) 1.5 um to its right.
+    /// # let mut grid = CellGrid::new(10.0, 0.5);
+    /// # let positions = [Position(DVec2::ZERO), Position(DVec2::new(1.5, 0.0))];
+    /// # let states = [ColourState::Green, ColourState::Red];
+    /// # for (row, p) in positions.iter().enumerate() {
+    /// #     assert!(grid.insert(row as u32, p.0));
+    /// # }
+    /// # let (g, view) = (grid.geometry(), grid.view(&positions, &states, &[]));
+    /// use deposit::engine::grid::Blocker;
+    ///
+    /// let cap = g.certificate_cap_um();
+    /// // Short of the red disc: free, the red one nearest, a positive margin
+    /// // that a certificate may spend on later moves without a scan.
+    /// let free = g.scan(&view, 0, DVec2::new(0.4, 0.0), cap);
+    /// assert_eq!((free.blocker, free.nearest), (None, Some(1)));
+    /// assert!(free.margin_um > 0.0 && free.margin_um <= cap);
+    /// // Into it: pinned.
+    /// let into = g.scan(&view, 0, DVec2::new(0.6, 0.0), cap);
+    /// assert_eq!((into.blocker, into.nearest), (Some(Blocker::Pinned), Some(1)));
+    /// ```
     #[inline]
     pub fn scan(&self, o: &impl Occupancy, row: u32, trial: DVec2, cap_um: f64) -> Scan {
         if self.sized() {
@@ -103,6 +177,25 @@ impl GridGeometry {
 
     /// [`scan`](Self::scan) for a grid known to be of several sizes or of
     /// one (see [`blocker_as`](Self::blocker_as)).
+    ///
+    /// ```
+    /// # use deposit::engine::grid::CellGrid;
+    /// # use deposit::model::components::{ColourState, Position};
+    /// # use glam::DVec2;
+    /// // Discs of radius 0.5 um: a green one (row 0) at the origin, a red one
+    /// // (row 1) 1.5 um to its right.
+    /// # let mut grid = CellGrid::new(10.0, 0.5);
+    /// # let positions = [Position(DVec2::ZERO), Position(DVec2::new(1.5, 0.0))];
+    /// # let states = [ColourState::Green, ColourState::Red];
+    /// # for (row, p) in positions.iter().enumerate() {
+    /// #     assert!(grid.insert(row as u32, p.0));
+    /// # }
+    /// # let (g, view) = (grid.geometry(), grid.view(&positions, &states, &[]));
+    /// let cap = g.certificate_cap_um();
+    /// let trial = DVec2::new(0.4, 0.0);
+    /// assert_eq!(g.scan_as::<false>(&view, 0, trial, cap), g.scan(&view, 0, trial, cap));
+    /// assert_eq!(g.scan_as::<false>(&view, 0, trial, cap).nearest, Some(1));
+    /// ```
     #[inline]
     pub fn scan_as<const SIZED: bool>(
         &self,
@@ -284,6 +377,33 @@ impl GridGeometry {
     /// Returns how many, or `None` when the box is too wide for one word of
     /// the bitmap or they do not fit in `out` (then test each point with
     /// [`blocker`](Self::blocker)).
+    ///
+    /// ```
+    /// # use deposit::engine::grid::CellGrid;
+    /// # use deposit::model::components::{ColourState, Position};
+    /// # use glam::DVec2;
+    /// // Discs of radius 0.5 um: a green one (row 0) at the origin, a red one
+    /// // (row 1) 1.5 um to its right.
+    /// # let mut grid = CellGrid::new(10.0, 0.5);
+    /// # let positions = [Position(DVec2::ZERO), Position(DVec2::new(1.5, 0.0))];
+    /// # let states = [ColourState::Green, ColourState::Red];
+    /// # for (row, p) in positions.iter().enumerate() {
+    /// #     assert!(grid.insert(row as u32, p.0));
+    /// # }
+    /// # let (g, view) = (grid.geometry(), grid.view(&positions, &states, &[]));
+    /// use deposit::engine::grid::{Blocker, Candidate};
+    ///
+    /// // Row 0's long move towards the red disc: the discs near its path, once.
+    /// let mut near = [Candidate::default(); 8];
+    /// let path = (DVec2::ZERO, DVec2::new(0.8, 0.0));
+    /// let count = g.gather_along(&view, 0, path, &mut near).expect("a short path");
+    /// assert_eq!(count, 1, "the red disc; never the mover itself");
+    /// assert!(near[0].pinned && near[0].position == DVec2::new(1.5, 0.0));
+    /// // Then each sub-step tests only those.
+    /// assert_eq!(g.blocker_among(&near[..count], DVec2::new(0.3, 0.0)), None);
+    /// let blocked = g.blocker_among(&near[..count], DVec2::new(0.6, 0.0));
+    /// assert_eq!(blocked, Some(Blocker::Pinned));
+    /// ```
     pub fn gather_along(
         &self,
         o: &impl Occupancy,
@@ -344,6 +464,28 @@ impl GridGeometry {
 
     /// What of `candidates` (from [`gather_along`](Self::gather_along))
     /// overlaps a disc at `trial`: like [`blocker`](Self::blocker).
+    ///
+    /// ```
+    /// # use deposit::engine::grid::CellGrid;
+    /// # use deposit::model::components::{ColourState, Position};
+    /// # use glam::DVec2;
+    /// // Discs of radius 0.5 um: a green one (row 0) at the origin, a red one
+    /// // (row 1) 1.5 um to its right.
+    /// # let mut grid = CellGrid::new(10.0, 0.5);
+    /// # let positions = [Position(DVec2::ZERO), Position(DVec2::new(1.5, 0.0))];
+    /// # let states = [ColourState::Green, ColourState::Red];
+    /// # for (row, p) in positions.iter().enumerate() {
+    /// #     assert!(grid.insert(row as u32, p.0));
+    /// # }
+    /// # let (g, view) = (grid.geometry(), grid.view(&positions, &states, &[]));
+    /// use deposit::engine::grid::{Blocker, Candidate};
+    ///
+    /// // A candidate by hand: a pinned disc at 1.5 um, contact at 1 um.
+    /// let red = Candidate { position: DVec2::new(1.5, 0.0), contact_squared: 1.0, pinned: true };
+    /// assert_eq!(g.blocker_among(&[red], DVec2::new(0.6, 0.0)), Some(Blocker::Pinned));
+    /// assert_eq!(g.blocker_among(&[red], DVec2::new(0.4, 0.0)), None);
+    /// assert_eq!(g.blocker_among(&[], DVec2::new(0.6, 0.0)), None);
+    /// ```
     #[inline]
     pub fn blocker_among(&self, candidates: &[Candidate], trial: DVec2) -> Option<Blocker> {
         let mut found = None;
@@ -363,6 +505,28 @@ impl GridGeometry {
     /// returns its row and distance. Walks square rings of cells outwards and
     /// stops as soon as no unvisited cell can hold anything closer. Ties go to
     /// the lower row.
+    ///
+    /// ```
+    /// # use deposit::engine::grid::CellGrid;
+    /// # use deposit::model::components::{ColourState, Position};
+    /// # use glam::DVec2;
+    /// // Discs of radius 0.5 um: a green one (row 0) at the origin, a red one
+    /// // (row 1) 1.5 um to its right.
+    /// # let mut grid = CellGrid::new(10.0, 0.5);
+    /// # let positions = [Position(DVec2::ZERO), Position(DVec2::new(1.5, 0.0))];
+    /// # let states = [ColourState::Green, ColourState::Red];
+    /// # for (row, p) in positions.iter().enumerate() {
+    /// #     assert!(grid.insert(row as u32, p.0));
+    /// # }
+    /// # let (g, view) = (grid.geometry(), grid.view(&positions, &states, &[]));
+    /// // The capillary search of row 0: the nearest pinned disc within 7 um.
+    /// let found = g.nearest_within(&view, 0, DVec2::ZERO, 7.0, |s| s.is_pinned());
+    /// assert_eq!(found, Some((1, 1.5)));
+    /// // None within 1 um, and no other green disc at all.
+    /// assert_eq!(g.nearest_within(&view, 0, DVec2::ZERO, 1.0, |s| s.is_pinned()), None);
+    /// let greens = g.nearest_within(&view, 0, DVec2::ZERO, 7.0, |s| s == ColourState::Green);
+    /// assert_eq!(greens, None);
+    /// ```
     pub fn nearest_within(
         &self,
         o: &impl Occupancy,
@@ -422,6 +586,27 @@ impl GridGeometry {
 
     /// Calls `f(other_row, offset)` for every particle other than row `row`
     /// whose centre lies within `radius_um` of `centre` (`offset = other - centre`).
+    ///
+    /// ```
+    /// # use deposit::engine::grid::CellGrid;
+    /// # use deposit::model::components::{ColourState, Position};
+    /// # use glam::DVec2;
+    /// // Discs of radius 0.5 um: a green one (row 0) at the origin, a red one
+    /// // (row 1) 1.5 um to its right.
+    /// # let mut grid = CellGrid::new(10.0, 0.5);
+    /// # let positions = [Position(DVec2::ZERO), Position(DVec2::new(1.5, 0.0))];
+    /// # let states = [ColourState::Green, ColourState::Red];
+    /// # for (row, p) in positions.iter().enumerate() {
+    /// #     assert!(grid.insert(row as u32, p.0));
+    /// # }
+    /// # let (g, view) = (grid.geometry(), grid.view(&positions, &states, &[]));
+    /// let mut seen = Vec::new();
+    /// g.for_each_within(&view, 0, DVec2::ZERO, 2.0, |row, offset| seen.push((row, offset)));
+    /// assert_eq!(seen, [(1, DVec2::new(1.5, 0.0))], "row 0 itself is left out");
+    /// let mut none = 0;
+    /// g.for_each_within(&view, 0, DVec2::ZERO, 1.4, |_, _| none += 1);
+    /// assert_eq!(none, 0);
+    /// ```
     pub fn for_each_within(
         &self,
         o: &impl Occupancy,
