@@ -244,15 +244,24 @@ impl GridGeometry {
             nearest = if closer { slot } else { nearest };
             nearest_squared = if closer { d2 } else { nearest_squared };
         }
-        let lo = self.origin_um + DVec2::new((cx - 2) as f64, (cy - 2) as f64) * self.side_um;
-        let hi = lo + DVec2::splat(5.0 * self.side_um);
-        let to_edge = (trial - lo).min(hi - trial).min_element();
-        let reach = second_squared.sqrt().min(to_edge);
+        let reach = second_squared
+            .sqrt()
+            .min(self.horizon_um(trial, (cx, cy), 2));
         Scan {
             blocker,
             nearest: (nearest != EMPTY).then(|| nearest - 1),
             margin_um: (reach - self.contact_um - CLEARANCE_SAFETY_UM).clamp(0.0, cap_um),
         }
+    }
+
+    /// How far `trial` lies inside the `(2k + 1)^2` block of cells centred
+    /// on cell `(cx, cy)` (`k = half`), um: a scan of that block sees every
+    /// disc closer than this, and none beyond it can be ruled out.
+    #[inline(always)]
+    fn horizon_um(&self, trial: DVec2, (cx, cy): (usize, usize), half: usize) -> f64 {
+        let lo = self.origin_um + DVec2::new((cx - half) as f64, (cy - half) as f64) * self.side_um;
+        let hi = lo + DVec2::splat((2 * half + 1) as f64 * self.side_um);
+        (trial - lo).min(hi - trial).min_element()
     }
 
     /// The first (lowest, left) cell of the `(2k + 1)^2` block around `trial`
@@ -358,10 +367,7 @@ impl GridGeometry {
             }
             true
         });
-        let k = self.block_half;
-        let lo = self.origin_um + DVec2::new((cx - k) as f64, (cy - k) as f64) * self.side_um;
-        let hi = lo + DVec2::splat((2 * k + 1) as f64 * self.side_um);
-        let to_edge = (trial - lo).min(hi - trial).min_element();
+        let to_edge = self.horizon_um(trial, (cx, cy), self.block_half);
         let beyond_gap = to_edge - Self::contact_of_radii(own_radius, self.largest_radius_um);
         Scan {
             blocker,
@@ -442,24 +448,30 @@ impl GridGeometry {
                     if count == out.len() {
                         return None;
                     }
-                    let contact_squared = if self.sized() {
-                        let c =
-                            Self::contact_of_radii(own_radius, self.radii_um[o.species(slot - 1)]);
-                        c * c
-                    } else {
-                        self.contact_squared
-                    };
-                    out[count] = Candidate {
-                        position: o.position(slot - 1),
-                        contact_squared,
-                        pinned: o.state(slot - 1).is_pinned(),
-                    };
+                    out[count] = self.candidate(o, own_radius, slot - 1);
                     count += 1;
                 }
                 x += 5;
             }
         }
         Some(count)
+    }
+
+    /// The disc in row `other` as a candidate of [`gather_along`](Self::gather_along),
+    /// for a moving disc of radius `own_radius_um`.
+    #[inline(always)]
+    fn candidate(&self, o: &impl Occupancy, own_radius_um: f64, other: u32) -> Candidate {
+        let contact_squared = if self.sized() {
+            let c = Self::contact_of_radii(own_radius_um, self.radii_um[o.species(other)]);
+            c * c
+        } else {
+            self.contact_squared
+        };
+        Candidate {
+            position: o.position(other),
+            contact_squared,
+            pinned: o.state(other).is_pinned(),
+        }
     }
 
     /// What of `candidates` (from [`gather_along`](Self::gather_along))

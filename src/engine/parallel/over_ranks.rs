@@ -167,6 +167,19 @@ impl<E: Send, V: Fn(&mut DomainTask, &mut E) + Sync> Phases<'_, '_, '_, '_, E, V
         ranks.receive(self.view, records);
     }
 
+    /// Remembers the rows of this rank's blocks of `phase` as they are
+    /// before it, so that the exchange after it sends those it changed.
+    fn remember_blocks(&self, ranks: &mut Ranks, phase: impl Iterator<Item = usize>) {
+        let (domains, k) = (self.tasks.domains(), self.tasks.plan().block);
+        for b in phase {
+            if owned_block(ranks, domains, b, k) {
+                for d in domains.domains_of_block(b, k) {
+                    ranks.remember(domains.rows(d), self.view);
+                }
+            }
+        }
+    }
+
     /// One phase of a sweep of blocks' colours: this rank's blocks of
     /// `phase`, each block's record kept at its first domain, then the
     /// exchange.
@@ -184,13 +197,7 @@ impl<E: Send, V: Fn(&mut DomainTask, &mut E) + Sync> Phases<'_, '_, '_, '_, E, V
                 .next()
                 .expect("a block has a domain")
         };
-        for b in phase.clone() {
-            if owned_block(ranks, domains, b, k) {
-                for d in domains.domains_of_block(b, k) {
-                    ranks.remember(domains.rows(d), self.view);
-                }
-            }
-        }
+        self.remember_blocks(ranks, phase.clone());
         let run_block = |b: usize| {
             let mut record = SweepRecord::default();
             for d in domains.domains_of_block(b, k) {
