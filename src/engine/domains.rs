@@ -34,14 +34,7 @@ use glam::DVec2;
 use crate::engine::grid::GridGeometry;
 use ranks::Ranks;
 
-mod blocks;
-mod grouping;
 pub mod ranks;
-mod records;
-
-pub use grouping::{Grouped, LayoutError, RowMover};
-pub use records::DomainTally;
-pub(crate) use records::{SweepRecord, SweepScratch};
 
 /// The smallest domain side, um: a domain then holds about 250 particles
 /// at the paper's area fraction, enough work per task, and the paper's drop
@@ -58,6 +51,114 @@ pub const MAX_DOMAINS_PER_SIDE: usize = 8;
 /// of domains or of blocks of them: `(x mod 2) + 2 (y mod 2)`.
 fn checkerboard(x: usize, y: usize) -> usize {
     (x & 1) | ((y & 1) << 1)
+}
+
+/// What one domain's updates did during the current sweep, as the systems
+/// count it (summed over domains after the sweep: sums and maxima, so the
+/// order does not matter).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct DomainTally {
+    /// Accepted moves plus state changes.
+    pub changes: u64,
+    /// Moves split into sub-steps.
+    pub substepped_moves: u64,
+    /// Sub-stepped moves that stopped early in the fixing band.
+    pub band_stops: u64,
+    /// Accepted capillary jumps.
+    pub capillary_jumps: u64,
+    /// Green, then yellow, particles adsorbed onto the substrate (now red).
+    pub adsorbed: [u64; 2],
+    /// Square of the largest displacement asked for, um^2.
+    pub largest_displacement_squared_um2: f64,
+}
+
+impl DomainTally {
+    /// Adds `other` to this tally (sums, and the larger maximum).
+    pub fn merge(&mut self, other: &Self) {
+        self.changes += other.changes;
+        self.substepped_moves += other.substepped_moves;
+        self.band_stops += other.band_stops;
+        self.capillary_jumps += other.capillary_jumps;
+        self.adsorbed[0] += other.adsorbed[0];
+        self.adsorbed[1] += other.adsorbed[1];
+        self.largest_displacement_squared_um2 = self
+            .largest_displacement_squared_um2
+            .max(other.largest_displacement_squared_um2);
+    }
+}
+
+/// One task's side outputs of a sweep: the systems' tally and what the
+/// engine itself records of its moves (which no system may write: they
+/// decide the certificates' drift and whether the grouping still holds).
+/// Each task fills its own; they are merged after the sweep.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub(crate) struct SweepRecord {
+    /// What the systems counted.
+    pub(crate) tally: DomainTally,
+    /// Longest accepted move of the sweep, um (for the clearance certificates).
+    pub(crate) longest_move_um: f64,
+    /// A particle ended a move beyond its home domain's allowance.
+    pub(crate) left_home: bool,
+    /// A capillary jump landed: certificates around it are to be dropped.
+    pub(crate) landed: bool,
+}
+
+impl SweepRecord {
+    /// Adds `other` to this record (sums, maxima, any).
+    pub(crate) fn merge(&mut self, other: &Self) {
+        self.tally.merge(&other.tally);
+        self.longest_move_um = self.longest_move_um.max(other.longest_move_um);
+        self.left_home |= other.left_home;
+        self.landed |= other.landed;
+    }
+}
+
+/// What a sweep borrows of the decomposition to write: each domain's
+/// record, and each row's flag of a capillary landing (kept: no allocation
+/// in a tick).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct SweepScratch {
+    /// Each domain's record of the current sweep.
+    pub(crate) records: Vec<SweepRecord>,
+    /// Each row's flag: it landed by a capillary jump in this sweep.
+    pub(crate) landed: Vec<bool>,
+}
+
+/// The proof that every particle's row lies in its home domain's rows and
+/// the particle within that domain's allowance: what lets the domains of one
+/// colour run concurrently. Only [`Domains::renumber`] (and
+/// [`Domains::restore_row_layout`], after checking every row) makes one, and
+/// a sweep in which a particle leaves its home's allowance drops it. (A
+/// clone of the [`Domains`] holding it is a proof for the same rows.)
+#[derive(Debug, Clone)]
+pub struct Grouped(());
+
+/// Why a saved row layout was refused.
+#[derive(Debug, Clone, PartialEq)]
+pub enum LayoutError {
+    /// The layout does not fit this decomposition and particle count.
+    Shape,
+    /// The layout says the rows are grouped, and row `row` is not.
+    NotGrouped {
+        /// The first row outside its domain's allowance.
+        row: usize,
+        /// The domain whose rows hold it.
+        domain: usize,
+    },
+}
+
+impl std::fmt::Display for LayoutError {
+    fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        match self {
+            Self::Shape => write!(f, "its domain layout does not fit the scene's domains"),
+            Self::NotGrouped { row, domain } => write!(
+                f,
+                "its row layout fails the domain grouping check: row {row} lies outside the \
+                 allowance of domain {domain}, whose rows hold it (regrouping it here would \
+                 not resume the run exactly)"
+            ),
+        }
+    }
 }
 
 /// The decomposition, the rows of each domain, and the per-domain records
@@ -130,6 +231,116 @@ pub struct Domains {
 }
 
 impl Domains {
+    /// The first row of each domain, then the number of rows, and whether a
+    /// renumbering is due: the state a checkpoint keeps.
+    pub fn row_layout(&self) -> (&[u32], bool) {
+        (&self.row_starts, self.grouped.is_none())
+    }
+
+    /// Restores a layout saved by [`Self::row_layout`] for rows at
+    /// `positions`, refused (and nothing changed) unless it fits this
+    /// decomposition and, when it says no renumbering is due, every row
+    /// lies within the allowance of the domain whose rows hold it (checked
+    /// once, O(N): the grouping the concurrent sweep relies on).
+    pub fn restore_row_layout(
+        &mut self,
+        row_starts: &[u32],
+        renumber_due: bool,
+        positions: &[DVec2],
+    ) -> Result<(), LayoutError> {
+        let fits = row_starts.len() == self.row_starts.len()
+            && row_starts.first() == Some(&0)
+            && row_starts.last() == Some(&(positions.len() as u32))
+            && row_starts.windows(2).all(|w| w[0] <= w[1]);
+        if !fits {
+            return Err(LayoutError::Shape);
+        }
+        if !renumber_due {
+            for domain in 0..self.count() {
+                let rows = row_starts[domain] as usize..row_starts[domain + 1] as usize;
+                if let Some(row) = rows
+                    .into_iter()
+                    .find(|&row| !self.within_allowance(domain, positions[row]))
+                {
+                    return Err(LayoutError::NotGrouped { row, domain });
+                }
+            }
+        }
+        self.row_starts.copy_from_slice(row_starts);
+        self.grouped = (!renumber_due).then_some(Grouped(()));
+        Ok(())
+    }
+
+    /// The proof that the rows are grouped by domain, if they are.
+    pub fn grouping(&self) -> Option<&Grouped> {
+        self.grouped.as_ref()
+    }
+
+    /// Drops the grouping: the rows are renumbered at the next
+    /// `sort_rows_by_domain` (tick bookkeeping, in `systems`).
+    pub fn regroup(&mut self) {
+        self.grouped = None;
+    }
+
+    /// The square of domain `d` widened by the allowance, `(low, high)`, um:
+    /// a particle of the domain may stray that far before a renumbering.
+    pub fn home_with_allowance(&self, d: usize) -> (DVec2, DVec2) {
+        let (lo, hi) = self.home(d);
+        let a = DVec2::splat(self.allowance_um);
+        (lo - a, hi + a)
+    }
+
+    /// Whether `p` lies within the allowance of domain `d`.
+    #[inline]
+    pub fn within_allowance(&self, d: usize, p: DVec2) -> bool {
+        let (lo, hi) = self.home_with_allowance(d);
+        p.cmpge(lo).all() && p.cmplt(hi).all()
+    }
+
+    /// The domain whose rows hold `row` (rows are grouped in domain order).
+    pub fn domain_of_row(&self, row: usize) -> usize {
+        self.row_starts
+            .partition_point(|&start| start as usize <= row)
+            - 1
+    }
+
+    /// Lends the per-domain records (all cleared) and the landing flags
+    /// (all down) to a sweep; [`Self::close_sweep`] takes them back.
+    pub(crate) fn take_scratch(&mut self) -> SweepScratch {
+        std::mem::take(&mut self.scratch)
+    }
+
+    /// The longest move of domain `d` and its neighbours in `records`, um.
+    pub(crate) fn longest_move_around(&self, records: &[SweepRecord], d: usize) -> f64 {
+        self.neighbourhood(d)
+            .map(|k| records[k].longest_move_um)
+            .fold(0.0, f64::max)
+    }
+
+    /// Takes back what [`Self::take_scratch`] lent (the landing flags
+    /// down again): the sum of the records, the grouping dropped if a
+    /// particle left its home's allowance, the records cleared for the next
+    /// sweep.
+    pub(crate) fn close_sweep(&mut self, mut scratch: SweepScratch) -> SweepRecord {
+        let mut total = SweepRecord::default();
+        for record in scratch.records.iter_mut() {
+            total.merge(record);
+            *record = SweepRecord::default();
+        }
+        if total.left_home {
+            self.grouped = None;
+        }
+        debug_assert!(!scratch.landed.contains(&true));
+        self.scratch = scratch;
+        total
+    }
+
+    /// The block of `block x block` domains holding domain `d`.
+    pub fn block_of_domain(&self, d: usize, block: usize) -> usize {
+        let (ix, iy) = self.position_of[d];
+        (iy as usize / block) * self.blocks_per_side(block) + ix as usize / block
+    }
+
     /// The decomposition of `grid` for updates that reach at most `halo_um`
     /// (the allowance is at least that, and at least a quarter of
     /// [`MIN_DOMAIN_SIDE_UM`]), for `count` particles, all rows in domain 0
@@ -225,21 +436,6 @@ impl Domains {
         (cells_per_side / smallest).floor().max(1.0)
     }
 
-    /// The square of domain `d` widened by the allowance, `(low, high)`, um:
-    /// a particle of the domain may stray that far before a renumbering.
-    pub fn home_with_allowance(&self, d: usize) -> (DVec2, DVec2) {
-        let (lo, hi) = self.home(d);
-        let a = DVec2::splat(self.allowance_um);
-        (lo - a, hi + a)
-    }
-
-    /// Whether `p` lies within the allowance of domain `d`.
-    #[inline]
-    pub fn within_allowance(&self, d: usize, p: DVec2) -> bool {
-        let (lo, hi) = self.home_with_allowance(d);
-        p.cmpge(lo).all() && p.cmplt(hi).all()
-    }
-
     /// Domains per side of the grid.
     pub fn per_side(&self) -> usize {
         self.per_side
@@ -293,6 +489,11 @@ impl Domains {
         self.colour_ranges[colour].clone()
     }
 
+    /// Rows of domain `d`.
+    pub fn rows(&self, d: usize) -> Range<usize> {
+        self.row_starts[d] as usize..self.row_starts[d + 1] as usize
+    }
+
     /// The square of domain `d`, `(low corner, high corner)`, um.
     pub fn home(&self, d: usize) -> (DVec2, DVec2) {
         let (ix, iy) = self.position_of[d];
@@ -309,6 +510,53 @@ impl Domains {
             .flat_map(move |dy| (-1i64..=1).map(move |dx| (ix as i64 + dx, iy as i64 + dy)))
             .filter(move |&(x, y)| x >= 0 && y >= 0 && x < n && y < n)
             .map(move |(x, y)| self.index_of[(y * n + x) as usize] as usize)
+    }
+
+    /// The block side (in domains) of a sweep whose updates reach `halo_um`
+    /// from the particle they move (MODEL.md "Sweep order"): 1 (the domains'
+    /// own colours) when the halo fits the allowance, otherwise the smallest
+    /// `k` whose blocks of `k x k` domains, coloured like the domains, keep
+    /// the reach of two blocks of one colour apart; `None` when none does.
+    pub fn block_for(&self, halo_um: f64) -> Option<usize> {
+        (1..=self.per_side).find(|&k| halo_um <= self.reach_allowance_um(k))
+    }
+
+    /// How far an update may reach from its particle when the blocks of
+    /// `k x k` domains of one colour run concurrently, um: half the gap `k L`
+    /// between two of them, less the allowance their particles may stray and
+    /// two cells (the allowance itself for `k = 1`).
+    pub fn reach_allowance_um(&self, block: usize) -> f64 {
+        // k L / 2 - a - 2 s, written as a + (k - 1) L / 2 (a = L / 4 - s):
+        // exactly the allowance for k = 1, with no rounding between them.
+        self.allowance_um + (block as f64 - 1.0) * self.side_um() / 2.0
+    }
+
+    /// Blocks of `block x block` domains per side.
+    pub fn blocks_per_side(&self, block: usize) -> usize {
+        self.per_side.div_ceil(block)
+    }
+
+    /// Colour (0..4) of block `b` (`by * blocks_per_side + bx`).
+    pub fn block_colour(&self, b: usize, block: usize) -> usize {
+        let n = self.blocks_per_side(block);
+        checkerboard(b % n, b / n)
+    }
+
+    /// The domains of block `b` of `block x block` domains, in index order
+    /// (colour by colour, then row by row, as the domains are numbered).
+    pub fn domains_of_block(&self, b: usize, block: usize) -> impl Iterator<Item = usize> + '_ {
+        let n = self.blocks_per_side(block);
+        let (x0, y0) = ((b % n) * block, (b / n) * block);
+        let (x1, y1) = (
+            (x0 + block).min(self.per_side),
+            (y0 + block).min(self.per_side),
+        );
+        (0..4).flat_map(move |colour| {
+            (y0..y1)
+                .flat_map(move |iy| (x0..x1).map(move |ix| (ix, iy)))
+                .filter(move |&(ix, iy)| checkerboard(ix, iy) == colour)
+                .map(move |(ix, iy)| self.index_of[iy * self.per_side + ix] as usize)
+        })
     }
 
     /// Colour of domain `d` (0..4).
@@ -334,45 +582,134 @@ impl Domains {
             + self.scratch.landed.capacity()
             + self.permutation.capacity() * 4
     }
-}
 
-#[cfg(test)]
-mod tests {
-    use super::*;
+    /// Renumbers the rows so that each domain's particles are contiguous, in
+    /// domain order, keeping the previous order within a domain (a stable
+    /// counting sort by the domain of each position): plans the new order from
+    /// `positions`, then moves every column through `rows`. The caller
+    /// rebuilds the grid afterwards. Returns the proof of the grouping.
+    pub fn renumber(&mut self, positions: &[DVec2], rows: &mut impl RowMover) -> &Grouped {
+        self.plan_renumbering(positions);
+        self.apply_renumbering(rows)
+    }
 
-    #[test]
-    fn colours_alternate_and_same_colour_domains_are_a_side_apart() {
-        let grid = GridGeometry::new(100.0, 0.35);
-        let domains = Domains::new(&grid, 7.7, None, 0);
-        assert!(domains.side_um() >= 4.0 * 7.7 && domains.allowance_um() >= 7.7);
-        for c in 0..4 {
-            let members: Vec<_> = domains.colour(c).map(|d| domains.position_of[d]).collect();
-            for (k, a) in members.iter().enumerate() {
-                for b in &members[k + 1..] {
-                    let gap = (a.0 as i64 - b.0 as i64)
-                        .abs()
-                        .max((a.1 as i64 - b.1 as i64).abs());
-                    assert!(gap >= 2, "colour {c}: {a:?} and {b:?} are neighbours");
+    /// [`renumber`](Self::renumber) in the order that, within a domain,
+    /// follows the grid cell by cell (row-major), so that consecutive rows
+    /// are neighbours in space: a walk over the grid's `occupant`s (row plus
+    /// one, 0 when empty) in that order: every one of the `count` rows must
+    /// be in exactly one cell (the grid's invariant).
+    pub fn renumber_spatially(
+        &mut self,
+        occupant: impl Fn(usize) -> u32,
+        count: usize,
+        rows: &mut impl RowMover,
+    ) -> &Grouped {
+        self.plan_spatial_renumbering(occupant);
+        assert_eq!(self.permutation.len(), count, "the grid misses rows");
+        self.apply_renumbering(rows)
+    }
+
+    /// Plans [`renumber_spatially`](Self::renumber_spatially)'s order.
+    fn plan_spatial_renumbering(&mut self, occupant: impl Fn(usize) -> u32) {
+        let n = self.grid.cells_per_side();
+        let k = self.cells_per_domain;
+        self.permutation.clear();
+        self.row_starts.clear();
+        for d in 0..self.count() {
+            self.row_starts.push(self.permutation.len() as u32);
+            let (ix, iy) = self.position_of[d];
+            let (x0, y0) = (ix as usize * k, iy as usize * k);
+            for y in y0..(y0 + k).min(n) {
+                for x in x0..(x0 + k).min(n) {
+                    let slot = occupant(y * n + x);
+                    if slot != 0 {
+                        self.permutation.push(slot - 1);
+                    }
                 }
             }
         }
+        self.row_starts.push(self.permutation.len() as u32);
     }
 
-    #[test]
-    fn a_requested_side_lifts_the_cap_and_the_default_layout_is_kept() {
-        // A 1 mm grid of 0.35 um cells: the default layout stops at 8 per
-        // side; domains of 20 um cut it into 50 per side.
-        let (cells, cell) = (2858.0, 0.35);
-        let default = Domains::per_side_for(cells, cell, 1.0, None);
-        assert!(
-            (7.0..=MAX_DOMAINS_PER_SIDE as f64).contains(&default),
-            "{default}"
-        );
-        let fine = Domains::per_side_for(cells, cell, 1.0, Some(20.0));
-        assert_eq!(fine, (cells / (20.0f64 / cell).ceil()).floor());
-        assert!(fine > MAX_DOMAINS_PER_SIDE as f64);
-        // Never below four times the halo plus a cell (the allowance).
-        let floor = Domains::per_side_for(cells, cell, 5.0, Some(1.0));
-        assert_eq!(floor, (cells / (4.0 * 5.35f64 / cell).ceil()).floor());
+    /// The first half of [`renumber`](Self::renumber): the new row ranges and
+    /// the permutation, from the rows' positions.
+    fn plan_renumbering(&mut self, positions: &[DVec2]) {
+        let domains = self.count();
+        self.row_starts.clear();
+        self.row_starts.resize(domains + 1, 0);
+        for p in positions {
+            let d = self.domain_of(*p);
+            self.row_starts[d + 1] += 1;
+        }
+        for d in 0..domains {
+            self.row_starts[d + 1] += self.row_starts[d];
+        }
+        // `permutation[new] = old`, filled with cursors that start at each
+        // domain's first row; the cursors end at the next domain's first row.
+        self.permutation.clear();
+        self.permutation.resize(positions.len(), 0);
+        let mut cursor: Vec<u32> = Vec::new();
+        std::mem::swap(&mut cursor, &mut self.row_starts);
+        for (old, p) in positions.iter().enumerate() {
+            let d = self.domain_of(*p);
+            self.permutation[cursor[d] as usize] = old as u32;
+            cursor[d] += 1;
+        }
+        // Each cursor now points at the next domain's start: shift back.
+        for d in (1..=domains).rev() {
+            cursor[d] = cursor[d - 1];
+        }
+        cursor[0] = 0;
+        self.row_starts = cursor;
+    }
+
+    /// The second half of [`renumber`](Self::renumber): moves the rows.
+    fn apply_renumbering(&mut self, rows: &mut impl RowMover) -> &Grouped {
+        permute_in_place(&mut self.permutation, rows);
+        self.grouped.insert(Grouped(()))
     }
 }
+
+/// Moves particle rows around: the columns of a renumbering.
+pub trait RowMover {
+    /// Remembers row `row` (the start of a cycle).
+    fn save(&mut self, row: usize);
+    /// Copies row `src` to row `dst`.
+    fn copy(&mut self, dst: usize, src: usize);
+    /// Writes the remembered row to `dst`.
+    fn restore(&mut self, dst: usize);
+}
+
+/// Applies `permutation` (`new[i] = old[permutation[i]]`) to the rows in
+/// place, cycle by cycle, marking visited entries with the top bit (rows are
+/// below `2^31`) and clearing the marks afterwards.
+fn permute_in_place(permutation: &mut [u32], rows: &mut impl RowMover) {
+    const VISITED: u32 = 1 << 31;
+    for start in 0..permutation.len() {
+        if permutation[start] & VISITED != 0 {
+            continue;
+        }
+        if permutation[start] as usize == start {
+            permutation[start] |= VISITED;
+            continue;
+        }
+        rows.save(start);
+        let mut dst = start;
+        loop {
+            let src = permutation[dst] as usize;
+            permutation[dst] |= VISITED;
+            if src == start {
+                rows.restore(dst);
+                break;
+            }
+            rows.copy(dst, src);
+            dst = src;
+        }
+    }
+    for entry in permutation.iter_mut() {
+        *entry &= !VISITED;
+    }
+}
+
+#[cfg(test)]
+mod tests;
