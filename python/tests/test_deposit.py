@@ -118,6 +118,11 @@ def test_analyse_measures_arrays_as_the_cli_measures_files(tmp_path):
 
 def interrupt_after(seconds):
     """Sends this process SIGINT after `seconds`, as Ctrl-C would."""
+    # Python turns SIGINT into KeyboardInterrupt only if it found SIGINT at
+    # its default at start-up; a test runner started in the background of a
+    # non-interactive shell inherits it ignored (POSIX), so Ctrl-C's handler
+    # is installed here rather than assumed.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     timer = threading.Timer(seconds, lambda: os.kill(os.getpid(), signal.SIGINT))
     timer.start()
     return timer

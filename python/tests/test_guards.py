@@ -221,6 +221,11 @@ def test_run_to_end_draws_a_bar_when_asked_and_none_off_a_terminal(capfd):
 
 
 def interrupt_after(seconds):
+    # Python turns SIGINT into KeyboardInterrupt only if it found SIGINT at
+    # its default at start-up; a test runner started in the background of a
+    # non-interactive shell inherits it ignored (POSIX), so Ctrl-C's handler
+    # is installed here rather than assumed.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     timer = threading.Timer(seconds, lambda: os.kill(os.getpid(), signal.SIGINT))
     timer.start()
     return timer
