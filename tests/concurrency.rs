@@ -17,16 +17,7 @@ use deposit::scene::ValidScene;
 /// a second or two, so that two processes started together overlap.
 fn scene() -> ValidScene {
     common::small_scene(40.0, 1600, 1.0, 2e-4, "adc")
-        .with(|scene| {
-            scene.repeats = 2;
-            scene.outputs.trajectory = Some(deposit::scene::TrajectorySpec {
-                every_ticks: 250,
-                formats: vec![
-                    deposit::scene::TrajectoryFormat::Xyz,
-                    deposit::scene::TrajectoryFormat::Gsd,
-                ],
-            });
-        })
+        .with(|scene| common::with_trajectories(scene, 2, 250))
         .unwrap()
 }
 

@@ -509,16 +509,7 @@ fn damaged_checkpoint_folders_are_refused_or_resume_to_the_same_bytes() {
     let _ = std::fs::remove_dir_all(&tmp);
     std::fs::create_dir_all(&tmp).unwrap();
     let scene = common::small_scene(12.0, 120, 0.2, 2e-4, "adc")
-        .with(|scene| {
-            scene.repeats = 3;
-            scene.outputs.trajectory = Some(deposit::scene::TrajectorySpec {
-                every_ticks: 100,
-                formats: vec![
-                    deposit::scene::TrajectoryFormat::Xyz,
-                    deposit::scene::TrajectoryFormat::Gsd,
-                ],
-            });
-        })
+        .with(|scene| common::with_trajectories(scene, 3, 100))
         .unwrap();
     run_to_folder(&scene, 1, &tmp.join("whole"), false, &|_| {}).unwrap();
     let stop = RunControl {

@@ -16,16 +16,7 @@ use deposit::scene::ValidScene;
 /// A small ADC scene with three repeats and both trajectory formats.
 fn scene() -> ValidScene {
     common::small_scene(12.0, 150, 0.5, 2e-4, "adc")
-        .with(|scene| {
-            scene.repeats = 3;
-            scene.outputs.trajectory = Some(deposit::scene::TrajectorySpec {
-                every_ticks: 100,
-                formats: vec![
-                    deposit::scene::TrajectoryFormat::Xyz,
-                    deposit::scene::TrajectoryFormat::Gsd,
-                ],
-            });
-        })
+        .with(|scene| common::with_trajectories(scene, 3, 100))
         .unwrap()
 }
 

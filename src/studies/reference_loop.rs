@@ -75,13 +75,16 @@ fn median(sorted: &[f64]) -> f64 {
     }
 }
 
-/// CPU seconds (user + system) of every child process waited for so far.
-fn children_cpu_seconds() -> f64 {
+/// CPU seconds (user + system) so far of `who`: `libc::RUSAGE_SELF` (this
+/// process, every thread: the cost on a shared machine, where wall time
+/// also counts the other jobs) or `libc::RUSAGE_CHILDREN` (every child
+/// process waited for).
+pub(crate) fn cpu_seconds(who: libc::c_int) -> f64 {
     let mut usage = std::mem::MaybeUninit::<libc::rusage>::zeroed();
     // SAFETY: `getrusage` writes a `rusage` into the pointer it is given,
-    // which points at one; RUSAGE_CHILDREN is always a valid `who`.
+    // which points at one; both `who`s above are valid.
     let usage = unsafe {
-        libc::getrusage(libc::RUSAGE_CHILDREN, usage.as_mut_ptr());
+        libc::getrusage(who, usage.as_mut_ptr());
         usage.assume_init()
     };
     let seconds = |t: libc::timeval| t.tv_sec as f64 + t.tv_usec as f64 * 1e-6;
@@ -91,7 +94,7 @@ fn children_cpu_seconds() -> f64 {
 /// Runs `command` to its end; its CPU seconds. The bench starts no other
 /// child meanwhile, so the growth of the children's total is this one's.
 fn cpu_of(mut command: Command) -> Result<f64> {
-    let before = children_cpu_seconds();
+    let before = cpu_seconds(libc::RUSAGE_CHILDREN);
     let shown = format!("{command:?}");
     let out = command
         .stdin(Stdio::null())
@@ -99,7 +102,7 @@ fn cpu_of(mut command: Command) -> Result<f64> {
         .stderr(Stdio::piped())
         .output()
         .with_context(|| format!("cannot start {shown}"))?;
-    let spent = children_cpu_seconds() - before;
+    let spent = cpu_seconds(libc::RUSAGE_CHILDREN) - before;
     if !out.status.success() {
         bail!(
             "{shown} failed ({}): {}",

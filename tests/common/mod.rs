@@ -51,6 +51,20 @@ pub fn small_scene(
         .unwrap()
 }
 
+/// Sets `scene` to `repeats` repeats writing trajectory frames every
+/// `every_ticks` ticks in both formats (XYZ and GSD): what the resume and
+/// fault tests stop and compare.
+pub fn with_trajectories(scene: &mut deposit::scene::Scene, repeats: u32, every_ticks: u64) {
+    scene.repeats = repeats;
+    scene.outputs.trajectory = Some(deposit::scene::TrajectorySpec {
+        every_ticks,
+        formats: vec![
+            deposit::scene::TrajectoryFormat::Xyz,
+            deposit::scene::TrajectoryFormat::Gsd,
+        ],
+    });
+}
+
 /// [`small_scene`] with two species instead of the paper's one size: a
 /// third of the particles 0.5 um, the rest 0.25 um (about the paper's area
 /// fraction), with Stokes-Einstein diffusivities.

@@ -330,20 +330,6 @@ fn cost_against_size(
     Ok(())
 }
 
-/// Process CPU seconds so far (user and system, every thread): the cost on
-/// a shared machine, where wall time also counts the other jobs.
-fn cpu_seconds() -> f64 {
-    let mut usage = std::mem::MaybeUninit::<libc::rusage>::zeroed();
-    // SAFETY: `getrusage` writes a `rusage` into the pointer it is given,
-    // which points at one; RUSAGE_SELF is always a valid `who`.
-    let usage = unsafe {
-        libc::getrusage(libc::RUSAGE_SELF, usage.as_mut_ptr());
-        usage.assume_init()
-    };
-    let seconds = |t: libc::timeval| t.tv_sec as f64 + t.tv_usec as f64 * 1e-6;
-    seconds(usage.ru_utime) + seconds(usage.ru_stime)
-}
-
 /// The ADC paper drop grown to `count` particles at the paper's area
 /// fraction, with `t_max` grown with `R` (`t_max = R / (60 um/s)`): the flow
 /// then moves a particle at the same `r / R` by the same distance per tick,
@@ -439,9 +425,9 @@ fn early_cost(scene: &ValidScene, ticks: u64) -> Result<EarlyCost> {
     let (mut cpu_s, mut mobile) = (0.0, 0.0);
     for seed in 1..=worlds {
         let mut sim = Simulation::new(scene, seed)?;
-        let before = cpu_seconds();
+        let before = reference_loop::cpu_seconds(libc::RUSAGE_SELF);
         pool.install(|| sim.step_to(ticks));
-        let spent = cpu_seconds() - before;
+        let spent = reference_loop::cpu_seconds(libc::RUSAGE_SELF) - before;
         let moved = sim.resource::<NumericsCounters>().mobile_particle_steps as f64;
         cpu_s += spent;
         mobile += moved;
@@ -488,9 +474,9 @@ fn same_physics_whole_runs(
         if options.quick {
             scene = scene.with_numbers(|s| s.droplet.drying_time_s /= 100.0)?;
         }
-        let before = cpu_seconds();
+        let before = reference_loop::cpu_seconds(libc::RUSAGE_SELF);
         let out = pool.install(|| repeat_in_memory(&scene, 0, &|_| {}))?;
-        let cpu_s = cpu_seconds() - before;
+        let cpu_s = reference_loop::cpu_seconds(libc::RUSAGE_SELF) - before;
         let steps = count as f64 * out.ticks_stepped as f64;
         let mobile = out.counters.mobile_particle_steps as f64;
         let ns_mobile = 1e9 * cpu_s / mobile;
