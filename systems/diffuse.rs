@@ -12,25 +12,75 @@ use crate::model::stream::RandomStream;
 use crate::systems::movement::{FixingBands, apply_move, displace_as};
 use crate::systems::{MoveContext, ParticleColumns};
 
-/// Scale of a signed 32-bit integer to `[-1, 1)`.
-const I32_SCALE: f64 = 1.0 / 2_147_483_648.0;
+/// `1 / 2^53`: 53 random bits to a fraction in `[0, 1)`.
+const UNIT_53: f64 = 1.0 / 9_007_199_254_740_992.0;
 
-/// A direction uniform on the circle, drawn by rejection from the square
-/// `[-1, 1)^2` with both coordinates from one 64-bit draw (32 bits each: an
-/// angular resolution of about 1e-9 rad): the same distribution as `alpha`
-/// uniform in `[-pi, pi)`, without `sin`/`cos`, whose last bit differs between
-/// maths libraries (so runs stay bit-identical on every machine), and cheaper.
+/// A direction uniform on the circle from one 64-bit draw, without a
+/// rejection loop, a square root, a division or a branch: the top two bits
+/// pick the quadrant, the next 53 an angle `theta` uniform in
+/// `[-pi/4, pi/4)` within it (2^55 equally spaced angles in all, 1.7e-16 rad
+/// apart), whose cosine and sine come from their Taylor polynomials through
+/// `theta^14` and `theta^15` (truncation below 1.1e-15 on the interval, so
+/// `|d| = 1` to 1e-15: the step length and the mean square displacement stay
+/// exact). Plain multiplications and additions only (no `sin`/`cos` from a
+/// maths library, whose last bit differs between machines, and no fused
+/// multiply-add), so runs stay bit-identical on every machine. Quarter
+/// turns are exact: a swap and sign flips of the bits.
 #[inline]
 pub fn random_direction(rng: &mut RandomStream) -> DVec2 {
-    loop {
-        let bits = rng.next_u64();
-        let x = (bits as u32 as i32) as f64 * I32_SCALE;
-        let y = ((bits >> 32) as u32 as i32) as f64 * I32_SCALE;
-        let q = x * x + y * y;
-        if q <= 1.0 && q > 1e-12 {
-            return DVec2::new(x, y) / q.sqrt();
-        }
-    }
+    let bits = rng.next_u64();
+    let quadrant = bits >> 62;
+    let fraction = ((bits << 2) >> 11) as f64 * UNIT_53;
+    let theta = (fraction - 0.5) * std::f64::consts::FRAC_PI_2;
+    let (cos, sin) = cos_sin_quarter(theta);
+    // (cos, sin) of quadrant * pi/2 + theta: (c, s), (-s, c), (-c, -s), (s, -c).
+    let swap = 0u64.wrapping_sub(quadrant & 1);
+    let (c, s) = (cos.to_bits(), sin.to_bits());
+    let first = (c & !swap) | (s & swap);
+    let second = (s & !swap) | (c & swap);
+    let flip_first = ((quadrant & 1) ^ (quadrant >> 1)) << 63;
+    let flip_second = (quadrant >> 1) << 63;
+    DVec2::new(
+        f64::from_bits(first ^ flip_first),
+        f64::from_bits(second ^ flip_second),
+    )
+}
+
+/// `(cos theta, sin theta)` for `|theta| <= pi/4` from the Taylor series
+/// through `theta^14` and `theta^15`, evaluated in `z = theta^2` by
+/// Estrin's scheme (pairs, then pairs of pairs: a dependency chain of four
+/// multiplications instead of Horner's eight).
+#[inline]
+fn cos_sin_quarter(theta: f64) -> (f64, f64) {
+    const COS: [f64; 8] = [
+        1.0,
+        -1.0 / 2.0,
+        1.0 / 24.0,
+        -1.0 / 720.0,
+        1.0 / 40_320.0,
+        -1.0 / 3_628_800.0,
+        1.0 / 479_001_600.0,
+        -1.0 / 87_178_291_200.0,
+    ];
+    const SIN: [f64; 8] = [
+        1.0,
+        -1.0 / 6.0,
+        1.0 / 120.0,
+        -1.0 / 5_040.0,
+        1.0 / 362_880.0,
+        -1.0 / 39_916_800.0,
+        1.0 / 6_227_020_800.0,
+        -1.0 / 1_307_674_368_000.0,
+    ];
+    let z = theta * theta;
+    let z2 = z * z;
+    let z4 = z2 * z2;
+    let estrin = |a: &[f64; 8]| {
+        let low = (a[0] + a[1] * z) + (a[2] + a[3] * z) * z2;
+        let high = (a[4] + a[5] * z) + (a[6] + a[7] * z) * z2;
+        low + high * z4
+    };
+    (estrin(&COS), theta * estrin(&SIN))
 }
 
 /// Moves each green or yellow particle `sqrt(2 D dt)` um (or `sqrt(4 D dt)`
@@ -223,20 +273,85 @@ mod tests {
         }
     }
 
+    /// The Kolmogorov-Smirnov distance between the angles of `n`
+    /// directions of `draw` (as fractions of a turn) and the uniform law.
+    fn ks_distance_of_angles(n: usize, mut draw: impl FnMut() -> DVec2) -> f64 {
+        let mut turns: Vec<f64> = (0..n)
+            .map(|_| {
+                let d = draw();
+                (d.y.atan2(d.x) / std::f64::consts::TAU).rem_euclid(1.0)
+            })
+            .collect();
+        turns.sort_by(f64::total_cmp);
+        turns
+            .iter()
+            .enumerate()
+            .map(|(k, &u)| (u - k as f64 / n as f64).max((k + 1) as f64 / n as f64 - u))
+            .fold(0.0, f64::max)
+    }
+
     #[test]
-    fn directions_are_uniform_on_the_circle() {
-        // Mean of cos and sin over many draws vanishes within 5 standard errors.
+    fn direction_angles_pass_kolmogorov_smirnov_on_a_million_draws() {
+        // The 0.1% critical value of the KS distance is 1.949 / sqrt(n).
+        let n = 1_000_000;
+        let critical = 1.949 / (n as f64).sqrt();
+        let mut rng = RandomStream::seeded(11);
+        let d = ks_distance_of_angles(n, || random_direction(&mut rng));
+        assert!(d < critical, "KS distance {d:.2e} >= {critical:.2e}");
+        // The test has the power to see a wrong law: a point of the square
+        // normalised without rejection (denser towards the diagonals).
+        let mut rng = RandomStream::seeded(11);
+        let skewed = ks_distance_of_angles(n, || {
+            let bits = rng.next_u64();
+            let x = (bits as u32 as i32) as f64;
+            let y = ((bits >> 32) as u32 as i32) as f64;
+            DVec2::new(x, y).normalize()
+        });
+        assert!(skewed > 3.0 * critical, "skewed law: KS {skewed:.2e}");
+    }
+
+    #[test]
+    fn every_direction_is_a_unit_vector_to_1e_12() {
         let mut rng = RandomStream::seeded(3);
-        let n = 200_000;
+        let n = 1_000_000;
         let (mut sx, mut sy) = (0.0, 0.0);
         for _ in 0..n {
             let d = random_direction(&mut rng);
-            assert!((d.length() - 1.0).abs() < 1e-12);
+            assert!((d.length_squared() - 1.0).abs() < 1e-12, "{d:?}");
             sx += d.x;
             sy += d.y;
         }
+        // The mean of cos and sin vanishes within 5 standard errors.
         let se = (0.5 / n as f64).sqrt();
         assert!((sx / n as f64).abs() < 5.0 * se && (sy / n as f64).abs() < 5.0 * se);
+        // And at the ends of the quarter-turn interval and its middle.
+        for theta in [
+            -std::f64::consts::FRAC_PI_4,
+            0.0,
+            std::f64::consts::FRAC_PI_4,
+            0.3,
+        ] {
+            let (c, s) = cos_sin_quarter(theta);
+            assert!((c * c + s * s - 1.0).abs() < 5e-15, "theta {theta}");
+            assert!((c - theta.cos()).abs() < 2e-15 && (s - theta.sin()).abs() < 2e-15);
+        }
+    }
+
+    #[test]
+    fn the_quadrant_bits_turn_the_direction_by_quarter_turns() {
+        // The same 62 angle bits under each of the four quadrant codes.
+        let angle_bits = 0x1234_5678_9abc_def0u64 >> 2;
+        let directions: Vec<DVec2> = (0..4u64)
+            .map(|q| {
+                let mut rng = RandomStream::restore(&[(q << 62) | angle_bits; 312]).unwrap();
+                random_direction(&mut rng)
+            })
+            .collect();
+        for k in 1..4 {
+            let turned = directions[0].perp();
+            let expected = (0..k - 1).fold(turned, |d, _| d.perp());
+            assert_eq!(directions[k], expected, "quadrant {k}");
+        }
     }
 
     #[test]

@@ -240,14 +240,7 @@ pub fn measure_deposit(
         width_um: annuli.width_um,
         threshold: crate::analysis::annuli::DENSE_AREA_FRACTION,
     };
-    angular_front(
-        positions,
-        area,
-        |_| true,
-        windows,
-        &mut Vec::new(),
-        &mut front,
-    );
+    angular_front(positions, area, |_| true, windows, &mut front);
     let species = match (species, r_in) {
         (Some((of, names)), _) => {
             species_rings(positions, radii, &order, options.centre, of, names, r_in)

@@ -43,6 +43,161 @@ struct SubCells {
     step_um: f64,
 }
 
+/// Fixed-point units of disc area per um^2 held in a sub-cell: 2^30, so a
+/// share is kept to 1e-9 um^2 and a sub-cell saturates only past 8.6e9 um^2
+/// (8.6 cm^2 of discs).
+const AREA_UNITS_PER_UM2: f64 = (1u64 << 30) as f64;
+
+/// The sub-cells of an angular front (per sector, the disc area each of
+/// its radial sub-cells holds), to which discs are added one at a time,
+/// and the front they give.
+///
+/// The areas are integers (fixed point, [`AREA_UNITS_PER_UM2`]), so their
+/// sums are exact and do not depend on the order the discs are added in: a
+/// run adds each red disc once, when it turns red (it never moves again),
+/// and the others at every sample, and gets the bits of a sum of all of
+/// them at once, after a resume too.
+#[derive(Debug, Clone)]
+pub struct FrontCells {
+    windows: FrontWindows,
+    sectors: usize,
+    cells: usize,
+    sub_cells: SubCells,
+    /// Sector `s`'s sub-cells at `s * cells ..`, outermost first, area units.
+    areas: Vec<i64>,
+    /// Per window (its outermost sub-cell `k`), its area in one sector, um^2.
+    window_area_um2: Vec<f64>,
+    /// Per window, the fewest area units that make it dense (`threshold`
+    /// of its area; `i64::MAX` for a window of no area: never dense).
+    dense_units: Vec<i64>,
+}
+
+impl FrontCells {
+    /// Empty sub-cells for `sectors` sectors (at least 1) read through
+    /// `windows`.
+    pub fn new(windows: FrontWindows, sectors: usize) -> Self {
+        let sectors = sectors.max(1);
+        let step = windows.width_um / SUBCELLS as f64;
+        let sub_cells = SubCells {
+            outer_um: windows.outer_um,
+            step_um: step,
+        };
+        // The cells reach inward at most far enough for a front; a sparse
+        // file of far-apart points keeps the grid bounded (MAX_FRONT_CELLS
+        // in all).
+        let cells = ((windows.outer_um / step).ceil() as usize)
+            .clamp(1, (MAX_FRONT_CELLS / sectors).max(1));
+        let wedge = std::f64::consts::TAU / sectors as f64;
+        let edge = |k: usize| (windows.outer_um - k as f64 * step).max(0.0);
+        let window_area_um2: Vec<f64> = (0..cells)
+            .map(|k| {
+                let (hi, lo) = (edge(k), edge((k + SUBCELLS).min(cells)));
+                0.5 * wedge * (hi * hi - lo * lo)
+            })
+            .collect();
+        let dense_units = window_area_um2
+            .iter()
+            .map(|&area| match area > 0.0 {
+                true => (windows.threshold.max(0.0) * area * AREA_UNITS_PER_UM2).ceil() as i64,
+                false => i64::MAX,
+            })
+            .collect();
+        Self {
+            windows,
+            sectors,
+            cells,
+            sub_cells,
+            areas: vec![0; sectors * cells],
+            window_area_um2,
+            dense_units,
+        }
+    }
+
+    /// Empties every sub-cell.
+    pub fn clear(&mut self) {
+        self.areas.fill(0);
+    }
+
+    /// Makes these sub-cells hold what `other`'s do (the same windows and
+    /// sectors; without allocating).
+    pub fn copy_from(&mut self, other: &FrontCells) {
+        debug_assert_eq!((self.sectors, self.cells), (other.sectors, other.cells));
+        self.areas.copy_from_slice(&other.areas);
+    }
+
+    /// Adds a disc of area `area_um2` centred at `position`.
+    pub fn add(&mut self, position: DVec2, area_um2: f64) {
+        let q = position - self.windows.centre;
+        let angle = q.y.atan2(q.x).rem_euclid(std::f64::consts::TAU);
+        let sector =
+            ((angle / std::f64::consts::TAU * self.sectors as f64) as usize).min(self.sectors - 1);
+        let cells = &mut self.areas[sector * self.cells..][..self.cells];
+        spread_radially(q.length(), area_um2, self.sub_cells, cells);
+    }
+
+    /// Each sector's `r_in` into `front` (one per sector, as many as
+    /// [`FrontCells::new`] was given).
+    pub fn front(&self, front: &mut [f64]) {
+        for (s, r_in) in front.iter_mut().enumerate().take(self.sectors) {
+            *r_in = self.sector_front(&self.areas[s * self.cells..(s + 1) * self.cells]);
+        }
+    }
+
+    /// The covered fraction of window `k` holding `units` of area.
+    fn fraction(&self, k: usize, units: i128) -> f64 {
+        match self.window_area_um2[k] > 0.0 {
+            true => units as f64 / AREA_UNITS_PER_UM2 / self.window_area_um2[k],
+            false => 0.0,
+        }
+    }
+
+    /// One sector's `r_in` from its sub-cells, outermost first: the inner
+    /// edge of its last dense window, moved on toward the next window's in
+    /// proportion to how far the area fraction falls past `threshold`
+    /// between them. One pass, each window's area a running sum (exact in
+    /// integers) of the one before it.
+    fn sector_front(&self, areas: &[i64]) -> f64 {
+        let (outer, step) = (self.sub_cells.outer_um, self.sub_cells.step_um);
+        let cells = areas.len();
+        let edge = |k: usize| (outer - k as f64 * step).max(0.0);
+        let bridged = BRIDGED_CELLS * SUBCELLS;
+        let mut window: i128 = areas.iter().take(SUBCELLS).map(|&a| a as i128).sum();
+        // The last dense window and its units, and the units of the one after it.
+        let mut last_dense: Option<(usize, i128)> = None;
+        let mut after_last = 0i128;
+        for k in 0..cells {
+            if let Some((last, _)) = last_dense {
+                if k > last + bridged {
+                    break;
+                }
+                if k == last + 1 {
+                    after_last = window;
+                }
+            }
+            if window >= self.dense_units[k] as i128 {
+                last_dense = Some((k, window));
+            }
+            window -= areas[k] as i128;
+            if let Some(&entering) = areas.get(k + SUBCELLS) {
+                window += entering as i128;
+            }
+        }
+        let Some((last, dense_units)) = last_dense else {
+            return outer;
+        };
+        let inner = edge((last + SUBCELLS).min(cells));
+        if last + 1 >= cells {
+            return inner;
+        }
+        let (dense, sparse) = (
+            self.fraction(last, dense_units),
+            self.fraction(last + 1, after_last),
+        );
+        let moved = ((dense - self.windows.threshold) / (dense - sparse)).clamp(0.0, 1.0);
+        (inner - moved * step).max(0.0)
+    }
+}
+
 /// The angular front of a configuration: per sector (sector `k` spans
 /// angles `[2 pi k / m, 2 pi (k + 1) / m)` around the windows' centre),
 /// the [`FrontWindows`] (each disc's area shared among the sub-cells it
@@ -51,65 +206,40 @@ struct SubCells {
 /// outer row beyond the ring are skipped) inward, across sparse stretches
 /// of up to [`BRIDGED_CELLS`] cells; `outer_um` where no window is dense.
 /// `counted(i)` says whether particle `i` counts (in a run: the ones that
-/// are not green). `scratch` holds the sub-cells.
+/// are not green). A run's sampler keeps its [`FrontCells`] instead.
 pub fn angular_front(
     positions: &[DVec2],
     disc_area: impl Fn(usize) -> f64,
     counted: impl Fn(usize) -> bool,
     windows: FrontWindows,
-    scratch: &mut Vec<f64>,
     front: &mut [f64],
 ) {
-    let FrontWindows {
-        centre,
-        outer_um,
-        width_um,
-        threshold,
-    } = windows;
-    let sectors = front.len().max(1);
-    let step = width_um / SUBCELLS as f64;
-    let sub_cells = SubCells {
-        outer_um,
-        step_um: step,
-    };
-    // The cells reach inward at most far enough for a front; a sparse file
-    // of far-apart points keeps the grid bounded (MAX_FRONT_CELLS in all).
-    let cells = ((outer_um / step).ceil() as usize).clamp(1, (MAX_FRONT_CELLS / sectors).max(1));
-    scratch.clear();
-    scratch.resize(sectors * cells, 0.0);
-    let sector_of = |p: DVec2| {
-        let angle = p.y.atan2(p.x).rem_euclid(std::f64::consts::TAU);
-        ((angle / std::f64::consts::TAU * sectors as f64) as usize).min(sectors - 1)
-    };
+    let mut cells = FrontCells::new(windows, front.len());
     for (i, p) in positions.iter().enumerate() {
-        if !counted(i) {
-            continue;
+        if counted(i) {
+            cells.add(*p, disc_area(i));
         }
-        let q = *p - centre;
-        let sector = &mut scratch[sector_of(q) * cells..][..cells];
-        spread_radially(q.length(), disc_area(i), sub_cells, sector);
     }
-    let wedge = std::f64::consts::TAU / sectors as f64;
-    for (s, r_in) in front.iter_mut().enumerate() {
-        let sector = &scratch[s * cells..(s + 1) * cells];
-        *r_in = sector_front(sector, sub_cells, wedge, threshold);
-    }
+    cells.front(front);
 }
 
 /// Adds a disc of area `area` centred `d` from the centre to the sub-cells
 /// it covers (sub-cell `k` spans `outer - (k + 1) step .. outer - k step`;
 /// the part beyond `outer` goes to sub-cell 0), in proportion to its area
-/// in each: the area of a disc of radius `a` within `x a` of a line
-/// through its centre, as if the circles were straight across the disc (an
-/// error of order `a / d`).
-fn spread_radially(d: f64, area: f64, cells: SubCells, sector: &mut [f64]) {
+/// in each, in area units: the area of a disc of radius `a` within `x a`
+/// of a line through its centre, as if the circles were straight across
+/// the disc (an error of order `a / d`).
+fn spread_radially(d: f64, area: f64, cells: SubCells, sector: &mut [i64]) {
     let (outer, step) = (cells.outer_um, cells.step_um);
     let a = (area / std::f64::consts::PI).sqrt();
     let index = |r: f64| ((outer - r) / step).max(0.0) as usize;
+    // Truncated toward zero (a share is under one unit, 1e-9 um^2, low);
+    // saturating, so that no sum wraps.
+    let units = |share_um2: f64| (share_um2 * AREA_UNITS_PER_UM2) as i64;
     // A disc of no (or no finite) area lands whole in its centre's sub-cell.
     if a.is_nan() || a <= 0.0 {
         if let Some(cell) = sector.get_mut(index(d)) {
-            *cell += area;
+            *cell = cell.saturating_add(units(area));
         }
         return;
     }
@@ -121,7 +251,7 @@ fn spread_radially(d: f64, area: f64, cells: SubCells, sector: &mut [f64]) {
     let (first, last) = (index(d + a), index(d - a));
     // A sub-cell's outer edge is the inner edge of the one before it (the
     // same expression, `outer - k step`), so each edge's share is computed
-    // once: half the `asin`s, the same sums.
+    // once.
     let mut below_outer_edge = match first {
         0 => below(f64::INFINITY),
         k => below((outer - k as f64 * step - d) / a),
@@ -129,47 +259,9 @@ fn spread_radially(d: f64, area: f64, cells: SubCells, sector: &mut [f64]) {
     for k in first..(last + 1).min(sector.len()) {
         let lo = outer - (k + 1) as f64 * step;
         let below_inner_edge = below((lo - d) / a);
-        sector[k] += area * (below_outer_edge - below_inner_edge);
+        sector[k] = sector[k].saturating_add(units(area * (below_outer_edge - below_inner_edge)));
         below_outer_edge = below_inner_edge;
     }
-}
-
-/// One sector's `r_in` from its sub-cells' disc areas, outermost first, in
-/// a wedge of `wedge` radians: the inner edge of its last dense window,
-/// moved on toward the next window's in proportion to how far the area
-/// fraction falls past `threshold` between them.
-fn sector_front(areas: &[f64], sub_cells: SubCells, wedge: f64, threshold: f64) -> f64 {
-    let (outer, step) = (sub_cells.outer_um, sub_cells.step_um);
-    let cells = areas.len();
-    let edge = |k: usize| (outer - k as f64 * step).max(0.0);
-    let fraction = |k: usize| {
-        let end = (k + SUBCELLS).min(cells);
-        let (hi, lo) = (edge(k), edge(end));
-        let area = 0.5 * wedge * (hi * hi - lo * lo);
-        match area > 0.0 {
-            true => areas[k..end].iter().sum::<f64>() / area,
-            false => 0.0,
-        }
-    };
-    let Some(first) = (0..cells).find(|&k| fraction(k) >= threshold) else {
-        return outer;
-    };
-    let bridged = BRIDGED_CELLS * SUBCELLS;
-    let mut last = first;
-    let mut k = first + 1;
-    while k < cells && k <= last + bridged {
-        if fraction(k) >= threshold {
-            last = k;
-        }
-        k += 1;
-    }
-    let inner = edge((last + SUBCELLS).min(cells));
-    if last + 1 >= cells {
-        return inner;
-    }
-    let (dense, sparse) = (fraction(last), fraction(last + 1));
-    let moved = ((dense - threshold) / (dense - sparse)).clamp(0.0, 1.0);
-    (inner - moved * step).max(0.0)
 }
 
 /// Most cells of an angular front, sectors times radial cells.
@@ -288,7 +380,6 @@ mod tests {
             |_| std::f64::consts::PI * RP * RP,
             |_| true,
             windows,
-            &mut Vec::new(),
             &mut front,
         );
         front
@@ -377,7 +468,6 @@ mod tests {
         let mut depth = vec![0usize; sectors];
         let mut points = Vec::new();
         let mut front = vec![0.0; sectors];
-        let mut scratch = Vec::new();
         let mut samples = Vec::new();
         for t in 1..=200 {
             for _ in 0..sectors {
@@ -395,7 +485,7 @@ mod tests {
                     width_um: cell,
                     threshold: 0.3,
                 };
-                angular_front(&points, area, |_| true, windows, &mut scratch, &mut front);
+                angular_front(&points, area, |_| true, windows, &mut front);
                 samples.push((t as f64, width(&front)));
             }
         }

@@ -94,8 +94,13 @@ pub(crate) struct Sampler<'a> {
     keep_angular_front: bool,
     next_front: usize,
     scratch: Vec<u32>,
-    /// The cells of the angular front (reused).
-    sector_cells: Vec<f64>,
+    /// The angular front's sub-cells holding the red discs so far: a red
+    /// particle never moves or changes state again, so each is added once.
+    red_cells: roughness::FrontCells,
+    /// Per particle id: whether its disc is in `red_cells`.
+    in_red_cells: Vec<bool>,
+    /// The sub-cells of a sample: `red_cells` and the yellow and black discs.
+    sample_cells: roughness::FrontCells,
     /// The sectors' `r_in` of the last sample (reused).
     sectors: Vec<f64>,
     /// The profile times whose configurations are kept (repeat 0 with
@@ -128,14 +133,13 @@ impl<'a> Sampler<'a> {
             keep_angular_front: repeat == 0,
             next_front: 0,
             scratch: Vec::new(),
-            sector_cells: Vec::new(),
-            sectors: vec![
-                0.0;
-                roughness::sector_count(
-                    droplet.initial_fixing_radius_um,
-                    2.0 * droplet.particle_radius_um
-                )
-            ],
+            red_cells: roughness::FrontCells::new(front_windows(&droplet), sector_count(&droplet)),
+            in_red_cells: Vec::new(),
+            sample_cells: roughness::FrontCells::new(
+                front_windows(&droplet),
+                sector_count(&droplet),
+            ),
+            sectors: vec![0.0; sector_count(&droplet)],
             snapshot_times: match repeat == 0 && scene.outputs.picture {
                 true => evolution_panels(scene.outputs.profile_times.len()),
                 false => Vec::new(),
@@ -250,24 +254,8 @@ impl<'a> Sampler<'a> {
             &mut self.scratch,
         );
         // Along the contact line: the same rule per sector (MODEL.md "The
-        // front's roughness").
-        let rp = self.droplet.particle_radius_um;
-        let disc = std::f64::consts::PI * rp * rp;
-        let states = particles.states;
-        let windows = roughness::FrontWindows {
-            centre: glam::DVec2::ZERO,
-            outer_um: self.droplet.initial_fixing_radius_um,
-            width_um: 2.0 * rp,
-            threshold: radial::FRONT_AREA_FRACTION,
-        };
-        roughness::angular_front(
-            particles.points(),
-            |_| disc,
-            |i| states[i] != ColourState::Green,
-            windows,
-            &mut self.sector_cells,
-            &mut self.sectors,
-        );
+        // front's roughness"), over the discs that are not green.
+        self.angular_front_of(particles);
         if self.keep_angular_front {
             self.angular_front
                 .push(self.sectors.iter().map(|&r| r as f32).collect());
@@ -279,6 +267,53 @@ impl<'a> Sampler<'a> {
             front_width_um: roughness::width(&self.sectors),
         });
     }
+
+    /// The sectors' `r_in` of the discs that are not green, into
+    /// `self.sectors`: the red ones added to `red_cells` as they turn red,
+    /// the others to a copy of it.
+    fn angular_front_of(&mut self, particles: &Particles) {
+        let rp = self.droplet.particle_radius_um;
+        let disc_um2 = std::f64::consts::PI * rp * rp;
+        self.in_red_cells.resize(particles.len(), false);
+        let rows = particles
+            .ids
+            .iter()
+            .zip(particles.points())
+            .zip(particles.states);
+        for ((id, p), state) in rows.clone() {
+            let added = &mut self.in_red_cells[id.0 as usize];
+            if *state == ColourState::Red && !*added {
+                self.red_cells.add(*p, disc_um2);
+                *added = true;
+            }
+        }
+        self.sample_cells.copy_from(&self.red_cells);
+        for ((_, p), state) in rows {
+            if matches!(state, ColourState::Yellow | ColourState::Black) {
+                self.sample_cells.add(*p, disc_um2);
+            }
+        }
+        self.sample_cells.front(&mut self.sectors);
+    }
+}
+
+/// Where a run reads its angular front: around the drop's centre, windows
+/// one diameter wide from the initial fixing radius inward.
+fn front_windows(droplet: &Droplet) -> roughness::FrontWindows {
+    roughness::FrontWindows {
+        centre: glam::DVec2::ZERO,
+        outer_um: droplet.initial_fixing_radius_um,
+        width_um: 2.0 * droplet.particle_radius_um,
+        threshold: radial::FRONT_AREA_FRACTION,
+    }
+}
+
+/// The sectors of a run's angular front.
+fn sector_count(droplet: &Droplet) -> usize {
+    roughness::sector_count(
+        droplet.initial_fixing_radius_um,
+        2.0 * droplet.particle_radius_um,
+    )
 }
 
 /// `frames` ticks evenly spaced from 0 to `total_ticks` (duplicates merged).
@@ -324,5 +359,53 @@ mod tests {
             [ColourState::Green, ColourState::Yellow, ColourState::Red]
         );
         assert_eq!(snap.heights, [0.5, 1.5, 2.5]);
+    }
+
+    #[test]
+    fn the_run_s_angular_front_is_the_front_of_all_its_non_green_discs() {
+        // The sampler adds each red disc once, as it turns red; at every
+        // sample its sectors must be the bits of the front measured afresh
+        // from every disc that is not green (a red disc that moved, or one
+        // added twice or never, breaks it).
+        let text = "Scene(name: \"f\", droplet: (contact_radius_um: 20.0, contact_angle_deg: 10.0, drying_time_s: 1.0), \
+             particles: (count: 600, radius_um: 0.35), effects: (diffusion: true, advection: true, capillary_attraction: true), \
+             diffusion: (diffusivity_um2_per_s: 0.2), capillary: (reach_um: 1.4), time_step_s: 0.002, seed: 5, outputs: (front_samples: 100))";
+        let scene = crate::scene::parse_scene(text, "front test").unwrap();
+        let derived = scene.derived();
+        let mut sampler = Sampler::new(&scene, derived.droplet, 0, derived.total_ticks);
+        let mut sim = crate::sim::Simulation::new(&scene, 5).unwrap();
+        let rp = derived.droplet.particle_radius_um;
+        let mut compared = 0;
+        for tick in 0..=derived.total_ticks {
+            if tick > 0 {
+                sim.step();
+            }
+            let particles = sim.particles();
+            let before = sampler.front.len();
+            sampler.sample(tick, scene.time_step_s, &particles);
+            if sampler.front.len() == before {
+                continue;
+            }
+            let mut afresh = vec![0.0; sampler.sectors.len()];
+            roughness::angular_front(
+                particles.points(),
+                |_| std::f64::consts::PI * rp * rp,
+                |i| particles.states[i] != ColourState::Green,
+                front_windows(&derived.droplet),
+                &mut afresh,
+            );
+            assert_eq!(afresh, sampler.sectors, "tick {tick}");
+            compared += 1;
+        }
+        let reds = sim
+            .particles()
+            .states
+            .iter()
+            .filter(|s| **s == ColourState::Red)
+            .count();
+        assert!(
+            compared > 90 && reds > 100,
+            "{compared} samples, {reds} red"
+        );
     }
 }
