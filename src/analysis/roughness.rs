@@ -56,7 +56,8 @@ const AREA_UNITS_PER_UM2: f64 = (1u64 << 30) as f64;
 /// sums are exact and do not depend on the order the discs are added in: a
 /// run adds each red disc once, when it turns red (it never moves again),
 /// and the others at every sample, and gets the bits of a sum of all of
-/// them at once, after a resume too.
+/// them at once, after a resume too. Adds and removals saturate, so that
+/// no sum wraps.
 #[derive(Debug, Clone)]
 pub struct FrontCells {
     windows: FrontWindows,
@@ -118,21 +119,26 @@ impl FrontCells {
         self.areas.fill(0);
     }
 
-    /// Makes these sub-cells hold what `other`'s do (the same windows and
-    /// sectors; without allocating).
-    pub fn copy_from(&mut self, other: &FrontCells) {
-        debug_assert_eq!((self.sectors, self.cells), (other.sectors, other.cells));
-        self.areas.copy_from_slice(&other.areas);
-    }
-
     /// Adds a disc of area `area_um2` centred at `position`.
     pub fn add(&mut self, position: DVec2, area_um2: f64) {
+        self.spread(position, area_um2, i64::saturating_add);
+    }
+
+    /// Takes away a disc that [`FrontCells::add`] added (the same
+    /// position and area): exact, the same shares in integers, unless a
+    /// sub-cell saturated (8.6e9 um^2 of discs in it).
+    pub fn remove(&mut self, position: DVec2, area_um2: f64) {
+        self.spread(position, area_um2, i64::saturating_sub);
+    }
+
+    /// The disc's shares of its sector's sub-cells, each put in by `put`.
+    fn spread(&mut self, position: DVec2, area_um2: f64, put: fn(i64, i64) -> i64) {
         let q = position - self.windows.centre;
         let angle = q.y.atan2(q.x).rem_euclid(std::f64::consts::TAU);
         let sector =
             ((angle / std::f64::consts::TAU * self.sectors as f64) as usize).min(self.sectors - 1);
         let cells = &mut self.areas[sector * self.cells..][..self.cells];
-        spread_radially(q.length(), area_um2, self.sub_cells, cells);
+        spread_radially(q.length(), area_um2, self.sub_cells, cells, put);
     }
 
     /// Each sector's `r_in` into `front` (one per sector, as many as
@@ -226,20 +232,25 @@ pub fn angular_front(
 /// Adds a disc of area `area` centred `d` from the centre to the sub-cells
 /// it covers (sub-cell `k` spans `outer - (k + 1) step .. outer - k step`;
 /// the part beyond `outer` goes to sub-cell 0), in proportion to its area
-/// in each, in area units: the area of a disc of radius `a` within `x a`
-/// of a line through its centre, as if the circles were straight across
-/// the disc (an error of order `a / d`).
-fn spread_radially(d: f64, area: f64, cells: SubCells, sector: &mut [i64]) {
+/// in each, in area units put in by `put`: the area of a disc of radius
+/// `a` within `x a` of a line through its centre, as if the circles were
+/// straight across the disc (an error of order `a / d`).
+fn spread_radially(
+    d: f64,
+    area: f64,
+    cells: SubCells,
+    sector: &mut [i64],
+    put: fn(i64, i64) -> i64,
+) {
     let (outer, step) = (cells.outer_um, cells.step_um);
     let a = (area / std::f64::consts::PI).sqrt();
     let index = |r: f64| ((outer - r) / step).max(0.0) as usize;
-    // Truncated toward zero (a share is under one unit, 1e-9 um^2, low);
-    // saturating, so that no sum wraps.
+    // Truncated toward zero (a share is under one unit, 1e-9 um^2, low).
     let units = |share_um2: f64| (share_um2 * AREA_UNITS_PER_UM2) as i64;
     // A disc of no (or no finite) area lands whole in its centre's sub-cell.
     if a.is_nan() || a <= 0.0 {
         if let Some(cell) = sector.get_mut(index(d)) {
-            *cell = cell.saturating_add(units(area));
+            *cell = put(*cell, units(area));
         }
         return;
     }
@@ -259,7 +270,10 @@ fn spread_radially(d: f64, area: f64, cells: SubCells, sector: &mut [i64]) {
     for k in first..(last + 1).min(sector.len()) {
         let lo = outer - (k + 1) as f64 * step;
         let below_inner_edge = below((lo - d) / a);
-        sector[k] = sector[k].saturating_add(units(area * (below_outer_edge - below_inner_edge)));
+        sector[k] = put(
+            sector[k],
+            units(area * (below_outer_edge - below_inner_edge)),
+        );
         below_outer_edge = below_inner_edge;
     }
 }

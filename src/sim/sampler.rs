@@ -99,8 +99,6 @@ pub(crate) struct Sampler<'a> {
     red_cells: roughness::FrontCells,
     /// Per particle id: whether its disc is in `red_cells`.
     in_red_cells: Vec<bool>,
-    /// The sub-cells of a sample: `red_cells` and the yellow and black discs.
-    sample_cells: roughness::FrontCells,
     /// The sectors' `r_in` of the last sample (reused).
     sectors: Vec<f64>,
     /// The profile times whose configurations are kept (repeat 0 with
@@ -135,10 +133,6 @@ impl<'a> Sampler<'a> {
             scratch: Vec::new(),
             red_cells: roughness::FrontCells::new(front_windows(&droplet), sector_count(&droplet)),
             in_red_cells: Vec::new(),
-            sample_cells: roughness::FrontCells::new(
-                front_windows(&droplet),
-                sector_count(&droplet),
-            ),
             sectors: vec![0.0; sector_count(&droplet)],
             snapshot_times: match repeat == 0 && scene.outputs.picture {
                 true => evolution_panels(scene.outputs.profile_times.len()),
@@ -270,7 +264,9 @@ impl<'a> Sampler<'a> {
 
     /// The sectors' `r_in` of the discs that are not green, into
     /// `self.sectors`: the red ones added to `red_cells` as they turn red,
-    /// the others to a copy of it.
+    /// the yellow and black ones added for the sample and taken away again
+    /// (exact in integers; no sub-cell of a run nears saturation, as its
+    /// discs do not overlap in the plane).
     fn angular_front_of(&mut self, particles: &Particles) {
         let rp = self.droplet.particle_radius_um;
         let disc_um2 = std::f64::consts::PI * rp * rp;
@@ -287,13 +283,14 @@ impl<'a> Sampler<'a> {
                 *added = true;
             }
         }
-        self.sample_cells.copy_from(&self.red_cells);
-        for ((_, p), state) in rows {
-            if matches!(state, ColourState::Yellow | ColourState::Black) {
-                self.sample_cells.add(*p, disc_um2);
-            }
+        let loose = |state: &ColourState| matches!(state, ColourState::Yellow | ColourState::Black);
+        for ((_, p), _) in rows.clone().filter(|(_, s)| loose(s)) {
+            self.red_cells.add(*p, disc_um2);
         }
-        self.sample_cells.front(&mut self.sectors);
+        self.red_cells.front(&mut self.sectors);
+        for ((_, p), _) in rows.filter(|(_, s)| loose(s)) {
+            self.red_cells.remove(*p, disc_um2);
+        }
     }
 }
 
