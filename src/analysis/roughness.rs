@@ -66,6 +66,10 @@ pub struct FrontCells {
     sub_cells: SubCells,
     /// Sector `s`'s sub-cells at `s * cells ..`, outermost first, area units.
     areas: Vec<i64>,
+    /// Per sector, one past its deepest sub-cell ever written: the ones
+    /// beyond hold nothing, so no window there is dense and a front's scan
+    /// stops at it (an empty sector costs nothing).
+    reached: Vec<usize>,
     /// Per window (its outermost sub-cell `k`), its area in one sector, um^2.
     window_area_um2: Vec<f64>,
     /// Per window, the fewest area units that make it dense (`threshold`
@@ -109,6 +113,7 @@ impl FrontCells {
             cells,
             sub_cells,
             areas: vec![0; sectors * cells],
+            reached: vec![0; sectors],
             window_area_um2,
             dense_units,
         }
@@ -117,6 +122,7 @@ impl FrontCells {
     /// Empties every sub-cell.
     pub fn clear(&mut self) {
         self.areas.fill(0);
+        self.reached.fill(0);
     }
 
     /// Adds a disc of area `area_um2` centred at `position`.
@@ -138,14 +144,21 @@ impl FrontCells {
         let sector =
             ((angle / std::f64::consts::TAU * self.sectors as f64) as usize).min(self.sectors - 1);
         let cells = &mut self.areas[sector * self.cells..][..self.cells];
-        spread_radially(q.length(), area_um2, self.sub_cells, cells, put);
+        let end = spread_radially(q.length(), area_um2, self.sub_cells, cells, put);
+        self.reached[sector] = self.reached[sector].max(end);
     }
 
     /// Each sector's `r_in` into `front` (one per sector, as many as
     /// [`FrontCells::new`] was given).
     pub fn front(&self, front: &mut [f64]) {
         for (s, r_in) in front.iter_mut().enumerate().take(self.sectors) {
-            *r_in = self.sector_front(&self.areas[s * self.cells..(s + 1) * self.cells]);
+            let areas = &self.areas[s * self.cells..(s + 1) * self.cells];
+            // With no threshold an empty window is dense too: scan them all.
+            let scanned = match self.windows.threshold > 0.0 {
+                true => self.reached[s],
+                false => self.cells,
+            };
+            *r_in = self.sector_front(areas, scanned);
         }
     }
 
@@ -161,8 +174,9 @@ impl FrontCells {
     /// edge of its last dense window, moved on toward the next window's in
     /// proportion to how far the area fraction falls past `threshold`
     /// between them. One pass, each window's area a running sum (exact in
-    /// integers) of the one before it.
-    fn sector_front(&self, areas: &[i64]) -> f64 {
+    /// integers) of the one before it, over the first `scanned` windows
+    /// (the others hold nothing and are not dense).
+    fn sector_front(&self, areas: &[i64], scanned: usize) -> f64 {
         let (outer, step) = (self.sub_cells.outer_um, self.sub_cells.step_um);
         let cells = areas.len();
         let edge = |k: usize| (outer - k as f64 * step).max(0.0);
@@ -171,7 +185,7 @@ impl FrontCells {
         // The last dense window and its units, and the units of the one after it.
         let mut last_dense: Option<(usize, i128)> = None;
         let mut after_last = 0i128;
-        for k in 0..cells {
+        for k in 0..scanned.min(cells) {
             if let Some((last, _)) = last_dense {
                 if k > last + bridged {
                     break;
@@ -234,14 +248,15 @@ pub fn angular_front(
 /// the part beyond `outer` goes to sub-cell 0), in proportion to its area
 /// in each, in area units put in by `put`: the area of a disc of radius
 /// `a` within `x a` of a line through its centre, as if the circles were
-/// straight across the disc (an error of order `a / d`).
+/// straight across the disc (an error of order `a / d`). Returns one past
+/// the deepest sub-cell it wrote (0 for none).
 fn spread_radially(
     d: f64,
     area: f64,
     cells: SubCells,
     sector: &mut [i64],
     put: fn(i64, i64) -> i64,
-) {
+) -> usize {
     let (outer, step) = (cells.outer_um, cells.step_um);
     let a = (area / std::f64::consts::PI).sqrt();
     let index = |r: f64| ((outer - r) / step).max(0.0) as usize;
@@ -249,10 +264,14 @@ fn spread_radially(
     let units = |share_um2: f64| (share_um2 * AREA_UNITS_PER_UM2) as i64;
     // A disc of no (or no finite) area lands whole in its centre's sub-cell.
     if a.is_nan() || a <= 0.0 {
-        if let Some(cell) = sector.get_mut(index(d)) {
-            *cell = put(*cell, units(area));
-        }
-        return;
+        let k = index(d);
+        return match sector.get_mut(k) {
+            Some(cell) => {
+                *cell = put(*cell, units(area));
+                k + 1
+            }
+            None => 0,
+        };
     }
     // The share of the disc below the offset x a from its centre.
     let below = |x: f64| {
@@ -267,7 +286,8 @@ fn spread_radially(
         0 => below(f64::INFINITY),
         k => below((outer - k as f64 * step - d) / a),
     };
-    for k in first..(last + 1).min(sector.len()) {
+    let end = (last + 1).min(sector.len());
+    for k in first..end {
         let lo = outer - (k + 1) as f64 * step;
         let below_inner_edge = below((lo - d) / a);
         sector[k] = put(
@@ -276,6 +296,7 @@ fn spread_radially(
         );
         below_outer_edge = below_inner_edge;
     }
+    end
 }
 
 /// Most cells of an angular front, sectors times radial cells.
@@ -397,6 +418,42 @@ mod tests {
             &mut front,
         );
         front
+    }
+
+    #[test]
+    fn a_scan_stopped_past_the_deepest_written_cell_reads_the_whole_scan_s_front() {
+        // A packed ring from 20 to 30 um (the front at its inner edge, near
+        // the deepest cells written) under loose random discs out to 60 um,
+        // and nothing inside 20 um.
+        let mut rng = Lcg(9);
+        let windows = FrontWindows {
+            centre: DVec2::ZERO,
+            outer_um: 60.0,
+            width_um: DP,
+            threshold: 0.3,
+        };
+        let mut cells = FrontCells::new(windows, 64);
+        for p in lattice_deposit(|p| (20.0..30.0).contains(&p.length())) {
+            cells.add(p, std::f64::consts::PI * RP * RP);
+        }
+        for _ in 0..300 {
+            let r = 30.0 + 30.0 * rng.next().sqrt();
+            let p = DVec2::from_angle(std::f64::consts::TAU * rng.next()) * r;
+            cells.add(p, std::f64::consts::PI * RP * RP);
+        }
+        let sector = |s: usize| &cells.areas[s * cells.cells..(s + 1) * cells.cells];
+        let stopped: Vec<f64> = (0..64)
+            .map(|s| cells.sector_front(sector(s), cells.reached[s]))
+            .collect();
+        let whole: Vec<f64> = (0..64)
+            .map(|s| cells.sector_front(sector(s), cells.cells))
+            .collect();
+        assert_eq!(stopped, whole);
+        assert!(cells.reached.iter().all(|&r| r < cells.cells * 7 / 10));
+        assert!(
+            whole.iter().all(|&r| (19.0..20.5).contains(&r)),
+            "{whole:?}"
+        );
     }
 
     /// A ring of touching discs from `r_in(phi)` out to 60 um.
