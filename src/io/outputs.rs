@@ -588,7 +588,7 @@ fn side_view<'a>(
 /// The resolved flow at `time_s` (none once the drop has dried) and the
 /// fixing radius then, um: the flat flow of the scene's flux and line, the
 /// film, the Marangoni stress, as the resolved advection uses them.
-fn side_flow(
+pub(crate) fn side_flow(
     scene: &ValidScene,
     time_s: f64,
 ) -> (

@@ -5,6 +5,7 @@
 
 pub mod lab_inputs;
 pub mod regime;
+pub mod vertical;
 
 use std::fmt::Write as _;
 
@@ -42,6 +43,9 @@ pub fn report(loaded: &ValidScene) -> anyhow::Result<String> {
     species(&mut out, scene, d);
     contact_line(&mut out, scene, d);
     movement(&mut out, scene, d);
+    for line in vertical::lines(loaded) {
+        say!(out, "  {line}");
+    }
     cost(&mut out, scene, d);
     needs(&mut out, loaded);
     lab_conditions(&mut out, loaded);
@@ -311,7 +315,13 @@ fn lab_conditions(out: &mut String, loaded: &ValidScene) {
 
 /// The numerical warnings and validity estimates.
 fn assessment(out: &mut String, scene: &ValidScene) {
-    let findings = regime::assess(scene);
+    let mut findings = regime::assess(scene);
+    findings.extend(
+        vertical::surface_step_warning(scene).map(|text| regime::Finding {
+            warning: true,
+            text,
+        }),
+    );
     say!(out, "numerics and the model's domain of validity:");
     for f in &findings {
         say!(
