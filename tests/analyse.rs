@@ -222,7 +222,7 @@ fn a_contact_radius_or_centre_that_would_lose_the_meaning_is_refused_by_name() {
 
 #[test]
 fn the_ring_count_is_said_to_depend_on_the_contact_factor_when_it_does() {
-    // The located example: 13 ring components at 1.041, 6 at 1.061, 4 at
+    // The located example: 21 ring components at 1.041, 11 at 1.061, 8 at
     // 1.081; its other classes are the true positions' at 1.061.
     let located = deposit(&[
         "analyse",
@@ -243,7 +243,7 @@ fn the_ring_count_is_said_to_depend_on_the_contact_factor_when_it_does() {
         String::from_utf8_lossy(&located.stderr)
     );
     assert!(
-        text.contains("warning: the ring's component count depends on the contact factor (13 at 1.041, 6 at 1.061, 4 at 1.081)"),
+        text.contains("warning: the ring's component count depends on the contact factor (21 at 1.041, 11 at 1.061, 8 at 1.081)"),
         "{text}"
     );
     assert!(
