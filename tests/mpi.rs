@@ -232,6 +232,73 @@ fn the_same_bytes_on_one_to_four_ranks_as_one_process() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// Each rank's counts from its report line: exchanges, records, rows,
+/// bytes sent, bytes received.
+fn traffic(output: &Output) -> Vec<[u64; 5]> {
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    let number = |line: &str, before: &str| -> u64 {
+        let (head, _) = line.split_once(before).expect(before);
+        let word = head.rsplit([' ', '(']).next().unwrap();
+        word.parse()
+            .unwrap_or_else(|_| panic!("{before} in {line}"))
+    };
+    stderr
+        .lines()
+        .filter(|l| l.starts_with("MPI rank ") && l.contains(" exchanges ("))
+        .map(|l| {
+            let fields = [
+                " exchanges (",
+                " records,",
+                " rows)",
+                " bytes sent",
+                " received",
+            ];
+            fields.map(|f| number(l, f))
+        })
+        .collect()
+}
+
+#[test]
+fn the_same_bytes_on_eight_ranks_with_every_byte_of_the_exchanges_accounted_for() {
+    // A 110 um drop in 8 um domains: 25 x 25 domains in 9 rows of the
+    // capillary sweep's 3 x 3 blocks, work for 8 ranks. Without the flow,
+    // whose steps at 8 um domains pass the allowance (one exchange per
+    // domain, docs/SCALING.md): every sweep in colour phases, a few seconds.
+    let dir = scratch("eight");
+    let path = scene(&dir, 400, 110.0, "domain_side_um: Some(8.0)");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let text = text
+        .replace("advection: true", "advection: false")
+        .replace("drying_time_s: 0.03", "drying_time_s: 0.005")
+        .replace("every_ticks: 50", "every_ticks: 10");
+    std::fs::write(&path, text).unwrap();
+    let reference = dir.join("one-process");
+    succeeded(&plain(BIN, &path, &reference), "the one-process run");
+    let out = dir.join("np8");
+    let output = mpirun(8, &[], &path, &out);
+    succeeded(&output, "-np 8");
+    shared_out(&output, 8);
+    same_outputs(&reference, &out, "-np 8", &[]);
+    // Every rank's message: a header, its records, its rows; every rank
+    // receives every other rank's (docs/SCALING.md's fit).
+    let ranks = traffic(&output);
+    assert_eq!(ranks.len(), 8);
+    let all_sent: u64 = ranks.iter().map(|r| r[3]).sum();
+    for [exchanges, records, rows, sent, received] in &ranks {
+        assert_eq!(
+            *exchanges, ranks[0][0],
+            "every rank takes part in every exchange"
+        );
+        assert_eq!(*sent, 8 * exchanges + 77 * records + 21 * rows);
+        assert_eq!(*received, all_sent - sent);
+    }
+    assert!(
+        ranks.iter().all(|r| r[2] > 0),
+        "a rank changed no row: {ranks:?}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn the_same_bytes_when_every_message_crosses_tcp() {
     let dir = scratch("tcp");

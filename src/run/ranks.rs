@@ -59,13 +59,20 @@ impl RankLife {
     pub fn finish(self, result: Result<()>) -> Result<()> {
         if result.is_ok() {
             let (t, ran, of) = crate::engine::domains::ranks::process_traffic();
+            // One line a script can read (docs/SCALING.md's table):
+            // `bytes sent = 8 x exchanges + 81 x records + 21 x rows`.
             eprintln!(
-                "MPI rank {} of {}: ran {ran} of {of} domains; {} exchanges, {} bytes sent \
-                 ({} rows), {} received, {:.2} s in exchanges",
+                "MPI rank {} of {}: ran {ran} of {of} domains; {} exchanges ({} of one \
+                 domain or block) in {} sweeps, {} reductions; {} bytes sent ({} records, \
+                 {} rows), {} received, {:.2} s in exchanges",
                 self.rank,
                 self.size,
                 t.exchanges,
+                t.unit_exchanges,
+                t.sweeps,
+                crate::engine::domains::ranks::reductions(),
                 t.bytes_sent,
+                t.records_sent,
                 t.rows_sent,
                 t.bytes_received,
                 t.seconds

@@ -39,6 +39,18 @@ pub const ROW_BYTES: usize = 21;
 /// words, flags (1).
 pub const RECORD_BYTES: usize = 4 + 9 * 8 + 1;
 
+/// Bytes of a phase message's header: its record and row counts.
+pub const HEADER_BYTES: usize = 8;
+
+/// The per-tick agreements ([`any_rank`]) this process took part in.
+static REDUCTIONS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+
+/// How many all-reduces [`any_rank`] made in this process: one per tick
+/// and one before each repeat (the ticks' agreements on a stop).
+pub fn reductions() -> u64 {
+    REDUCTIONS.load(std::sync::atomic::Ordering::Relaxed)
+}
+
 /// This process's rank and the number of ranks, when it is one of several
 /// ranks of an MPI job that initialised MPI (`None` otherwise: one process,
 /// as without the feature).
@@ -65,6 +77,7 @@ pub fn any_rank(bits: u8) -> u8 {
         use mpi::collective::SystemOperation;
         use mpi::traits::*;
         let world = mpi::topology::SimpleCommunicator::world();
+        REDUCTIONS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         let mut all = 0u8;
         world.all_reduce_into(&bits, &mut all, SystemOperation::bitwise_or());
         return all;
@@ -126,17 +139,28 @@ pub fn at_rank_zero(mine: &[u8]) -> Vec<Vec<u8>> {
     vec![mine.to_vec()]
 }
 
-/// What the exchanges of one rank moved, summed over the run.
+/// What the exchanges of one rank moved, summed over the run. A rank's
+/// message of one exchange is its header, its records and its rows:
+/// `bytes_sent = HEADER_BYTES x exchanges + RECORD_BYTES x records_sent +
+/// ROW_BYTES x rows_sent`, and it receives every other rank's message.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Traffic {
     /// All-gathers of phases (two collectives each: the sizes, the bytes).
     pub exchanges: u64,
+    /// Of the exchanges, those after a phase of one domain (or block): the
+    /// sweeps whose domains of a colour may not run side by side.
+    pub unit_exchanges: u64,
+    /// Sweeps shared out over the ranks (one per moving system and tick).
+    pub sweeps: u64,
     /// Bytes this rank sent.
     pub bytes_sent: u64,
     /// Bytes this rank received from the others.
     pub bytes_received: u64,
     /// Changed rows this rank sent.
     pub rows_sent: u64,
+    /// Side records this rank sent: one per domain (or block) of its own
+    /// per phase, whether or not a row in it changed.
+    pub records_sent: u64,
     /// Wall time in the exchanges (waiting for the slowest rank included), s.
     pub seconds: f64,
 }
@@ -178,6 +202,9 @@ pub struct Ranks {
     recv: Vec<u8>,
     counts: Vec<i32>,
     displs: Vec<i32>,
+    /// Whether the phases of the current sweep are colours (not one
+    /// domain or block at a time).
+    side_by_side: bool,
     /// What the exchanges moved.
     traffic: Traffic,
 }
@@ -193,6 +220,7 @@ impl Clone for Ranks {
             recv: Vec::new(),
             counts: self.counts.clone(),
             displs: self.displs.clone(),
+            side_by_side: self.side_by_side,
             traffic: Traffic::default(),
         }
     }
@@ -227,18 +255,24 @@ impl Traffic {
     const fn zero() -> Self {
         Self {
             exchanges: 0,
+            unit_exchanges: 0,
+            sweeps: 0,
             bytes_sent: 0,
             bytes_received: 0,
             rows_sent: 0,
+            records_sent: 0,
             seconds: 0.0,
         }
     }
 
     fn add(&mut self, other: &Self) {
         self.exchanges += other.exchanges;
+        self.unit_exchanges += other.unit_exchanges;
+        self.sweeps += other.sweeps;
         self.bytes_sent += other.bytes_sent;
         self.bytes_received += other.bytes_received;
         self.rows_sent += other.rows_sent;
+        self.records_sent += other.records_sent;
         self.seconds += other.seconds;
     }
 }
@@ -290,6 +324,7 @@ impl Ranks {
             recv: Vec::new(),
             counts: vec![0; size],
             displs: vec![0; size],
+            side_by_side: true,
             traffic: Traffic::default(),
         })
     }
@@ -313,6 +348,13 @@ impl Ranks {
     /// The rank that runs domain `d`.
     pub fn owner(&self, d: usize) -> usize {
         self.owner[d] as usize
+    }
+
+    /// Starts a sweep whose phases are colours (`side_by_side`) or one
+    /// domain or block each (counted apart in the traffic).
+    pub(crate) fn start_sweep(&mut self, side_by_side: bool) {
+        self.side_by_side = side_by_side;
+        self.traffic.sweeps += 1;
     }
 
     /// Remembers rows `rows` (this rank's rows of the coming phase) as they
@@ -339,6 +381,7 @@ impl Ranks {
         self.pack(view, domains, records);
         self.all_gather();
         self.traffic.exchanges += 1;
+        self.traffic.unit_exchanges += u64::from(!self.side_by_side);
         self.traffic.seconds += started.elapsed().as_secs_f64();
     }
 
@@ -360,7 +403,7 @@ impl Ranks {
         records: &[SweepRecord],
     ) {
         self.send.clear();
-        self.send.extend_from_slice(&[0u8; 8]);
+        self.send.extend_from_slice(&[0u8; HEADER_BYTES]);
         let mut record_count = 0u32;
         for d in domains.filter(|&d| self.owner[d] as usize == self.rank) {
             write_record(&mut self.send, d as u32, &records[d]);
@@ -381,6 +424,7 @@ impl Ranks {
         self.send[0..4].copy_from_slice(&record_count.to_le_bytes());
         self.send[4..8].copy_from_slice(&row_count.to_le_bytes());
         self.traffic.rows_sent += row_count as u64;
+        self.traffic.records_sent += record_count as u64;
         self.traffic.bytes_sent += self.send.len() as u64;
     }
 
@@ -394,7 +438,7 @@ impl Ranks {
             self.traffic.bytes_received += message.len() as u64;
             let record_count = u32_at(message, 0) as usize;
             let row_count = u32_at(message, 4) as usize;
-            let mut at = 8;
+            let mut at = HEADER_BYTES;
             for _ in 0..record_count {
                 let (d, record) = read_record(&message[at..at + RECORD_BYTES]);
                 records[d].merge(&record);
@@ -541,6 +585,61 @@ mod tests {
         let three = balanced_strips(&[1, 1, 1, 1, 1, 1, 100, 1, 1], 3);
         assert!(three.windows(2).all(|w| w[1] == w[0] || w[1] == w[0] + 1));
         assert_eq!((three[0], three[8]), (0, 2));
+    }
+
+    /// Rows of a phase held in a vector (a sweep's view stands in).
+    struct Rows(std::cell::RefCell<Vec<(DVec2, ColourState)>>);
+
+    impl PhaseRows for Rows {
+        fn row(&self, row: usize) -> (DVec2, ColourState, bool) {
+            let (p, s) = self.0.borrow()[row];
+            (p, s, false)
+        }
+        fn apply(&self, row: usize, position: DVec2, state: ColourState, _: bool) {
+            self.0.borrow_mut()[row] = (position, state);
+        }
+    }
+
+    /// One rank exchanges with itself alone: the build without MPI.
+    #[cfg(not(feature = "mpi"))]
+    #[test]
+    fn a_message_is_its_header_its_records_and_its_changed_rows() {
+        let grid = crate::engine::grid::GridGeometry::new(100.0, 0.35);
+        let domains = Domains::new(&grid, 7.7, None, 0);
+        let empty = vec![0; domains.count()];
+        let mut ranks = Ranks::strips(&domains, 1, 0, 1, &empty).unwrap();
+        let rows = Rows(std::cell::RefCell::new(vec![
+            (
+                DVec2::ZERO,
+                ColourState::Green
+            );
+            5
+        ]));
+        let mut records = vec![SweepRecord::default(); domains.count()];
+        // A colour phase of two domains in which two of five rows changed.
+        ranks.start_sweep(true);
+        ranks.remember(0..5, &rows);
+        rows.0.borrow_mut()[1].0 = DVec2::new(1.0, 2.0);
+        rows.0.borrow_mut()[3].1 = ColourState::Red;
+        ranks.send(&rows, 0..2, &records);
+        ranks.receive(&rows, &mut records);
+        let t = ranks.traffic();
+        assert_eq!((t.sweeps, t.exchanges, t.unit_exchanges), (1, 1, 0));
+        assert_eq!((t.records_sent, t.rows_sent), (2, 2));
+        let message = HEADER_BYTES + 2 * RECORD_BYTES + 2 * ROW_BYTES;
+        assert_eq!(t.bytes_sent, message as u64);
+        // Its own message is not received from another rank.
+        assert_eq!(t.bytes_received, 0);
+        // A sweep one domain at a time: a phase of one domain, no row changed.
+        ranks.start_sweep(false);
+        ranks.remember(0..5, &rows);
+        ranks.send(&rows, 2..3, &records);
+        ranks.receive(&rows, &mut records);
+        let t = ranks.traffic();
+        assert_eq!((t.sweeps, t.exchanges, t.unit_exchanges), (2, 2, 1));
+        assert_eq!((t.records_sent, t.rows_sent), (3, 2));
+        let second = HEADER_BYTES + RECORD_BYTES;
+        assert_eq!(t.bytes_sent, (message + second) as u64);
     }
 
     #[test]

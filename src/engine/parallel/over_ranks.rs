@@ -94,6 +94,7 @@ pub(super) unsafe fn sweep_over_ranks<E: Send>(
     };
     let side_by_side = tasks.plan().concurrent.is_some();
     let block = tasks.plan().block;
+    ranks.start_sweep(side_by_side);
     for colour in 0..4 {
         if block == 1 {
             let range = domains.colour(colour);

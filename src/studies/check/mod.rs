@@ -260,9 +260,12 @@ fn needs(out: &mut String, scene: &ValidScene) {
 }
 
 /// The run's core-hours, and one repeat's wall time over MPI ranks by the
-/// model of docs/SCALING.md.
-fn over_ranks(out: &mut String, scene: &Scene, p: &crate::run::preflight::Preflight) {
-    use crate::run::cost_model::{ASSUMED_BANDWIDTH_BYTES_PER_S, ASSUMED_LATENCY_S, over_ranks};
+/// model of docs/SCALING.md: in the scene's domain layout while its strips
+/// give every rank work, else in the coarsest finer one that does.
+fn over_ranks(out: &mut String, scene: &ValidScene, p: &crate::run::preflight::Preflight) {
+    use crate::run::cost_model::{
+        ASSUMED_BANDWIDTH_BYTES_PER_S, ASSUMED_LATENCY_S, LayoutInputs, TickExchange, over_ranks,
+    };
     say!(
         out,
         "  core-hours                  about {:.3e} for the run ({} repeat(s))",
@@ -273,20 +276,47 @@ fn over_ranks(out: &mut String, scene: &Scene, p: &crate::run::preflight::Prefli
     let moving = [e.diffusion, e.advection, e.capillary_attraction];
     let moving = moving.iter().filter(|&&m| m).count() as u32;
     let particles = scene.particles.total_count() as f64;
+    let derived = scene.derived();
+    let inputs = LayoutInputs {
+        cells_per_side: derived.grid.cells_per_side() as f64,
+        cell_um: derived.grid.side_um(),
+        halo_um: derived.halo_um,
+        capillary_halo_um: derived.capillary_halo_um,
+    };
+    let own = inputs.layout(derived.domains_per_side);
     say!(
         out,
-        "  one repeat over MPI ranks   by docs/SCALING.md's model of this version (every rank receives every changed row; {} GB/s and {} us assumed):",
+        "  one repeat over MPI ranks   by docs/SCALING.md's model of this version (every rank receives every other rank's message; {} GB/s and {} us assumed); the scene's {:.0} domains share out to at most {:.0} ranks:",
         ASSUMED_BANDWIDTH_BYTES_PER_S / 1e9,
-        ASSUMED_LATENCY_S * 1e6
+        ASSUMED_LATENCY_S * 1e6,
+        own.domains(),
+        own.strips()
     );
     for ranks in [16, 64, 256, 1024] {
-        let r = over_ranks(particles, p.ticks as f64, p.ns_per_step, moving, ranks);
+        let Some(layout) = inputs.for_ranks(own.per_side, f64::from(ranks)) else {
+            say!(
+                out,
+                "                              {ranks:>4} ranks: more than the finest layout's strips give work to"
+            );
+            continue;
+        };
+        let tick = TickExchange::of(particles, moving, e.capillary_attraction, &layout);
+        let r = over_ranks(particles, p.ticks as f64, p.ns_per_step, &tick, ranks);
+        let finer = match layout == own {
+            true => String::new(),
+            false => format!(
+                " (numerics.domain_side_um: Some({:.2}): {:.0} domains)",
+                (layout.side_um * 100.0).floor() / 100.0,
+                layout.domains()
+            ),
+        };
         say!(
             out,
-            "                              {ranks:>4} ranks: {:.3e} s ({:.3e} h), {:.0}% of it in the exchange",
+            "                              {ranks:>4} ranks: {:.3e} s ({:.3e} h), {:.0}% of it in the exchange, {} received per tick{finer}",
             r.wall_s(),
             r.wall_s() / 3600.0,
-            100.0 * r.exchange_share()
+            100.0 * r.exchange_share(),
+            crate::run::preflight::bytes(r.received_bytes_per_tick)
         );
     }
 }
