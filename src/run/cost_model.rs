@@ -158,17 +158,25 @@ impl LayoutInputs {
     /// give `ranks` ranks work, if one with domains of the smallest side
     /// (four times the halo plus a cell) does.
     pub fn for_ranks(&self, from: f64, ranks: f64) -> Option<Layout> {
+        self.layouts_from(from).find(|l| l.strips() >= ranks)
+    }
+
+    /// The most ranks any layout of at least `from` domains per side gives
+    /// work to (the units' side, in um, hardly shrinks with the domains':
+    /// a finer layout has larger capillary blocks).
+    pub fn most_ranks(&self, from: f64) -> f64 {
+        self.layouts_from(from)
+            .map(|l| l.strips())
+            .fold(1.0, f64::max)
+    }
+
+    /// The layouts of `from` domains per side up to the finest (domains of
+    /// four times the halo plus a cell).
+    fn layouts_from(&self, from: f64) -> impl Iterator<Item = Layout> + '_ {
         let least_um = 4.0 * (self.halo_um + self.cell_um);
         let finest = (self.cells_per_side / (least_um / self.cell_um).ceil()).floor();
-        let mut per_side = from.max(1.0);
-        while per_side <= finest.max(from) {
-            let layout = self.layout(per_side);
-            if layout.strips() >= ranks {
-                return Some(layout);
-            }
-            per_side += 1.0;
-        }
-        None
+        let from = from.max(1.0);
+        (0..=(finest - from).max(0.0) as u64).map(move |k| self.layout(from + k as f64))
     }
 }
 
@@ -388,6 +396,9 @@ mod tests {
             let enough = inputs.for_ranks(layout.per_side, layout.strips());
             assert_eq!(enough, Some(layout), "{radius_um}");
             assert!(inputs.for_ranks(layout.per_side, 1e6).is_none());
+            let most = inputs.most_ranks(layout.per_side);
+            assert!(inputs.for_ranks(layout.per_side, most).is_some());
+            assert!(inputs.for_ranks(layout.per_side, most + 1.0).is_none());
             if side == "None" {
                 // The default layout's few domains: a finer one for more ranks.
                 let more = layout.strips() + 1.0;

@@ -588,8 +588,10 @@ mod tests {
     }
 
     /// Rows of a phase held in a vector (a sweep's view stands in).
+    #[cfg(not(feature = "mpi"))]
     struct Rows(std::cell::RefCell<Vec<(DVec2, ColourState)>>);
 
+    #[cfg(not(feature = "mpi"))]
     impl PhaseRows for Rows {
         fn row(&self, row: usize) -> (DVec2, ColourState, bool) {
             let (p, s) = self.0.borrow()[row];

@@ -296,7 +296,8 @@ fn over_ranks(out: &mut String, scene: &ValidScene, p: &crate::run::preflight::P
         let Some(layout) = inputs.for_ranks(own.per_side, f64::from(ranks)) else {
             say!(
                 out,
-                "                              {ranks:>4} ranks: more than the finest layout's strips give work to"
+                "                              {ranks:>4} ranks: more than this version's strips give work to (at most {:.0} in any layout)",
+                inputs.most_ranks(own.per_side)
             );
             continue;
         };
