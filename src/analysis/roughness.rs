@@ -287,13 +287,10 @@ fn spread_radially(
         k => below((outer - k as f64 * step - d) / a),
     };
     let end = (last + 1).min(sector.len());
-    for k in first..end {
+    for (k, cell) in sector.iter_mut().enumerate().take(end).skip(first) {
         let lo = outer - (k + 1) as f64 * step;
         let below_inner_edge = below((lo - d) / a);
-        sector[k] = put(
-            sector[k],
-            units(area * (below_outer_edge - below_inner_edge)),
-        );
+        *cell = put(*cell, units(area * (below_outer_edge - below_inner_edge)));
         below_outer_edge = below_inner_edge;
     }
     end
