@@ -46,7 +46,7 @@ struct SubCells {
 /// Fixed-point units of disc area per um^2 held in a sub-cell: 2^30, so a
 /// share is kept to 1e-9 um^2 and a sub-cell saturates only past 8.6e9 um^2
 /// (8.6 cm^2 of discs).
-const AREA_UNITS_PER_UM2: f64 = (1u64 << 30) as f64;
+pub const AREA_UNITS_PER_UM2: f64 = (1u64 << 30) as f64;
 
 /// The sub-cells of an angular front (per sector, the disc area each of
 /// its radial sub-cells holds), to which discs are added one at a time,
