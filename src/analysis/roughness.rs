@@ -119,12 +119,6 @@ impl FrontCells {
         }
     }
 
-    /// Empties every sub-cell.
-    pub fn clear(&mut self) {
-        self.areas.fill(0);
-        self.reached.fill(0);
-    }
-
     /// Adds a disc of area `area_um2` centred at `position`.
     pub fn add(&mut self, position: DVec2, area_um2: f64) {
         self.spread(position, area_um2, i64::saturating_add);

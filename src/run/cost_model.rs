@@ -135,6 +135,16 @@ pub struct LayoutInputs {
 }
 
 impl LayoutInputs {
+    /// The inputs of a scene's derived numbers.
+    pub fn of(derived: &crate::scene::Derived) -> Self {
+        Self {
+            cells_per_side: derived.grid.cells_per_side() as f64,
+            cell_um: derived.grid.side_um(),
+            halo_um: derived.halo_um,
+            capillary_halo_um: derived.capillary_halo_um,
+        }
+    }
+
     /// The layout of `per_side` domains per side, as `Domains` cuts it:
     /// equal domains of whole cells, the allowance a quarter of their side
     /// less a cell, and the capillary block the smallest whose reach
@@ -377,12 +387,7 @@ mod tests {
                 scene.numerics.domain_side_um,
                 0,
             );
-            let inputs = LayoutInputs {
-                cells_per_side: derived.grid.cells_per_side() as f64,
-                cell_um: derived.grid.side_um(),
-                halo_um: derived.halo_um,
-                capillary_halo_um: derived.capillary_halo_um,
-            };
+            let inputs = LayoutInputs::of(derived);
             let layout = inputs.layout(derived.domains_per_side);
             assert_eq!(layout.per_side, domains.per_side() as f64, "{radius_um}");
             assert_eq!(

@@ -276,16 +276,17 @@ impl<'a> Sampler<'a> {
             .iter()
             .zip(particles.points())
             .zip(particles.states);
+        let loose = |state: &ColourState| matches!(state, ColourState::Yellow | ColourState::Black);
         for ((id, p), state) in rows.clone() {
             let added = &mut self.in_red_cells[id.0 as usize];
-            if *state == ColourState::Red && !*added {
-                self.red_cells.add(*p, disc_um2);
-                *added = true;
+            match state {
+                ColourState::Red if !*added => {
+                    self.red_cells.add(*p, disc_um2);
+                    *added = true;
+                }
+                s if loose(s) => self.red_cells.add(*p, disc_um2),
+                _ => {}
             }
-        }
-        let loose = |state: &ColourState| matches!(state, ColourState::Yellow | ColourState::Black);
-        for ((_, p), _) in rows.clone().filter(|(_, s)| loose(s)) {
-            self.red_cells.add(*p, disc_um2);
         }
         self.red_cells.front(&mut self.sectors);
         for ((_, p), _) in rows.filter(|(_, s)| loose(s)) {

@@ -281,12 +281,7 @@ fn over_ranks(out: &mut String, scene: &ValidScene, p: &crate::run::preflight::P
     let moving = moving.iter().filter(|&&m| m).count() as u32;
     let particles = scene.particles.total_count() as f64;
     let derived = scene.derived();
-    let inputs = LayoutInputs {
-        cells_per_side: derived.grid.cells_per_side() as f64,
-        cell_um: derived.grid.side_um(),
-        halo_um: derived.halo_um,
-        capillary_halo_um: derived.capillary_halo_um,
-    };
+    let inputs = LayoutInputs::of(derived);
     let own = inputs.layout(derived.domains_per_side);
     say!(
         out,
