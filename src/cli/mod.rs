@@ -18,6 +18,7 @@ use std::process::ExitCode;
 
 use anyhow::Result;
 
+use crate::io::progress::line_to_stderr;
 use crate::run::control::{EXIT_INTERRUPTED, Interrupted};
 use crate::run::repeats::AlreadyFinished;
 use crate::scene::{ValidScene, load_scene};
@@ -44,15 +45,15 @@ pub fn exit_code(result: Result<()>) -> ExitCode {
                 || e.downcast_ref::<crate::studies::sweep::SweepStopped>()
                     .is_some() =>
         {
-            eprintln!("{}", printable(&format!("{e:#}")));
+            line_to_stderr(&printable(&format!("{e:#}")));
             ExitCode::from(EXIT_INTERRUPTED as u8)
         }
         Err(e) if e.downcast_ref::<AlreadyFinished>().is_some() => {
-            eprintln!("{}", printable(&format!("{e:#}")));
+            line_to_stderr(&printable(&format!("{e:#}")));
             ExitCode::SUCCESS
         }
         Err(e) => {
-            eprintln!("error: {}", printable(&format!("{e:#}")));
+            line_to_stderr(&format!("error: {}", printable(&format!("{e:#}"))));
             ExitCode::FAILURE
         }
     }

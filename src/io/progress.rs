@@ -6,6 +6,20 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
+/// Writes `line` and its newline to stderr in one `write`, not in the pieces
+/// `eprintln!` writes (each argument and the newline apart). Under `mpirun`
+/// every rank's stderr is forwarded through one stream: a line written in
+/// pieces can be cut by another rank's (CI once read "MPI rank MPI rank 2 of
+/// 3"). A line under the pipe's atomic size (4096 bytes) arrives whole.
+pub fn line_to_stderr(line: &str) {
+    use std::io::Write as _;
+    let mut bytes = Vec::with_capacity(line.len() + 1);
+    bytes.extend_from_slice(line.as_bytes());
+    bytes.push(b'\n');
+    // Nothing to do if stderr is gone: the line was news, not a result.
+    let _ = std::io::stderr().lock().write_all(&bytes);
+}
+
 /// Progress of a run: a bar on a terminal; off a terminal (a batch job's
 /// log), one line every `log_every`.
 pub struct Progress {
@@ -84,10 +98,10 @@ impl Progress {
             return;
         };
         let percent = 100.0 * now as f64 / self.total.max(1) as f64;
-        eprintln!(
+        line_to_stderr(&format!(
             "{}: {percent:.1}% of the ticks, {elapsed:.0} s elapsed, about {eta:.0} s to go",
             self.message
-        );
+        ));
     }
 
     /// Counts `ticks` as done without their entering the rate: work that an
@@ -106,7 +120,7 @@ impl Progress {
     /// terminal, or into the log off one.
     pub fn note(&self, line: &str) {
         match self.log_every {
-            Some(_) => eprintln!("{line}"),
+            Some(_) => line_to_stderr(line),
             None => self.bar.println(line),
         }
     }

@@ -61,7 +61,7 @@ impl RankLife {
             let (t, ran, of) = crate::engine::domains::ranks::process_traffic();
             // One line a script can read (docs/SCALING.md's table):
             // `bytes sent = 8 x exchanges + 81 x records + 21 x rows`.
-            eprintln!(
+            crate::io::progress::line_to_stderr(&format!(
                 "MPI rank {} of {}: ran {ran} of {of} domains; {} exchanges ({} of one \
                  domain or block) in {} sweeps, {} reductions; {} bytes sent ({} records, \
                  {} rows), {} received, {:.2} s in exchanges",
@@ -76,7 +76,7 @@ impl RankLife {
                 t.rows_sent,
                 t.bytes_received,
                 t.seconds
-            );
+            ));
         }
         // A stop or nothing to do, which every rank agreed on: MPI ends
         // as on success.
@@ -86,10 +86,10 @@ impl RankLife {
         if let Err(error) = result.as_ref()
             && !agreed
         {
-            eprintln!(
+            crate::io::progress::line_to_stderr(&format!(
                 "error on MPI rank {} of {}: {error:#}",
                 self.rank, self.size
-            );
+            ));
             #[cfg(feature = "mpi")]
             {
                 use mpi::traits::Communicator;
