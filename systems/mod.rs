@@ -65,7 +65,7 @@ use bevy_ecs::system::SystemParam;
 use crate::engine::clearance::Clearances;
 use crate::engine::domains::Domains;
 use crate::engine::grid::CellGrid;
-use crate::engine::parallel::{self, DomainTask, Reach, SweepColumns, SweepParts};
+use crate::engine::parallel::{self, Crew, DomainTask, Reach, SweepColumns, SweepParts};
 use crate::model::components::{ColourState, Position, Species};
 use crate::model::resources::{Droplet, FixingRadius, MoveLimits, NumericsCounters, TickActivity};
 use crate::model::species::{SizeBands, SpeciesTable};
@@ -122,6 +122,8 @@ pub struct MoveContext<'w> {
     pub activity: ResMut<'w, TickActivity>,
     /// The species, in worlds of several.
     pub species: Option<Res<'w, SpeciesTable>>,
+    /// The threads of a world swept on several.
+    pub crew: Option<Res<'w, Crew>>,
 }
 
 impl MoveContext<'_> {
@@ -151,6 +153,7 @@ impl MoveContext<'_> {
                 clearances: context.clearances.as_deref_mut(),
                 counters: &mut context.counters,
                 activity: &mut context.activity,
+                crew: context.crew.as_deref(),
             };
             parallel::sweep(parts, columns, reach, extras, visit);
         });
@@ -538,6 +541,7 @@ pub(crate) mod test_support {
                 clearances: clearances.as_mut(),
                 counters: &mut counters,
                 activity: &mut activity,
+                crew: None,
             };
             let reach = Reach::Steps {
                 longest_um: f64::INFINITY,

@@ -50,29 +50,31 @@ fn every_repeat(
     control: &RunControl,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<(Vec<RepeatResult>, Performance)> {
-    use rayon::prelude::*;
     let started = Instant::now();
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()?;
+    // Over MPI ranks every repeat uses all the ranks: one after another.
+    let over_ranks = crate::engine::domains::ranks::process().is_some();
+    let side_by_side = match over_ranks {
+        true => 1,
+        false => (scene.repeats as usize).clamp(1, threads.max(1)),
+    };
+    // Each repeat's world is built in a pool of its own share of the
+    // threads, whose size its crew takes: repeats side by side do not each
+    // spin a crew of every thread.
+    let share = (threads / side_by_side).max(1);
     let total_ticks = scene.derived().total_ticks;
     let one = |k: u32| -> Result<RepeatResult> {
-        match folder {
+        let own = rayon::ThreadPoolBuilder::new().num_threads(share).build()?;
+        own.install(|| match folder {
             None => repeat_to_end(scene, k, None, control, progress),
             Some(dir) => repeat_in_folder(scene, k, dir, control, progress),
-        }
+        })
     };
     let resumed = folder.is_some_and(|dir| {
         (0..scene.repeats).any(|k| {
             checkpoint::done_path(dir, k).exists() || checkpoint::state_path(dir, k).exists()
         })
     });
-    // Over MPI ranks every repeat uses all the ranks: one after another.
-    let over_ranks = crate::engine::domains::ranks::process().is_some();
-    let results: Result<Vec<RepeatResult>> = pool.install(|| match over_ranks {
-        true => (0..scene.repeats).map(one).collect(),
-        false => (0..scene.repeats).into_par_iter().map(one).collect(),
-    });
+    let results = side_by_side_in_order(scene.repeats, side_by_side, &one);
     let results = results?;
     let process_wall_time_s = started.elapsed().as_secs_f64();
     let (earlier_s, earlier_processes) = folder.map_or((0.0, 0), earlier_wall_time);
@@ -92,6 +94,50 @@ fn every_repeat(
         resumed,
     };
     Ok((results, performance))
+}
+
+/// `one(k)` for every `k` in `0..count`, on `threads` threads, each taking
+/// the next `k` not yet taken; once one fails no other starts (the first
+/// failure by `k` is the result). Plain threads, not a rayon pool: a
+/// rayon worker waiting in another pool's `install` runs its own pool's
+/// jobs meanwhile, so more repeats would run at once than `threads`, and
+/// on one thread a repeat after a failed one would still start.
+fn side_by_side_in_order<T: Send>(
+    count: u32,
+    threads: usize,
+    one: &(dyn Fn(u32) -> Result<T> + Sync),
+) -> Result<Vec<T>> {
+    use std::sync::Mutex;
+    use std::sync::atomic::{AtomicBool, AtomicU32, Ordering};
+    let next = AtomicU32::new(0);
+    let failed = AtomicBool::new(false);
+    let slots: Vec<Mutex<Option<Result<T>>>> = (0..count).map(|_| Mutex::new(None)).collect();
+    let work = || {
+        while !failed.load(Ordering::SeqCst) {
+            let k = next.fetch_add(1, Ordering::SeqCst);
+            if k >= count {
+                return;
+            }
+            let result = one(k);
+            failed.fetch_or(result.is_err(), Ordering::SeqCst);
+            *slots[k as usize].lock().unwrap_or_else(|e| e.into_inner()) = Some(result);
+        }
+    };
+    std::thread::scope(|scope| {
+        for _ in 1..threads {
+            scope.spawn(work);
+        }
+        work();
+    });
+    let mut results = Vec::with_capacity(count as usize);
+    for slot in slots {
+        match slot.into_inner().unwrap_or_else(|e| e.into_inner()) {
+            Some(Ok(result)) => results.push(result),
+            Some(Err(e)) => return Err(e),
+            None => unreachable!("repeats are taken in order: one not started follows a failure"),
+        }
+    }
+    Ok(results)
 }
 
 /// Repeat `k` of `scene` in the run folder `dir`: taken from it when it

@@ -183,6 +183,12 @@ fn empty_world(scene: &ValidScene, count: usize, seed: u64) -> World {
         max_substep_um: scene.numerics.max_substep_rp * scene.particles.smallest_radius_um(),
     });
     world.insert_resource(NumericsCounters::default());
+    // The threads of the pool this world is built in sweep its colours
+    // (the crew's own threads, kept for the run; one thread needs none).
+    let threads = rayon::current_num_threads();
+    if threads > 1 {
+        world.insert_resource(crate::engine::parallel::Crew::new(threads));
+    }
     world.insert_resource(TickActivity {
         counts: [count as u64, 0, 0, 0],
         changes: 0,

@@ -33,6 +33,7 @@ use crate::engine::grid::{CellGrid, GridGeometry};
 use crate::model::components::{ColourState, Position, Species};
 use crate::model::resources::{NumericsCounters, TickActivity};
 
+pub use crew::Crew;
 pub use rows::{OwnRow, OwnRows, SeenRow};
 pub use task::{CertifiedOutcome, DomainTask};
 use view::SweepView;
@@ -122,6 +123,9 @@ pub struct SweepParts<'a> {
     pub counters: &'a mut NumericsCounters,
     /// The tick's changes and state counts.
     pub activity: &'a mut TickActivity,
+    /// The threads that run a colour's domains side by side (`None`: one
+    /// thread).
+    pub crew: Option<&'a Crew>,
 }
 
 /// How a sweep ran.
@@ -154,13 +158,15 @@ pub fn sweep<E: Send>(
         mut clearances,
         counters,
         activity,
+        crew,
     } = parts;
     assert_eq!(extras.len(), domains.count());
     let block = block_of(domains, reach, grid.geometry());
     let mut scratch = domains.take_scratch();
     let mut ranks = domains.take_ranks();
     let concurrent = {
-        let grouped = concurrency(domains, block, ranks.is_some());
+        let crew = crew.filter(|c| c.threads() > 1);
+        let grouped = concurrency(domains, block, ranks.is_some(), crew);
         let (drift_um, certificates) = drift_and_certificates(clearances.as_deref_mut());
         let view = SweepView::new(
             columns.reborrow(),
@@ -171,6 +177,7 @@ pub fn sweep<E: Send>(
         let plan = Plan {
             drift_um,
             concurrent: grouped,
+            crew,
             block: block.unwrap_or(1),
             reach_um: reach.bound_um(),
         };
@@ -214,11 +221,16 @@ fn drift_and_certificates(
 }
 
 /// The proof to run the domains of one colour concurrently, if they may:
-/// with several threads and domains (or `over_ranks`: side by side on
-/// several ranks, whatever the threads), the rows grouped, and a colouring
-/// (`block`) that keeps the tasks' reach apart.
-fn concurrency(domains: &Domains, block: Option<usize>, over_ranks: bool) -> Option<&Grouped> {
-    let several = over_ranks || (rayon::current_num_threads() > 1 && domains.count() > 1);
+/// with a crew of several threads and several domains (or `over_ranks`:
+/// side by side on several ranks, whatever the threads), the rows grouped,
+/// and a colouring (`block`) that keeps the tasks' reach apart.
+fn concurrency<'d>(
+    domains: &'d Domains,
+    block: Option<usize>,
+    over_ranks: bool,
+    crew: Option<&Crew>,
+) -> Option<&'d Grouped> {
+    let several = over_ranks || (crew.is_some() && domains.count() > 1);
     domains.grouping().filter(|_| several && block.is_some())
 }
 
@@ -306,6 +318,9 @@ struct Plan<'d> {
     /// The domains (or blocks) of one colour at the same time, on the proof
     /// that the rows are grouped.
     concurrent: Option<&'d Grouped>,
+    /// The threads that run them (`None`: this one alone; over ranks, the
+    /// tasks of a phase may still be side by side across the ranks).
+    crew: Option<&'d Crew>,
     /// The side, in domains, of the blocks coloured: 1 for the domains'
     /// own colours, more for a jump sweep that reaches beyond the allowance.
     block: usize,
@@ -346,6 +361,7 @@ unsafe fn sweep_domains<E: Send>(
     }
 }
 
+mod crew;
 mod order;
 mod over_ranks;
 mod rows;

@@ -2,9 +2,11 @@
 //! (`sweep_colours`) or the colours of blocks of domains (`sweep_blocks`,
 //! MODEL.md "Sweep order"), and the task of each domain.
 
-use glam::DVec2;
-use rayon::prelude::*;
+use std::sync::Mutex;
 
+use glam::DVec2;
+
+use super::crew::Lent;
 use super::task::{Beside, DomainTask};
 use super::{Plan, SweepView};
 use crate::engine::domains::{Domains, SweepRecord};
@@ -45,40 +47,21 @@ pub(super) fn sweep_colours<E: Send>(
         let records = &mut this_and_later[..range.len()];
         let extras = &mut extras[range.clone()];
         let first = range.start;
-        if tasks.plan.concurrent.is_some() {
-            (records
-                .par_iter_mut()
-                .zip(extras.par_iter_mut())
-                .enumerate())
-            .for_each(|(k, (record, extra))| run(first + k, record, extra));
-        } else {
-            for (k, (record, extra)) in records.iter_mut().zip(extras.iter_mut()).enumerate() {
-                run(first + k, record, extra);
+        match tasks.plan.crew.filter(|_| tasks.plan.concurrent.is_some()) {
+            Some(crew) => {
+                let (records, extras) = (Lent::of(records), Lent::of(extras));
+                crew.for_each(range.len(), &|k| {
+                    // SAFETY: the crew runs each item `k` once.
+                    let (record, extra) = unsafe { (records.get(k), extras.get(k)) };
+                    run(first + k, record, extra);
+                });
+            }
+            None => {
+                for (k, (record, extra)) in records.iter_mut().zip(extras.iter_mut()).enumerate() {
+                    run(first + k, record, extra);
+                }
             }
         }
-    }
-}
-
-/// Per-domain values lent to the blocks of one colour, each domain's to the
-/// one block that holds it.
-struct Lent<T>(*mut T, usize);
-
-// SAFETY: each element is reached only through the one block holding its
-// domain (`sweep_blocks`), so no two threads touch the same element.
-unsafe impl<T: Send> Sync for Lent<T> {}
-
-impl<T> Lent<T> {
-    /// # Safety
-    ///
-    /// No other reference to element `d` while the result lives.
-    #[allow(
-        clippy::mut_from_ref,
-        reason = "each element is lent to one block alone (the caller's promise)"
-    )]
-    unsafe fn get(&self, d: usize) -> &mut T {
-        assert!(d < self.1);
-        // SAFETY: in bounds; exclusive by the caller's promise.
-        unsafe { &mut *self.0.add(d) }
     }
 }
 
@@ -96,7 +79,7 @@ pub(super) fn sweep_blocks<E: Send>(
     visit: &(impl Fn(&mut DomainTask, &mut E) + Sync),
 ) {
     let (domains, k) = (tasks.domains, tasks.plan.block);
-    let lent = Lent(extras.as_mut_ptr(), extras.len());
+    let lent = Lent::of(extras);
     let blocks = domains.blocks_per_side(k).pow(2);
     for colour in 0..4 {
         let run_block = |b: usize| {
@@ -119,17 +102,25 @@ pub(super) fn sweep_blocks<E: Send>(
             record
         };
         let of_colour = |&b: &usize| domains.block_colour(b, k) == colour;
-        let merged = if tasks.plan.concurrent.is_some() {
-            (0..blocks)
-                .into_par_iter()
+        let merged = match tasks.plan.crew.filter(|_| tasks.plan.concurrent.is_some()) {
+            Some(crew) => {
+                // The merge is sums and maxima: the same in any order.
+                let merged = Mutex::new(SweepRecord::default());
+                crew.for_each(blocks, &|b| {
+                    if of_colour(&b) {
+                        let record = run_block(b);
+                        merged
+                            .lock()
+                            .unwrap_or_else(|e| e.into_inner())
+                            .merge(&record);
+                    }
+                });
+                merged.into_inner().unwrap_or_else(|e| e.into_inner())
+            }
+            None => (0..blocks)
                 .filter(of_colour)
                 .map(run_block)
-                .reduce(SweepRecord::default, merge)
-        } else {
-            (0..blocks)
-                .filter(of_colour)
-                .map(run_block)
-                .fold(SweepRecord::default(), merge)
+                .fold(SweepRecord::default(), merge),
         };
         records[0].merge(&merged);
     }

@@ -14,8 +14,8 @@ use std::ops::Range;
 use std::sync::atomic::Ordering;
 
 use glam::DVec2;
-use rayon::prelude::*;
 
+use super::crew::{Crew, Lent};
 use super::order::TaskFactory;
 use super::task::{Beside, DomainTask};
 use super::view::SweepView;
@@ -65,9 +65,9 @@ struct Phases<'s, 'f, 'v, 'a, E, V> {
     tasks: &'s TaskFactory<'f, 'v, 'a>,
     view: &'s SweepView<'a>,
     visit: &'s V,
-    extras: Lent<E>,
-    /// Several threads on this rank.
-    threads: bool,
+    extras: Lent<'s, E>,
+    /// Several threads on this rank, which run a phase's tasks side by side.
+    crew: Option<&'f Crew>,
 }
 
 /// [`super::sweep_domains`] over ranks: this rank's tasks of each phase,
@@ -89,8 +89,11 @@ pub(super) unsafe fn sweep_over_ranks<E: Send>(
         tasks,
         view,
         visit,
-        extras: Lent(extras.as_mut_ptr(), extras.len()),
-        threads: rayon::current_num_threads() > 1 && tasks.plan().concurrent.is_some(),
+        extras: Lent::of(extras),
+        crew: tasks
+            .plan()
+            .crew
+            .filter(|_| tasks.plan().concurrent.is_some()),
     };
     let side_by_side = tasks.plan().concurrent.is_some();
     let block = tasks.plan().block;
@@ -153,15 +156,23 @@ impl<E: Send, V: Fn(&mut DomainTask, &mut E) + Sync> Phases<'_, '_, '_, '_, E, V
                 );
             };
             let offset = phase.start - range.start;
-            let mine = this_and_later[offset..offset + phase.len()]
-                .iter_mut()
-                .enumerate()
-                .map(|(k, record)| (phase.start + k, record))
-                .filter(|(d, _)| ranks.owns(*d));
-            if self.threads {
-                mine.par_bridge().for_each(|(d, record)| run(d, record));
-            } else {
-                mine.for_each(|(d, record)| run(d, record));
+            let records = &mut this_and_later[offset..offset + phase.len()];
+            match self.crew {
+                Some(crew) => {
+                    let records = Lent::of(records);
+                    crew.for_each(phase.len(), &|k| {
+                        if ranks.owns(phase.start + k) {
+                            // SAFETY: the crew runs each item `k` once.
+                            run(phase.start + k, unsafe { records.get(k) });
+                        }
+                    });
+                }
+                None => records
+                    .iter_mut()
+                    .enumerate()
+                    .map(|(k, record)| (phase.start + k, record))
+                    .filter(|(d, _)| ranks.owns(*d))
+                    .for_each(|(d, record)| run(d, record)),
             }
         }
         ranks.send(self.view, phase, records);
@@ -220,17 +231,25 @@ impl<E: Send, V: Fn(&mut DomainTask, &mut E) + Sync> Phases<'_, '_, '_, '_, E, V
         };
         {
             let owner: &Ranks = ranks;
-            let mine = phase.clone().filter(|&b| owned_block(owner, domains, b, k));
-            let lent = Lent(records.as_mut_ptr(), records.len());
+            let mine = |b: &usize| owned_block(owner, domains, *b, k);
+            let lent = Lent::of(records);
             let store = |(d, record): (usize, SweepRecord)| {
                 // SAFETY: `d` is the first domain of one block of this
                 // phase, each run once: no other reference to its record.
                 unsafe { *lent.get(d) = record };
             };
-            if self.threads {
-                mine.par_bridge().map(run_block).for_each(store);
-            } else {
-                mine.map(run_block).for_each(store);
+            match self.crew {
+                Some(crew) => {
+                    // With a crew the blocks run side by side: the phase is
+                    // every block of the colour.
+                    let blocks = domains.blocks_per_side(k).pow(2);
+                    crew.for_each(blocks, &|b| {
+                        if domains.block_colour(b, k) == colour && mine(&b) {
+                            store(run_block(b));
+                        }
+                    });
+                }
+                None => phase.clone().filter(mine).map(run_block).for_each(store),
             }
         }
         ranks.send(self.view, phase.map(&first), records);
@@ -249,27 +268,4 @@ fn owned_block(ranks: &Ranks, domains: &Domains, b: usize, k: usize) -> bool {
         "block {b} of {k} x {k} domains spans two ranks: the ownership units are smaller than the blocks"
     );
     owner == ranks.rank()
-}
-
-/// Per-domain values lent to the tasks of one phase, each domain's to the
-/// one task that runs it.
-struct Lent<T>(*mut T, usize);
-
-// SAFETY: each element is reached only through the one task (or block)
-// running its domain, so no two threads touch the same element.
-unsafe impl<T: Send> Sync for Lent<T> {}
-
-impl<T> Lent<T> {
-    /// # Safety
-    ///
-    /// No other reference to element `d` while the result lives.
-    #[allow(
-        clippy::mut_from_ref,
-        reason = "each element is lent to one task alone (the caller's promise)"
-    )]
-    unsafe fn get(&self, d: usize) -> &mut T {
-        assert!(d < self.1);
-        // SAFETY: in bounds; exclusive by the caller's promise.
-        unsafe { &mut *self.0.add(d) }
-    }
 }

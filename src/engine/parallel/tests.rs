@@ -63,18 +63,16 @@ fn sweep_world(
         species: species.unwrap_or(&[]),
     };
     let mut units = vec![(); domains.count()];
+    let crew = Crew::new(threads);
     let parts = SweepParts {
         grid: &mut grid,
         domains: &mut domains,
         clearances: clearances.as_mut(),
         counters: &mut counters,
         activity: &mut activity,
+        crew: Some(&crew),
     };
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(threads)
-        .build()
-        .unwrap();
-    let ran = pool.install(|| sweep(parts, columns, reach, &mut units, visit));
+    let ran = sweep(parts, columns, reach, &mut units, visit);
     world.insert_resource(grid);
     world.insert_resource(domains);
     if let Some(c) = clearances {

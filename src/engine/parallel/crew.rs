@@ -1,0 +1,332 @@
+//! The crew: the threads that run the domains of one colour side by side,
+//! kept for the whole run. A sweep hands the crew one colour at a time
+//! ([`Crew::for_each`]); each member claims the next domain from a shared
+//! counter until none is left, and the colour ends when every member is
+//! done. Between colours (and between the systems of a tick) the members
+//! wait spinning for [`SPIN`], then sleep until the next colour: a tick
+//! costs a few atomic operations per colour instead of a fork-join of the
+//! thread pool, and an oversubscribed machine (MPI tests put several ranks
+//! on each core) is not kept busy by members with nothing to do.
+//!
+//! Which member runs which domain changes from run to run; what a domain's
+//! task computes does not (the tasks of one colour touch disjoint rows,
+//! `super`'s module comment), so the bytes are those of one thread.
+
+use std::cell::UnsafeCell;
+use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering::SeqCst};
+use std::sync::{Arc, Condvar, Mutex};
+use std::time::{Duration, Instant};
+
+/// How long a member spins for the next colour before it sleeps: longer
+/// than the serial work between two sweeps of a tick at the paper's size
+/// (tens of microseconds), short enough that members of an idle run cost
+/// little CPU.
+const SPIN: Duration = Duration::from_micros(200);
+
+/// A job of one colour: the work of item `i`, borrowed for the call of
+/// [`Crew::for_each`] that published it.
+type Job = *const (dyn Fn(usize) + Sync);
+
+/// What the caller and the members share.
+struct Shared {
+    /// Bumped by every new colour (and by the end of the crew).
+    epoch: AtomicU64,
+    /// The colour's work; written by the caller before it bumps `epoch`,
+    /// read by members after they see the bump.
+    job: UnsafeCell<Option<Job>>,
+    /// Items of the colour.
+    items: AtomicUsize,
+    /// The next item to claim.
+    next: AtomicUsize,
+    /// Members still working on the colour.
+    busy: AtomicUsize,
+    /// Raised when an item panicked on a member.
+    panicked: AtomicBool,
+    /// Raised when the crew is dropped.
+    stop: AtomicBool,
+    /// Members asleep, and what wakes them.
+    sleepers: AtomicUsize,
+    lock: Mutex<()>,
+    wake: Condvar,
+}
+
+// SAFETY: `job` is written only by the caller while no member reads it (all
+// members finished the last colour, `busy == 0`, and wait for the next
+// epoch); members read it only after the epoch bump that follows the write.
+unsafe impl Sync for Shared {}
+// SAFETY: the job pointer is only dereferenced under the same protocol.
+unsafe impl Send for Shared {}
+
+/// Threads kept for the run, which run the items of a colour with the
+/// caller: a resource of a world swept on several threads.
+#[derive(bevy_ecs::prelude::Resource)]
+pub struct Crew {
+    shared: Arc<Shared>,
+    members: Vec<std::thread::JoinHandle<()>>,
+}
+
+impl std::fmt::Debug for Crew {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Crew({} threads)", self.threads())
+    }
+}
+
+impl Crew {
+    /// A crew of `threads` (the caller counts as one: `threads - 1` new
+    /// threads; one thread runs everything itself).
+    pub fn new(threads: usize) -> Self {
+        let shared = Arc::new(Shared {
+            epoch: AtomicU64::new(0),
+            job: UnsafeCell::new(None),
+            items: AtomicUsize::new(0),
+            next: AtomicUsize::new(0),
+            busy: AtomicUsize::new(0),
+            panicked: AtomicBool::new(false),
+            stop: AtomicBool::new(false),
+            sleepers: AtomicUsize::new(0),
+            lock: Mutex::new(()),
+            wake: Condvar::new(),
+        });
+        let members = (1..threads.max(1))
+            .map(|k| {
+                let shared = Arc::clone(&shared);
+                std::thread::Builder::new()
+                    .name(format!("deposit-crew-{k}"))
+                    .spawn(move || serve(&shared))
+                    .expect("a thread of the crew")
+            })
+            .collect();
+        Self { shared, members }
+    }
+
+    /// Threads that run a colour, the caller's included.
+    pub fn threads(&self) -> usize {
+        self.members.len() + 1
+    }
+
+    /// Runs `work(i)` for every `i` in `0..items`, on the members and the
+    /// caller, and returns when all are done. A panic of an item on a
+    /// member is raised again here, once the others are done.
+    pub fn for_each(&self, items: usize, work: &(dyn Fn(usize) + Sync)) {
+        if self.members.is_empty() || items <= 1 {
+            (0..items).for_each(work);
+            return;
+        }
+        let shared = &*self.shared;
+        // SAFETY: the lifetime is erased for the members; `work` outlives
+        // every use, as this function returns only when `busy` is 0, after
+        // the last member's last call (and members never read `job`
+        // between colours).
+        let job: Job = unsafe { std::mem::transmute::<&(dyn Fn(usize) + Sync), Job>(work) };
+        // SAFETY: no member reads `job` now (the last colour ended with
+        // `busy == 0`; the next epoch is not yet published).
+        unsafe { *shared.job.get() = Some(job) };
+        shared.items.store(items, SeqCst);
+        shared.next.store(0, SeqCst);
+        shared.busy.store(self.members.len(), SeqCst);
+        shared.epoch.fetch_add(1, SeqCst);
+        wake_sleepers(shared);
+        // The members may still hold `work` when an item of the caller's
+        // panics: they are waited for before the panic goes on.
+        let ran =
+            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| claim_all(shared, work)));
+        wait_until_done(shared);
+        let member_panicked = shared.panicked.swap(false, SeqCst);
+        if let Err(panic) = ran {
+            std::panic::resume_unwind(panic);
+        }
+        if member_panicked {
+            panic!("a domain's task panicked on a thread of the crew (its message is above)");
+        }
+    }
+}
+
+impl Drop for Crew {
+    fn drop(&mut self) {
+        self.shared.stop.store(true, SeqCst);
+        self.shared.epoch.fetch_add(1, SeqCst);
+        {
+            let _guard = self.shared.lock.lock().unwrap_or_else(|e| e.into_inner());
+            self.shared.wake.notify_all();
+        }
+        for member in self.members.drain(..) {
+            let _ = member.join();
+        }
+    }
+}
+
+/// Wakes the members that sleep (taking the lock, so that none is between
+/// its last look at the epoch and its wait).
+fn wake_sleepers(shared: &Shared) {
+    if shared.sleepers.load(SeqCst) > 0 {
+        let _guard = shared.lock.lock().unwrap_or_else(|e| e.into_inner());
+        shared.wake.notify_all();
+    }
+}
+
+/// Claims and runs items of the colour until none is left.
+fn claim_all(shared: &Shared, work: &(dyn Fn(usize) + Sync)) {
+    let items = shared.items.load(SeqCst);
+    loop {
+        let i = shared.next.fetch_add(1, SeqCst);
+        if i >= items {
+            return;
+        }
+        work(i);
+    }
+}
+
+/// Waits for the members' last items: spinning (they are at work), then
+/// yielding the core (an oversubscribed machine may have parked one).
+fn wait_until_done(shared: &Shared) {
+    let mut spins = 0u32;
+    while shared.busy.load(SeqCst) > 0 {
+        match spins < 1 << 12 {
+            true => std::hint::spin_loop(),
+            false => std::thread::yield_now(),
+        }
+        spins = spins.saturating_add(1);
+    }
+}
+
+/// A member's life: wait for a colour, claim its items, report done.
+fn serve(shared: &Shared) {
+    let mut seen = 0;
+    loop {
+        seen = next_epoch(shared, seen);
+        if shared.stop.load(SeqCst) {
+            return;
+        }
+        // SAFETY: written before the epoch bump just seen, and not again
+        // until this member reports done.
+        let job = unsafe { (*shared.job.get()).expect("a published colour") };
+        // SAFETY: the caller of `for_each` keeps the work alive until every
+        // member reports done.
+        let work = unsafe { &*job };
+        let ran =
+            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| claim_all(shared, work)));
+        if ran.is_err() {
+            // The rest of the colour's items are left to the others; the
+            // caller raises the panic once all are done.
+            shared.panicked.store(true, SeqCst);
+        }
+        shared.busy.fetch_sub(1, SeqCst);
+    }
+}
+
+/// The epoch after `seen`: spun for up to [`SPIN`], then slept for.
+fn next_epoch(shared: &Shared, seen: u64) -> u64 {
+    let started = Instant::now();
+    let mut spins = 0u32;
+    loop {
+        let now = shared.epoch.load(SeqCst);
+        if now != seen {
+            return now;
+        }
+        std::hint::spin_loop();
+        spins = spins.wrapping_add(1);
+        if spins.is_multiple_of(64) && started.elapsed() > SPIN {
+            break;
+        }
+    }
+    let mut guard = shared.lock.lock().unwrap_or_else(|e| e.into_inner());
+    shared.sleepers.fetch_add(1, SeqCst);
+    while shared.epoch.load(SeqCst) == seen {
+        guard = shared.wake.wait(guard).unwrap_or_else(|e| e.into_inner());
+    }
+    shared.sleepers.fetch_sub(1, SeqCst);
+    shared.epoch.load(SeqCst)
+}
+
+/// Per-domain values lent to the items of one colour, each element to the
+/// one item that runs it.
+pub(super) struct Lent<'a, T>(*mut T, usize, std::marker::PhantomData<&'a mut [T]>);
+
+// SAFETY: each element is reached only through the one item (a domain or a
+// block) that holds it, so no two threads touch the same element.
+unsafe impl<T: Send> Sync for Lent<'_, T> {}
+
+impl<'a, T> Lent<'a, T> {
+    /// The elements of `values`, lent for as long as the borrow.
+    pub(super) fn of(values: &'a mut [T]) -> Self {
+        Self(values.as_mut_ptr(), values.len(), std::marker::PhantomData)
+    }
+
+    /// # Safety
+    ///
+    /// No other reference to element `d` while the result lives.
+    #[allow(
+        clippy::mut_from_ref,
+        reason = "each element is lent to one item alone (the caller's promise)"
+    )]
+    pub(super) unsafe fn get(&self, d: usize) -> &mut T {
+        assert!(d < self.1);
+        // SAFETY: in bounds; exclusive by the caller's promise.
+        unsafe { &mut *self.0.add(d) }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::atomic::AtomicU32;
+
+    #[test]
+    fn every_item_runs_once_on_any_crew() {
+        for threads in 1..=4 {
+            let crew = Crew::new(threads);
+            for items in [0, 1, 2, 7, 100] {
+                let runs: Vec<AtomicU32> = (0..items).map(|_| AtomicU32::new(0)).collect();
+                crew.for_each(items, &|i| {
+                    runs[i].fetch_add(1, SeqCst);
+                });
+                assert!(
+                    runs.iter().all(|r| r.load(SeqCst) == 1),
+                    "{threads} threads, {items} items"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn colours_follow_each_other_after_the_members_slept() {
+        // Each colour reads what the last one wrote: a colour that began
+        // before the last ended would read a stale sum.
+        let crew = Crew::new(3);
+        let sum = AtomicU64::new(0);
+        for colour in 0..50u64 {
+            crew.for_each(10, &|_| {
+                // Long items: a colour ended before its last item would
+                // be seen here.
+                std::thread::sleep(Duration::from_micros(100));
+                sum.fetch_add(colour + 1, SeqCst);
+            });
+            let after = colour + 1;
+            assert_eq!(
+                sum.load(SeqCst),
+                after * (after + 1) / 2 * 10,
+                "colour {colour}"
+            );
+            if colour % 10 == 0 {
+                // Long enough for every member to fall asleep.
+                std::thread::sleep(SPIN * 5);
+            }
+        }
+    }
+
+    #[test]
+    fn a_panic_on_a_member_reaches_the_caller_and_the_crew_goes_on() {
+        let crew = Crew::new(2);
+        let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            // Every item panics: whichever thread claims one, the panic
+            // reaches the caller.
+            crew.for_each(8, &|i| panic!("item {i} refused"));
+        }));
+        assert!(caught.is_err());
+        let runs = AtomicU32::new(0);
+        crew.for_each(8, &|_| {
+            runs.fetch_add(1, SeqCst);
+        });
+        assert_eq!(runs.load(SeqCst), 8);
+    }
+}
