@@ -7,9 +7,9 @@ use glam::DVec2;
 
 use crate::engine::parallel::{DomainTask, Reach};
 use crate::model::components::ColourState;
-use crate::model::contact_line::ContactLine;
+use crate::model::contact_line::{ContactLine, FlowClock, flow_law};
 use crate::model::flow::Flow;
-use crate::model::resources::{Clock, DiffusionStep, Droplet};
+use crate::model::resources::{Clock, DiffusionStep};
 use crate::model::species::{SizeBands, StepLengths};
 use crate::systems::movement::{FixingBands, apply_move, displace_as};
 use crate::systems::{MoveContext, ParticleColumns};
@@ -71,65 +71,6 @@ struct AdvectionTick<'a> {
     inverse_radius_squared: f64,
     /// The bound of the tick's steps, um.
     longest_um: f64,
-}
-
-/// The contact radius, um, and the flow's time dependence of the tick
-/// evaluated at `time_s`.
-pub(crate) fn flow_law(
-    droplet: &Droplet,
-    line: Option<&ContactLine>,
-    time_s: f64,
-) -> (f64, FlowClock) {
-    match line {
-        Some(line) => (
-            line.now.radius_um,
-            FlowClock::Moving {
-                angle_rate_per_s: line.now.angle_rate_per_s,
-                radius_rate_per_s: line.now.radius_rate_per_s,
-            },
-        ),
-        None => (
-            droplet.contact_radius_um,
-            FlowClock::Pinned {
-                time_s,
-                drying_time_s: droplet.drying_time_s,
-            },
-        ),
-    }
-}
-
-/// What sets the flow's time dependence this tick.
-#[derive(Debug, Clone, Copy)]
-pub(crate) enum FlowClock {
-    /// The paper's pinned drop: the closed forms in `t` and `t_max`.
-    Pinned { time_s: f64, drying_time_s: f64 },
-    /// A moving line (MODEL.md "The moving contact line"): `a = -theta'/theta`
-    /// and `b = -R'/R`, 1/s.
-    Moving {
-        angle_rate_per_s: f64,
-        radius_rate_per_s: f64,
-    },
-}
-
-impl FlowClock {
-    /// `v_r / r`, 1/s, of `flow` at `x^2 = (r / R)^2`.
-    #[inline]
-    pub(crate) fn velocity_over_radius(self, flow: &Flow, scaled_radius_squared: f64) -> f64 {
-        match self {
-            FlowClock::Pinned {
-                time_s,
-                drying_time_s,
-            } => flow.velocity_over_radius(scaled_radius_squared, time_s, drying_time_s),
-            FlowClock::Moving {
-                angle_rate_per_s,
-                radius_rate_per_s,
-            } => flow.moving_velocity_over_radius(
-                scaled_radius_squared,
-                angle_rate_per_s,
-                radius_rate_per_s,
-            ),
-        }
-    }
 }
 
 /// One domain's advection sweep, compiled for several sizes (`SIZED`: each

@@ -9,11 +9,10 @@ use glam::DVec2;
 
 use crate::engine::parallel::{DomainTask, Reach};
 use crate::model::components::{ColourState, Height};
-use crate::model::contact_line::ContactLine;
+use crate::model::contact_line::{ContactLine, flow_law};
 use crate::model::flow::Flow;
 use crate::model::lubrication::{ResolvedFlow, Vertical, film_now, into_range};
 use crate::model::resources::Clock;
-use crate::systems::advect::flow_law;
 use crate::systems::movement::{FixingBands, apply_move, displace_as};
 use crate::systems::{MoveContext, ParticleColumns, with_columns};
 

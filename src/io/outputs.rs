@@ -13,6 +13,8 @@ use plotters::style::RGBColor;
 use crate::io::plot::{self, Categories, PictureFiles, Structure};
 use crate::io::provenance::{self, Provenance};
 use crate::io::run_folder::{CHECKPOINT_DIR, RunFolder};
+use crate::model::surface_speed::DropFlow;
+use crate::scene::derived::drop_flow;
 use crate::scene::{ValidScene, to_ron};
 
 fn write_text(
@@ -530,7 +532,10 @@ fn write_side_picture(folder: &RunFolder, scene: &ValidScene, first: &RepeatOutp
         .iter()
         .filter(|s| !s.heights.is_empty() && s.time_fraction < 1.0)
         .collect();
-    if scene.derived().vertical.is_none() || wet.is_empty() {
+    let Some(flows) = drop_flow(scene) else {
+        return Ok(());
+    };
+    if wet.is_empty() {
         return Ok(());
     }
     let picked: Vec<&Snapshot> = match wet.len() <= MAX_SIDE_PANELS {
@@ -539,17 +544,25 @@ fn write_side_picture(folder: &RunFolder, scene: &ValidScene, first: &RepeatOutp
             .map(|k| wet[k * (wet.len() - 1) / (MAX_SIDE_PANELS - 1)])
             .collect(),
     };
-    let view = side_view(scene, &picked, "repeat 0 at its profile times", false);
+    let view = side_view(
+        scene,
+        &flows,
+        &picked,
+        "repeat 0 at its profile times",
+        false,
+    );
     view.write(PictureFiles::new(
         folder.file("side.png"),
         scene.outputs.vector,
     ))
 }
 
-/// The side view of `snapshots` (a panel each) of a vertical scene, on
-/// one scale for all (`one_scale`) or each on its own.
+/// The side view of `snapshots` (a panel each) of a vertical scene whose
+/// resolved flow is `flows`, on one scale for all (`one_scale`) or each on
+/// its own.
 fn side_view<'a>(
     scene: &ValidScene,
+    flows: &DropFlow,
     snapshots: &[&'a Snapshot],
     what: &str,
     one_scale: bool,
@@ -560,7 +573,7 @@ fn side_view<'a>(
         .iter()
         .map(|snap| {
             let time_s = snap.time_fraction * t_max;
-            let (flow, fixing_radius_um) = side_flow(scene, time_s);
+            let (flow, fixing_radius_um) = flows.at(time_s);
             let caption = match &flow {
                 Some(f) => format!(
                     "t = {:.2} t_max: film h(0) = {:.2} µm, streamlines of that instant",
@@ -583,50 +596,6 @@ fn side_view<'a>(
         panels,
         one_scale,
     }
-}
-
-/// The resolved flow at `time_s` (none once the drop has dried) and the
-/// fixing radius then, um: the flat flow of the scene's flux and line, the
-/// film, the Marangoni stress, as the resolved advection uses them.
-pub(crate) fn side_flow(
-    scene: &ValidScene,
-    time_s: f64,
-) -> (
-    Option<crate::model::lubrication::ResolvedFlow<impl Fn(f64) -> f64>>,
-    f64,
-) {
-    use crate::model::contact_line::ContactLine;
-    use crate::model::lubrication::{MarangoniStress, ResolvedFlow, film_now};
-    let derived = scene.derived();
-    let droplet = derived.droplet;
-    let line = derived.line.as_ref().map(|law| ContactLine {
-        law: law.clone(),
-        now: law.at(time_s),
-    });
-    let film = film_now(&droplet, time_s, line.as_ref());
-    let fixing_radius_um = crate::model::physics::fixing_radius(
-        film.contact_radius_um,
-        droplet.particle_radius_um,
-        film.angle_rad,
-    )
-    .radius_um;
-    let (radius_um, clock) = crate::systems::advect::flow_law(&droplet, line.as_ref(), time_s);
-    let flow = scene
-        .droplet
-        .evaporation
-        .flow(droplet.initial_contact_angle_rad);
-    let inverse_radius_squared = 1.0 / (radius_um * radius_um);
-    let wet = time_s < droplet.drying_time_s && film.angle_rad > 0.0 && radius_um > 0.0;
-    let resolved = wet.then(|| ResolvedFlow {
-        film,
-        mean_over_radius: move |s: f64| {
-            clock.velocity_over_radius(&flow, s * inverse_radius_squared)
-        },
-        stress_over_viscosity_radius: derived.vertical.map_or(MarangoniStress::Uniform(0.0), |v| {
-            v.stress_over_viscosity_radius
-        }),
-    });
-    (resolved, fixing_radius_um)
 }
 
 /// `front.png`: `R_f(t)`, the ring front and Deegan's, and a moving line's `R(t)`.
@@ -722,9 +691,9 @@ fn write_animation(folder: &RunFolder, scene: &ValidScene, first: &RepeatOutput)
         })
         .collect();
     Structure::write_gif(&frames, &folder.file("animation.gif"), 120)?;
-    if scene.derived().vertical.is_some() {
+    if let Some(flows) = drop_flow(scene) {
         let snapshots: Vec<&Snapshot> = first.animation.iter().collect();
-        let view = side_view(scene, &snapshots, "repeat 0 over the run", true);
+        let view = side_view(scene, &flows, &snapshots, "repeat 0 over the run", true);
         view.write_gif(&folder.file("side.gif"), 120)?;
     }
     Ok(())

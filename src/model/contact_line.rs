@@ -11,7 +11,9 @@
 
 use bevy_ecs::prelude::Resource;
 
+use crate::model::flow::Flow;
 use crate::model::physics;
+use crate::model::resources::Droplet;
 
 /// Most pinned phases of a stick-jump drop (the jumps stop long before: each
 /// shrinks `R` by `(theta_r / theta0)^(1/3)`, and they stop once the next
@@ -253,6 +255,65 @@ pub struct ContactLine {
     pub law: LineLaw,
     /// The line at the current tick's time.
     pub now: LineState,
+}
+
+/// The contact radius, um, and the flow's time dependence of the tick
+/// evaluated at `time_s`.
+pub(crate) fn flow_law(
+    droplet: &Droplet,
+    line: Option<&ContactLine>,
+    time_s: f64,
+) -> (f64, FlowClock) {
+    match line {
+        Some(line) => (
+            line.now.radius_um,
+            FlowClock::Moving {
+                angle_rate_per_s: line.now.angle_rate_per_s,
+                radius_rate_per_s: line.now.radius_rate_per_s,
+            },
+        ),
+        None => (
+            droplet.contact_radius_um,
+            FlowClock::Pinned {
+                time_s,
+                drying_time_s: droplet.drying_time_s,
+            },
+        ),
+    }
+}
+
+/// What sets the flow's time dependence this tick.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum FlowClock {
+    /// The paper's pinned drop: the closed forms in `t` and `t_max`.
+    Pinned { time_s: f64, drying_time_s: f64 },
+    /// A moving line (MODEL.md "The moving contact line"): `a = -theta'/theta`
+    /// and `b = -R'/R`, 1/s.
+    Moving {
+        angle_rate_per_s: f64,
+        radius_rate_per_s: f64,
+    },
+}
+
+impl FlowClock {
+    /// `v_r / r`, 1/s, of `flow` at `x^2 = (r / R)^2`.
+    #[inline]
+    pub(crate) fn velocity_over_radius(self, flow: &Flow, scaled_radius_squared: f64) -> f64 {
+        match self {
+            FlowClock::Pinned {
+                time_s,
+                drying_time_s,
+            } => flow.velocity_over_radius(scaled_radius_squared, time_s, drying_time_s),
+            FlowClock::Moving {
+                angle_rate_per_s,
+                radius_rate_per_s,
+            } => flow.moving_velocity_over_radius(
+                scaled_radius_squared,
+                angle_rate_per_s,
+                radius_rate_per_s,
+            ),
+        }
+    }
 }
 
 #[cfg(test)]

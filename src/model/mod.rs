@@ -13,3 +13,4 @@ pub mod physics;
 pub mod resources;
 pub mod species;
 pub mod stream;
+pub mod surface_speed;

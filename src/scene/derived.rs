@@ -10,10 +10,13 @@ use crate::engine::domains::Domains;
 use crate::engine::grid::GridGeometry;
 use crate::engine::parallel::Reach;
 use crate::model::contact_line::LineLaw;
-use crate::model::lubrication::{ThermalMarangoni, Vertical, settling_velocity_um_per_s};
+use crate::model::lubrication::{
+    MarangoniStress, ThermalMarangoni, Vertical, settling_velocity_um_per_s,
+};
 use crate::model::physics;
 use crate::model::resources::Droplet;
 use crate::model::species::SpeciesTable;
+use crate::model::surface_speed::DropFlow;
 
 /// Random sequential addition in a bounded region jams at an area fraction of
 /// about 0.547 (Feder 1980); no scene asking for more can be placed.
@@ -100,11 +103,10 @@ pub(super) fn diffusion_steps_um(scene: &Scene) -> Vec<f64> {
 /// Derives the resources' numbers from a validated scene (once, when its
 /// [`ValidScene`](super::ValidScene) is made).
 pub(super) fn derive(scene: &Scene) -> Derived {
-    let theta0 = scene.droplet.contact_angle_deg.to_radians();
-    let rp = scene.particles.radius_um();
-    let rf0 = physics::initial_fixing_radius(scene.droplet.contact_radius_um, rp, theta0)
-        .expect("validated scenes have a real R_f(0)");
-    let placement = rf0 - rp;
+    let droplet = droplet_of(scene).expect("validated scenes have a real R_f(0)");
+    let theta0 = droplet.initial_contact_angle_rad;
+    let rp = droplet.particle_radius_um;
+    let placement = droplet.initial_fixing_radius_um - rp;
     // Discs may reach r_p beyond the centres' disc; count that area too.
     let capacity = if scene.particles.several() {
         mixed_capacity(scene, theta0)
@@ -116,13 +118,6 @@ pub(super) fn derive(scene: &Scene) -> Derived {
             (d.step.msd_factor() * d.diffusivity_um2_per_s * scene.time_step_s).sqrt()
         }
         _ => 0.0,
-    };
-    let droplet = Droplet {
-        contact_radius_um: scene.droplet.contact_radius_um,
-        initial_contact_angle_rad: theta0,
-        drying_time_s: scene.droplet.drying_time_s,
-        particle_radius_um: rp,
-        initial_fixing_radius_um: rf0,
     };
     let diffusion_steps_um = diffusion_steps_um(scene);
     let species = species_table(scene, &droplet, &diffusion_steps_um);
@@ -150,6 +145,40 @@ pub(super) fn derive(scene: &Scene) -> Derived {
         ),
         vertical: scene.vertical.map(|v| vertical_of(scene, &droplet, v)),
     }
+}
+
+/// The droplet resource of a scene, `None` when its drop is too thin for
+/// its particles (no real `R_f(0)`; the validator says so).
+pub(super) fn droplet_of(scene: &Scene) -> Option<Droplet> {
+    let theta0 = scene.droplet.contact_angle_deg.to_radians();
+    let rp = scene.particles.radius_um();
+    let rf0 = physics::initial_fixing_radius(scene.droplet.contact_radius_um, rp, theta0)?;
+    Some(Droplet {
+        contact_radius_um: scene.droplet.contact_radius_um,
+        initial_contact_angle_rad: theta0,
+        drying_time_s: scene.droplet.drying_time_s,
+        particle_radius_um: rp,
+        initial_fixing_radius_um: rf0,
+    })
+}
+
+/// The resolved flow's pieces of a scene (MODEL.md "The vertical"): its
+/// drop, its moving line, its flux's flow and its Marangoni stress (none
+/// without a `vertical` section, or without a real `R_f(0)`). Read from the
+/// scene's numbers alone, so the automatic time step can use it before
+/// the scene is validated, and `deposit check` and the side view after.
+pub fn drop_flow(scene: &Scene) -> Option<DropFlow> {
+    let v = scene.vertical?;
+    let droplet = droplet_of(scene)?;
+    Some(DropFlow {
+        droplet,
+        line: line_law(scene),
+        flow: scene
+            .droplet
+            .evaporation
+            .flow(droplet.initial_contact_angle_rad),
+        stress_over_viscosity_radius: marangoni_stress(scene, &droplet, v),
+    })
 }
 
 impl Derived {
@@ -243,19 +272,7 @@ fn species_table(scene: &Scene, d: &Droplet, steps_um: &[f64]) -> Option<Species
 fn vertical_of(scene: &Scene, d: &Droplet, v: VerticalSpec) -> Vertical {
     let m = scene.materials;
     Vertical {
-        stress_over_viscosity_radius: match thermal_marangoni(scene, v) {
-            Some(thermal) => thermal.stress(
-                scene.droplet.evaporation.is_deegan(),
-                d.initial_contact_angle_rad,
-                d.drying_time_s,
-            ),
-            None => Vertical::stress_of(
-                v.marangoni_number,
-                d.initial_contact_angle_rad,
-                d.drying_time_s,
-                d.contact_radius_um,
-            ),
-        },
+        stress_over_viscosity_radius: marangoni_stress(scene, d, v),
         settling_um_per_s: if v.sedimentation {
             settling_velocity_um_per_s(
                 d.particle_radius_um,
@@ -267,6 +284,24 @@ fn vertical_of(scene: &Scene, d: &Droplet, v: VerticalSpec) -> Vertical {
             0.0
         },
         surface_capture: v.surface_capture,
+    }
+}
+
+/// The Marangoni stress `tau / (mu r)` of a vertical section, thermal or
+/// of a given number (`Uniform(0.0)` at `Ma = 0`).
+fn marangoni_stress(scene: &Scene, d: &Droplet, v: VerticalSpec) -> MarangoniStress {
+    match thermal_marangoni(scene, v) {
+        Some(thermal) => thermal.stress(
+            scene.droplet.evaporation.is_deegan(),
+            d.initial_contact_angle_rad,
+            d.drying_time_s,
+        ),
+        None => Vertical::stress_of(
+            v.marangoni_number,
+            d.initial_contact_angle_rad,
+            d.drying_time_s,
+            d.contact_radius_um,
+        ),
     }
 }
 

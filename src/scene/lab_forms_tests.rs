@@ -200,7 +200,9 @@ fn stokes_einstein_and_the_automatic_step() {
     assert!((d - 0.701).abs() < 0.001, "{d}");
     // Advection sets it (2.36e-4 s at 20 C's 1 s drop; the same drop
     // here); the step divides t_max into whole ticks under both limits.
-    let (diffusion, advection) = time_step_limits(s);
+    let limits = time_step_limits(s);
+    let (diffusion, advection) = (limits.diffusion, limits.advection);
+    assert_eq!(limits.marangoni, None);
     let dt = s.time_step_s;
     assert_eq!(loaded.lab().auto_time_step, Some(StepLimit::Advection));
     assert!(dt <= advection.unwrap() && dt <= diffusion.unwrap());
@@ -445,4 +447,71 @@ fn a_temperature_out_of_the_laws_range_is_refused_with_it() {
         e.contains("saturated_vapour_density_kg_m3") && e.contains("the word FromTemperature"),
         "{e}"
     );
+}
+
+/// The paper's drop of 300 particles with a `vertical` section, `dt` Auto.
+fn vertical_scene(vertical: &str) -> String {
+    lab_scene(PAPER_DROP, "count: 300, radius_um: 0.35", "0.2", "Auto").replace(
+        "  time_step_s:",
+        &format!("  vertical: ({vertical}),\n  time_step_s:"),
+    )
+}
+
+#[test]
+fn the_marangoni_surface_flow_limits_the_automatic_step() {
+    use crate::scene::step_limits::fastest_surface_speed;
+    let loaded = parse_scene(&vertical_scene("marangoni_number: 1000.0"), "lab.ron").unwrap();
+    let s = loaded.scene();
+    assert_eq!(loaded.lab().auto_time_step, Some(StepLimit::Marangoni));
+    // dt_M = 0.5 r_p / max |u_r(h)| over the scan deposit check makes: the
+    // surface speed there is 0.0962 Ma R / t_max at t = 0 (x = 1/sqrt 3),
+    // less 3/2 of the mean flow (14.5 um/s) it runs against.
+    let speed = fastest_surface_speed(s).unwrap().speed_um_per_s;
+    assert!(
+        (speed / (0.096_225 * 1000.0 * 60.0) - 1.0).abs() < 0.01,
+        "{speed}"
+    );
+    let limits = time_step_limits(s);
+    assert_eq!(limits.marangoni, Some(0.5 * 0.35 / speed));
+    assert!(limits.marangoni < limits.advection && limits.marangoni < limits.diffusion);
+    // The whole-ticks step keeps the surface step at 0.5 r_p, and 1 % more
+    // would cross it.
+    let dt = s.time_step_s;
+    assert_eq!(dt, 1.0 / (1.0 / limits.marangoni.unwrap()).ceil());
+    assert!(
+        speed * dt <= 0.5 * 0.35 * (1.0 + 1e-12),
+        "{}",
+        speed * dt / 0.35
+    );
+    assert!(speed * 1.01 * dt > 0.5 * 0.35, "{}", speed * dt / 0.35);
+    // The thermal form has the limit too (clean water's Ma_th = 6.1 is
+    // slower than the flat flow at the line, which sets the step).
+    let thermal = parse_scene(
+        &vertical_scene("marangoni: Thermal(strength: 1.0)"),
+        "lab.ron",
+    )
+    .unwrap();
+    assert!(time_step_limits(thermal.scene()).marangoni.is_some());
+    assert_eq!(thermal.lab().auto_time_step, Some(StepLimit::Advection));
+}
+
+#[test]
+fn an_automatic_step_without_marangoni_is_the_flat_one() {
+    // Ma = 0, no thermal form: no surface limit, the step of the scene
+    // without the vertical, bit for bit (dt_A's whole ticks).
+    let flat = lab_scene(PAPER_DROP, "count: 300, radius_um: 0.35", "0.2", "Auto");
+    let flat = parse_scene(&flat, "lab.ron").unwrap();
+    let still = parse_scene(&vertical_scene("marangoni_number: 0.0"), "lab.ron").unwrap();
+    assert_eq!(time_step_limits(still.scene()).marangoni, None);
+    assert_eq!(still.lab().auto_time_step, Some(StepLimit::Advection));
+    assert_eq!(still.time_step_s.to_bits(), flat.time_step_s.to_bits());
+    let advection = time_step_limits(flat.scene()).advection.unwrap();
+    assert_eq!(flat.time_step_s, 1.0 / (1.0 / advection).ceil());
+    // Without advection nothing moves along the surface: no limit either.
+    let still = parse_scene(
+        &vertical_scene("marangoni_number: 1000.0").replace("advection: true", "advection: false"),
+        "lab.ron",
+    )
+    .unwrap();
+    assert_eq!(still.lab().auto_time_step, Some(StepLimit::Diffusion));
 }

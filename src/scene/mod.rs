@@ -22,7 +22,7 @@ mod lab_words;
 pub mod load;
 pub mod overrides;
 pub mod schema;
-mod step_limits;
+pub mod step_limits;
 pub mod text;
 mod valid;
 

@@ -340,7 +340,7 @@ pub(super) fn exact_exponent_needs_a_pinned_line(scene: &Scene, at: &Origin) -> 
     Ok(())
 }
 
-/// `time_step_s: Auto`: the largest step under both limits that divides
+/// `time_step_s: Auto`: the largest step under the limits that divides
 /// `t_max` into whole ticks, `t_max / ceil(t_max / limit)`.
 pub(super) fn automatic_time_step(scene: &mut Scene, at: &Origin) -> Resolved<StepLimit> {
     let d = &scene.droplet;
@@ -361,18 +361,13 @@ pub(super) fn automatic_time_step(scene: &mut Scene, at: &Origin) -> Resolved<St
         scene.time_step_s = t_max;
         return Ok(StepLimit::Advection);
     }
-    let (limit, set_by) = match time_step_limits(scene) {
-        (Some(d), Some(a)) if d <= a => (d, StepLimit::Diffusion),
-        (_, Some(a)) => (a, StepLimit::Advection),
-        (Some(d), None) => (d, StepLimit::Diffusion),
-        (None, None) => {
-            return at.fail(
-                "time_step_s",
-                "is Auto, but neither diffusion nor advection runs, so nothing limits the step; \
-                 give a number of seconds"
-                    .into(),
-            );
-        }
+    let Some((limit, set_by)) = time_step_limits(scene).smallest() else {
+        return at.fail(
+            "time_step_s",
+            "is Auto, but neither diffusion nor advection runs, so nothing limits the step; \
+             give a number of seconds"
+                .into(),
+        );
     };
     scene.time_step_s = t_max / (t_max / limit).ceil().max(1.0);
     Ok(set_by)

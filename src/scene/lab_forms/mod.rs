@@ -16,7 +16,7 @@ use serde_json::Value;
 use super::error::{SceneError, field_error};
 use super::lab_words::{AUTO, FROM_MATERIALS, FROM_TEMPERATURE, STOKES_EINSTEIN, Written};
 use super::schema::Scene;
-pub use super::step_limits::time_step_limits;
+pub use super::step_limits::{StepLimit, TimeStepLimits, time_step_limits};
 use super::text::show_number;
 
 mod laws;
@@ -38,15 +38,6 @@ pub enum Concentration {
     VolumeFraction(f64),
     /// `particles.mass_fraction` (with the materials' densities).
     MassFraction(f64),
-}
-
-/// Which limit set an automatic time step.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum StepLimit {
-    /// The diffusion step at `0.1 r_p`.
-    Diffusion,
-    /// The advection step at `0.5 r_p` at `R - 2 r_p` until `R_f` clamps.
-    Advection,
 }
 
 /// Which of the materials' water properties are `FromTemperature`.

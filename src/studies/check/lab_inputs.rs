@@ -130,23 +130,35 @@ fn concentration(scene: &Scene) -> String {
     )
 }
 
-/// The automatic time step's two limits and which one sets it (the pinned
+/// The automatic time step's limits and which one sets it (the pinned
 /// drop's; MODEL.md "Lab conditions").
 fn time_step(scene: &Scene) -> Option<String> {
-    let (diffusion, advection) = lab_forms::time_step_limits(scene);
-    let (set_by, dt) = match (diffusion, advection) {
-        (Some(d), Some(a)) if d <= a => ("diffusion", d),
-        (_, Some(a)) => ("advection", a),
-        (Some(d), None) => ("diffusion", d),
-        (None, None) => return None,
-    };
+    let limits = lab_forms::time_step_limits(scene);
+    let (dt, set_by) = limits.smallest()?;
     let show = |x: Option<f64>| x.map_or("-".to_string(), |x| format!("{x:.3e} s"));
+    let surface = match limits.marangoni {
+        Some(m) => format!(
+            "; surface step <= 0.5 r_p under the Marangoni stress: {}",
+            show(Some(m))
+        ),
+        None => String::new(),
+    };
     Some(format!(
-        "automatic time step         {dt:.3e} s, set by {set_by} (diffusion step <= 0.1 r_p: {}; advection step <= 0.5 r_p at R - 2 r_p until R_f clamps: {}); the scene's dt = {} s",
-        show(diffusion),
-        show(advection),
+        "automatic time step         {dt:.3e} s, set by {} (diffusion step <= 0.1 r_p: {}; advection step <= 0.5 r_p at R - 2 r_p until R_f clamps: {}{surface}); the scene's dt = {} s",
+        limit_name(set_by),
+        show(limits.diffusion),
+        show(limits.advection),
         Num(scene.time_step_s)
     ))
+}
+
+/// The word `deposit check` names a limit by.
+fn limit_name(limit: StepLimit) -> &'static str {
+    match limit {
+        StepLimit::Diffusion => "diffusion",
+        StepLimit::Advection => "advection",
+        StepLimit::Marangoni => "the Marangoni surface flow",
+    }
 }
 
 /// The run's inputs, each with where it came from: the scene's number, or
@@ -291,6 +303,7 @@ fn step_source(scene: &Scene, forms: &LabForms) -> String {
             match limit {
                 StepLimit::Diffusion => "diffusion step's 0.1 r_p",
                 StepLimit::Advection => "advection step's 0.5 r_p at R - 2 r_p",
+                StepLimit::Marangoni => "surface step's 0.5 r_p (Marangoni)",
             }
         ),
     }

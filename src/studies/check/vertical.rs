@@ -2,8 +2,12 @@
 //! Marangoni number, given or thermal, and where the surface flow's
 //! stagnation point sits over the run.
 
-use crate::io::outputs::side_flow;
+use crate::model::surface_speed::DropFlow;
 use crate::scene::ValidScene;
+use crate::scene::derived::drop_flow;
+use crate::scene::step_limits::{
+    SURFACE_STEP_LIMIT_RP, fastest_surface_speed, surface_limited_time_step_s,
+};
 use crate::scene::text::Num;
 
 /// Times of the stagnation point's line, fractions of `t_max`.
@@ -59,51 +63,34 @@ pub fn lines(scene: &ValidScene) -> Vec<String> {
     ]
 }
 
-/// Times scanned for the fastest surface step, per `t_max`.
-const STEP_TIMES: usize = 200;
-/// The largest step per tick along the surface, in `r_p`, that `deposit
-/// check` lets pass without a warning (the automatic time step's bound on
-/// the flat flow's step).
-pub const SURFACE_STEP_LIMIT_RP: f64 = 0.5;
-
 /// The largest step along the free surface in one tick, `|u_r(h)| dt`, um,
-/// and the time, per `t_max`, it is taken at: over `STEP_TIMES` times of the
-/// run while the drop is wet and `SCAN` radii inside the band's inner edge
-/// (`R_f - r_p`, where free particles move; the flat flow's check looks
-/// there too). The Marangoni stress drives the surface far faster than the
-/// depth-averaged flow (about `0.1 Ma R / t_max` at `t = 0`), which the
-/// automatic time step does not follow.
+/// and the time, per `t_max`, it is taken at: the scan of the automatic
+/// time step's surface limit (MODEL.md "Automatic time step"), over the
+/// run's times while the drop is wet and the radii inside the band's inner
+/// edge (`R_f - r_p`, where free particles move). The Marangoni stress
+/// drives the surface far faster than the depth-averaged flow (about `0.1
+/// Ma R / t_max` at `t = 0`). `(0, 0)` without a vertical.
 pub fn largest_surface_step_um(scene: &ValidScene) -> (f64, f64) {
-    let d = scene.derived();
-    let (t_max, rp) = (d.droplet.drying_time_s, d.droplet.particle_radius_um);
-    let mut largest = (0.0, 0.0);
-    for k in 0..STEP_TIMES {
-        let f = k as f64 / STEP_TIMES as f64;
-        let (Some(flow), fixing_radius_um) = side_flow(scene, f * t_max) else {
-            break;
-        };
-        let inner = (fixing_radius_um - rp).max(0.0);
-        for j in 1..=SCAN {
-            let r = inner * j as f64 / SCAN as f64;
-            let step = (r * flow.surface_over_radius(r * r)).abs() * scene.time_step_s;
-            if step > largest.0 {
-                largest = (step, f);
-            }
-        }
-    }
-    largest
+    fastest_surface_speed(scene).map_or((0.0, 0.0), |fastest| {
+        (
+            fastest.speed_um_per_s * scene.time_step_s,
+            fastest.time_fraction,
+        )
+    })
 }
 
 /// The warning of a surface step over [`SURFACE_STEP_LIMIT_RP`] (none
-/// without a Marangoni-driven vertical, or under the limit).
+/// without a vertical, or under the limit). The automatic step meets the
+/// limit to rounding, `t_max / ceil(t_max / dt_M)`, so a step within 1e-9
+/// of it passes.
 pub fn surface_step_warning(scene: &ValidScene) -> Option<String> {
     scene.vertical?;
     let rp = scene.derived().droplet.particle_radius_um;
     let (step, at) = largest_surface_step_um(scene);
-    (step > SURFACE_STEP_LIMIT_RP * rp).then(|| {
-        let dt = SURFACE_STEP_LIMIT_RP * rp / step * scene.time_step_s;
+    (step > SURFACE_STEP_LIMIT_RP * rp * (1.0 + 1e-9)).then(|| {
+        let dt = surface_limited_time_step_s(step / scene.time_step_s, rp);
         format!(
-            "the fastest step along the free surface (inside the band) is {step:.3e} um = {:.2} r_p per tick, at {at:.3} t_max: the resolved flow's explicit step crosses more than {SURFACE_STEP_LIMIT_RP} r_p (the Marangoni surface speed, which the automatic time step does not follow); time_step_s <= {:.3e} s keeps it under",
+            "the fastest step along the free surface (inside the band) is {step:.3e} um = {:.2} r_p per tick, at {at:.3} t_max: the resolved flow's explicit step crosses more than {SURFACE_STEP_LIMIT_RP} r_p (the Marangoni surface speed); time_step_s <= {:.3e} s keeps it under, and time_step_s: Auto follows it",
             Num(step / rp),
             dt
         )
@@ -112,8 +99,8 @@ pub fn surface_step_warning(scene: &ValidScene) -> Option<String> {
 
 /// `u_r(h)` over `r` at `x = r / R(t)` and time `time_s`, 1/s: `None` once
 /// the drop has dried.
-fn surface_over_radius(scene: &ValidScene, time_s: f64) -> Option<impl Fn(f64) -> f64> {
-    let (flow, _) = side_flow(scene, time_s);
+fn surface_over_radius(flows: &DropFlow, time_s: f64) -> Option<impl Fn(f64) -> f64 + '_> {
+    let (flow, _) = flows.at(time_s);
     flow.map(|flow| {
         let r = flow.film.contact_radius_um;
         move |x: f64| flow.surface_over_radius(x * x * r * r)
@@ -123,9 +110,11 @@ fn surface_over_radius(scene: &ValidScene, time_s: f64) -> Option<impl Fn(f64) -
 /// The surface's stagnation point `r_s / R(t)` at `time_s`: where the
 /// surface velocity, inward near the axis, turns outward (the first change
 /// of sign over `SCAN` radii, refined by bisection to 1e-9). `None` when the
-/// surface flows outward at the axis, or the drop has dried.
+/// surface flows outward at the axis, or the drop has dried (or the scene
+/// has no vertical: its surface flows outward, at `3/2` of the mean flow).
 pub fn stagnation_point(scene: &ValidScene, time_s: f64) -> Option<f64> {
-    let u = surface_over_radius(scene, time_s)?;
+    let flows = drop_flow(scene)?;
+    let u = surface_over_radius(&flows, time_s)?;
     let x_of = |k: usize| k as f64 / SCAN as f64;
     if u(x_of(1)) >= 0.0 {
         return None;
@@ -145,12 +134,15 @@ pub fn stagnation_point(scene: &ValidScene, time_s: f64) -> Option<f64> {
 /// The first time, per `t_max`, from which the surface at the axis flows
 /// outward (the first of `TIME_SCAN` times, refined by bisection to 1e-9):
 /// `Some(0.0)` when it does from the start, `None` when it never does
-/// before the drop dries.
+/// before the drop dries (a scene without the vertical flows outward).
 pub fn inward_at_axis_until(scene: &ValidScene) -> Option<f64> {
     let t_max = scene.derived().droplet.drying_time_s;
+    let Some(flows) = drop_flow(scene) else {
+        return Some(0.0);
+    };
     // Near, not at, the axis: the surface velocity over r there.
     let inward =
-        |f: f64| surface_over_radius(scene, f * t_max).is_some_and(|u| u(1.0 / SCAN as f64) < 0.0);
+        |f: f64| surface_over_radius(&flows, f * t_max).is_some_and(|u| u(1.0 / SCAN as f64) < 0.0);
     let f_of = |k: usize| k as f64 / TIME_SCAN as f64;
     if !inward(0.0) {
         return Some(0.0);
@@ -277,6 +269,31 @@ mod tests {
         // Without Marangoni the surface moves at 3/2 of the mean flow: no warning.
         assert_eq!(surface_step_warning(&drop_at(0.0)), None);
         assert_eq!(surface_step_warning(&drop_at(10.0)), None);
+    }
+
+    #[test]
+    fn an_automatic_step_follows_the_surface_and_check_does_not_warn() {
+        let mut scene = drop_at(3000.0);
+        crate::scene::apply_overrides(&mut scene, &["time_step_s=Auto".into()]).unwrap();
+        // dt_M = 0.5 r_p / (0.0962 Ma R / t_max) = 1.0e-5 s at Ma = 3000.
+        assert!(
+            (scene.time_step_s / 1.01e-5 - 1.0).abs() < 0.02,
+            "{}",
+            scene.time_step_s
+        );
+        let (step, _) = largest_surface_step_um(&scene);
+        assert!(step <= 0.5 * 0.35 * (1.0 + 1e-9), "{step}");
+        assert_eq!(surface_step_warning(&scene), None);
+        let text = super::super::report(&scene).unwrap();
+        assert!(
+            !text.contains("fastest step along the free surface"),
+            "{text}"
+        );
+        assert!(
+            text.contains("set by the Marangoni surface flow")
+                && text.contains("(Auto): t_max over whole ticks under the surface step's 0.5 r_p (Marangoni) limit"),
+            "{text}"
+        );
     }
 
     #[test]
