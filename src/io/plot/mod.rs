@@ -46,6 +46,7 @@ mod side;
 pub mod streamlines;
 mod structure;
 mod sweep;
+mod title;
 
 pub use charts::*;
 pub use palette::state_colour;

@@ -13,6 +13,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::streamlines::{Segment, streamlines};
+use super::title::TitleStrip;
 use super::{IndexedGif, PictureFiles, plot_error, state_colour};
 use crate::model::components::ColourState;
 use crate::model::lubrication::{Film, ResolvedFlow};
@@ -121,87 +122,12 @@ fn arrows_along<F: Fn(f64) -> f64>(
     arrows
 }
 
-/// The title's left margin, pixels (the right one is the same).
-const TITLE_X_PX: i32 = 20;
-
-/// The title's lines and font size, pixels, within `width_px` less its
-/// margins: one line at 22 px when it fits, else (a sweep point's name is up
-/// to 100 characters) at most two lines, broken between words, at the
-/// largest size from 16 px down to 8 px at which they fit (each line within
-/// `TITLE_PX / 2`).
-fn title_layout(title: &str, width_px: u32) -> (Vec<String>, u32) {
-    let room = width_px.saturating_sub(2 * TITLE_X_PX as u32);
-    let width = |text: &str, size: u32| {
-        ("sans-serif", size)
-            .into_font()
-            .box_size(text)
-            .map_or(u32::MAX, |(w, _)| w)
-    };
-    if width(title, 22) <= room {
-        return (vec![title.to_string()], 22);
-    }
-    let mut layout = (Vec::new(), 8);
-    for size in (8..=16).rev() {
-        layout = (wrapped(title, room, |t| width(t, size)), size);
-        if layout.0.len() <= 2 {
-            break;
-        }
-    }
-    layout
-}
-
-/// `text` in lines of at most `room` pixels as `width` measures them,
-/// filled word by word (a word wider than a line is cut between characters).
-fn wrapped(text: &str, room: u32, width: impl Fn(&str) -> u32) -> Vec<String> {
-    let mut lines: Vec<String> = Vec::new();
-    let mut line = String::new();
-    for word in text.split(' ') {
-        let joined = match line.is_empty() {
-            true => word.to_string(),
-            false => format!("{line} {word}"),
-        };
-        if width(&joined) <= room {
-            line = joined;
-            continue;
-        }
-        if !line.is_empty() {
-            lines.push(std::mem::take(&mut line));
-        }
-        for c in word.chars() {
-            line.push(c);
-            if width(&line) > room && line.chars().count() > 1 {
-                let last = line.pop().unwrap_or(c);
-                lines.push(std::mem::replace(&mut line, last.to_string()));
-            }
-        }
-    }
-    lines.push(line);
-    lines
-}
-
-/// The title in the strip above the panels, fitted to `width_px`.
-fn draw_title<DB: DrawingBackend>(
-    root: &DrawingArea<DB, Shift>,
-    title: &str,
-    width_px: u32,
-) -> anyhow::Result<()> {
-    let (lines, size) = title_layout(title, width_px);
-    let top = match lines.len() {
-        1 => 10,
-        _ => 2,
-    };
-    let step = (TITLE_PX as i32 - 2) / 2;
-    for (k, line) in lines.iter().enumerate() {
-        let y = top + step * k as i32;
-        root.draw(&Text::new(
-            line.clone(),
-            (TITLE_X_PX, y),
-            ("sans-serif", size).into_font(),
-        ))
-        .map_err(plot_error)?;
-    }
-    Ok(())
-}
+/// The title in the strip above the panels: 22 px on one line.
+const TITLE: TitleStrip = TitleStrip {
+    height_px: TITLE_PX,
+    one_line_size_px: 22,
+    one_line_top_px: 10,
+};
 
 /// The side view: panels over the run, one above the other.
 pub struct SideView<'a> {
@@ -326,7 +252,7 @@ impl SideView<'_> {
         root: &DrawingArea<DB, Shift>,
     ) -> anyhow::Result<()> {
         let font = ("sans-serif", 18).into_font();
-        draw_title(root, &self.title, WIDTH_PX)?;
+        TITLE.draw(root, &self.title, WIDTH_PX)?;
         let y = root.dim_in_pixel().1 as i32 - LEGEND_PX as i32 / 2;
         let mut x = 30;
         for state in ColourState::ALL {
@@ -509,23 +435,8 @@ fn draw_film<DB: DrawingBackend>(
 mod tests {
     use super::*;
 
-    /// The rightmost column holding ink in the title's strip of `title`
-    /// drawn for a picture `WIDTH_PX` wide onto a canvas twice as wide (so
-    /// that an overflowing title shows), and the lowest row with ink.
-    fn title_ink(title: &str) -> (u32, u32) {
-        let (w, h) = (2 * WIDTH_PX, 2 * TITLE_PX);
-        let mut pixels = vec![255u8; (w * h * 3) as usize];
-        {
-            let root = BitMapBackend::with_buffer(&mut pixels, (w, h)).into_drawing_area();
-            super::super::register_font();
-            draw_title(&root, title, WIDTH_PX).unwrap();
-            root.present().unwrap();
-        }
-        let inked = |x: u32, y: u32| pixels[((y * w + x) * 3) as usize] < 128;
-        let right = (0..w).rev().find(|&x| (0..h).any(|y| inked(x, y)));
-        let bottom = (0..h).rev().find(|&y| (0..w).any(|x| inked(x, y)));
-        (right.unwrap_or(0), bottom.unwrap_or(0))
-    }
+    use crate::io::plot::title::TITLE_X_PX;
+    use crate::io::plot::title::tests::title_ink;
 
     #[test]
     fn a_long_sweep_point_title_stays_inside_the_picture() {
@@ -536,16 +447,16 @@ mod tests {
         let title = format!(
             "{name}: side view (r-z), repeat 0 at its profile times; Ma = 3000, every particle at (sqrt(x² + y²), z)"
         );
-        let (right, bottom) = title_ink(&title);
+        let (right, bottom, _) = title_ink(TITLE, &title, WIDTH_PX);
         assert!(
             right < WIDTH_PX - TITLE_X_PX as u32 / 2,
             "ink reaches x = {right}"
         );
         assert!(bottom < TITLE_PX, "ink reaches y = {bottom}");
         // A short title stays one line at the full size.
-        let (lines, size) = title_layout("small: side view (r-z)", WIDTH_PX);
+        let (lines, size) = TITLE.layout("small: side view (r-z)", WIDTH_PX);
         assert_eq!((lines.len(), size), (1, 22));
-        let (lines, size) = title_layout(&title, WIDTH_PX);
+        let (lines, size) = TITLE.layout(&title, WIDTH_PX);
         assert_eq!(lines.len(), 2, "{lines:?} at {size} px");
         assert_eq!(lines.concat().replace(' ', ""), title.replace(' ', ""));
     }

@@ -14,6 +14,7 @@ use glam::DVec2;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use super::title::TitleStrip;
 use super::{PictureFiles, plot_error, register_font, state_colour};
 use crate::model::components::ColourState;
 
@@ -86,6 +87,13 @@ fn gif_palette() -> Vec<RGBColor> {
     palette
 }
 
+/// The title in the strip above the drop: 24 px on one line.
+const TITLE: TitleStrip = TitleStrip {
+    height_px: 40,
+    one_line_size_px: 24,
+    one_line_top_px: 12,
+};
+
 /// Disc radius in pixels below which a picture is a density map.
 const SMALLEST_DISC_PX: f64 = 1.5;
 
@@ -149,12 +157,7 @@ impl Structure<'_> {
                 (centre.1 - p.y * scale).round() as i32,
             )
         };
-        root.draw(&Text::new(
-            self.title.clone(),
-            (20, 12),
-            ("sans-serif", 24).into_font(),
-        ))
-        .map_err(plot_error)?;
+        TITLE.draw(root, &self.title, side)?;
         let contact = (self.contact_radius_um * scale).round() as i32;
         root.draw(&Circle::new(
             to_px(DVec2::ZERO),
@@ -498,5 +501,76 @@ mod tests {
         let [outer, front] = structure(&ring, &[ColourState::Black; 100]).inset_centres(10.0);
         assert!((outer - DVec2::new(20.0, 0.0)).length() < 1e-9, "{outer}");
         assert!(front.x >= 5.0 && front.x <= 25.0, "{front}");
+    }
+
+    /// `final.png`'s title for a scene named `name` (io/outputs.rs).
+    fn final_title(name: &str) -> String {
+        format!("{name}: final deposit, repeat 0 (seed 6859927651321969518)")
+    }
+
+    /// The picture of the small drop (R = 20 um, 1452 px wide) titled
+    /// `title`, drawn onto a canvas twice as wide (an overflowing title
+    /// shows): the rightmost column and the lowest row with ink above the
+    /// contact circle (y < 80), and the picture's width.
+    fn title_ink(title: &str) -> (u32, u32, u32) {
+        let mut picture = structure(&[], &[]);
+        (picture.contact_radius_um, picture.pixels_per_contact_radius) = (20.0, 1200.0);
+        picture.title = title.to_string();
+        let (w, h) = picture.size();
+        let mut pixels = vec![255u8; (2 * w * h * 3) as usize];
+        {
+            let root = BitMapBackend::with_buffer(&mut pixels, (2 * w, h)).into_drawing_area();
+            register_font();
+            picture.draw(&root).unwrap();
+            root.present().unwrap();
+        }
+        let inked = |x: u32, y: u32| pixels[((y * 2 * w + x) * 3) as usize] < 128;
+        let strip = 0..70;
+        let right = (0..2 * w)
+            .rev()
+            .find(|&x| strip.clone().any(|y| inked(x, y)));
+        let bottom = strip
+            .clone()
+            .rev()
+            .find(|&y| (0..2 * w).any(|x| inked(x, y)));
+        (right.unwrap_or(0), bottom.unwrap_or(0), w)
+    }
+
+    #[test]
+    fn a_long_name_stays_inside_final_png() {
+        // A sweep point's name is at most 100 characters.
+        let name = format!("final-title-{}", "x".repeat(88));
+        assert_eq!(name.chars().count(), 100);
+        let (right, bottom, width) = title_ink(&final_title(&name));
+        assert_eq!(width, 1452);
+        assert!(right < width - 10, "ink reaches x = {right} of {width}");
+        assert!(bottom < 40, "ink reaches y = {bottom}");
+        // A short title stays where and as large as it was.
+        let (right, bottom, _) = title_ink(&final_title("adc-1s"));
+        assert!(
+            right < 700 && (25..40).contains(&bottom),
+            "{right} {bottom}"
+        );
+    }
+
+    #[test]
+    fn a_title_that_fits_is_drawn_as_before_the_strip() {
+        // The pixels of the one line at (20, 12), 24 px, that every
+        // structure picture drew before its title could wrap (the committed
+        // results' pictures), here for a title of 104 characters, one line
+        // in 1452 px.
+        let title = final_title(&"x".repeat(50));
+        assert_eq!(TITLE.layout(&title, 1452).0.len(), 1);
+        let (_, _, fitted) = crate::io::plot::title::tests::title_ink(TITLE, &title, 1452);
+        let (w, h) = (2 * 1452, 2 * TITLE.height_px);
+        let mut before = vec![255u8; (w * h * 3) as usize];
+        {
+            let root = BitMapBackend::with_buffer(&mut before, (w, h)).into_drawing_area();
+            register_font();
+            root.draw(&Text::new(title, (20, 12), ("sans-serif", 24).into_font()))
+                .unwrap();
+            root.present().unwrap();
+        }
+        assert!(fitted == before);
     }
 }
