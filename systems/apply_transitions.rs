@@ -5,8 +5,7 @@
 use bevy_ecs::prelude::*;
 use bevy_ecs::system::SystemParam;
 
-use rayon::prelude::*;
-
+use crate::engine::parallel::{Crew, map_chunks};
 use crate::model::components::{CaptureTick, ColourState, Position, Species};
 use crate::model::resources::{Clock, Droplet, FixingRadius, NumericsCounters, TickActivity};
 use crate::model::species::{SizeBands, SpeciesTable};
@@ -139,6 +138,7 @@ pub fn apply_transitions(
     fixing: Res<FixingRadius>,
     clock: Res<Clock>,
     species: Option<Res<SpeciesTable>>,
+    crew: Option<Res<Crew>>,
     mut records: TransitionRecords,
     mut particles: Query<(
         &Position,
@@ -162,20 +162,22 @@ pub fn apply_transitions(
                 .get(k * CHUNK_ROWS..)
                 .map_or(&[][..], |rest| &rest[..rest.len().min(CHUNK_ROWS)])
         };
-        let chunks = positions
-            .par_chunks(CHUNK_ROWS)
-            .zip(states.par_chunks_mut(CHUNK_ROWS))
-            .enumerate();
         let bands = &bands;
-        total = match capture.as_mut() {
-            Some(capture) => chunks
-                .zip(capture.bypass_change_detection().par_chunks_mut(CHUNK_ROWS))
-                .map(|((k, (p, s)), c)| transition_chunk(p, kind_chunk(k), s, Some(c), bands, tick))
-                .reduce(ChunkTally::default, ChunkTally::add),
-            None => chunks
-                .map(|(k, (p, s))| transition_chunk(p, kind_chunk(k), s, None, bands, tick))
-                .reduce(ChunkTally::default, ChunkTally::add),
+        let capture = match capture.as_mut() {
+            Some(capture) => capture.bypass_change_detection(),
+            None => &mut [][..],
         };
+        total = map_chunks(
+            crew.as_deref(),
+            (states, capture),
+            CHUNK_ROWS,
+            |k, s, c| {
+                let p = &positions[k * CHUNK_ROWS..k * CHUNK_ROWS + s.len()];
+                let c = (!c.is_empty()).then_some(c);
+                transition_chunk(p, kind_chunk(k), s, c, bands, tick)
+            },
+            ChunkTally::add,
+        );
     }
     records.activity.counts = total.counts;
     records.activity.changes += total.changes;

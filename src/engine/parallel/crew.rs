@@ -141,6 +141,46 @@ impl Crew {
     }
 }
 
+/// `work(k, a_k, b_k)` on the `k`-th chunks of `chunk` rows of `a` and of
+/// `b` (`b` empty, or as long as `a`: an empty `b` gives empty chunks),
+/// side by side on `crew` (one after another without one), the results
+/// combined by `add`. `add` must not care about the order (sums of
+/// integers): which thread runs which chunk, and so the order of the
+/// combining, changes from run to run.
+pub fn map_chunks<A: Send, B: Send, R: Default + Send>(
+    crew: Option<&Crew>,
+    (a, b): (&mut [A], &mut [B]),
+    chunk: usize,
+    work: impl Fn(usize, &mut [A], &mut [B]) -> R + Sync,
+    add: impl Fn(R, R) -> R + Sync,
+) -> R {
+    assert!(chunk > 0 && (b.is_empty() || b.len() == a.len()));
+    let rows = a.len();
+    let chunks = rows.div_ceil(chunk);
+    let (a, b) = (Lent::of(a), Lent::of(b));
+    let of = |k: usize| {
+        let range = k * chunk..rows.min((k + 1) * chunk);
+        let b_range = match b.1 {
+            0 => 0..0,
+            _ => range.clone(),
+        };
+        // SAFETY: the chunks of one call are disjoint and each runs once.
+        unsafe { work(k, a.rows(range), b.rows(b_range)) }
+    };
+    match crew {
+        Some(crew) if crew.threads() > 1 => {
+            let total = Mutex::new(R::default());
+            crew.for_each(chunks, &|k| {
+                let result = of(k);
+                let mut total = total.lock().unwrap_or_else(|e| e.into_inner());
+                *total = add(std::mem::take(&mut *total), result);
+            });
+            total.into_inner().unwrap_or_else(|e| e.into_inner())
+        }
+        _ => (0..chunks).map(of).fold(R::default(), &add),
+    }
+}
+
 impl Drop for Crew {
     fn drop(&mut self) {
         self.shared.stop.store(true, SeqCst);
@@ -264,6 +304,19 @@ impl<'a, T> Lent<'a, T> {
         // SAFETY: in bounds; exclusive by the caller's promise.
         unsafe { &mut *self.0.add(d) }
     }
+
+    /// # Safety
+    ///
+    /// No other reference to an element of `range` while the result lives.
+    #[allow(
+        clippy::mut_from_ref,
+        reason = "each range is lent to one item alone (the caller's promise)"
+    )]
+    unsafe fn rows(&self, range: std::ops::Range<usize>) -> &mut [T] {
+        assert!(range.start <= range.end && range.end <= self.1);
+        // SAFETY: in bounds; exclusive by the caller's promise.
+        unsafe { std::slice::from_raw_parts_mut(self.0.add(range.start), range.len()) }
+    }
 }
 
 #[cfg(test)]
@@ -311,6 +364,40 @@ mod tests {
                 // Long enough for every member to fall asleep.
                 std::thread::sleep(SPIN * 5);
             }
+        }
+    }
+
+    #[test]
+    fn chunks_cover_the_rows_once_and_their_results_add_up() {
+        for threads in [1, 3] {
+            let crew = Crew::new(threads);
+            let mut a: Vec<u64> = (0..1000).collect();
+            let mut b = vec![0u8; 1000];
+            let total = map_chunks(
+                Some(&crew),
+                (&mut a, &mut b),
+                64,
+                |k, a, b| {
+                    assert!(a.len() <= 64 && a.len() == b.len());
+                    assert_eq!(a[0], 64 * k as u64);
+                    a.iter_mut().for_each(|x| *x *= 2);
+                    b.iter_mut().for_each(|x| *x += 1);
+                    a.len()
+                },
+                |x, y| x + y,
+            );
+            assert_eq!(total, 1000);
+            assert!(a.iter().enumerate().all(|(i, &x)| x == 2 * i as u64));
+            assert!(b.iter().all(|&x| x == 1));
+            // An empty second column gives empty chunks.
+            let count = map_chunks(
+                Some(&crew),
+                (&mut a, &mut [0u8; 0][..]),
+                64,
+                |_, _, b| b.len(),
+                |x, y| x + y,
+            );
+            assert_eq!(count, 0);
         }
     }
 

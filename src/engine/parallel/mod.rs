@@ -33,7 +33,7 @@ use crate::engine::grid::{CellGrid, GridGeometry};
 use crate::model::components::{ColourState, Position, Species};
 use crate::model::resources::{NumericsCounters, TickActivity};
 
-pub use crew::Crew;
+pub use crew::{Crew, map_chunks};
 pub use rows::{OwnRow, OwnRows, SeenRow};
 pub use task::{CertifiedOutcome, DomainTask};
 use view::SweepView;
