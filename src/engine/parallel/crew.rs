@@ -1,8 +1,12 @@
 //! The crew: the threads that run the domains of one colour side by side,
 //! kept for the whole run. A sweep hands the crew one colour at a time
-//! ([`Crew::for_each`]); each member claims the next domain from a shared
-//! counter until none is left, and the colour ends when every member is
-//! done. Between colours (and between the systems of a tick) the members
+//! ([`Crew::for_each`]); each thread takes the domains of its own
+//! contiguous share in order, then helps the others from the far end of
+//! theirs, and the colour ends when every member is done. Contiguous shares
+//! matter: the rows (and cells) of neighbouring domains lie side by side in
+//! memory, and domains dealt out one by one in turn put two threads on the
+//! cache lines at every boundary (measured: 11% slower on two threads than a
+//! rayon fork-join, against 7% faster with shares). Between colours (and between the systems of a tick) the members
 //! wait spinning for [`SPIN`], then sleep until the next colour: a tick
 //! costs a few atomic operations per colour instead of a fork-join of the
 //! thread pool, and an oversubscribed machine (MPI tests put several ranks
@@ -34,10 +38,8 @@ struct Shared {
     /// The colour's work; written by the caller before it bumps `epoch`,
     /// read by members after they see the bump.
     job: UnsafeCell<Option<Job>>,
-    /// Items of the colour.
-    items: AtomicUsize,
-    /// The next item to claim.
-    next: AtomicUsize,
+    /// Each thread's share of the colour's items (the caller's first).
+    shares: Vec<Share>,
     /// Members still working on the colour.
     busy: AtomicUsize,
     /// Raised when an item panicked on a member.
@@ -78,8 +80,7 @@ impl Crew {
         let shared = Arc::new(Shared {
             epoch: AtomicU64::new(0),
             job: UnsafeCell::new(None),
-            items: AtomicUsize::new(0),
-            next: AtomicUsize::new(0),
+            shares: (0..threads.max(1)).map(|_| Share::default()).collect(),
             busy: AtomicUsize::new(0),
             panicked: AtomicBool::new(false),
             stop: AtomicBool::new(false),
@@ -92,7 +93,7 @@ impl Crew {
                 let shared = Arc::clone(&shared);
                 std::thread::Builder::new()
                     .name(format!("deposit-crew-{k}"))
-                    .spawn(move || serve(&shared))
+                    .spawn(move || serve(&shared, k))
                     .expect("a thread of the crew")
             })
             .collect();
@@ -121,15 +122,17 @@ impl Crew {
         // SAFETY: no member reads `job` now (the last colour ended with
         // `busy == 0`; the next epoch is not yet published).
         unsafe { *shared.job.get() = Some(job) };
-        shared.items.store(items, SeqCst);
-        shared.next.store(0, SeqCst);
+        let threads = shared.shares.len();
+        for (t, share) in shared.shares.iter().enumerate() {
+            share.set(t * items / threads, (t + 1) * items / threads);
+        }
         shared.busy.store(self.members.len(), SeqCst);
         shared.epoch.fetch_add(1, SeqCst);
         wake_sleepers(shared);
         // The members may still hold `work` when an item of the caller's
         // panics: they are waited for before the panic goes on.
         let ran =
-            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| claim_all(shared, work)));
+            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| claim_all(shared, 0, work)));
         wait_until_done(shared);
         let member_panicked = shared.panicked.swap(false, SeqCst);
         if let Err(panic) = ran {
@@ -204,15 +207,50 @@ fn wake_sleepers(shared: &Shared) {
     }
 }
 
-/// Claims and runs items of the colour until none is left.
-fn claim_all(shared: &Shared, work: &(dyn Fn(usize) + Sync)) {
-    let items = shared.items.load(SeqCst);
-    loop {
-        let i = shared.next.fetch_add(1, SeqCst);
-        if i >= items {
-            return;
+/// One thread's share of a colour's items, `front..back`: its owner takes
+/// them from the front, the others (once their own are done) from the back.
+/// One word, so that both ends move by compare-and-swap; a cache line of
+/// its own, so that two owners' claims do not contend.
+#[derive(Default)]
+#[repr(align(128))]
+struct Share(AtomicU64);
+
+impl Share {
+    fn set(&self, front: usize, back: usize) {
+        self.0.store((back as u64) << 32 | front as u64, SeqCst);
+    }
+
+    /// The front item, if any is left (`from_back`: the back one).
+    fn take(&self, from_back: bool) -> Option<usize> {
+        let mut word = self.0.load(SeqCst);
+        loop {
+            let (front, back) = (word & 0xFFFF_FFFF, word >> 32);
+            if front >= back {
+                return None;
+            }
+            let (taken, next) = match from_back {
+                false => (front, (back << 32) | (front + 1)),
+                true => (back - 1, ((back - 1) << 32) | front),
+            };
+            match self.0.compare_exchange_weak(word, next, SeqCst, SeqCst) {
+                Ok(_) => return Some(taken as usize),
+                Err(now) => word = now,
+            }
         }
+    }
+}
+
+/// Runs thread `me`'s share of the colour's items, then what is left of
+/// the others' from their backs.
+fn claim_all(shared: &Shared, me: usize, work: &(dyn Fn(usize) + Sync)) {
+    let shares = &shared.shares;
+    while let Some(i) = shares[me].take(false) {
         work(i);
+    }
+    for other in (me + 1..shares.len()).chain(0..me) {
+        while let Some(i) = shares[other].take(true) {
+            work(i);
+        }
     }
 }
 
@@ -229,8 +267,9 @@ fn wait_until_done(shared: &Shared) {
     }
 }
 
-/// A member's life: wait for a colour, claim its items, report done.
-fn serve(shared: &Shared) {
+/// Member `me`'s life: wait for a colour, run its share and help with the
+/// rest, report done.
+fn serve(shared: &Shared, me: usize) {
     let mut seen = 0;
     loop {
         seen = next_epoch(shared, seen);
@@ -244,7 +283,7 @@ fn serve(shared: &Shared) {
         // member reports done.
         let work = unsafe { &*job };
         let ran =
-            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| claim_all(shared, work)));
+            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| claim_all(shared, me, work)));
         if ran.is_err() {
             // The rest of the colour's items are left to the others; the
             // caller raises the panic once all are done.
