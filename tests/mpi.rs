@@ -78,6 +78,17 @@ fn run_bounded(mut command: Command) -> Output {
 
 /// `deposit run SCENE --out OUT` on `ranks` ranks (`mca`: extra mpirun options).
 fn mpirun(ranks: usize, mca: &[&str], scene: &Path, out: &Path) -> Output {
+    mpirun_on_threads(ranks, 1, mca, scene, out)
+}
+
+/// `mpirun` of `deposit run` on `ranks` ranks of `threads` threads each.
+fn mpirun_on_threads(
+    ranks: usize,
+    threads: usize,
+    mca: &[&str],
+    scene: &Path,
+    out: &Path,
+) -> Output {
     let mut command = Command::new("mpirun");
     command
         .args(["--allow-run-as-root", "--oversubscribe"])
@@ -86,7 +97,7 @@ fn mpirun(ranks: usize, mca: &[&str], scene: &Path, out: &Path) -> Output {
         .arg(scene)
         .arg("--out")
         .arg(out)
-        .args(["--threads", "1"]);
+        .args(["--threads", &threads.to_string()]);
     run_bounded(command)
 }
 
@@ -229,6 +240,12 @@ fn the_same_bytes_on_one_to_four_ranks_as_one_process() {
         }
         same_outputs(&reference, &out, &format!("-np {ranks}"), &[]);
     }
+    // Ranks x threads: each rank's crew shares out its domains of a phase.
+    let out = dir.join("np2-threads2");
+    let output = mpirun_on_threads(2, 2, &[], &scene, &out);
+    succeeded(&output, "-np 2 --threads 2");
+    shared_out(&output, 2);
+    same_outputs(&reference, &out, "-np 2 --threads 2", &[]);
     let _ = std::fs::remove_dir_all(&dir);
 }
 

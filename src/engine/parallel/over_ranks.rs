@@ -160,7 +160,11 @@ impl<E: Send, V: Fn(&mut DomainTask, &mut E) + Sync> Phases<'_, '_, '_, '_, E, V
             match self.crew {
                 Some(crew) => {
                     let records = Lent::of(records);
-                    crew.for_each(phase.len(), &|k| {
+                    let rows = |k: usize| match ranks.owns(phase.start + k) {
+                        true => domains.rows(phase.start + k).len(),
+                        false => 0,
+                    };
+                    crew.for_each_weighted(phase.len(), &rows, &|k| {
                         if ranks.owns(phase.start + k) {
                             // SAFETY: the crew runs each item `k` once.
                             run(phase.start + k, unsafe { records.get(k) });
