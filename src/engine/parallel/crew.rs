@@ -109,19 +109,6 @@ impl Crew {
     /// caller, and returns when all are done. A panic of an item on a
     /// member is raised again here, once the others are done.
     pub fn for_each(&self, items: usize, work: &(dyn Fn(usize) + Sync)) {
-        self.for_each_weighted(items, &|_| 1, work);
-    }
-
-    /// [`Self::for_each`], each thread's share cut to hold about the same
-    /// total `weight` (a domain's rows: the corner domains of a round drop
-    /// are nearly empty, so equal counts of domains are far from equal
-    /// work).
-    pub fn for_each_weighted(
-        &self,
-        items: usize,
-        weight: &dyn Fn(usize) -> usize,
-        work: &(dyn Fn(usize) + Sync),
-    ) {
         if self.members.is_empty() || items <= 1 {
             (0..items).for_each(work);
             return;
@@ -135,7 +122,10 @@ impl Crew {
         // SAFETY: no member reads `job` now (the last colour ended with
         // `busy == 0`; the next epoch is not yet published).
         unsafe { *shared.job.get() = Some(job) };
-        cut_shares(&shared.shares, items, weight);
+        let threads = shared.shares.len();
+        for (t, share) in shared.shares.iter().enumerate() {
+            share.set(t * items / threads, (t + 1) * items / threads);
+        }
         shared.busy.store(self.members.len(), SeqCst);
         shared.epoch.fetch_add(1, SeqCst);
         wake_sleepers(shared);
@@ -247,33 +237,6 @@ impl Share {
                 Err(now) => word = now,
             }
         }
-    }
-}
-
-/// Cuts `0..items` into one contiguous share per thread, each share's
-/// total `weight` as near a thread's part of the whole as whole items
-/// allow (equal counts when every weight is 0).
-fn cut_shares(shares: &[Share], items: usize, weight: &dyn Fn(usize) -> usize) {
-    let total: usize = (0..items).map(weight).sum();
-    let threads = shares.len();
-    let (mut front, mut sum) = (0, 0);
-    for (t, share) in shares.iter().enumerate() {
-        let back = match (total, t + 1 == threads) {
-            (_, true) => items,
-            (0, false) => (t + 1) * items / threads,
-            (_, false) => {
-                // Items up to where the running sum passes this share's end.
-                let goal = (t + 1) * total / threads;
-                let mut back = front;
-                while back < items && sum + weight(back) / 2 < goal {
-                    sum += weight(back);
-                    back += 1;
-                }
-                back
-            }
-        };
-        share.set(front, back);
-        front = back;
     }
 }
 
@@ -475,30 +438,6 @@ mod tests {
             );
             assert_eq!(count, 0);
         }
-    }
-
-    #[test]
-    fn shares_hold_equal_weights_and_cover_the_items_once() {
-        let shares: Vec<Share> = (0..2).map(|_| Share::default()).collect();
-        let bounds = |shares: &[Share]| -> Vec<(u64, u64)> {
-            let word = |s: &Share| s.0.load(SeqCst);
-            shares
-                .iter()
-                .map(|s| (word(s) & 0xFFFF_FFFF, word(s) >> 32))
-                .collect()
-        };
-        // Empty corners, a full middle: the cut falls at the middle's middle.
-        let rows = [0, 0, 10, 10, 10, 10, 0, 0, 0, 0];
-        cut_shares(&shares, rows.len(), &|d| rows[d]);
-        assert_eq!(bounds(&shares), vec![(0, 4), (4, 10)]);
-        // Weights all 0: equal counts.
-        cut_shares(&shares, 7, &|_| 0);
-        assert_eq!(bounds(&shares), vec![(0, 3), (3, 7)]);
-        let three: Vec<Share> = (0..3).map(|_| Share::default()).collect();
-        cut_shares(&three, 9, &|d| [90, 0, 0, 0, 0, 0, 0, 0, 10][d]);
-        let got = bounds(&three);
-        assert_eq!((got[0].0, got[2].1), (0, 9));
-        assert!(got.windows(2).all(|w| w[0].1 == w[1].0), "{got:?}");
     }
 
     #[test]

@@ -50,8 +50,7 @@ pub(super) fn sweep_colours<E: Send>(
         match tasks.plan.crew.filter(|_| tasks.plan.concurrent.is_some()) {
             Some(crew) => {
                 let (records, extras) = (Lent::of(records), Lent::of(extras));
-                let rows = |k: usize| domains.rows(first + k).len();
-                crew.for_each_weighted(range.len(), &rows, &|k| {
+                crew.for_each(range.len(), &|k| {
                     // SAFETY: the crew runs each item `k` once.
                     let (record, extra) = unsafe { (records.get(k), extras.get(k)) };
                     run(first + k, record, extra);

@@ -160,11 +160,7 @@ impl<E: Send, V: Fn(&mut DomainTask, &mut E) + Sync> Phases<'_, '_, '_, '_, E, V
             match self.crew {
                 Some(crew) => {
                     let records = Lent::of(records);
-                    let rows = |k: usize| match ranks.owns(phase.start + k) {
-                        true => domains.rows(phase.start + k).len(),
-                        false => 0,
-                    };
-                    crew.for_each_weighted(phase.len(), &rows, &|k| {
+                    crew.for_each(phase.len(), &|k| {
                         if ranks.owns(phase.start + k) {
                             // SAFETY: the crew runs each item `k` once.
                             run(phase.start + k, unsafe { records.get(k) });
