@@ -6,11 +6,12 @@
 //! matter: the rows (and cells) of neighbouring domains lie side by side in
 //! memory, and domains dealt out one by one in turn put two threads on the
 //! cache lines at every boundary (measured: 11% slower on two threads than a
-//! rayon fork-join, against 7% faster with shares). Between colours (and between the systems of a tick) the members
-//! wait spinning for [`SPIN`], then sleep until the next colour: a tick
-//! costs a few atomic operations per colour instead of a fork-join of the
-//! thread pool, and an oversubscribed machine (MPI tests put several ranks
-//! on each core) is not kept busy by members with nothing to do.
+//! rayon fork-join, against 7% faster with shares). Between colours (and
+//! between the systems of a tick) the members wait spinning for [`SPIN`],
+//! then sleep until the next colour: a tick costs a few atomic operations
+//! per colour instead of a fork-join of the thread pool, and an
+//! oversubscribed machine (MPI tests put several ranks on each core) is not
+//! kept busy by members with nothing to do.
 //!
 //! Which member runs which domain changes from run to run; what a domain's
 //! task computes does not (the tasks of one colour touch disjoint rows,
@@ -170,17 +171,31 @@ pub fn map_chunks<A: Send, B: Send, R: Default + Send>(
         // SAFETY: the chunks of one call are disjoint and each runs once.
         unsafe { work(k, a.rows(range), b.rows(b_range)) }
     };
+    fold_items(crew, chunks, of, add)
+}
+
+/// `work(i)` for every `i` in `0..items`, side by side on `crew` (one after
+/// another without one), the results combined by `add` from
+/// `R::default()`. `add` must not care about the order (sums of integers,
+/// maxima): which thread runs which item, and so the order of the
+/// combining, changes from run to run.
+pub(super) fn fold_items<R: Default + Send>(
+    crew: Option<&Crew>,
+    items: usize,
+    work: impl Fn(usize) -> R + Sync,
+    add: impl Fn(R, R) -> R + Sync,
+) -> R {
     match crew {
         Some(crew) if crew.threads() > 1 => {
             let total = Mutex::new(R::default());
-            crew.for_each(chunks, &|k| {
-                let result = of(k);
+            crew.for_each(items, &|i| {
+                let result = work(i);
                 let mut total = total.lock().unwrap_or_else(|e| e.into_inner());
                 *total = add(std::mem::take(&mut *total), result);
             });
             total.into_inner().unwrap_or_else(|e| e.into_inner())
         }
-        _ => (0..chunks).map(of).fold(R::default(), &add),
+        _ => (0..items).map(work).fold(R::default(), &add),
     }
 }
 

@@ -177,7 +177,7 @@ pub fn sweep<E: Send>(
         let plan = Plan {
             drift_um,
             concurrent: grouped,
-            crew,
+            crew: crew.filter(|_| grouped.is_some()),
             block: block.unwrap_or(1),
             reach_um: reach.bound_um(),
         };
@@ -318,8 +318,9 @@ struct Plan<'d> {
     /// The domains (or blocks) of one colour at the same time, on the proof
     /// that the rows are grouped.
     concurrent: Option<&'d Grouped>,
-    /// The threads that run them (`None`: this one alone; over ranks, the
-    /// tasks of a phase may still be side by side across the ranks).
+    /// The threads that run them, only when `concurrent` (`None`: this one
+    /// alone; over ranks, the tasks of a phase may still be side by side
+    /// across the ranks).
     crew: Option<&'d Crew>,
     /// The side, in domains, of the blocks coloured: 1 for the domains'
     /// own colours, more for a jump sweep that reaches beyond the allowance.

@@ -2,11 +2,9 @@
 //! (`sweep_colours`) or the colours of blocks of domains (`sweep_blocks`,
 //! MODEL.md "Sweep order"), and the task of each domain.
 
-use std::sync::Mutex;
-
 use glam::DVec2;
 
-use super::crew::Lent;
+use super::crew::{Lent, fold_items};
 use super::task::{Beside, DomainTask};
 use super::{Plan, SweepView};
 use crate::engine::domains::{Domains, SweepRecord};
@@ -47,7 +45,7 @@ pub(super) fn sweep_colours<E: Send>(
         let records = &mut this_and_later[..range.len()];
         let extras = &mut extras[range.clone()];
         let first = range.start;
-        match tasks.plan.crew.filter(|_| tasks.plan.concurrent.is_some()) {
+        match tasks.plan.crew {
             Some(crew) => {
                 let (records, extras) = (Lent::of(records), Lent::of(extras));
                 crew.for_each(range.len(), &|k| {
@@ -102,26 +100,17 @@ pub(super) fn sweep_blocks<E: Send>(
             record
         };
         let of_colour = |&b: &usize| domains.block_colour(b, k) == colour;
-        let merged = match tasks.plan.crew.filter(|_| tasks.plan.concurrent.is_some()) {
-            Some(crew) => {
-                // The merge is sums and maxima: the same in any order.
-                let merged = Mutex::new(SweepRecord::default());
-                crew.for_each(blocks, &|b| {
-                    if of_colour(&b) {
-                        let record = run_block(b);
-                        merged
-                            .lock()
-                            .unwrap_or_else(|e| e.into_inner())
-                            .merge(&record);
-                    }
-                });
-                merged.into_inner().unwrap_or_else(|e| e.into_inner())
-            }
-            None => (0..blocks)
-                .filter(of_colour)
-                .map(run_block)
-                .fold(SweepRecord::default(), merge),
-        };
+        // The merge is sums and maxima: the same in any order, and a
+        // default record (a block of another colour) changes nothing.
+        let merged = fold_items(
+            tasks.plan.crew,
+            blocks,
+            |b| match of_colour(&b) {
+                true => run_block(b),
+                false => SweepRecord::default(),
+            },
+            merge,
+        );
         records[0].merge(&merged);
     }
 }

@@ -90,10 +90,7 @@ pub(super) unsafe fn sweep_over_ranks<E: Send>(
         view,
         visit,
         extras: Lent::of(extras),
-        crew: tasks
-            .plan()
-            .crew
-            .filter(|_| tasks.plan().concurrent.is_some()),
+        crew: tasks.plan().crew,
     };
     let side_by_side = tasks.plan().concurrent.is_some();
     let block = tasks.plan().block;
