@@ -26,8 +26,8 @@ const BIN: &str = env!("CARGO_BIN_EXE_deposit");
 
 /// A small ADC drop (few particles, fast), two repeats, GSD frames and
 /// the final positions; `side_um` the numerics' domain side (8 um in an 80
-/// um drop: 13 x 13 domains, shared out in rows of the capillary sweep's 3 x
-/// 3 blocks, 5 rows: work for 4 ranks).
+/// um drop: 13 x 13 domains in 25 of the capillary sweep's 3 x 3 blocks,
+/// shared out along a Hilbert curve: work for 8 ranks and more).
 fn scene(dir: &Path, count: u32, radius_um: f64, side_um: &str) -> PathBuf {
     let text = format!(
         "Scene(name: \"mpi\", droplet: (contact_radius_um: {radius_um}, contact_angle_deg: 10.0, drying_time_s: 0.03), \
@@ -277,12 +277,14 @@ fn traffic(output: &Output) -> Vec<[u64; 5]> {
 
 #[test]
 fn the_same_bytes_on_eight_ranks_with_every_byte_of_the_exchanges_accounted_for() {
-    // A 110 um drop in 8 um domains: 25 x 25 domains in 9 rows of the
-    // capillary sweep's 3 x 3 blocks, work for 8 ranks. Without the flow,
-    // whose steps at 8 um domains pass the allowance (one exchange per
-    // domain, docs/SCALING.md): every sweep in colour phases, a few seconds.
+    // An 80 um drop in 8 um domains: 13 x 13 domains in 25 of the capillary
+    // sweep's 3 x 3 blocks, but only 5 rows of them: more ranks than rows,
+    // which strips could not share out, each rank a patch of blocks along
+    // the curve. Without the flow, whose steps at 8 um domains pass the
+    // allowance (one exchange per domain, docs/SCALING.md): every sweep in
+    // colour phases, a few seconds.
     let dir = scratch("eight");
-    let path = scene(&dir, 400, 110.0, "domain_side_um: Some(8.0)");
+    let path = scene(&dir, 400, 80.0, "domain_side_um: Some(8.0)");
     let text = std::fs::read_to_string(&path).unwrap();
     let text = text
         .replace("advection: true", "advection: false")

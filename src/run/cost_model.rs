@@ -96,8 +96,8 @@ impl TickExchange {
     }
 }
 
-/// A domain layout as the ranks see it: strips of whole rows of ownership
-/// units (`src/engine/domains/ranks.rs`).
+/// A domain layout as the ranks see it: ownership units along a Hilbert
+/// curve, one consecutive piece per rank (`src/engine/domains/ranks.rs`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Layout {
     /// Domains per side.
@@ -107,6 +107,9 @@ pub struct Layout {
     pub unit: f64,
     /// Side of a domain, um.
     pub side_um: f64,
+    /// Radius of the disc the particles can occupy, um, centred in the
+    /// domains' square (half the grid's side: the drop and its margin).
+    pub disc_um: f64,
 }
 
 impl Layout {
@@ -115,9 +118,38 @@ impl Layout {
         self.per_side * self.per_side
     }
 
-    /// Rows of ownership units: the most ranks the strips give work to.
-    pub fn strips(&self) -> f64 {
+    /// Ownership units per side.
+    pub fn units_per_side(&self) -> f64 {
         (self.per_side / self.unit).ceil()
+    }
+
+    /// Ownership units: the most ranks the layout is shared out to
+    /// (`deposit run` refuses more).
+    pub fn units(&self) -> f64 {
+        self.units_per_side() * self.units_per_side()
+    }
+
+    /// Ownership units whose square meets the particles' disc: the most
+    /// ranks that all get particles (the square's corners hold none).
+    pub fn units_over_drop(&self) -> f64 {
+        let side = self.unit * self.side_um;
+        let last = self.units_per_side() - 1.0;
+        let centre = self.disc_um;
+        let columns = 0..self.units_per_side() as u64;
+        columns
+            .map(|i| {
+                // The disc's chord over column i, at its edge nearer the centre.
+                let (left, right) = (i as f64 * side, (i + 1) as f64 * side);
+                let dx = (left - centre).max(centre - right).max(0.0);
+                if dx >= self.disc_um {
+                    return 0.0;
+                }
+                let half_chord = (self.disc_um * self.disc_um - dx * dx).sqrt();
+                let low = ((centre - half_chord) / side).floor().max(0.0);
+                let high = ((centre + half_chord) / side).floor().min(last);
+                high - low + 1.0
+            })
+            .sum()
     }
 }
 
@@ -161,22 +193,24 @@ impl LayoutInputs {
             per_side,
             unit,
             side_um,
+            disc_um: self.cells_per_side * self.cell_um / 2.0,
         }
     }
 
-    /// The coarsest layout of at least `from` domains per side whose strips
-    /// give `ranks` ranks work, if one with domains of the smallest side
-    /// (four times the halo plus a cell) does.
+    /// The coarsest layout of at least `from` domains per side that gives
+    /// each of `ranks` ranks units over the drop, if one with domains of the
+    /// smallest side (four times the halo plus a cell) does.
     pub fn for_ranks(&self, from: f64, ranks: f64) -> Option<Layout> {
-        self.layouts_from(from).find(|l| l.strips() >= ranks)
+        self.layouts_from(from)
+            .find(|l| l.units_over_drop() >= ranks)
     }
 
     /// The most ranks any layout of at least `from` domains per side gives
-    /// work to (the units' side, in um, hardly shrinks with the domains':
-    /// a finer layout has larger capillary blocks).
+    /// units over the drop (the units' side, in um, hardly shrinks with the
+    /// domains': a finer layout has larger capillary blocks).
     pub fn most_ranks(&self, from: f64) -> f64 {
         self.layouts_from(from)
-            .map(|l| l.strips())
+            .map(|l| l.units_over_drop())
             .fold(1.0, f64::max)
     }
 
@@ -256,6 +290,7 @@ mod tests {
             per_side: 7.0,
             unit: 2.0,
             side_um: 52.0,
+            disc_um: 182.0,
         };
         TickExchange::of(9e4, 3, true, &layout)
     }
@@ -362,11 +397,26 @@ mod tests {
             per_side: 47.0,
             unit: 3.0,
             side_um: 8.5,
+            disc_um: 200.0,
         };
         let tick = TickExchange::of(7500.0, 2, true, &layout);
         assert_eq!((tick.exchanges, tick.records), (8.0, 2465.0));
         assert_eq!(tick.collectives(), 17.0);
-        assert_eq!(layout.strips(), 16.0);
+        // 16 x 16 units of 25.5 um; those meeting the 200 um disc: about
+        // the disc's area in units (193) plus its rim's (the perimeter over
+        // the side, 49, of which a part).
+        assert_eq!(layout.units(), 256.0);
+        let over = layout.units_over_drop();
+        assert!((193.0..=242.0).contains(&over), "{over}");
+        // Square by square: the disc's nearest point to each.
+        let brute = (0..256)
+            .filter(|k| {
+                let nearest = |i: usize| (200.0f64).clamp(i as f64 * 25.5, (i + 1) as f64 * 25.5);
+                let (x, y) = (nearest(k % 16) - 200.0, nearest(k / 16) - 200.0);
+                x * x + y * y < 200.0 * 200.0
+            })
+            .count();
+        assert_eq!(over, brute as f64);
     }
 
     #[test]
@@ -396,9 +446,9 @@ mod tests {
                 "{radius_um}"
             );
             assert_eq!(layout.side_um, domains.side_um(), "{radius_um}");
-            // The scene's own layout while its strips suffice; none when
+            // The scene's own layout while its units suffice; none when
             // even the finest has too few.
-            let enough = inputs.for_ranks(layout.per_side, layout.strips());
+            let enough = inputs.for_ranks(layout.per_side, layout.units_over_drop());
             assert_eq!(enough, Some(layout), "{radius_um}");
             assert!(inputs.for_ranks(layout.per_side, 1e6).is_none());
             let most = inputs.most_ranks(layout.per_side);
@@ -406,14 +456,14 @@ mod tests {
             assert!(inputs.for_ranks(layout.per_side, most + 1.0).is_none());
             if side == "None" {
                 // The default layout's few domains: a finer one for more ranks.
-                let more = layout.strips() + 1.0;
+                let more = layout.units_over_drop() + 1.0;
                 let finer = inputs.for_ranks(layout.per_side, more).unwrap();
-                assert!(finer.strips() >= more && finer.per_side > layout.per_side);
+                assert!(finer.units_over_drop() >= more && finer.per_side > layout.per_side);
             } else {
                 // 8 um domains are the finest for these particles: 8 um is
                 // four times the halo plus a cell.
                 assert_eq!(
-                    inputs.for_ranks(layout.per_side, layout.strips() + 1.0),
+                    inputs.for_ranks(layout.per_side, layout.units_over_drop() + 1.0),
                     None
                 );
             }

@@ -190,7 +190,7 @@ fn initialise(launched: usize) -> Result<RankLife> {
     )
 }
 
-/// Refuses more ranks than the scene's domain layout has rows of
+/// Refuses more ranks than the scene's domain layout has
 /// ownership units, naming the field that makes more.
 pub fn check_layout(scene: &ValidScene, ranks: usize) -> Result<()> {
     let derived = scene.derived();
@@ -202,7 +202,7 @@ pub fn check_layout(scene: &ValidScene, ranks: usize) -> Result<()> {
     );
     let unit = derived.ownership_unit(&domains);
     let empty = vec![0; domains.count()];
-    match Ranks::strips(&domains, unit, 0, ranks, &empty) {
+    match Ranks::along_curve(&domains, unit, 0, ranks, &empty) {
         Ok(_) => Ok(()),
         Err(e) => bail!("scene {}: {e}", scene.name),
     }

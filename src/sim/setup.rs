@@ -436,7 +436,7 @@ pub fn build_world_with_species(
 }
 
 /// In one of several MPI ranks: shares the world's domains out over the
-/// ranks ([`Ranks::strips`], by the particles each strip holds now). The
+/// ranks ([`Ranks::along_curve`], by the particles each unit holds now). The
 /// rank count was checked against the layout before the run.
 fn distribute(world: &mut World, scene: &ValidScene) {
     let Some((rank, size)) = crate::engine::domains::ranks::process() else {
@@ -447,7 +447,7 @@ fn distribute(world: &mut World, scene: &ValidScene) {
     let weights: Vec<u64> = (0..domains.count())
         .map(|d| domains.rows(d).len() as u64)
         .collect();
-    let ranks = Ranks::strips(&domains, unit, rank, size, &weights)
+    let ranks = Ranks::along_curve(&domains, unit, rank, size, &weights)
         .unwrap_or_else(|e| panic!("checked before the run: {e}"));
     domains.distribute(ranks);
 }

@@ -3,13 +3,17 @@
 //! follows each phase of a sweep, so that every rank's copy of the particle
 //! columns and the grid is the one a single process would hold.
 //!
-//! **Ownership.** The domain grid is cut into horizontal strips of whole
-//! rows of ownership units (`unit x unit` domains, the largest block a
-//! jump sweep colours, so that a block never spans two ranks), balanced by
-//! the particles each row of units holds at the start. Rank `r` runs the
-//! tasks of the domains of its strip, with their random streams; the layout
-//! of the domains is the scene's alone, so the results never depend on the
-//! number of ranks.
+//! **Ownership.** The ownership units (`unit x unit` domains, the largest
+//! block a jump sweep colours, so that a block never spans two ranks) are
+//! put in the order of a Hilbert curve over them, and the curve is cut into
+//! one piece per rank, consecutive units balanced by the particles each
+//! holds at the start. A piece of a Hilbert curve is a connected, compact
+//! patch of the drop (its perimeter, which a halo exchange would send,
+//! grows as the square root of its units, where a strip's grows with the
+//! drop's width), and the rank count is bounded by the units, not by their
+//! rows. Rank `r` runs the tasks of the domains of its piece, with their
+//! random streams; the layout of the domains is the scene's alone, so the
+//! results never depend on the number of ranks or on who owns what.
 //!
 //! **Exchange.** Each rank holds every particle. After each phase of a
 //! sweep (a colour of domains or blocks, or one unit at a time when the
@@ -170,8 +174,8 @@ pub struct Traffic {
 pub struct TooManyRanks {
     /// Ranks asked for.
     pub ranks: usize,
-    /// Rows of ownership units the layout has.
-    pub strips: usize,
+    /// Ownership units the layout has: the most ranks it shares out to.
+    pub units: usize,
     /// Domains of the layout.
     pub domains: usize,
 }
@@ -180,10 +184,10 @@ impl std::fmt::Display for TooManyRanks {
     fn fmt(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
         write!(
             f,
-            "{} ranks, but the scene's domain layout ({} domains, {} rows of them to \
+            "{} ranks, but the scene's domain layout ({} domains, {} blocks of them to \
              share out) gives work to at most {}: run on fewer ranks, or set a smaller \
              numerics.domain_side_um for more domains",
-            self.ranks, self.domains, self.strips, self.strips
+            self.ranks, self.domains, self.units, self.units
         )
     }
 }
@@ -288,32 +292,42 @@ pub(crate) trait PhaseRows {
 }
 
 impl Ranks {
-    /// Rank `rank` of `size` over `domains`, in strips of whole rows of
-    /// `unit x unit` domains balanced by `particles_per_domain`; refused
-    /// when there are more ranks than rows of units.
-    pub fn strips(
+    /// Rank `rank` of `size` over `domains`: the `unit x unit` ownership
+    /// units along a Hilbert curve, cut into `size` consecutive pieces
+    /// balanced by `particles_per_domain`; refused when there are more ranks
+    /// than units.
+    pub fn along_curve(
         domains: &Domains,
         unit: usize,
         rank: usize,
         size: usize,
         particles_per_domain: &[u64],
     ) -> Result<Self, TooManyRanks> {
-        let per_side = domains.per_side();
-        let unit_rows = per_side.div_ceil(unit.max(1));
-        if size > unit_rows {
+        let unit = unit.max(1);
+        let units_per_side = domains.per_side().div_ceil(unit);
+        let unit_of = |d: usize| {
+            let (ix, iy) = domains.position(d);
+            (iy / unit) * units_per_side + ix / unit
+        };
+        if size > units_per_side * units_per_side {
             return Err(TooManyRanks {
                 ranks: size,
-                strips: unit_rows,
+                units: units_per_side * units_per_side,
                 domains: domains.count(),
             });
         }
-        let mut weight = vec![0u64; unit_rows];
-        for (d, &n) in particles_per_domain.iter().enumerate() {
-            weight[domains.position(d).1 / unit.max(1)] += n;
+        let curve = units_along_hilbert_curve(units_per_side);
+        let mut place_on_curve = vec![0usize; curve.len()];
+        for (at, &u) in curve.iter().enumerate() {
+            place_on_curve[u] = at;
         }
-        let strip_of_row = balanced_strips(&weight, size);
+        let mut weight = vec![0u64; curve.len()];
+        for (d, &n) in particles_per_domain.iter().enumerate() {
+            weight[place_on_curve[unit_of(d)]] += n;
+        }
+        let piece = balanced_pieces(&weight, size);
         let owner = (0..domains.count())
-            .map(|d| strip_of_row[domains.position(d).1 / unit.max(1)] as u32)
+            .map(|d| piece[place_on_curve[unit_of(d)]] as u32)
             .collect();
         Ok(Self {
             rank,
@@ -497,27 +511,40 @@ impl Ranks {
     }
 }
 
-/// The strip (0..`strips`) of each row of `weight`: consecutive rows, a
-/// strip closing once the strips so far hold their share of the total
-/// weight, and every strip at least one row (`rows >= strips`).
-fn balanced_strips(weight: &[u64], strips: usize) -> Vec<usize> {
-    let rows = weight.len();
+/// The units of a `per_side x per_side` square (`iy * per_side + ix`) in
+/// the order of the Hilbert curve over the smallest power-of-two square
+/// holding it (the units outside skipped: consecutive units stay
+/// neighbours, but for the jumps where the curve leaves the square).
+fn units_along_hilbert_curve(per_side: usize) -> Vec<usize> {
+    // Bits per coordinate: the curve's order (at least 1: fast_hilbert's
+    // order-0 curve is a single point).
+    let order = (usize::BITS - per_side.saturating_sub(1).leading_zeros()).max(1) as u8;
+    let mut units: Vec<usize> = (0..per_side * per_side).collect();
+    units.sort_by_key(|&u| fast_hilbert::xy2h((u % per_side) as u32, (u / per_side) as u32, order));
+    units
+}
+
+/// The piece (0..`pieces`) of each item of `weight`, in order: consecutive
+/// items, a piece closing once the pieces so far hold their share of the
+/// total weight, and every piece at least one item (`items >= pieces`).
+fn balanced_pieces(weight: &[u64], pieces: usize) -> Vec<usize> {
+    let items = weight.len();
     let total: u64 = weight.iter().sum();
-    let mut strip_of_row = vec![0; rows];
-    let (mut strip, mut held) = (0usize, 0u64);
-    for (row, &w) in weight.iter().enumerate() {
-        if row > 0 && strip + 1 < strips {
-            // Just enough rows left for one in each later strip, or the
-            // strips so far hold their share.
-            let forced = rows - row == strips - 1 - strip;
-            if forced || held * strips as u64 >= total * (strip as u64 + 1) {
-                strip += 1;
+    let mut piece_of_item = vec![0; items];
+    let (mut piece, mut held) = (0usize, 0u64);
+    for (item, &w) in weight.iter().enumerate() {
+        if item > 0 && piece + 1 < pieces {
+            // Just enough items left for one in each later piece, or the
+            // pieces so far hold their share.
+            let forced = items - item == pieces - 1 - piece;
+            if forced || held * pieces as u64 >= total * (piece as u64 + 1) {
+                piece += 1;
             }
         }
-        strip_of_row[row] = strip;
+        piece_of_item[item] = piece;
         held += w;
     }
-    strip_of_row
+    piece_of_item
 }
 
 fn write_record(out: &mut Vec<u8>, d: u32, r: &SweepRecord) {
@@ -577,12 +604,12 @@ mod tests {
     use super::*;
 
     #[test]
-    fn strips_are_consecutive_balanced_and_never_empty() {
-        let strips = balanced_strips(&[0, 10, 10, 10, 10, 0], 2);
-        assert_eq!(strips, vec![0, 0, 0, 1, 1, 1]);
-        // As many strips as rows: one row each, even the empty ones.
-        assert_eq!(balanced_strips(&[0, 0, 5, 0], 4), vec![0, 1, 2, 3]);
-        let three = balanced_strips(&[1, 1, 1, 1, 1, 1, 100, 1, 1], 3);
+    fn pieces_are_consecutive_balanced_and_never_empty() {
+        let pieces = balanced_pieces(&[0, 10, 10, 10, 10, 0], 2);
+        assert_eq!(pieces, vec![0, 0, 0, 1, 1, 1]);
+        // As many pieces as items: one item each, even the empty ones.
+        assert_eq!(balanced_pieces(&[0, 0, 5, 0], 4), vec![0, 1, 2, 3]);
+        let three = balanced_pieces(&[1, 1, 1, 1, 1, 1, 100, 1, 1], 3);
         assert!(three.windows(2).all(|w| w[1] == w[0] || w[1] == w[0] + 1));
         assert_eq!((three[0], three[8]), (0, 2));
     }
@@ -609,7 +636,7 @@ mod tests {
         let grid = crate::engine::grid::GridGeometry::new(100.0, 0.35);
         let domains = Domains::new(&grid, 7.7, None, 0);
         let empty = vec![0; domains.count()];
-        let mut ranks = Ranks::strips(&domains, 1, 0, 1, &empty).unwrap();
+        let mut ranks = Ranks::along_curve(&domains, 1, 0, 1, &empty).unwrap();
         let rows = Rows(std::cell::RefCell::new(vec![
             (
                 DVec2::ZERO,
@@ -642,6 +669,99 @@ mod tests {
         assert_eq!((t.records_sent, t.rows_sent), (3, 2));
         let second = HEADER_BYTES + RECORD_BYTES;
         assert_eq!(t.bytes_sent, (message + second) as u64);
+    }
+
+    #[test]
+    fn the_curve_visits_every_unit_once_and_steps_to_a_neighbour() {
+        for per_side in 1..=9 {
+            let curve = units_along_hilbert_curve(per_side);
+            let mut seen = curve.clone();
+            seen.sort_unstable();
+            assert_eq!(seen, (0..per_side * per_side).collect::<Vec<_>>());
+            if per_side.is_power_of_two() {
+                for pair in curve.windows(2) {
+                    let (a, b) = (pair[0], pair[1]);
+                    let dx = (a % per_side).abs_diff(b % per_side);
+                    let dy = (a / per_side).abs_diff(b / per_side);
+                    assert_eq!(dx + dy, 1, "{per_side}: {a} then {b}");
+                }
+            }
+        }
+    }
+
+    /// The domains each rank of `size` owns, over a drop's disc of
+    /// particles (one a domain inside it).
+    fn owners(per_side_um: f64, unit: usize, size: usize) -> (Domains, Vec<usize>) {
+        let grid = crate::engine::grid::GridGeometry::new(60.0, 0.35);
+        let domains = Domains::new(&grid, 1.0, Some(per_side_um), 0);
+        let n = domains.per_side() as f64;
+        let weight: Vec<u64> = (0..domains.count())
+            .map(|d| {
+                let (ix, iy) = domains.position(d);
+                let (x, y) = (ix as f64 + 0.5 - n / 2.0, iy as f64 + 0.5 - n / 2.0);
+                u64::from(x * x + y * y < n * n / 4.0)
+            })
+            .collect();
+        let ranks = Ranks::along_curve(&domains, unit, 0, size, &weight).unwrap();
+        let owner = (0..domains.count()).map(|d| ranks.owner(d)).collect();
+        (domains, owner)
+    }
+
+    #[test]
+    fn more_ranks_than_rows_of_units_each_own_a_compact_share() {
+        // 16 x 16 domains of 7.2 um in 2 x 2 units: 8 rows of units, 12 ranks.
+        let (domains, owner) = owners(7.2, 2, 12);
+        assert_eq!(domains.per_side(), 16);
+        let per_side = 16;
+        let inside = |d: usize| {
+            let (ix, iy) = domains.position(d);
+            let (x, y) = (ix as f64 - 7.5, iy as f64 - 7.5);
+            x * x + y * y < 64.0
+        };
+        for rank in 0..12 {
+            let mine: Vec<usize> = (0..domains.count()).filter(|&d| owner[d] == rank).collect();
+            let held = mine.iter().filter(|&&d| inside(d)).count();
+            // 200 domains of the disc over 12 ranks, within one unit (4).
+            assert!((12..=22).contains(&held), "rank {rank} holds {held}");
+            // Its domains form one patch (8 x 8 units: the curve never
+            // leaves the square), a blob, not a strip across the drop.
+            let (xs, ys): (Vec<usize>, Vec<usize>) =
+                mine.iter().map(|&d| domains.position(d)).unzip();
+            let width = xs.iter().max().unwrap() - xs.iter().min().unwrap() + 1;
+            let height = ys.iter().max().unwrap() - ys.iter().min().unwrap() + 1;
+            assert!(
+                width < per_side && height < per_side,
+                "rank {rank}: {width} x {height}"
+            );
+            assert!(connected(&domains, &mine), "rank {rank}: {mine:?}");
+        }
+        // More ranks than units is refused, naming how many there are.
+        let grid = crate::engine::grid::GridGeometry::new(60.0, 0.35);
+        let domains = Domains::new(&grid, 1.0, Some(7.2), 0);
+        let empty = vec![0; domains.count()];
+        let refused = Ranks::along_curve(&domains, 2, 0, 65, &empty).unwrap_err();
+        assert_eq!((refused.units, refused.domains), (64, 256));
+        assert!(Ranks::along_curve(&domains, 2, 0, 64, &empty).is_ok());
+    }
+
+    /// Whether `domains` of the layout form one 4-connected patch.
+    fn connected(layout: &Domains, domains: &[usize]) -> bool {
+        let at: std::collections::HashSet<_> =
+            domains.iter().map(|&d| layout.position(d)).collect();
+        let mut seen = std::collections::HashSet::new();
+        let mut stack = vec![layout.position(domains[0])];
+        while let Some((x, y)) = stack.pop() {
+            if !at.contains(&(x, y)) || !seen.insert((x, y)) {
+                continue;
+            }
+            stack.extend([
+                (x + 1, y),
+                (x.wrapping_sub(1), y),
+                (x, y + 1),
+                (x, y.wrapping_sub(1)),
+            ]);
+        }
+        seen.len() == at.len()
     }
 
     #[test]

@@ -256,7 +256,7 @@ impl<E: Send, V: Fn(&mut DomainTask, &mut E) + Sync> Phases<'_, '_, '_, '_, E, V
 
 /// Whether this rank runs every domain of block `b` (of `k x k` domains);
 /// a block shared by two ranks is refused (the ownership units are whole
-/// blocks, `Ranks::strips`).
+/// blocks, `Ranks::along_curve`).
 fn owned_block(ranks: &Ranks, domains: &Domains, b: usize, k: usize) -> bool {
     let mut owners = domains.domains_of_block(b, k).map(|d| ranks.owner(d));
     let owner = owners.next().expect("a block has a domain");

@@ -264,8 +264,9 @@ fn needs(out: &mut String, scene: &ValidScene) {
 }
 
 /// The run's core-hours, and one repeat's wall time over MPI ranks by the
-/// model of docs/SCALING.md: in the scene's domain layout while its strips
-/// give every rank work, else in the coarsest finer one that does.
+/// model of docs/SCALING.md: in the scene's domain layout while its units
+/// over the drop give every rank work, else in the coarsest finer one that
+/// does.
 fn over_ranks(out: &mut String, scene: &ValidScene, p: &crate::run::preflight::Preflight) {
     use crate::run::cost_model::{
         ASSUMED_BANDWIDTH_BYTES_PER_S, ASSUMED_LATENCY_S, LayoutInputs, TickExchange, over_ranks,
@@ -285,17 +286,19 @@ fn over_ranks(out: &mut String, scene: &ValidScene, p: &crate::run::preflight::P
     let own = inputs.layout(derived.domains_per_side);
     say!(
         out,
-        "  one repeat over MPI ranks   by docs/SCALING.md's model of this version (every rank receives every other rank's message; {} GB/s and {} us assumed); the scene's {:.0} domains share out to at most {:.0} ranks:",
+        "  one repeat over MPI ranks   by docs/SCALING.md's model of this version (every rank receives every other rank's message; {} GB/s and {} us assumed); the scene's {:.0} domains, in {:.0} blocks along a Hilbert curve, share out to at most {:.0} ranks ({:.0} of the blocks over the drop):",
         ASSUMED_BANDWIDTH_BYTES_PER_S / 1e9,
         ASSUMED_LATENCY_S * 1e6,
         own.domains(),
-        own.strips()
+        own.units(),
+        own.units(),
+        own.units_over_drop()
     );
     for ranks in [16, 64, 256, 1024] {
         let Some(layout) = inputs.for_ranks(own.per_side, f64::from(ranks)) else {
             say!(
                 out,
-                "                              {ranks:>4} ranks: more than this version's strips give work to (at most {:.0} in any layout)",
+                "                              {ranks:>4} ranks: more than any layout's blocks over the drop give work to (at most {:.0})",
                 inputs.most_ranks(own.per_side)
             );
             continue;
