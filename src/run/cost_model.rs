@@ -134,6 +134,7 @@ impl Layout {
     pub fn units_over_drop(&self) -> f64 {
         let side = self.unit * self.side_um;
         let last = self.units_per_side() - 1.0;
+        // The disc is centred in the grid's square of side 2 disc_um.
         let centre = self.disc_um;
         let columns = 0..self.units_per_side() as u64;
         columns

@@ -304,11 +304,8 @@ impl Ranks {
         particles_per_domain: &[u64],
     ) -> Result<Self, TooManyRanks> {
         let unit = unit.max(1);
-        let units_per_side = domains.per_side().div_ceil(unit);
-        let unit_of = |d: usize| {
-            let (ix, iy) = domains.position(d);
-            (iy / unit) * units_per_side + ix / unit
-        };
+        let units_per_side = domains.blocks_per_side(unit);
+        let unit_of = |d: usize| domains.block_of_domain(d, unit);
         if size > units_per_side * units_per_side {
             return Err(TooManyRanks {
                 ranks: size,
@@ -691,9 +688,9 @@ mod tests {
 
     /// The domains each rank of `size` owns, over a drop's disc of
     /// particles (one a domain inside it).
-    fn owners(per_side_um: f64, unit: usize, size: usize) -> (Domains, Vec<usize>) {
+    fn owners(side_um: f64, unit: usize, size: usize) -> (Domains, Vec<usize>) {
         let grid = crate::engine::grid::GridGeometry::new(60.0, 0.35);
-        let domains = Domains::new(&grid, 1.0, Some(per_side_um), 0);
+        let domains = Domains::new(&grid, 1.0, Some(side_um), 0);
         let n = domains.per_side() as f64;
         let weight: Vec<u64> = (0..domains.count())
             .map(|d| {
