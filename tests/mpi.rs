@@ -7,7 +7,9 @@
 //! another number of ranks or on one process. Every run is under a
 //! timeout, so that a deadlock fails instead of hanging CI.
 //!
-//! `cargo test --release --features mpi --test mpi`; needs `mpirun` (OpenMPI).
+//! `cargo test --release --features mpi --test mpi -- --test-threads 1`
+//! (one at a time: each oversubscribes the cores with its own ranks); needs
+//! `mpirun` (OpenMPI).
 //! With `DEPOSIT_PLAIN_BIN` set to a build without the feature, its run is
 //! the reference too.
 #![cfg(feature = "mpi")]
@@ -320,8 +322,15 @@ fn the_same_bytes_on_eight_ranks_with_every_byte_of_the_exchanges_accounted_for(
 
 #[test]
 fn the_same_bytes_when_every_message_crosses_tcp() {
+    // The transport is what this test is about, so the layout is coarser
+    // than the others' (7 x 7 domains of 20 um, 16 or 17 a rank): 6 564
+    // exchanges a rank in place of 8 um's 123 304. An exchange over TCP
+    // waits for every rank to be scheduled, and on two busy cores that is a
+    // time slice each (6 ms measured): with 8 um domains the run took 17.9 s
+    // on idle cores and passed its 300 s bound in a CI whose cores two
+    // builds shared; with 20 um, 1.3 s idle and 43 s beside two busy loops.
     let dir = scratch("tcp");
-    let scene = scene(&dir, 800, 80.0, "domain_side_um: Some(8.0)");
+    let scene = scene(&dir, 800, 80.0, "domain_side_um: Some(20.0)");
     let reference = dir.join("one-process");
     succeeded(&plain(BIN, &scene, &reference), "the one-process run");
     let out = dir.join("tcp");
