@@ -6,7 +6,7 @@
 
 use bevy_ecs::prelude::*;
 
-use crate::engine::parallel::{Reach, SweepColumns};
+use crate::engine::parallel::{DomainTask, OwnRow, Reach, SweepColumns};
 use crate::model::components::{CaptureTick, ColourState};
 use crate::model::resources::{Adsorption, Clock, DomainStreams};
 use crate::model::stream::RandomStream;
@@ -27,43 +27,74 @@ pub fn adsorb(
     mut particles: ParticleColumns,
 ) {
     let p = adsorption.probability_per_tick;
-    // Nothing moves: the sweep needs no halo and adds no drift.
-    context.sweep(
-        &mut particles,
-        Reach::InPlace,
-        &mut streams.0,
-        |task, rng| {
-            for row in task.rows() {
-                let from = match task.state(row) {
-                    ColourState::Green => 0,
-                    ColourState::Yellow => 1,
-                    _ => continue,
-                };
-                // `<` and `<=` differ only when the draw equals `p` exactly
-                // (probability 2^-53): an equivalent mutant.
-                if uniform(rng) < p {
-                    task.set_state(row, ColourState::Red);
-                    task.tally().adsorbed[from] += 1;
-                    task.tally().changes += 1;
+    let pinned = Pinning {
+        streams: &mut streams,
+        captures: &mut captures,
+        tick: clock.tick,
+    };
+    pinned.run(&mut context, &mut particles, |_, _| Some(p));
+}
+
+/// What a pinning sweep draws from and records into: the domains' streams,
+/// and the capture ticks of a trajectory at tick `tick`.
+pub(crate) struct Pinning<'a, 'w, 's, 'c> {
+    pub streams: &'a mut DomainStreams,
+    pub captures: &'a mut Query<'w, 's, &'c mut CaptureTick>,
+    pub tick: u64,
+}
+
+impl Pinning<'_, '_, '_, '_> {
+    /// Pins each green or yellow particle `row` of the sweep with the
+    /// probability `probability(task, row)` gives it this tick (`None`: no
+    /// draw, it cannot adsorb), one draw of its domain's stream in the sweep
+    /// order; then, with a trajectory, records the tick of each new red one.
+    pub fn run(
+        self,
+        context: &mut MoveContext,
+        particles: &mut ParticleColumns,
+        probability: impl for<'t, 'v> Fn(&DomainTask<'t, 'v>, OwnRow<'t>) -> Option<f64> + Sync,
+    ) {
+        // Nothing moves: the sweep needs no halo and adds no drift.
+        context.sweep(
+            particles,
+            Reach::InPlace,
+            &mut self.streams.0,
+            |task, rng| {
+                for row in task.rows() {
+                    let from = match task.state(row) {
+                        ColourState::Green => 0,
+                        ColourState::Yellow => 1,
+                        _ => continue,
+                    };
+                    let Some(p) = probability(task, row) else {
+                        continue;
+                    };
+                    // `<` and `<=` differ only when the draw equals `p` exactly
+                    // (probability 2^-53): an equivalent mutant.
+                    if uniform(rng) < p {
+                        task.set_state(row, ColourState::Red);
+                        task.tally().adsorbed[from] += 1;
+                        task.tally().changes += 1;
+                    }
                 }
-            }
-        },
-    );
-    // With a trajectory: the tick each newly red particle was captured (the
-    // capture column is the same table's, in the same row order).
-    let tick = CaptureTick(clock.tick as u32);
-    let mut capture = captures
-        .contiguous_iter_mut()
-        .expect("particle components are table components");
-    if let Some(mut capture) = capture.next() {
-        with_columns(&mut particles, |SweepColumns { states, .. }| {
-            let capture = capture.bypass_change_detection();
-            for (c, s) in capture.iter_mut().zip(states.iter()) {
-                if *s == ColourState::Red && *c == CaptureTick::FREE {
-                    *c = tick;
+            },
+        );
+        // The capture column is the same table's, in the same row order.
+        let tick = CaptureTick(self.tick as u32);
+        let mut capture = self
+            .captures
+            .contiguous_iter_mut()
+            .expect("particle components are table components");
+        if let Some(mut capture) = capture.next() {
+            with_columns(particles, |SweepColumns { states, .. }| {
+                let capture = capture.bypass_change_detection();
+                for (c, s) in capture.iter_mut().zip(states.iter()) {
+                    if *s == ColourState::Red && *c == CaptureTick::FREE {
+                        *c = tick;
+                    }
                 }
-            }
-        });
+            });
+        }
     }
 }
 
@@ -79,16 +110,7 @@ mod tests {
     /// A world of `n` green discs on a grid, with adsorption at probability
     /// `p` per tick.
     fn world_of(n: usize, p: f64, seed: u64) -> World {
-        let discs: Vec<(f64, f64, ColourState)> = (0..n)
-            .map(|k| {
-                (
-                    -14.0 + 1.5 * (k % 19) as f64,
-                    -14.0 + 1.5 * (k / 19) as f64,
-                    Green,
-                )
-            })
-            .collect();
-        adsorbing_world(&discs, p, seed)
+        adsorbing_world(&green_lattice(n), p, seed)
     }
 
     /// What `adsorb` reads: `discs`, adsorbing with probability `p` per
@@ -98,6 +120,8 @@ mod tests {
             .particles(discs)
             .with_resource(Adsorption {
                 probability_per_tick: p,
+                // `k` with `p = 1 - exp(-k dt)` at the test droplet's step.
+                rate_per_s: -(-p).ln_1p() / test_scene(1).time_step_s,
             })
             .clock(1)
             .with_resource(DomainStreams::seeded(seed, 1))

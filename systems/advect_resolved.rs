@@ -5,16 +5,29 @@
 //! model's `v_r`.
 
 use bevy_ecs::prelude::*;
+use bevy_ecs::system::SystemParam;
 use glam::DVec2;
 
-use crate::engine::parallel::{DomainTask, Reach};
-use crate::model::components::{ColourState, Height};
+use crate::engine::parallel::{Crew, DomainTask, Reach, map_chunks};
+use crate::model::components::{ColourState, Height, Position, Species};
 use crate::model::contact_line::{ContactLine, flow_law};
 use crate::model::flow::Flow;
-use crate::model::lubrication::{ResolvedFlow, Vertical, film_now, into_range};
+use crate::model::lubrication::{Film, ResolvedFlow, Vertical, film_now, into_range};
 use crate::model::resources::Clock;
 use crate::systems::movement::{FixingBands, apply_move, displace_as};
-use crate::systems::{MoveContext, ParticleColumns, with_columns};
+use crate::systems::{
+    HEIGHT_CHUNK_ROWS, MoveContext, ParticleColumns, for_each_height_row, with_columns,
+};
+
+/// What the resolved flow of the tick is made from: the clock, the flat
+/// flow's law, the moving line (if any) and the vertical's Marangoni stress.
+#[derive(SystemParam)]
+pub struct FlowInputs<'w> {
+    clock: Res<'w, Clock>,
+    flow: Res<'w, Flow>,
+    line: Option<Res<'w, ContactLine>>,
+    vertical: Res<'w, Vertical>,
+}
 
 /// Moves each green particle by the resolved flow at its centre, evaluated
 /// at the start of the step (explicit Euler at the tick's time): radially by
@@ -23,14 +36,18 @@ use crate::systems::{MoveContext, ParticleColumns, with_columns};
 /// put back into `[r_p, h - r_p]` at its new radius (a captured particle
 /// to the top of it).
 pub fn advect_resolved(
-    clock: Res<Clock>,
-    flow: Res<Flow>,
-    line: Option<Res<ContactLine>>,
-    vertical: Res<Vertical>,
+    inputs: FlowInputs,
     mut context: MoveContext,
     mut particles: ParticleColumns,
     mut heights: Query<&mut Height>,
+    mut plan: Local<RatePlan>,
 ) {
+    let FlowInputs {
+        clock,
+        flow,
+        line,
+        vertical,
+    } = inputs;
     let droplet = *context.droplet;
     let time_s = clock.tick_time_s();
     let dt = clock.time_step_s;
@@ -41,12 +58,6 @@ pub fn advect_resolved(
         mean_over_radius: |s: f64| law.velocity_over_radius(&flow, s * inverse_radius_squared),
         stress_over_viscosity_radius: vertical.stress_over_viscosity_radius,
     };
-    let radii = context.species.as_deref().map(|t| t.radius_um.clone());
-    let radius_of = |kind: usize| {
-        radii
-            .as_ref()
-            .map_or(droplet.particle_radius_um, |r| r[kind])
-    };
     let mut column = heights
         .contiguous_iter_mut()
         .expect("heights are table components");
@@ -54,7 +65,8 @@ pub fn advect_resolved(
         return;
     };
     let heights: &mut [Height] = column.bypass_change_detection();
-    let plan = plan_rates(&mut particles, heights, &resolved, dt);
+    let crew = context.crew.as_deref();
+    plan_rates(&mut plan, crew, &mut particles, heights, &resolved, dt);
     let bands = context.bands();
     let max_substep_um = context.limits.max_substep_um;
     let mut units = vec![(); context.domains.count()];
@@ -68,18 +80,53 @@ pub fn advect_resolved(
             advect_domain::<false>(task, &bands, max_substep_um, &plan.radial_over_radius, dt);
         }
     });
+    // Borrowed only now: the sweep above holds `context` mutably.
+    let radii = context.species.as_deref().map(|t| t.radius_um.as_slice());
+    let radius_of = |kind: usize| radii.map_or(droplet.particle_radius_um, |r| r[kind]);
+    let crew = context.crew.as_deref();
     with_columns(&mut particles, |columns| {
-        for (row, w) in plan.vertical_um_per_s.iter().enumerate() {
-            let Some(w) = w else { continue };
-            let kind = columns.species.get(row).map_or(0, |s| s.0 as usize);
-            let s = columns.positions[row].0.length_squared();
-            settle(
-                &mut heights[row],
-                *w * dt,
-                resolved.film.range_at_squared(s, radius_of(kind)),
-            );
-        }
+        let settling = Settling {
+            positions: columns.positions,
+            kinds: columns.species,
+            vertical_um_per_s: &plan.vertical_um_per_s,
+            film: resolved.film,
+            dt,
+        };
+        settling.run(crew, heights, radius_of);
     });
+}
+
+/// The vertical half of the step, after the radial sweep: each green row's
+/// height moved by its planned `u_z dt` and put into the range at its new
+/// radius.
+struct Settling<'a> {
+    positions: &'a [Position],
+    kinds: &'a [Species],
+    /// Each row's `u_z`, um/s (`None` but for the green rows).
+    vertical_um_per_s: &'a [Option<f64>],
+    film: Film,
+    dt: f64,
+}
+
+impl Settling<'_> {
+    /// Chunks of rows side by side on `crew`: each row's height from its
+    /// own inputs alone.
+    fn run(
+        &self,
+        crew: Option<&Crew>,
+        heights: &mut [Height],
+        radius_of: impl Fn(usize) -> f64 + Sync,
+    ) {
+        for_each_height_row(crew, heights, |row, height| {
+            let Some(w) = self.vertical_um_per_s[row] else {
+                return;
+            };
+            let kind = self.kinds.get(row).map_or(0, |s| s.0 as usize);
+            let s = self.positions[row].0.length_squared();
+            let range = self.film.range_at_squared(s, radius_of(kind));
+            settle(height, w * self.dt, range);
+        });
+    }
 }
 
 /// A height moved by `step_um` and put into `range` at the particle's new
@@ -94,38 +141,65 @@ fn settle(height: &mut Height, step_um: f64, range: (f64, f64)) {
 
 /// Each row's radial rate `u_r / r` (1/s; 0 but for green rows) and
 /// vertical velocity (um/s; `None` but for green rows) at the start of the
-/// step, and the longest radial step of the tick, um.
-struct RatePlan {
+/// step, and the longest radial step of the tick, um. Kept in the system's
+/// state and refilled in place, so a tick allocates nothing once the vectors
+/// have grown to the row count.
+#[derive(Default)]
+pub struct RatePlan {
     radial_over_radius: Vec<f64>,
     vertical_um_per_s: Vec<Option<f64>>,
     longest_um: f64,
 }
 
-fn plan_rates<F: Fn(f64) -> f64>(
+/// Fills `plan` for the rows of `heights`, chunks of rows side by side on
+/// `crew`: each row's rates depend on its own position and height alone,
+/// and the longest step is a maximum, the same in any order.
+fn plan_rates<F: Fn(f64) -> f64 + Sync>(
+    plan: &mut RatePlan,
+    crew: Option<&Crew>,
     particles: &mut ParticleColumns,
     heights: &[Height],
     resolved: &ResolvedFlow<F>,
     dt: f64,
-) -> RatePlan {
-    let mut plan = RatePlan {
-        radial_over_radius: vec![0.0; heights.len()],
-        vertical_um_per_s: vec![None; heights.len()],
-        longest_um: 0.0,
-    };
+) {
+    let RatePlan {
+        radial_over_radius,
+        vertical_um_per_s,
+        longest_um,
+    } = plan;
+    radial_over_radius.clear();
+    radial_over_radius.resize(heights.len(), 0.0);
+    vertical_um_per_s.clear();
+    vertical_um_per_s.resize(heights.len(), None);
+    *longest_um = 0.0;
     with_columns(particles, |columns| {
-        for (row, height) in heights.iter().enumerate() {
-            if columns.states[row] != ColourState::Green {
-                continue;
-            }
-            let p = columns.positions[row].0;
-            let s = p.length_squared();
-            let rate = resolved.radial_over_radius(s, height.z_um);
-            plan.radial_over_radius[row] = rate;
-            plan.vertical_um_per_s[row] = Some(resolved.vertical(s, height.z_um));
-            plan.longest_um = plan.longest_um.max((rate * dt).abs() * s.sqrt());
-        }
+        let (positions, states) = (&*columns.positions, &*columns.states);
+        *longest_um = map_chunks(
+            crew,
+            (
+                radial_over_radius.as_mut_slice(),
+                vertical_um_per_s.as_mut_slice(),
+            ),
+            HEIGHT_CHUNK_ROWS,
+            |k, radial, vertical| {
+                let mut longest = 0.0f64;
+                for (row, (rate, w)) in
+                    (k * HEIGHT_CHUNK_ROWS..).zip(radial.iter_mut().zip(vertical))
+                {
+                    if states[row] != ColourState::Green {
+                        continue;
+                    }
+                    let s = positions[row].0.length_squared();
+                    let z = heights[row].z_um;
+                    *rate = resolved.radial_over_radius(s, z);
+                    *w = Some(resolved.vertical(s, z));
+                    longest = longest.max((*rate * dt).abs() * s.sqrt());
+                }
+                longest
+            },
+            f64::max,
+        );
     });
-    plan
 }
 
 /// One domain's radial sweep with each green row's own rate.
@@ -218,6 +292,33 @@ mod tests {
             moved.push(r1 - r0);
         }
         assert!(moved[0] < moved[1] && moved[1] < moved[2], "{moved:?}");
+    }
+
+    #[test]
+    fn every_chunk_plans_and_settles_its_own_rows_on_any_crew() {
+        // More rows than two chunks at their own radii and heights: each moves
+        // by its own u_r and u_z, on one thread and on a crew of two.
+        let count = 2 * HEIGHT_CHUNK_ROWS + 17;
+        let start = lattice_within(count, 14.5);
+        let z0: Vec<f64> = (0..count)
+            .map(|k| 0.6 + ((k * 37) % 100) as f64 / 100.0)
+            .collect();
+        let flow = resolved(0.0);
+        for crew in [None, Some(Crew::new(2))] {
+            let mut world = resolved_world(&start, "()", &z0, 1);
+            if let Some(crew) = crew {
+                world.insert_resource(crew);
+            }
+            world.run_system_once(advect_resolved).unwrap();
+            let (after, z1) = (particles(&mut world), heights(&mut world));
+            for k in 0..count {
+                let r0 = DVec2::new(start[k].0, start[k].1).length();
+                let dr = flow.radial(r0, z0[k]) * 1e-3;
+                let dz = flow.vertical(r0 * r0, z0[k]) * 1e-3;
+                assert!((after[k].0.length() - r0 - dr).abs() < 1e-13, "{k}: r");
+                assert!((z1[k] - z0[k] - dz).abs() < 1e-13, "{k}: z");
+            }
+        }
     }
 
     #[test]

@@ -5,11 +5,15 @@
 
 use bevy_ecs::prelude::*;
 
-use crate::model::components::{ColourState, Height, Position, Species};
+use glam::DVec2;
+
+use crate::engine::parallel::Crew;
+use crate::model::components::{ColourState, Height, Species};
 use crate::model::contact_line::ContactLine;
-use crate::model::lubrication::{Vertical, film_now, into_range};
+use crate::model::lubrication::{Film, Vertical, film_now, into_range};
 use crate::model::resources::{Clock, Droplet};
 use crate::model::species::{SpeciesTable, radius_of};
+use crate::systems::{HeightColumns, for_each_height};
 
 /// Relative distance to the top of the range, of `h`, within which the
 /// surface captures a particle.
@@ -26,16 +30,47 @@ pub fn follow_free_surface(
     line: Option<Res<ContactLine>>,
     vertical: Res<Vertical>,
     species: Option<Res<SpeciesTable>>,
-    mut particles: Query<(&Position, &ColourState, Option<&Species>, &mut Height)>,
+    crew: Option<Res<Crew>>,
+    mut particles: HeightColumns,
 ) {
-    let film = film_now(&droplet, clock.tick_time_s(), line.as_deref());
-    for (position, state, kind, mut height) in particles.iter_mut() {
-        let radius = radius_of(&droplet, species.as_deref(), kind);
-        let s = position.0.length_squared();
-        let (low, high) = film.range_at_squared(s, radius);
+    let surface = Surface {
+        film: film_now(&droplet, clock.tick_time_s(), line.as_deref()),
+        capture: vertical.surface_capture,
+        droplet: &droplet,
+        species: species.as_deref(),
+    };
+    for_each_height(
+        crew.as_deref(),
+        &mut particles,
+        |_, position, state, kind, height| surface.follow(position, state, kind, height),
+    );
+}
+
+/// The tick's film and what the surface does at it.
+struct Surface<'a> {
+    film: Film,
+    /// Whether the surface captures what reaches it.
+    capture: bool,
+    droplet: &'a Droplet,
+    species: Option<&'a SpeciesTable>,
+}
+
+impl Surface<'_> {
+    /// Puts the height of a particle at `position` (um) into the range.
+    #[inline]
+    fn follow(
+        &self,
+        position: DVec2,
+        state: ColourState,
+        kind: Option<&Species>,
+        height: &mut Height,
+    ) {
+        let radius = radius_of(self.droplet, self.species, kind);
+        let s = position.length_squared();
+        let (low, high) = self.film.range_at_squared(s, radius);
         let free = matches!(state, ColourState::Green | ColourState::Yellow);
-        let at_top = height.z_um >= high - CAPTURE_TOLERANCE * film.height_at_squared(s);
-        if vertical.surface_capture && free && at_top {
+        let at_top = height.z_um >= high - CAPTURE_TOLERANCE * self.film.height_at_squared(s);
+        if self.capture && free && at_top {
             height.captured = true;
             height.surface_carried = true;
         }
@@ -93,6 +128,28 @@ mod tests {
         assert!((z[0] - top).abs() < 1e-12, "{}", z[0]);
         assert_eq!(z[1], RP, "h < 2 r_p at r = 19 um");
         assert_eq!(captured(&mut world), [false, false], "no capture asked");
+    }
+
+    #[test]
+    fn each_row_of_every_chunk_takes_its_own_range_on_any_crew() {
+        // More rows than three chunks, each at its own radius, all above the
+        // film: each comes down to the top of its own range, on one thread and
+        // on a crew of two.
+        let count = 3 * crate::systems::HEIGHT_CHUNK_ROWS + 17;
+        let start = lattice_within(count, 19.4);
+        for crew in [None, Some(Crew::new(2))] {
+            let mut world = surface_world(&start, "()", &vec![100.0; count], 1);
+            let film = film_now(world.resource::<Droplet>(), 0.0, None);
+            if let Some(crew) = crew {
+                world.insert_resource(crew);
+            }
+            world.run_system_once(follow_free_surface).unwrap();
+            for (k, z) in heights(&mut world).into_iter().enumerate() {
+                let (x, y, _) = start[k];
+                let top = film.range_at_squared(x * x + y * y, RP).1;
+                assert_eq!(z, top, "particle {k} at ({x}, {y}) um");
+            }
+        }
     }
 
     #[test]

@@ -18,7 +18,9 @@
 //!    film, capture by the surface;
 //!
 //!    4b. [`adsorb`](fn@adsorb): green and yellow particles adsorb onto the substrate
-//!    (beyond the paper; only with an `adsorption` section);
+//!    (beyond the paper; only with an `adsorption` section;
+//!    [`adsorb_on_substrate`](fn@adsorb_on_substrate) with the vertical: only
+//!    those within one step of it);
 //! 5. [`attract_capillary`](fn@attract_capillary): black particles snap to their nearest black or red
 //!    neighbour.
 //!
@@ -32,6 +34,7 @@
 //! through `#[path]` in `src/lib.rs` (see the README's architecture section).
 
 pub mod adsorb;
+pub mod adsorb_on_substrate;
 pub mod advect;
 pub mod advect_resolved;
 pub mod apply_transitions;
@@ -47,6 +50,7 @@ pub mod sort_rows_by_domain;
 pub mod update_fixing_radius;
 
 pub use adsorb::adsorb;
+pub use adsorb_on_substrate::adsorb_on_substrate;
 pub use advect::advect;
 pub use advect_resolved::advect_resolved;
 pub use apply_transitions::apply_transitions;
@@ -66,7 +70,7 @@ use crate::engine::clearance::Clearances;
 use crate::engine::domains::Domains;
 use crate::engine::grid::CellGrid;
 use crate::engine::parallel::{self, Crew, DomainTask, Reach, SweepColumns, SweepParts};
-use crate::model::components::{ColourState, Position, Species};
+use crate::model::components::{ColourState, Height, Position, Species};
 use crate::model::resources::{Droplet, FixingRadius, MoveLimits, NumericsCounters, TickActivity};
 use crate::model::species::{SizeBands, SpeciesTable};
 use crate::systems::movement::FixingBands;
@@ -98,6 +102,66 @@ pub(crate) fn with_columns(particles: &mut ParticleColumns, f: impl FnOnce(Sweep
         });
     }
     assert!(tables.next().is_none(), "particles span several tables");
+}
+
+/// The particles' places, states and species, read, and their heights,
+/// written: what the vertical's passes over every row use.
+pub type HeightColumns<'w, 's> = Query<
+    'w,
+    's,
+    (
+        &'static Position,
+        &'static ColourState,
+        Option<&'static Species>,
+        &'static mut Height,
+    ),
+>;
+
+/// Rows a chunk of a pass over every height, side by side on the crew.
+pub(crate) const HEIGHT_CHUNK_ROWS: usize = 256;
+
+/// Runs `each(row, position, state, species, height)` on every particle, chunks
+/// of rows side by side on `crew` (one after another without one): for a
+/// pass in which each row's new height follows from its own inputs alone,
+/// so that the order, and the thread count, change no bit.
+pub(crate) fn for_each_height(
+    crew: Option<&Crew>,
+    particles: &mut HeightColumns,
+    each: impl Fn(usize, glam::DVec2, ColourState, Option<&Species>, &mut Height) + Sync,
+) {
+    let mut tables = particles
+        .contiguous_iter_mut()
+        .expect("particle components are table components");
+    let Some((positions, states, kinds, mut heights)) = tables.next() else {
+        return;
+    };
+    for_each_height_row(crew, heights.bypass_change_detection(), |row, height| {
+        let kind = kinds.and_then(|kinds| kinds.get(row));
+        each(row, positions[row].0, states[row], kind, height);
+    });
+    assert!(tables.next().is_none(), "particles span several tables");
+}
+
+/// Runs `each(row, height)` on every row of `heights`, chunks of
+/// [`HEIGHT_CHUNK_ROWS`] side by side on `crew` (one after another without
+/// one); `each` must read nothing another row's call writes.
+pub(crate) fn for_each_height_row(
+    crew: Option<&Crew>,
+    heights: &mut [Height],
+    each: impl Fn(usize, &mut Height) + Sync,
+) {
+    let no_second: &mut [()] = &mut [];
+    parallel::map_chunks(
+        crew,
+        (heights, no_second),
+        HEIGHT_CHUNK_ROWS,
+        |k, chunk, _| {
+            for (row, height) in (k * HEIGHT_CHUNK_ROWS..).zip(chunk) {
+                each(row, height);
+            }
+        },
+        |(), ()| (),
+    );
 }
 
 /// What the moving systems share: the band and sub-step limit every move
@@ -226,6 +290,36 @@ pub(crate) mod test_support {
         if world.contains_resource::<Clearances>() {
             world.insert_resource(Clearances::new(count, 1));
         }
+    }
+
+    /// `n` green discs on a lattice of 19 columns, 1.5 um apart, from
+    /// (-14, -14) um: apart from each other, inside the test droplet.
+    pub fn green_lattice(n: usize) -> Vec<(f64, f64, ColourState)> {
+        (0..n)
+            .map(|k| {
+                let (column, row) = ((k % 19) as f64, (k / 19) as f64);
+                (-14.0 + 1.5 * column, -14.0 + 1.5 * row, ColourState::Green)
+            })
+            .collect()
+    }
+
+    /// `count` green particles on a square lattice of 1.01 um (the test
+    /// discs are 1 um across) inside `radius_um` of the centre.
+    pub fn lattice_within(count: usize, radius_um: f64) -> Vec<(f64, f64, ColourState)> {
+        let side = (radius_um / 1.01) as i32;
+        let discs: Vec<_> = (-side..=side)
+            .flat_map(|i| {
+                (-side..=side).map(move |j| (1.01 * i as f64, 1.01 * j as f64, ColourState::Green))
+            })
+            .filter(|&(x, y, _)| x * x + y * y < radius_um * radius_um)
+            .take(count)
+            .collect();
+        assert_eq!(
+            discs.len(),
+            count,
+            "{count} discs do not fit in {radius_um} um"
+        );
+        discs
     }
 
     /// Sets the heights of the particles, by id, um.

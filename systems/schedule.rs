@@ -105,8 +105,14 @@ pub fn build_schedule(scene: &Scene) -> Schedule {
     if let Some(v) = scene.vertical {
         add_vertical_systems(&mut schedule, scene, v);
     }
-    if scene.adsorption.is_some() {
-        schedule.add_systems(systems::adsorb.in_set(TickSystems::Adsorption));
+    match (scene.adsorption.is_some(), scene.vertical.is_some()) {
+        (true, false) => {
+            schedule.add_systems(systems::adsorb.in_set(TickSystems::Adsorption));
+        }
+        (true, true) => {
+            schedule.add_systems(systems::adsorb_on_substrate.in_set(TickSystems::Adsorption));
+        }
+        (false, _) => {}
     }
     if effects.capillary_attraction {
         schedule.add_systems(systems::attract_capillary.in_set(TickSystems::CapillaryAttraction));

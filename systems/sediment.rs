@@ -4,11 +4,13 @@
 
 use bevy_ecs::prelude::*;
 
-use crate::model::components::{ColourState, Height, Position, Species};
+use crate::engine::parallel::Crew;
+use crate::model::components::ColourState;
 use crate::model::contact_line::ContactLine;
 use crate::model::lubrication::{Vertical, film_now, into_range};
 use crate::model::resources::{Clock, Droplet};
 use crate::model::species::{SpeciesTable, radius_of};
+use crate::systems::{HeightColumns, for_each_height};
 
 /// Lowers each green or yellow particle not captured by the surface by
 /// `v_s,i dt` um (`v_s,i = v_s (a_i / a_1)^2`; a lighter-than-liquid
@@ -20,20 +22,26 @@ pub fn sediment(
     line: Option<Res<ContactLine>>,
     vertical: Res<Vertical>,
     species: Option<Res<SpeciesTable>>,
-    mut particles: Query<(&Position, &ColourState, Option<&Species>, &mut Height)>,
+    crew: Option<Res<Crew>>,
+    mut particles: HeightColumns,
 ) {
     let film = film_now(&droplet, clock.tick_time_s(), line.as_deref());
     let first_um = droplet.particle_radius_um;
     let drop_um = vertical.settling_um_per_s * clock.time_step_s;
-    for (position, state, kind, mut height) in particles.iter_mut() {
-        if !matches!(state, ColourState::Green | ColourState::Yellow) || height.captured {
-            continue;
-        }
-        let radius = radius_of(&droplet, species.as_deref(), kind);
-        let scale = (radius / first_um) * (radius / first_um);
-        let range = film.range_at_squared(position.0.length_squared(), radius);
-        height.z_um = into_range(height.z_um - drop_um * scale, range);
-    }
+    let species = species.as_deref();
+    for_each_height(
+        crew.as_deref(),
+        &mut particles,
+        |_, position, state, kind, height| {
+            if !matches!(state, ColourState::Green | ColourState::Yellow) || height.captured {
+                return;
+            }
+            let radius = radius_of(&droplet, species, kind);
+            let scale = (radius / first_um) * (radius / first_um);
+            let range = film.range_at_squared(position.length_squared(), radius);
+            height.z_um = into_range(height.z_um - drop_um * scale, range);
+        },
+    );
 }
 
 #[cfg(test)]

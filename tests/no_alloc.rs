@@ -1,6 +1,15 @@
 //! The tick loop allocates nothing: after a warm-up, running the full schedule
-//! (every effect combination, one size and two, on one and on two threads, as runs do inside
+//! (every effect combination, one size and two, the vertical, on one and on two threads, as runs do inside
 //! their thread pool) for many ticks performs zero heap allocations.
+//!
+//! The counter is the process's, so nothing else may allocate while it
+//! counts: this test has its own `main` (`harness = false` in Cargo.toml).
+//! Under libtest, a test running over 60 s (this one, on a loaded machine)
+//! makes the harness's main thread format its "running for over 60
+//! seconds" line and list the test, two allocations counted as the tick
+//! loop's (found with a backtrace in the allocator, 2026-12-24: the test
+//! failed 2 runs in 8 with "1 allocations" while a second job loaded the
+//! host).
 
 mod common;
 
@@ -10,7 +19,11 @@ use deposit::studies::alloc_counter::{CountingAllocator, allocations};
 #[global_allocator]
 static ALLOCATOR: CountingAllocator = CountingAllocator;
 
-#[test]
+fn main() {
+    ticks_do_not_allocate();
+    println!("no_alloc: ticks_do_not_allocate ... ok");
+}
+
 fn ticks_do_not_allocate() {
     for threads in [1, 2] {
         // A fresh pool: its scheduler's one-off growth falls in the warm-up.
@@ -21,9 +34,11 @@ fn ticks_do_not_allocate() {
         pool.install(|| {
             // One domain (R = 20 um) and nine (R = 60 um).
             for (radius, count) in [(20.0, 700), (60.0, 3000)] {
-                for effects in ["adc", "a", "dc", "adc with sizes"] {
+                for effects in ["adc", "a", "dc", "adc with sizes", "adc vertical"] {
                     let scene = if effects.ends_with("sizes") {
                         common::small_bidisperse_scene(radius + 10.0, count, 1.0, 1e-4, "adc")
+                    } else if effects.ends_with("vertical") {
+                        vertical_scene(radius, count)
                     } else {
                         common::small_scene(radius, count, 1.0, 1e-4, effects)
                     };
@@ -40,4 +55,19 @@ fn ticks_do_not_allocate() {
             }
         });
     }
+}
+
+/// [`common::small_scene`] with every part of the vertical on: heights, the
+/// resolved flow with Marangoni, sedimentation, capture by the surface and
+/// adsorption on contact with the substrate.
+fn vertical_scene(radius_um: f64, count: u32) -> deposit::scene::ValidScene {
+    let vertical =
+        ron::from_str("(marangoni_number: 150.0, sedimentation: true, surface_capture: true)")
+            .unwrap();
+    common::small_scene(radius_um, count, 1.0, 1e-4, "adc")
+        .with(|scene| {
+            scene.vertical = Some(vertical);
+            scene.adsorption = Some(deposit::scene::AdsorptionSpec { rate_per_s: 1.0 });
+        })
+        .unwrap()
 }

@@ -670,3 +670,27 @@ fn bad_thermal_marangoni_names_the_field_and_what_is_valid() {
         assert_mentions(&e, &["bad.ron:", "vertical.marangoni", part]);
     }
 }
+
+#[test]
+fn adsorption_with_the_vertical_and_without_diffusion_is_refused_by_field_and_line() {
+    // MODEL.md "On contact, with the vertical": the substrate layer is one
+    // vertical diffusion step, so there is none without diffusion.
+    let from = "    time_step_s: 1e-4,";
+    let sections = "    vertical: (),\n    adsorption: (rate_per_s: 3.0),\n";
+    let no_diffusion = GOOD
+        .replacen(from, &format!("{sections}{from}"), 1)
+        .replacen("diffusion: true,", "diffusion: false,", 1);
+    let error = parse_scene(&no_diffusion, "bad.ron")
+        .unwrap_err()
+        .to_string();
+    assert_mentions(
+        &error,
+        &["bad.ron:13:", "field `adsorption`", "effects.diffusion"],
+    );
+    // With diffusion the same sections load, and without the vertical so
+    // does adsorption alone.
+    let with_diffusion = GOOD.replacen(from, &format!("{sections}{from}"), 1);
+    assert!(parse_scene(&with_diffusion, "good.ron").is_ok());
+    let flat = no_diffusion.replacen("    vertical: (),\n", "", 1);
+    assert!(parse_scene(&flat, "good.ron").is_ok());
+}

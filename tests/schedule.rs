@@ -68,3 +68,32 @@ fn schedule_has_exactly_the_enabled_systems_in_paper_order() {
         schedule.run(&mut world);
     }
 }
+
+#[test]
+fn the_vertical_schedule_adsorbs_on_contact_in_the_flat_adsorptions_place() {
+    // ADC with the vertical and adsorption: the vertical's own steps, and
+    // adsorption on contact where the flat model has `adsorb`.
+    let loaded = common::small_scene(12.0, 20, 1.0, 1e-3, "adc")
+        .with(|s| {
+            s.vertical = Some(ron::from_str("()").unwrap());
+            s.adsorption = Some(deposit::scene::AdsorptionSpec { rate_per_s: 1.0 });
+        })
+        .unwrap();
+    let mut schedule = build_schedule(&loaded);
+    let mut world = build_world(&loaded, 1).unwrap();
+    schedule.initialize(&mut world).unwrap();
+    let expected = [
+        "sort_rows_by_domain",
+        "update_fixing_radius",
+        "apply_transitions",
+        "diffuse",
+        "diffuse_vertical",
+        "advect_resolved",
+        "follow_free_surface",
+        "adsorb_on_substrate",
+        "attract_capillary",
+    ];
+    assert_eq!(system_names(&schedule), expected);
+    assert!(world.contains_resource::<Adsorption>());
+    schedule.run(&mut world);
+}

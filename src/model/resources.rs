@@ -101,6 +101,9 @@ pub struct Adsorption {
     /// Probability that a green or yellow particle adsorbs in one tick,
     /// `1 - exp(-k dt)`.
     pub probability_per_tick: f64,
+    /// `k`, 1/s: with the vertical, the rate in the film at the axis at
+    /// the start, from which the substrate's reaction speed follows.
+    pub rate_per_s: f64,
 }
 
 /// Capillary attraction parameters; present only when capillarity is on.

@@ -132,20 +132,22 @@ pub struct StepLengths {
 }
 
 impl StepLengths {
+    /// The steps `steps_um`, one per species, um.
+    pub fn from_steps(steps_um: &[f64]) -> Self {
+        let mut lengths = [0.0; MAX_SPECIES];
+        lengths[..steps_um.len()].copy_from_slice(steps_um);
+        Self {
+            lengths,
+            count: steps_um.len(),
+        }
+    }
+
     /// The species table's steps, or the one step `one_um`.
     pub fn of(one_um: f64, species: Option<&SpeciesTable>) -> Self {
-        let mut lengths = [0.0; MAX_SPECIES];
-        let count = match species {
-            Some(table) => {
-                lengths[..table.len()].copy_from_slice(&table.diffusion_step_um);
-                table.len()
-            }
-            None => {
-                lengths[0] = one_um;
-                1
-            }
-        };
-        Self { lengths, count }
+        match species {
+            Some(table) => Self::from_steps(&table.diffusion_step_um[..table.len()]),
+            None => Self::from_steps(&[one_um]),
+        }
     }
 
     /// The step of species `species`, um.

@@ -113,13 +113,17 @@ pub(super) fn derive(scene: &Scene) -> Derived {
     } else {
         (RSA_JAMMING_FRACTION * (placement + rp).powi(2) / (rp * rp)).floor() as u64
     };
+    let diffusion_steps_um = diffusion_steps_um(scene);
     let diffusion_step_um = match (&scene.diffusion, scene.effects.diffusion) {
+        // One kind steps by its own diffusivity when its species entry gives
+        // one (there is no species table to carry it); without one it is
+        // the scene's, `D r_1 / r_1`, the same number.
+        (Some(_), true) if !scene.particles.several() => diffusion_steps_um[0],
         (Some(d), true) => {
             (d.step.msd_factor() * d.diffusivity_um2_per_s * scene.time_step_s).sqrt()
         }
         _ => 0.0,
     };
-    let diffusion_steps_um = diffusion_steps_um(scene);
     let species = species_table(scene, &droplet, &diffusion_steps_um);
     let grid = grid_geometry(scene, &droplet);
     let halo_um = static_halo_um(diffusion_step_um, species.as_ref(), &grid);
@@ -355,4 +359,43 @@ fn line_law(scene: &Scene) -> Option<LineLaw> {
         d.drying_time_s,
         scene.particles.largest_radius_um(),
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::scene::parse_scene;
+
+    /// A 60 um drop of one kind of particle, listed as `particles`.
+    fn scene_with(particles: &str) -> crate::scene::ValidScene {
+        let text = format!(
+            "Scene(name: \"d\", droplet: (contact_radius_um: 60.0, contact_angle_deg: 10.0, drying_time_s: 1.0), \
+             particles: {particles}, effects: (diffusion: true, advection: true, capillary_attraction: false), \
+             diffusion: (diffusivity_um2_per_s: 0.2), time_step_s: 1e-4, seed: 1)"
+        );
+        parse_scene(&text, "derived test").unwrap()
+    }
+
+    #[test]
+    fn one_listed_species_steps_by_its_own_diffusivity() {
+        // Regression: the run stepped one listed species by the scene's D
+        // while `deposit check` used its own.
+        let own = scene_with(
+            "(species: [(name: \"a\", count: 100, radius_um: 0.35, diffusivity_um2_per_s: 0.8)])",
+        );
+        let d = own.derived();
+        // The paper's step: sqrt(2 D dt).
+        assert!((d.diffusion_step_um - (2.0f64 * 0.8 * 1e-4).sqrt()).abs() < 1e-15);
+        assert_eq!(d.diffusion_step_um, d.diffusion_steps_um[0]);
+        // Without its own, the scene's, bit for bit as without a list.
+        let listed = scene_with("(species: [(name: \"a\", count: 100, radius_um: 0.35)])");
+        let plain = scene_with("(count: 100, radius_um: 0.35)");
+        assert_eq!(
+            listed.derived().diffusion_step_um,
+            plain.derived().diffusion_step_um
+        );
+        assert_eq!(
+            plain.derived().diffusion_step_um,
+            (2.0f64 * 0.2 * 1e-4).sqrt()
+        );
+    }
 }

@@ -78,6 +78,7 @@ fn insert_effect_resources(
     if let Some(a) = scene.adsorption {
         world.insert_resource(Adsorption {
             probability_per_tick: -(-a.rate_per_s * scene.time_step_s).exp_m1(),
+            rate_per_s: a.rate_per_s,
         });
     }
     if scene.effects.diffusion || scene.adsorption.is_some() {

@@ -99,6 +99,17 @@ pub(super) fn validate(
             |k| (0.0..=1e12).contains(&k),
             "between 0 and 1e12 per s",
         )?;
+        if scene.vertical.is_some() && !scene.effects.diffusion {
+            // MODEL.md "On contact, with the vertical": the substrate layer
+            // is one vertical diffusion step.
+            c.fail(
+                "adsorption",
+                "needs diffusion with a `vertical` section: only particles within one \
+                 vertical diffusion step of the substrate adsorb; turn \
+                 `effects.diffusion` on, or drop `adsorption` or `vertical`"
+                    .into(),
+            )?;
+        }
     }
     if let Some(v) = &scene.vertical {
         c.in_range(

@@ -160,7 +160,13 @@ fn movement(out: &mut String, scene: &Scene, d: &Derived) {
     if scene.effects.advection {
         advection_step(out, scene, d);
     }
-    if let Some(a) = scene.adsorption {
+    if let Some(a) = scene.adsorption.filter(|_| scene.vertical.is_some()) {
+        say!(
+            out,
+            "  adsorption                  k = {} /s, on contact with the substrate only (the vertical; its layer below)",
+            Num(a.rate_per_s)
+        );
+    } else if let Some(a) = scene.adsorption {
         let t_max = d.droplet.drying_time_s;
         say!(
             out,

@@ -71,6 +71,7 @@ pub fn assess(scene: &ValidScene) -> Vec<Finding> {
     findings.extend(advection_step(scene));
     findings.extend(evaporation_profile(scene));
     findings.extend(adsorption_per_tick(scene));
+    findings.extend(substrate_layer(scene));
     findings.extend(diffusion_step(scene));
     findings.extend(sedimentation(scene));
     findings.extend(stokes_einstein(scene));
@@ -154,7 +155,9 @@ fn evaporation_profile(scene: &Scene) -> Vec<Finding> {
 /// Adsorption: a per-tick probability near 1 means the order of the moves
 /// within a tick decides which particles adsorb where.
 fn adsorption_per_tick(scene: &Scene) -> Option<Finding> {
-    let a = scene.adsorption?;
+    // With the vertical the probability is the substrate layer's instead
+    // ([`substrate_layer`]).
+    let a = scene.adsorption.filter(|_| scene.vertical.is_none())?;
     let per_tick = -(-a.rate_per_s * scene.time_step_s).exp_m1();
     let text = format!("adsorption probability per tick 1 - exp(-k dt) = {per_tick:.3e}");
     Some(if per_tick > 0.1 {
@@ -165,6 +168,64 @@ fn adsorption_per_tick(scene: &Scene) -> Option<Finding> {
     } else {
         note(text)
     })
+}
+
+/// Adsorption on contact, with the vertical (MODEL.md "On contact, with the
+/// vertical"): each species' substrate layer, its reaction speed and the
+/// probability that one visit to the layer adsorbs, which must stay small
+/// for the layer to stand for the substrate's Robin condition.
+fn substrate_layer(scene: &ValidScene) -> Vec<Finding> {
+    let (Some(a), Some(_)) = (scene.adsorption, scene.vertical) else {
+        return Vec::new();
+    };
+    let d = scene.derived();
+    let kinds = scene.particles.kinds();
+    let radii: Vec<f64> = kinds.iter().map(|k| k.radius_um).collect();
+    let steps = crate::model::species::StepLengths::from_steps(&d.diffusion_steps_um);
+    let layers = crate::systems::adsorb_on_substrate::SubstrateLayers::of(
+        &d.droplet,
+        &radii,
+        &steps,
+        a.rate_per_s,
+        scene.time_step_s,
+    );
+    let mut findings = Vec::new();
+    for (kind, spec) in kinds.iter().enumerate() {
+        let who = match kinds.len() {
+            1 => String::new(),
+            _ => format!("species {}: ", spec.name),
+        };
+        let (delta, per_tick) = (layers.thickness_um[kind], layers.probability_per_tick[kind]);
+        let range_um = layers.depth_um[kind];
+        let kappa = a.rate_per_s * range_um;
+        // The walk's vertical diffusivity, um^2/s: a^2 = 2 D_z dt.
+        let vertical_diffusivity = delta * delta / (2.0 * scene.time_step_s);
+        let damkohler = kappa * range_um / vertical_diffusivity;
+        let text = format!(
+            "{who}adsorption on contact: substrate layer {delta:.3e} um (one vertical step), reaction speed \
+             {kappa:.3e} um/s, probability per tick in the layer {per_tick:.3e}, Damkohler number \
+             kappa (h0 - 2 r_p) / D_z = {damkohler:.3e}"
+        );
+        findings.push(if per_tick > 0.1 {
+            // Its exponent kappa dt / delta grows as sqrt(dt).
+            let exponent = -(-per_tick).ln_1p();
+            let dt_fine = scene.time_step_s * (-(-0.1f64).ln_1p() / exponent).powi(2);
+            warn(format!(
+                "{text}: a tick in the layer often adsorbs, so the wall is near its absorbing end and the \
+                 rate depends on the step; a time_step_s below about {dt_fine:.2e} s keeps it under 0.1"
+            ))
+        } else if damkohler >= 1.0 {
+            warn(format!(
+                "{text}: the substrate empties the layer above it faster than diffusion refills it \
+                 (in about D_z / kappa^2 = {:.2e} s), so the rate is set by the supply to the \
+                 substrate, by diffusion and the flow, not by k (a transport-limited wall)",
+                vertical_diffusivity / (kappa * kappa)
+            ))
+        } else {
+            note(text)
+        });
+    }
+    findings
 }
 
 /// The diffusion step of each kind of particle against its radius and
