@@ -7,12 +7,13 @@
 
 use bevy_ecs::prelude::*;
 
-use crate::model::components::{CaptureTick, Height};
+use crate::engine::parallel::SweepColumns;
+use crate::model::components::{CaptureTick, ColourState, Height};
 use crate::model::lubrication::film_now;
 use crate::model::resources::{Adsorption, Clock, DiffusionStep, DomainStreams, Droplet};
 use crate::model::species::{MAX_SPECIES, SpeciesTable, StepLengths};
 use crate::systems::adsorb::Pinning;
-use crate::systems::{MoveContext, ParticleColumns};
+use crate::systems::{MoveContext, ParticleColumns, with_columns};
 
 /// Each species' substrate layer and its adsorption probability in one
 /// tick there.
@@ -55,14 +56,15 @@ impl SubstrateLayers {
 }
 
 /// Pins each free particle in its substrate layer with its species' layer
-/// probability; those above the layer, and those the surface holds, draw
-/// nothing.
+/// probability, and puts it down on the substrate (`z = r_p`: a red
+/// particle rests there, MODEL.md "Deposition"); those above the layer, and
+/// those the surface holds, draw nothing.
 pub fn adsorb_on_substrate(
     (adsorption, clock, step): (Res<Adsorption>, Res<Clock>, Res<DiffusionStep>),
     species: Option<Res<SpeciesTable>>,
     mut streams: ResMut<DomainStreams>,
     mut captures: Query<&mut CaptureTick>,
-    heights: Query<&Height>,
+    mut heights: Query<&mut Height>,
     mut context: MoveContext,
     mut particles: ParticleColumns,
 ) {
@@ -77,24 +79,43 @@ pub fn adsorb_on_substrate(
         adsorption.rate_per_s,
         clock.time_step_s,
     );
+    // The heights are the particles' table's column, in its row order.
     let mut column = heights
-        .contiguous_iter()
+        .contiguous_iter_mut()
         .expect("heights are table components");
-    let Some(heights) = column.next() else {
+    let Some(mut heights) = column.next() else {
         return;
     };
+    let heights = heights.bypass_change_detection();
     let pinned = Pinning {
         streams: &mut streams,
         captures: &mut captures,
         tick: clock.tick,
     };
+    let layer_heights: &[Height] = heights;
     pinned.run(&mut context, &mut particles, |task, row| {
-        let height = &heights[row.index()];
+        let height = &layer_heights[row.index()];
         let kind = task.species(row);
         let above_substrate_um = height.z_um - radii_um[kind];
         let in_layer = !height.captured && above_substrate_um < layers.thickness_um[kind];
         in_layer.then_some(layers.probability_per_tick[kind])
     });
+    // Down by less than one layer; planar exclusion implies the spheres',
+    // so no move in z needs a check. Every other red particle is there
+    // already (beyond the band the range is that one point).
+    with_columns(
+        &mut particles,
+        |SweepColumns {
+             states, species, ..
+         }| {
+            for (row, height) in heights.iter_mut().enumerate() {
+                if states[row] == ColourState::Red {
+                    let kind = species.get(row).map_or(0, |s| s.0 as usize);
+                    height.z_um = radii_um[kind];
+                }
+            }
+        },
+    );
 }
 
 #[cfg(test)]
@@ -179,7 +200,9 @@ mod tests {
         world.run_system_once(adsorb_on_substrate).unwrap();
         assert_eq!(states(&mut world), [Red, Red, Green, Green, Black]);
         assert_eq!(world.resource::<TickActivity>().changes, 2);
-        assert_eq!(heights(&mut world), start, "adsorption moves nobody");
+        // The adsorbed rest on the substrate; nobody else moves.
+        let put_down = [0.5, 0.5, start[2], start[3], start[4]];
+        assert_eq!(heights(&mut world), put_down);
     }
 
     #[test]
@@ -212,6 +235,28 @@ mod tests {
         assert!(
             (p - -(-kappa * dt / delta).exp_m1()).abs() < 1e-12 * p,
             "{p}"
+        );
+    }
+
+    #[test]
+    fn the_layer_is_one_vertical_step_at_k_times_the_film_s_range_at_the_axis() {
+        // The system's layer against MODEL.md's formula: delta = l / sqrt(2),
+        // kappa = k (h0 - 2 r_p) with h0 = 5.24 um here, not k h0.
+        let world = on_substrate(&[(0.0, 0.0, Green)], &[0.5], 3.0, 1);
+        let (delta, p) = layer_of(&world);
+        let step = world.resource::<DiffusionStep>().length_um;
+        let dt = world.resource::<Clock>().time_step_s;
+        let droplet = world.resource::<Droplet>();
+        let layers = SubstrateLayers::of(droplet, &[0.5], &StepLengths::of(step, None), 3.0, dt);
+        assert!((layers.thickness_um[0] - delta).abs() < 1e-15 * delta);
+        let h0 = 30f64.to_radians() * 20.0 / 2.0;
+        assert!(
+            (layers.depth_um[0] - (h0 - 1.0)).abs() < 1e-12,
+            "{layers:?}"
+        );
+        assert!(
+            (layers.probability_per_tick[0] / p - 1.0).abs() < 1e-12,
+            "{layers:?}"
         );
     }
 

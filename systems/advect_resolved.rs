@@ -297,8 +297,10 @@ mod tests {
     #[test]
     fn every_chunk_plans_and_settles_its_own_rows_on_any_crew() {
         // More rows than two chunks at their own radii and heights: each moves
-        // by its own u_r and u_z, on one thread and on a crew of two.
+        // by its own u_r and u_z, on one thread and on a crew of two, to the
+        // same bits on both.
         let count = 2 * HEIGHT_CHUNK_ROWS + 17;
+        let mut outcomes = Vec::new();
         let start = lattice_within(count, 14.5);
         let z0: Vec<f64> = (0..count)
             .map(|k| 0.6 + ((k * 37) % 100) as f64 / 100.0)
@@ -318,7 +320,9 @@ mod tests {
                 assert!((after[k].0.length() - r0 - dr).abs() < 1e-13, "{k}: r");
                 assert!((z1[k] - z0[k] - dz).abs() < 1e-13, "{k}: z");
             }
+            outcomes.push((after, z1));
         }
+        assert_eq!(outcomes[0], outcomes[1], "one thread against a crew of two");
     }
 
     #[test]

@@ -19,9 +19,56 @@ use deposit::studies::alloc_counter::{CountingAllocator, allocations};
 #[global_allocator]
 static ALLOCATOR: CountingAllocator = CountingAllocator;
 
+/// This test's name, as libtest would list it.
+const NAME: &str = "ticks_do_not_allocate";
+
+/// Runs the test unless the arguments `cargo test` passes on say otherwise,
+/// read as libtest reads them: `--list` lists it; it is skipped by a filter
+/// that its name does not contain (equal to, with `--exact`), by a `--skip`
+/// that it contains, and by `--ignored` (it is not an ignored test).
 fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.iter().any(|a| a == "--list") {
+        println!("{NAME}: test");
+        return;
+    }
+    if !chosen(&args) {
+        println!("no_alloc: 0 tests run ({NAME} filtered out)");
+        return;
+    }
     ticks_do_not_allocate();
-    println!("no_alloc: ticks_do_not_allocate ... ok");
+    println!("no_alloc: {NAME} ... ok");
+}
+
+/// Whether libtest's arguments `args` choose this test.
+fn chosen(args: &[String]) -> bool {
+    // libtest's options that take a value as the next argument.
+    const WITH_VALUE: [&str; 7] = [
+        "--test-threads",
+        "--skip",
+        "--color",
+        "--format",
+        "--logfile",
+        "--shuffle-seed",
+        "-Z",
+    ];
+    let exact = args.iter().any(|a| a == "--exact");
+    let matches = |f: &str| if exact { NAME == f } else { NAME.contains(f) };
+    let (mut filters, mut skipped) = (Vec::new(), false);
+    let mut rest = args.iter();
+    while let Some(arg) = rest.next() {
+        if WITH_VALUE.contains(&arg.as_str()) {
+            let value = rest.next().map_or("", String::as_str);
+            skipped |= arg == "--skip" && matches(value);
+        } else if let Some(value) = arg.strip_prefix("--skip=") {
+            skipped |= matches(value);
+        } else if arg == "--ignored" {
+            return false;
+        } else if !arg.starts_with('-') {
+            filters.push(arg.as_str());
+        }
+    }
+    !skipped && (filters.is_empty() || filters.iter().any(|f| matches(f)))
 }
 
 fn ticks_do_not_allocate() {

@@ -412,6 +412,12 @@ fn bad_species_are_refused_by_field_line_and_species() {
             // (large)" for the second), unlike every other species message.
             vec!["particles.species", "species 2 (\"large\")", "longer than the droplet's radius"],
         ),
+        // Regression: one listed species steps by its own diffusivity, which
+        // went unchecked (1e300 ran with steps of 1e148 um).
+        (
+            species(r#"(name: "alone", count: 30, radius_um: 0.5, diffusivity_um2_per_s: 1e300)"#),
+            vec!["particles.species", "species 1 (\"alone\")", "longer than the droplet's radius"],
+        ),
         // Regression: a species named `all` collided with profile.csv's rows.
         (
             species(&format!(r#"{small}, (name: "all", count: 30, radius_um: 0.5)"#)),

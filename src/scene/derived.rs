@@ -115,12 +115,17 @@ pub(super) fn derive(scene: &Scene) -> Derived {
     };
     let diffusion_steps_um = diffusion_steps_um(scene);
     let diffusion_step_um = match (&scene.diffusion, scene.effects.diffusion) {
-        // One kind steps by its own diffusivity when its species entry gives
-        // one (there is no species table to carry it); without one it is
-        // the scene's, `D r_1 / r_1`, the same number.
-        (Some(_), true) if !scene.particles.several() => diffusion_steps_um[0],
         (Some(d), true) => {
-            (d.step.msd_factor() * d.diffusivity_um2_per_s * scene.time_step_s).sqrt()
+            // One kind steps by its own diffusivity when its species entry
+            // gives one (there is no species table to carry it); without
+            // one, by the scene's `D` itself, not `D r_1 / r_1`, which can
+            // differ in its last bit.
+            let own = match scene.particles.several() {
+                false => scene.particles.kinds()[0].diffusivity_um2_per_s,
+                true => None,
+            };
+            let diffusivity = own.unwrap_or(d.diffusivity_um2_per_s);
+            (d.step.msd_factor() * diffusivity * scene.time_step_s).sqrt()
         }
         _ => 0.0,
     };
@@ -384,8 +389,7 @@ mod tests {
         );
         let d = own.derived();
         // The paper's step: sqrt(2 D dt).
-        assert!((d.diffusion_step_um - (2.0f64 * 0.8 * 1e-4).sqrt()).abs() < 1e-15);
-        assert_eq!(d.diffusion_step_um, d.diffusion_steps_um[0]);
+        assert_eq!(d.diffusion_step_um, (2.0f64 * 0.8 * 1e-4).sqrt());
         // Without its own, the scene's, bit for bit as without a list.
         let listed = scene_with("(species: [(name: \"a\", count: 100, radius_um: 0.35)])");
         let plain = scene_with("(count: 100, radius_um: 0.35)");

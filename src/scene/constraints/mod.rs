@@ -345,7 +345,10 @@ fn diffusion(c: &Checker, scene: &Scene) -> Checked {
     let steps = super::derived::diffusion_steps_um(scene);
     let kinds = scene.particles.kinds();
     for (k, (kind, step)) in kinds.iter().zip(&steps).enumerate() {
-        if kinds.len() > 1 && !(step.is_finite() && *step <= scene.droplet.contact_radius_um) {
+        // One kind of its own diffusivity steps by it, too (the scene's is
+        // checked below).
+        let own_step = kinds.len() > 1 || kind.diffusivity_um2_per_s.is_some();
+        if own_step && !(step.is_finite() && *step <= scene.droplet.contact_radius_um) {
             return c.fail(
                 "particles.species",
                 format!(

@@ -206,26 +206,46 @@ fn substrate_layer(scene: &ValidScene) -> Vec<Finding> {
              {kappa:.3e} um/s, probability per tick in the layer {per_tick:.3e}, Damkohler number \
              kappa (h0 - 2 r_p) / D_z = {damkohler:.3e}"
         );
-        findings.push(if per_tick > 0.1 {
-            // Its exponent kappa dt / delta grows as sqrt(dt).
-            let exponent = -(-per_tick).ln_1p();
-            let dt_fine = scene.time_step_s * (-(-0.1f64).ln_1p() / exponent).powi(2);
-            warn(format!(
-                "{text}: a tick in the layer often adsorbs, so the wall is near its absorbing end and the \
-                 rate depends on the step; a time_step_s below about {dt_fine:.2e} s keeps it under 0.1"
-            ))
-        } else if damkohler >= 1.0 {
-            warn(format!(
-                "{text}: the substrate empties the layer above it faster than diffusion refills it \
-                 (in about D_z / kappa^2 = {:.2e} s), so the rate is set by the supply to the \
-                 substrate, by diffusion and the flow, not by k (a transport-limited wall)",
-                vertical_diffusivity / (kappa * kappa)
-            ))
-        } else {
-            note(text)
+        let warnings = layer_warnings(delta, range_um, kappa, per_tick, scene.time_step_s);
+        findings.push(match warnings.is_empty() {
+            true => note(text),
+            false => warn(format!("{text}: {}", warnings.join("; and "))),
         });
     }
     findings
+}
+
+/// What is wrong with a substrate layer `delta` um thick over a range of
+/// `range_um`, at the reaction speed `kappa` (um/s) and the per-tick
+/// probability `per_tick` at the step `dt` (s): a visit that often adsorbs
+/// (the step names the cure), and a transport-limited wall (no step cures
+/// it).
+fn layer_warnings(delta: f64, range_um: f64, kappa: f64, per_tick: f64, dt: f64) -> Vec<String> {
+    // The walk's vertical diffusivity, um^2/s: a^2 = 2 D_z dt.
+    let vertical_diffusivity = delta * delta / (2.0 * dt);
+    let mut warnings = Vec::new();
+    if per_tick > 0.1 {
+        // The exponent kappa dt / delta grows as sqrt(dt) (delta is one
+        // step, ~ sqrt(dt)), or as dt where the film is under one layer
+        // deep (kappa = k delta there).
+        let exponent = kappa * dt / delta;
+        let power = if range_um > delta { 2 } else { 1 };
+        let dt_fine = dt * (-(-0.1f64).ln_1p() / exponent).powi(power);
+        warnings.push(format!(
+            "a tick in the layer often adsorbs, so the wall is near its absorbing end and the \
+             rate depends on the step; a time_step_s below about {dt_fine:.2e} s keeps it under 0.1"
+        ));
+    }
+    if kappa * range_um / vertical_diffusivity >= 1.0 {
+        warnings.push(format!(
+            "the substrate empties the layer above it faster than diffusion refills it \
+             (in about D_z / kappa^2 = {:.2e} s), so the rate is set by the supply to the \
+             substrate, by diffusion and the flow, not by k (a transport-limited wall, whatever \
+             the step)",
+            vertical_diffusivity / (kappa * kappa)
+        ));
+    }
+    warnings
 }
 
 /// The diffusion step of each kind of particle against its radius and
@@ -443,6 +463,63 @@ mod tests {
                 .any(|f| f.warning && f.text.contains("too long to resolve ordering")),
             "{coarse:#?}"
         );
+    }
+
+    /// The paper's drop with the vertical and adsorption on contact at `k`
+    /// per s, at the step `dt`.
+    fn adsorbing(k: f64, dt: f64) -> ValidScene {
+        paper("1.0", &dt.to_string(), "0.35")
+            .with(|s| {
+                s.vertical = Some(ron::from_str("()").unwrap());
+                s.adsorption = Some(ron::from_str(&format!("(rate_per_s: {k})")).unwrap());
+            })
+            .unwrap()
+    }
+
+    /// `deposit check`'s line on the substrate layer.
+    fn layer_line(scene: &ValidScene) -> Finding {
+        substrate_layer(scene)
+            .into_iter()
+            .next()
+            .expect("one kind, one line")
+    }
+
+    /// The number after `label` in `text`.
+    fn number_after(text: &str, label: &str) -> f64 {
+        let rest = &text[text.find(label).unwrap_or_else(|| panic!("{text}")) + label.len()..];
+        rest.trim_start()
+            .split(|c: char| c.is_whitespace() || c == ',')
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap()
+    }
+
+    #[test]
+    fn a_fast_substrate_names_a_step_that_keeps_a_visit_under_one_in_ten() {
+        // Regression: at a per-tick probability that rounds to 1 the
+        // suggested step printed as 0 s, and the Damkohler warning was
+        // dropped whenever this one was given.
+        let certain = layer_line(&adsorbing(1e4, 1e-4));
+        assert!(certain.warning, "{certain:?}");
+        assert!(certain.text.contains("often adsorbs"), "{}", certain.text);
+        assert!(
+            certain.text.contains("transport-limited"),
+            "{}",
+            certain.text
+        );
+        let dt_fine = number_after(&certain.text, "a time_step_s below about");
+        assert!(dt_fine > 0.0 && dt_fine < 1e-4, "{dt_fine}");
+        // At k = 30 per s a visit adsorbs with probability 0.95; at the
+        // step named (printed to 3 figures: 1% below it, in whole ticks of
+        // 1 s), with about 0.1.
+        let fast = layer_line(&adsorbing(30.0, 1e-4));
+        let dt_fine = number_after(&fast.text, "a time_step_s below about");
+        let whole = 1.0 / (1.0 / (0.99 * dt_fine)).ceil();
+        let fine = layer_line(&adsorbing(30.0, whole));
+        let per_tick = number_after(&fine.text, "probability per tick in the layer");
+        assert!((0.09..=0.1).contains(&per_tick), "{}", fine.text);
+        assert!(!fine.text.contains("often adsorbs"), "{}", fine.text);
     }
 
     #[test]
