@@ -402,4 +402,18 @@ mod tests {
             (2.0f64 * 0.2 * 1e-4).sqrt()
         );
     }
+
+    #[test]
+    fn one_kind_steps_by_the_scene_s_diffusivity_to_the_last_bit() {
+        // Regression: one kind stepped by `D r_1 / r_1`, which is not `D` in
+        // floating point: at r_p = 0.35 um and dt = 5e-5 s the step came out
+        // one bit short of sqrt(2 D dt).
+        let plain = scene_with("(count: 100, radius_um: 0.35)")
+            .with(|s| s.time_step_s = 5e-5)
+            .unwrap();
+        assert_eq!(
+            plain.derived().diffusion_step_um,
+            (2.0f64 * 0.2 * 5e-5).sqrt()
+        );
+    }
 }
