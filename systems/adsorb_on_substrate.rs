@@ -269,7 +269,16 @@ mod tests {
         let droplet_h0 = 30f64.to_radians() * 20.0 / 2.0;
         let (n, k) = (200_000, 0.01);
         let world = on_substrate(&[(0.0, 0.0, Green)], &[0.5], k, 3);
-        let (delta, p) = layer_of(&world);
+        // The layer the system uses, not the test's own formula.
+        let step = world.resource::<DiffusionStep>().length_um;
+        let layers = SubstrateLayers::of(
+            world.resource::<Droplet>(),
+            &[0.5],
+            &StepLengths::of(step, None),
+            k,
+            world.resource::<Clock>().time_step_s,
+        );
+        let (delta, p) = (layers.thickness_um[0], layers.probability_per_tick[0]);
         let range = droplet_h0 - 1.0;
         let in_layer = (0..n)
             .map(|i| 0.5 + range * (i as f64 + 0.5) / n as f64)
