@@ -13,7 +13,7 @@ use crate::model::lubrication::film_now;
 use crate::model::resources::{Adsorption, Clock, DiffusionStep, DomainStreams, Droplet};
 use crate::model::species::{MAX_SPECIES, SpeciesTable, StepLengths};
 use crate::systems::adsorb::Pinning;
-use crate::systems::{MoveContext, ParticleColumns, with_columns};
+use crate::systems::{MoveContext, ParticleColumns, for_each_height_row, with_columns};
 
 /// Each species' substrate layer and its adsorption probability in one
 /// tick there.
@@ -103,17 +103,19 @@ pub fn adsorb_on_substrate(
     // Down by less than one layer; planar exclusion implies the spheres',
     // so no move in z needs a check. Every other red particle is there
     // already (beyond the band the range is that one point).
+    // Like the vertical's other passes over every row, on the crew.
+    let crew = context.crew.as_deref();
     with_columns(
         &mut particles,
         |SweepColumns {
              states, species, ..
          }| {
-            for (row, height) in heights.iter_mut().enumerate() {
+            for_each_height_row(crew, heights, |row, height| {
                 if states[row] == ColourState::Red {
                     let kind = species.get(row).map_or(0, |s| s.0 as usize);
                     height.z_um = radii_um[kind];
                 }
-            }
+            });
         },
     );
 }

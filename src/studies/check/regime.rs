@@ -195,18 +195,21 @@ fn substrate_layer(scene: &ValidScene) -> Vec<Finding> {
             1 => String::new(),
             _ => format!("species {}: ", spec.name),
         };
-        let (delta, per_tick) = (layers.thickness_um[kind], layers.probability_per_tick[kind]);
-        let range_um = layers.depth_um[kind];
-        let kappa = a.rate_per_s * range_um;
-        // The walk's vertical diffusivity, um^2/s: a^2 = 2 D_z dt.
-        let vertical_diffusivity = delta * delta / (2.0 * scene.time_step_s);
-        let damkohler = kappa * range_um / vertical_diffusivity;
+        let layer = Layer {
+            delta_um: layers.thickness_um[kind],
+            range_um: layers.depth_um[kind],
+            kappa_um_per_s: a.rate_per_s * layers.depth_um[kind],
+            per_tick: layers.probability_per_tick[kind],
+            dt_s: scene.time_step_s,
+        };
+        let (delta, kappa, per_tick) = (layer.delta_um, layer.kappa_um_per_s, layer.per_tick);
+        let damkohler = layer.damkohler();
         let text = format!(
             "{who}adsorption on contact: substrate layer {delta:.3e} um (one vertical step), reaction speed \
              {kappa:.3e} um/s, probability per tick in the layer {per_tick:.3e}, Damkohler number \
              kappa (h0 - 2 r_p) / D_z = {damkohler:.3e}"
         );
-        let warnings = layer_warnings(delta, range_um, kappa, per_tick, scene.time_step_s);
+        let warnings = layer.warnings();
         findings.push(match warnings.is_empty() {
             true => note(text),
             false => warn(format!("{text}: {}", warnings.join("; and "))),
@@ -215,37 +218,59 @@ fn substrate_layer(scene: &ValidScene) -> Vec<Finding> {
     findings
 }
 
-/// What is wrong with a substrate layer `delta` um thick over a range of
-/// `range_um`, at the reaction speed `kappa` (um/s) and the per-tick
-/// probability `per_tick` at the step `dt` (s): a visit that often adsorbs
-/// (the step names the cure), and a transport-limited wall (no step cures
-/// it).
-fn layer_warnings(delta: f64, range_um: f64, kappa: f64, per_tick: f64, dt: f64) -> Vec<String> {
-    // The walk's vertical diffusivity, um^2/s: a^2 = 2 D_z dt.
-    let vertical_diffusivity = delta * delta / (2.0 * dt);
-    let mut warnings = Vec::new();
-    if per_tick > 0.1 {
-        // The exponent kappa dt / delta grows as sqrt(dt) (delta is one
-        // step, ~ sqrt(dt)), or as dt where the film is under one layer
-        // deep (kappa = k delta there).
-        let exponent = kappa * dt / delta;
-        let power = if range_um > delta { 2 } else { 1 };
-        let dt_fine = dt * (-(-0.1f64).ln_1p() / exponent).powi(power);
-        warnings.push(format!(
-            "a tick in the layer often adsorbs, so the wall is near its absorbing end and the \
-             rate depends on the step; a time_step_s below about {dt_fine:.2e} s keeps it under 0.1"
-        ));
+/// One species' substrate layer as `deposit check` judges it.
+struct Layer {
+    /// `delta`, one vertical step, um.
+    delta_um: f64,
+    /// `max(h0 - 2 r_p, delta)`, um.
+    range_um: f64,
+    /// `kappa = k` times the range, um/s.
+    kappa_um_per_s: f64,
+    /// The probability that a tick in the layer adsorbs.
+    per_tick: f64,
+    /// The time step, s.
+    dt_s: f64,
+}
+
+impl Layer {
+    /// The walk's vertical diffusivity, um^2/s: `a^2 = 2 D_z dt`.
+    fn vertical_diffusivity(&self) -> f64 {
+        self.delta_um * self.delta_um / (2.0 * self.dt_s)
     }
-    if kappa * range_um / vertical_diffusivity >= 1.0 {
-        warnings.push(format!(
-            "the substrate empties the layer above it faster than diffusion refills it \
-             (in about D_z / kappa^2 = {:.2e} s), so the rate is set by the supply to the \
-             substrate, by diffusion and the flow, not by k (a transport-limited wall, whatever \
-             the step)",
-            vertical_diffusivity / (kappa * kappa)
-        ));
+
+    /// `kappa (h0 - 2 r_p) / D_z`.
+    fn damkohler(&self) -> f64 {
+        self.kappa_um_per_s * self.range_um / self.vertical_diffusivity()
     }
-    warnings
+
+    /// What is wrong with the layer: a visit that often adsorbs (the step
+    /// names the cure), and a transport-limited wall (no step cures it).
+    fn warnings(&self) -> Vec<String> {
+        let (delta, kappa, dt) = (self.delta_um, self.kappa_um_per_s, self.dt_s);
+        let mut warnings = Vec::new();
+        if self.per_tick > 0.1 {
+            // The exponent kappa dt / delta grows as sqrt(dt) (delta is one
+            // step, ~ sqrt(dt)), or as dt where the film is under one layer
+            // deep (kappa = k delta there).
+            let exponent = kappa * dt / delta;
+            let power = if self.range_um > delta { 2 } else { 1 };
+            let dt_fine = dt * (-(-0.1f64).ln_1p() / exponent).powi(power);
+            warnings.push(format!(
+                "a tick in the layer often adsorbs, so the wall is near its absorbing end and the \
+                 rate depends on the step; a time_step_s below about {dt_fine:.2e} s keeps it under 0.1"
+            ));
+        }
+        if self.damkohler() >= 1.0 {
+            warnings.push(format!(
+                "the substrate empties the layer above it faster than diffusion refills it \
+                 (in about D_z / kappa^2 = {:.2e} s), so the rate is set by the supply to the \
+                 substrate, by diffusion and the flow, not by k (a transport-limited wall, whatever \
+                 the step)",
+                self.vertical_diffusivity() / (kappa * kappa)
+            ));
+        }
+        warnings
+    }
 }
 
 /// The diffusion step of each kind of particle against its radius and
