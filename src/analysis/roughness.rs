@@ -77,6 +77,46 @@ pub struct FrontCells {
     dense_units: Vec<i64>,
 }
 
+/// The shares of some discs in a [`FrontCells`]' sub-cells, computed once
+/// ([`FrontCells::shares`]) and then put in and taken away as integers: a
+/// run's loose discs are added for a sample and removed after it without
+/// their angles and arcsines computed twice.
+#[derive(Debug, Clone, Default)]
+pub struct DiscShares {
+    /// Per disc, where its units go.
+    discs: Vec<SharedDisc>,
+    /// The discs' units, disc after disc, each disc's outermost first.
+    units: Vec<i64>,
+}
+
+impl DiscShares {
+    /// Forgets every disc (keeping the buffers).
+    pub fn clear(&mut self) {
+        self.discs.clear();
+        self.units.clear();
+    }
+
+    /// The discs held.
+    pub fn len(&self) -> usize {
+        self.discs.len()
+    }
+
+    /// Whether no disc is held.
+    pub fn is_empty(&self) -> bool {
+        self.discs.is_empty()
+    }
+}
+
+/// Where one disc's units go: `count` consecutive sub-cells of `sector`
+/// ending before `end` (one past the deepest sub-cell the disc reaches,
+/// as [`spread_radially`] returns it, which a sector's scan must reach).
+#[derive(Debug, Clone, Copy)]
+struct SharedDisc {
+    sector: usize,
+    end: usize,
+    count: usize,
+}
+
 impl FrontCells {
     /// Empty sub-cells for `sectors` sectors (at least 1) read through
     /// `windows`.
@@ -133,13 +173,64 @@ impl FrontCells {
 
     /// The disc's shares of its sector's sub-cells, each put in by `put`.
     fn spread(&mut self, position: DVec2, area_um2: f64, put: fn(i64, i64) -> i64) {
+        let (sector, d) = self.sector_of(position);
+        let cells = &mut self.areas[sector * self.cells..][..self.cells];
+        let end = spread_radially(d, area_um2, self.sub_cells, self.cells, |k, units| {
+            cells[k] = put(cells[k], units)
+        });
+        self.reached[sector] = self.reached[sector].max(end);
+    }
+
+    /// The sector of a disc centred at `position`, and the centre's
+    /// distance from the windows' centre, um.
+    fn sector_of(&self, position: DVec2) -> (usize, f64) {
         let q = position - self.windows.centre;
         let angle = q.y.atan2(q.x).rem_euclid(std::f64::consts::TAU);
         let sector =
             ((angle / std::f64::consts::TAU * self.sectors as f64) as usize).min(self.sectors - 1);
-        let cells = &mut self.areas[sector * self.cells..][..self.cells];
-        let end = spread_radially(q.length(), area_um2, self.sub_cells, cells, put);
-        self.reached[sector] = self.reached[sector].max(end);
+        (sector, q.length())
+    }
+
+    /// Appends to `into` the shares that [`FrontCells::add`] would add for
+    /// a disc of area `area_um2` centred at `position`, without adding
+    /// them: the same integers, to be put in by [`FrontCells::add_shares`]
+    /// and taken away by [`FrontCells::remove_shares`] (read-only, so that
+    /// threads compute the shares of different discs side by side).
+    pub fn shares(&self, position: DVec2, area_um2: f64, into: &mut DiscShares) {
+        let (sector, d) = self.sector_of(position);
+        let start = into.units.len();
+        let end = spread_radially(d, area_um2, self.sub_cells, self.cells, |_, units| {
+            into.units.push(units)
+        });
+        into.discs.push(SharedDisc {
+            sector,
+            end,
+            count: into.units.len() - start,
+        });
+    }
+
+    /// Adds the discs of `shares` (as [`FrontCells::add`] adds each).
+    pub fn add_shares(&mut self, shares: &DiscShares) {
+        self.put_shares(shares, i64::saturating_add);
+    }
+
+    /// Takes away the discs of `shares` that [`FrontCells::add_shares`]
+    /// added: exact, as [`FrontCells::remove`].
+    pub fn remove_shares(&mut self, shares: &DiscShares) {
+        self.put_shares(shares, i64::saturating_sub);
+    }
+
+    /// Each disc's units of `shares` put into its sub-cells by `put`.
+    fn put_shares(&mut self, shares: &DiscShares, put: fn(i64, i64) -> i64) {
+        let mut units = shares.units.iter();
+        for disc in &shares.discs {
+            let cells = &mut self.areas[disc.sector * self.cells..][..self.cells];
+            let written = &mut cells[disc.end - disc.count..disc.end];
+            for (cell, &share) in written.iter_mut().zip(units.by_ref().take(disc.count)) {
+                *cell = put(*cell, share);
+            }
+            self.reached[disc.sector] = self.reached[disc.sector].max(disc.end);
+        }
     }
 
     /// Each sector's `r_in` into `front` (one per sector, as many as
@@ -237,19 +328,20 @@ pub fn angular_front(
     cells.front(front);
 }
 
-/// Adds a disc of area `area` centred `d` from the centre to the sub-cells
-/// it covers (sub-cell `k` spans `outer - (k + 1) step .. outer - k step`;
-/// the part beyond `outer` goes to sub-cell 0), in proportion to its area
-/// in each, in area units put in by `put`: the area of a disc of radius
-/// `a` within `x a` of a line through its centre, as if the circles were
-/// straight across the disc (an error of order `a / d`). Returns one past
-/// the deepest sub-cell it wrote (0 for none).
+/// Shares a disc of area `area` centred `d` from the centre among the
+/// sub-cells it covers of a sector's `sector_cells` (sub-cell `k` spans
+/// `outer - (k + 1) step .. outer - k step`; the part beyond `outer` goes
+/// to sub-cell 0), in proportion to its area in each, in area units handed
+/// to `put(k, units)` for consecutive `k`, outermost first: the area of a
+/// disc of radius `a` within `x a` of a line through its centre, as if the
+/// circles were straight across the disc (an error of order `a / d`).
+/// Returns one past the deepest sub-cell it wrote (0 for none).
 fn spread_radially(
     d: f64,
     area: f64,
     cells: SubCells,
-    sector: &mut [i64],
-    put: fn(i64, i64) -> i64,
+    sector_cells: usize,
+    mut put: impl FnMut(usize, i64),
 ) -> usize {
     let (outer, step) = (cells.outer_um, cells.step_um);
     let a = (area / std::f64::consts::PI).sqrt();
@@ -259,12 +351,12 @@ fn spread_radially(
     // A disc of no (or no finite) area lands whole in its centre's sub-cell.
     if a.is_nan() || a <= 0.0 {
         let k = index(d);
-        return match sector.get_mut(k) {
-            Some(cell) => {
-                *cell = put(*cell, units(area));
+        return match k < sector_cells {
+            true => {
+                put(k, units(area));
                 k + 1
             }
-            None => 0,
+            false => 0,
         };
     }
     // The share of the disc below the offset x a from its centre.
@@ -280,11 +372,11 @@ fn spread_radially(
         0 => below(f64::INFINITY),
         k => below((outer - k as f64 * step - d) / a),
     };
-    let end = (last + 1).min(sector.len());
-    for (k, cell) in sector.iter_mut().enumerate().take(end).skip(first) {
+    let end = (last + 1).min(sector_cells);
+    for k in first..end {
         let lo = outer - (k + 1) as f64 * step;
         let below_inner_edge = below((lo - d) / a);
-        *cell = put(*cell, units(area * (below_outer_edge - below_inner_edge)));
+        put(k, units(area * (below_outer_edge - below_inner_edge)));
         below_outer_edge = below_inner_edge;
     }
     end
@@ -445,6 +537,47 @@ mod tests {
             whole.iter().all(|&r| (19.0..20.5).contains(&r)),
             "{whole:?}"
         );
+    }
+
+    #[test]
+    fn shares_computed_once_add_and_take_away_what_add_and_remove_do() {
+        // Discs inside the windows, beyond their outer edge, past their
+        // innermost cell, at the centre, and of no area: the shares of each,
+        // put in by add_shares, must leave every sub-cell and every sector's
+        // reach as add leaves them, and remove_shares must take them away
+        // as remove does.
+        let mut rng = Lcg(4);
+        let windows = FrontWindows {
+            centre: DVec2::new(0.3, -0.2),
+            outer_um: 30.0,
+            width_um: DP,
+            threshold: 0.3,
+        };
+        let (mut added, mut shared) = (FrontCells::new(windows, 16), FrontCells::new(windows, 16));
+        let mut discs: Vec<(DVec2, f64)> = (0..400)
+            .map(|_| {
+                let r = 34.0 * rng.next();
+                let p = DVec2::from_angle(std::f64::consts::TAU * rng.next()) * r;
+                (p, std::f64::consts::PI * RP * RP * (0.5 + rng.next()))
+            })
+            .collect();
+        discs.extend([(windows.centre, 1.0), (DVec2::new(10.0, 3.0), 0.0)]);
+        let mut shares = DiscShares::default();
+        for &(p, area) in &discs {
+            added.add(p, area);
+            shared.shares(p, area, &mut shares);
+        }
+        assert_eq!(shares.len(), discs.len());
+        shared.add_shares(&shares);
+        assert!(added.areas.iter().any(|&a| a > 0));
+        assert_eq!(shared.areas, added.areas);
+        assert_eq!(shared.reached, added.reached);
+        for &(p, area) in &discs {
+            added.remove(p, area);
+        }
+        shared.remove_shares(&shares);
+        assert_eq!(shared.areas, added.areas);
+        assert!(shared.areas.iter().all(|&a| a == 0));
     }
 
     /// A ring of touching discs from `r_in(phi)` out to 60 um.

@@ -225,8 +225,9 @@ impl<'a> RepeatRun<'a> {
     /// configuration.
     fn record(&mut self, tick: u64) -> anyhow::Result<()> {
         let dt = self.scene.time_step_s;
-        let particles = self.sim.particles();
-        self.sampler.sample(tick, dt, &particles);
+        let (particles, world) = self.sim.particles_and_world();
+        let crew = world.get_resource::<crate::engine::parallel::Crew>();
+        self.sampler.sample(tick, dt, &particles, crew);
         if let Some(writer) = self.trajectory.as_mut().filter(|w| w.due(tick)) {
             writer.write_frame(tick, tick as f64 * dt, &particles)?;
         }

@@ -6,13 +6,14 @@ use crate::analysis::observables::FrontSample;
 use crate::analysis::radial;
 use crate::analysis::repeat::Snapshot;
 use crate::analysis::roughness;
-use crate::model::components::ColourState;
+use crate::engine::parallel::Crew;
 use crate::model::contact_line::LineLaw;
 use crate::model::physics;
 use crate::model::resources::Droplet;
 use crate::scene::ValidScene;
 use crate::sim::Particles;
 use crate::sim::checkpoint::SamplerState;
+use crate::sim::run_front::RunFront;
 
 /// Most panels of `evolution.png` (and configurations kept for it): a scene
 /// with more profile times draws this many of them, evenly chosen.
@@ -94,13 +95,8 @@ pub(crate) struct Sampler<'a> {
     keep_angular_front: bool,
     next_front: usize,
     scratch: Vec<u32>,
-    /// The angular front's sub-cells holding the red discs so far: a red
-    /// particle never moves or changes state again, so each is added once.
-    red_cells: roughness::FrontCells,
-    /// Per particle id: whether its disc is in `red_cells`.
-    in_red_cells: Vec<bool>,
-    /// The sectors' `r_in` of the last sample (reused).
-    sectors: Vec<f64>,
+    /// The angular front, kept from sample to sample.
+    run_front: RunFront,
     /// The profile times whose configurations are kept (repeat 0 with
     /// pictures only; at most [`MAX_EVOLUTION_PANELS`]).
     snapshot_times: Vec<usize>,
@@ -131,9 +127,7 @@ impl<'a> Sampler<'a> {
             keep_angular_front: repeat == 0,
             next_front: 0,
             scratch: Vec::new(),
-            red_cells: roughness::FrontCells::new(front_windows(&droplet), sector_count(&droplet)),
-            in_red_cells: Vec::new(),
-            sectors: vec![0.0; sector_count(&droplet)],
+            run_front: RunFront::new(&droplet),
             snapshot_times: match repeat == 0 && scene.outputs.picture {
                 true => evolution_panels(scene.outputs.profile_times.len()),
                 false => Vec::new(),
@@ -189,8 +183,15 @@ impl<'a> Sampler<'a> {
         Ok(())
     }
 
-    /// Records whatever is due after tick `tick` from the cell list's mirror.
-    pub(crate) fn sample(&mut self, tick: u64, time_step_s: f64, particles: &Particles) {
+    /// Records whatever is due after tick `tick` from the cell list's mirror
+    /// (the front's discs shared out on `crew`, if any).
+    pub(crate) fn sample(
+        &mut self,
+        tick: u64,
+        time_step_s: f64,
+        particles: &Particles,
+        crew: Option<&Crew>,
+    ) {
         for k in 0..self.plan.profile_ticks.len() {
             if self.plan.profile_ticks[k] == tick {
                 self.profile(k, particles);
@@ -203,7 +204,7 @@ impl<'a> Sampler<'a> {
         while self.next_front < self.plan.front_ticks.len()
             && self.plan.front_ticks[self.next_front] == tick
         {
-            self.front_sample(tick as f64 * time_step_s, particles);
+            self.front_sample(tick as f64 * time_step_s, particles, crew);
             self.next_front += 1;
         }
     }
@@ -224,7 +225,7 @@ impl<'a> Sampler<'a> {
 
     /// `R_f(t)` from the formula (with the moving line's `R` and `theta`
     /// when it moves) and the measured inner front at `time_s`.
-    fn front_sample(&mut self, time_s: f64, particles: &Particles) {
+    fn front_sample(&mut self, time_s: f64, particles: &Particles, crew: Option<&Crew>) {
         let (radius, angle) = match &self.line {
             Some(line) => {
                 let now = line.at(time_s);
@@ -249,69 +250,18 @@ impl<'a> Sampler<'a> {
         );
         // Along the contact line: the same rule per sector (MODEL.md "The
         // front's roughness"), over the discs that are not green.
-        self.angular_front_of(particles);
+        let sectors = self.run_front.measure(particles, crew);
         if self.keep_angular_front {
             self.angular_front
-                .push(self.sectors.iter().map(|&r| r as f32).collect());
+                .push(sectors.iter().map(|&r| r as f32).collect());
         }
         self.front.push(FrontSample {
             time_s,
             fixing_radius_um: rf.radius_um,
             inner_front_um: front,
-            front_width_um: roughness::width(&self.sectors),
+            front_width_um: roughness::width(self.run_front.sectors()),
         });
     }
-
-    /// The sectors' `r_in` of the discs that are not green, into
-    /// `self.sectors`: the red ones added to `red_cells` as they turn red,
-    /// the yellow and black ones added for the sample and taken away again
-    /// (exact in integers; no sub-cell of a run nears saturation, as its
-    /// discs do not overlap in the plane).
-    fn angular_front_of(&mut self, particles: &Particles) {
-        let rp = self.droplet.particle_radius_um;
-        let disc_um2 = std::f64::consts::PI * rp * rp;
-        self.in_red_cells.resize(particles.len(), false);
-        let rows = particles
-            .ids
-            .iter()
-            .zip(particles.points())
-            .zip(particles.states);
-        let loose = |state: &ColourState| matches!(state, ColourState::Yellow | ColourState::Black);
-        for ((id, p), state) in rows.clone() {
-            let added = &mut self.in_red_cells[id.0 as usize];
-            match state {
-                ColourState::Red if !*added => {
-                    self.red_cells.add(*p, disc_um2);
-                    *added = true;
-                }
-                s if loose(s) => self.red_cells.add(*p, disc_um2),
-                _ => {}
-            }
-        }
-        self.red_cells.front(&mut self.sectors);
-        for ((_, p), _) in rows.filter(|(_, s)| loose(s)) {
-            self.red_cells.remove(*p, disc_um2);
-        }
-    }
-}
-
-/// Where a run reads its angular front: around the drop's centre, windows
-/// one diameter wide from the initial fixing radius inward.
-fn front_windows(droplet: &Droplet) -> roughness::FrontWindows {
-    roughness::FrontWindows {
-        centre: glam::DVec2::ZERO,
-        outer_um: droplet.initial_fixing_radius_um,
-        width_um: 2.0 * droplet.particle_radius_um,
-        threshold: radial::FRONT_AREA_FRACTION,
-    }
-}
-
-/// The sectors of a run's angular front.
-fn sector_count(droplet: &Droplet) -> usize {
-    roughness::sector_count(
-        droplet.initial_fixing_radius_um,
-        2.0 * droplet.particle_radius_um,
-    )
 }
 
 /// `frames` ticks evenly spaced from 0 to `total_ticks` (duplicates merged).
@@ -380,19 +330,19 @@ mod tests {
             }
             let particles = sim.particles();
             let before = sampler.front.len();
-            sampler.sample(tick, scene.time_step_s, &particles);
+            sampler.sample(tick, scene.time_step_s, &particles, None);
             if sampler.front.len() == before {
                 continue;
             }
-            let mut afresh = vec![0.0; sampler.sectors.len()];
+            let mut afresh = vec![0.0; sampler.run_front.sectors().len()];
             roughness::angular_front(
                 particles.points(),
                 |_| std::f64::consts::PI * rp * rp,
                 |i| particles.states[i] != ColourState::Green,
-                front_windows(&derived.droplet),
+                crate::sim::run_front::windows(&derived.droplet),
                 &mut afresh,
             );
-            assert_eq!(afresh, sampler.sectors, "tick {tick}");
+            assert_eq!(afresh, sampler.run_front.sectors(), "tick {tick}");
             compared += 1;
         }
         let reds = sim
