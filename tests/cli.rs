@@ -1,5 +1,6 @@
-//! Command-line ergonomics: `--set` overrides validated like the file, and
-//! `deposit scenes` listing every scene.
+//! Command-line ergonomics: `--set` overrides validated like the file,
+//! `deposit scenes` listing every scene, and the other commands run as a
+//! user runs them.
 
 mod common;
 
@@ -609,4 +610,30 @@ fn a_ten_thousand_character_path_is_echoed_cut() {
             && stderr.contains("characters cut"),
         "{stderr}"
     );
+}
+
+#[test]
+fn bench_quick_runs_every_part_to_its_targets() {
+    // `deposit bench` as a user runs it, shortened: every part that fits
+    // 9000 particles prints its table and the targets close the report
+    // (no part may panic: its same-physics part once did at 90k, on a
+    // drying time of no whole number of ticks; src/studies/bench tests).
+    let out = deposit(&["bench", "--quick", "--max-particles", "9000"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{text}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for part in [
+        "## Paper scenes",
+        "## Cost against size",
+        "## Same physics at three sizes",
+        "## Same physics, whole runs",
+        "## The paper's drop on every core",
+        "## Parallel repeats",
+        "## Targets",
+    ] {
+        assert!(text.contains(part), "no {part:?} in:\n{text}");
+    }
 }

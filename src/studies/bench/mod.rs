@@ -371,18 +371,27 @@ fn cost_against_size(
 }
 
 /// The ADC paper drop grown to `count` particles at the paper's area
-/// fraction, with `t_max` grown with `R` (`t_max = R / (60 um/s)`): the flow
-/// then moves a particle at the same `r / R` by the same distance per tick,
-/// so every particle's tick is the same work as at 9k (issue 24).
+/// fraction, with `t_max` grown with `R` (`t_max = R / (60 um/s)`, to a
+/// whole number of ticks): the flow then moves a particle at the same
+/// `r / R` by the same distance per tick, so every particle's tick is the
+/// same work as at 9k (issue 24).
 pub fn same_physics_scene(count: u32) -> ValidScene {
     let radius = if count == 9000 {
         60.0
     } else {
         scaled_radius(count)
     };
-    paper_scene("adc", count, radius)
-        .with_numbers(|s| s.droplet.drying_time_s = radius / 60.0)
-        .expect("the same-physics scenes are valid")
+    with_drying_time(paper_scene("adc", count, radius), radius / 60.0)
+}
+
+/// `scene` drying in `t_max_s` rounded to a whole number of its ticks (a
+/// scene whose step does not divide its drying time is refused).
+fn with_drying_time(scene: ValidScene, t_max_s: f64) -> ValidScene {
+    let dt = scene.time_step_s;
+    let ticks = (t_max_s / dt).round().max(1.0);
+    scene
+        .with_numbers(|s| s.droplet.drying_time_s = ticks * dt)
+        .expect("a drying time of whole ticks is valid")
 }
 
 /// CPU-ns per particle-step, and per mobile (green or yellow) particle-step,
@@ -512,7 +521,8 @@ fn same_physics_whole_runs(
     {
         let mut scene = same_physics_scene(count);
         if options.quick {
-            scene = scene.with_numbers(|s| s.droplet.drying_time_s /= 100.0)?;
+            let t_max_s = scene.droplet.drying_time_s / 100.0;
+            scene = with_drying_time(scene, t_max_s);
         }
         let before = reference_loop::cpu_seconds(libc::RUSAGE_SELF);
         let out = pool.install(|| repeat_in_memory(&scene, 0, &|_| {}))?;
@@ -677,4 +687,31 @@ pub fn write_into_document(path: &Path, report: &str) -> Result<()> {
         _ => format!("{old}{START}\n{report}{END}\n"),
     };
     std::fs::write(path, text).with_context(|| format!("cannot write {}", path.display()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_same_physics_drops_dry_in_whole_ticks_at_every_size() {
+        // Regression: at 90k, t_max = R / 60 um/s = 3.0109 s is 30109.18
+        // ticks of 1e-4 s, which the scene's rules refuse, and `deposit
+        // bench` panicked in its same-physics part.
+        for count in [9_000, 90_000, 900_000] {
+            let scene = same_physics_scene(count);
+            let radius = scene.droplet.contact_radius_um;
+            let dt = scene.time_step_s;
+            assert!(
+                (scene.droplet.drying_time_s - radius / 60.0).abs() <= 0.5 * dt,
+                "{count}: t_max {} s for R {radius} um",
+                scene.droplet.drying_time_s
+            );
+            let quick = with_drying_time(scene.clone(), scene.droplet.drying_time_s / 100.0);
+            assert_eq!(
+                quick.derived().total_ticks,
+                (scene.derived().total_ticks as f64 / 100.0).round() as u64
+            );
+        }
+    }
 }
