@@ -55,9 +55,10 @@ pub const AREA_UNITS_PER_UM2: f64 = (1u64 << 30) as f64;
 /// The areas are integers (fixed point, [`AREA_UNITS_PER_UM2`]), so their
 /// sums are exact and do not depend on the order the discs are added in: a
 /// run adds each red disc once, when it turns red (it never moves again),
-/// and the others at every sample, and gets the bits of a sum of all of
-/// them at once, after a resume too. Adds and removals saturate, so that
-/// no sum wraps.
+/// and the others to a copy at every sample, and gets the bits of a sum of
+/// all of them at once, after a resume too. Adds saturate, so that no sum
+/// wraps (and, the shares being positive, the saturated sums too are the
+/// same in any order).
 #[derive(Debug, Clone)]
 pub struct FrontCells {
     windows: FrontWindows,
@@ -77,10 +78,9 @@ pub struct FrontCells {
     dense_units: Vec<i64>,
 }
 
-/// The shares of some discs in a [`FrontCells`]' sub-cells, computed once
-/// ([`FrontCells::shares`]) and then put in and taken away as integers: a
-/// run's loose discs are added for a sample and removed after it without
-/// their angles and arcsines computed twice.
+/// The shares of some discs in a [`FrontCells`]' sub-cells, computed
+/// ([`FrontCells::shares`], read-only: threads compute those of different
+/// discs side by side) apart from being put in, as integers.
 #[derive(Debug, Clone, Default)]
 pub struct DiscShares {
     /// Per disc, where its units go.
@@ -108,8 +108,8 @@ impl DiscShares {
 }
 
 /// Where one disc's units go: `count` consecutive sub-cells of `sector`
-/// ending before `end` (one past the deepest sub-cell the disc reaches,
-/// as [`spread_radially`] returns it, which a sector's scan must reach).
+/// ending before `end` (what [`spread_radially`] returns, which a
+/// sector's scan must reach).
 #[derive(Debug, Clone, Copy)]
 struct SharedDisc {
     sector: usize,
@@ -159,24 +159,13 @@ impl FrontCells {
         }
     }
 
-    /// Adds a disc of area `area_um2` centred at `position`.
+    /// Adds a disc of area `area_um2` centred at `position`: its shares of
+    /// its sector's sub-cells.
     pub fn add(&mut self, position: DVec2, area_um2: f64) {
-        self.spread(position, area_um2, i64::saturating_add);
-    }
-
-    /// Takes away a disc that [`FrontCells::add`] added (the same
-    /// position and area): exact, the same shares in integers, unless a
-    /// sub-cell saturated (8.6e9 um^2 of discs in it).
-    pub fn remove(&mut self, position: DVec2, area_um2: f64) {
-        self.spread(position, area_um2, i64::saturating_sub);
-    }
-
-    /// The disc's shares of its sector's sub-cells, each put in by `put`.
-    fn spread(&mut self, position: DVec2, area_um2: f64, put: fn(i64, i64) -> i64) {
         let (sector, d) = self.sector_of(position);
         let cells = &mut self.areas[sector * self.cells..][..self.cells];
         let end = spread_radially(d, area_um2, self.sub_cells, self.cells, |k, units| {
-            cells[k] = put(cells[k], units)
+            cells[k] = cells[k].saturating_add(units)
         });
         self.reached[sector] = self.reached[sector].max(end);
     }
@@ -194,8 +183,8 @@ impl FrontCells {
     /// Appends to `into` the shares that [`FrontCells::add`] would add for
     /// a disc of area `area_um2` centred at `position`, without adding
     /// them: the same integers, to be put in by [`FrontCells::add_shares`]
-    /// and taken away by [`FrontCells::remove_shares`] (read-only, so that
-    /// threads compute the shares of different discs side by side).
+    /// (read-only, so that threads compute the shares of different discs
+    /// side by side).
     pub fn shares(&self, position: DVec2, area_um2: f64, into: &mut DiscShares) {
         let (sector, d) = self.sector_of(position);
         let start = into.units.len();
@@ -211,26 +200,31 @@ impl FrontCells {
 
     /// Adds the discs of `shares` (as [`FrontCells::add`] adds each).
     pub fn add_shares(&mut self, shares: &DiscShares) {
-        self.put_shares(shares, i64::saturating_add);
-    }
-
-    /// Takes away the discs of `shares` that [`FrontCells::add_shares`]
-    /// added: exact, as [`FrontCells::remove`].
-    pub fn remove_shares(&mut self, shares: &DiscShares) {
-        self.put_shares(shares, i64::saturating_sub);
-    }
-
-    /// Each disc's units of `shares` put into its sub-cells by `put`.
-    fn put_shares(&mut self, shares: &DiscShares, put: fn(i64, i64) -> i64) {
         let mut units = shares.units.iter();
         for disc in &shares.discs {
             let cells = &mut self.areas[disc.sector * self.cells..][..self.cells];
             let written = &mut cells[disc.end - disc.count..disc.end];
             for (cell, &share) in written.iter_mut().zip(units.by_ref().take(disc.count)) {
-                *cell = put(*cell, share);
+                *cell = cell.saturating_add(share);
             }
             self.reached[disc.sector] = self.reached[disc.sector].max(disc.end);
         }
+    }
+
+    /// Makes these sub-cells hold what `other`'s hold (both made by
+    /// [`FrontCells::new`] with the same windows and sectors): each
+    /// sector's cells are copied up to the deeper of the two reaches only,
+    /// as beyond both every cell holds nothing.
+    pub fn copy_from(&mut self, other: &FrontCells) {
+        assert!(
+            self.windows == other.windows && self.sectors == other.sectors,
+            "sub-cells of another front"
+        );
+        for s in 0..self.sectors {
+            let cells = s * self.cells..s * self.cells + self.reached[s].max(other.reached[s]);
+            self.areas[cells.clone()].copy_from_slice(&other.areas[cells]);
+        }
+        self.reached.copy_from_slice(&other.reached);
     }
 
     /// Each sector's `r_in` into `front` (one per sector, as many as
@@ -311,7 +305,8 @@ impl FrontCells {
 /// outer row beyond the ring are skipped) inward, across sparse stretches
 /// of up to [`BRIDGED_CELLS`] cells; `outer_um` where no window is dense.
 /// `counted(i)` says whether particle `i` counts (in a run: the ones that
-/// are not green). A run's sampler keeps its [`FrontCells`] instead.
+/// are not green). A run keeps its front's sub-cells from sample to
+/// sample instead (`crate::sim::run_front`).
 pub fn angular_front(
     positions: &[DVec2],
     disc_area: impl Fn(usize) -> f64,
@@ -335,7 +330,9 @@ pub fn angular_front(
 /// to `put(k, units)` for consecutive `k`, outermost first: the area of a
 /// disc of radius `a` within `x a` of a line through its centre, as if the
 /// circles were straight across the disc (an error of order `a / d`).
-/// Returns one past the deepest sub-cell it wrote (0 for none).
+/// Returns one past the deepest sub-cell it wrote (0 for none; a disc
+/// beyond the sector's cells, which are cut short only past
+/// [`MAX_FRONT_CELLS`], gives `sector_cells` though it wrote nothing).
 fn spread_radially(
     d: f64,
     area: f64,
@@ -539,21 +536,9 @@ mod tests {
         );
     }
 
-    #[test]
-    fn shares_computed_once_add_and_take_away_what_add_and_remove_do() {
-        // Discs inside the windows, beyond their outer edge, past their
-        // innermost cell, at the centre, and of no area: the shares of each,
-        // put in by add_shares, must leave every sub-cell and every sector's
-        // reach as add leaves them, and remove_shares must take them away
-        // as remove does.
-        let mut rng = Lcg(4);
-        let windows = FrontWindows {
-            centre: DVec2::new(0.3, -0.2),
-            outer_um: 30.0,
-            width_um: DP,
-            threshold: 0.3,
-        };
-        let (mut added, mut shared) = (FrontCells::new(windows, 16), FrontCells::new(windows, 16));
+    /// 400 random discs within 34 um of `windows`' centre (some beyond
+    /// its outer edge), one at the centre, and one of no area.
+    fn scattered_discs(rng: &mut Lcg, windows: &FrontWindows) -> Vec<(DVec2, f64)> {
         let mut discs: Vec<(DVec2, f64)> = (0..400)
             .map(|_| {
                 let r = 34.0 * rng.next();
@@ -562,6 +547,26 @@ mod tests {
             })
             .collect();
         discs.extend([(windows.centre, 1.0), (DVec2::new(10.0, 3.0), 0.0)]);
+        discs
+    }
+
+    /// Sub-cells 30 um out from near the origin, 16 sectors.
+    const WINDOWS: FrontWindows = FrontWindows {
+        centre: DVec2::new(0.3, -0.2),
+        outer_um: 30.0,
+        width_um: DP,
+        threshold: 0.3,
+    };
+
+    #[test]
+    fn shares_computed_apart_add_what_add_adds() {
+        // Discs inside the windows, beyond their outer edge, past their
+        // innermost cell, at the centre, and of no area: the shares of each,
+        // put in by add_shares, must leave every sub-cell and every sector's
+        // reach as add leaves them.
+        let mut rng = Lcg(4);
+        let (mut added, mut shared) = (FrontCells::new(WINDOWS, 16), FrontCells::new(WINDOWS, 16));
+        let discs = scattered_discs(&mut rng, &WINDOWS);
         let mut shares = DiscShares::default();
         for &(p, area) in &discs {
             added.add(p, area);
@@ -572,12 +577,33 @@ mod tests {
         assert!(added.areas.iter().any(|&a| a > 0));
         assert_eq!(shared.areas, added.areas);
         assert_eq!(shared.reached, added.reached);
-        for &(p, area) in &discs {
-            added.remove(p, area);
+    }
+
+    #[test]
+    fn a_copy_holds_the_other_s_cells_whichever_reaches_deeper() {
+        // The discs of a copy's earlier sample must all go, those reaching
+        // deeper than the original's too (copying only the original's
+        // reach would leave them).
+        let mut rng = Lcg(8);
+        let discs = scattered_discs(&mut rng, &WINDOWS);
+        let (deep, shallow): (Vec<_>, Vec<_>) = discs.iter().partition(|(p, _)| p.length() < 20.0);
+        let mut original = FrontCells::new(WINDOWS, 16);
+        let mut copy = FrontCells::new(WINDOWS, 16);
+        for (from, onto) in [(&shallow, &deep), (&deep, &shallow)] {
+            original = FrontCells::new(WINDOWS, 16);
+            for &&(p, area) in from.iter() {
+                original.add(p, area);
+            }
+            for &&(p, area) in onto.iter() {
+                copy.add(p, area);
+            }
+            copy.copy_from(&original);
+            assert_eq!(copy.areas, original.areas);
+            assert_eq!(copy.reached, original.reached);
         }
-        shared.remove_shares(&shares);
-        assert_eq!(shared.areas, added.areas);
-        assert!(shared.areas.iter().all(|&a| a == 0));
+        let mut front = [0.0; 16];
+        original.front(&mut front);
+        assert!(front.iter().any(|&r| r < WINDOWS.outer_um), "{front:?}");
     }
 
     /// A ring of touching discs from `r_in(phi)` out to 60 um.

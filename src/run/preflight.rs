@@ -91,8 +91,9 @@ impl Preflight {
             .min(crate::sim::sampler::MAX_EVOLUTION_PANELS);
         let frames =
             o.animation_frames.unwrap_or(0) as f64 + if o.picture { panels as f64 } else { 0.0 };
-        // The front along the contact line: the sampler's cells, and repeat
-        // 0's sectors at every sample.
+        // The front along the contact line: the sampler's cells (the red
+        // discs', and the copy each sample adds the loose ones to), a flag
+        // per particle, and repeat 0's sectors at every sample.
         let droplet = derived.droplet;
         let sectors = crate::analysis::roughness::sector_count(
             droplet.initial_fixing_radius_um,
@@ -109,7 +110,8 @@ impl Preflight {
             world_bytes: n * WORLD_BYTES_PER_PARTICLE
                 + cells * BYTES_PER_CELL
                 + per_side * per_side * BYTES_PER_DOMAIN
-                + front_cells * 8.0,
+                + 2.0 * front_cells * 8.0
+                + n,
             record_bytes: kept
                 + n * BYTES_PER_FINISHED_PARTICLE
                 + (o.profile_times.len() as f64 + 1.0) * o.profile_bins as f64 * 8.0

@@ -259,7 +259,7 @@ impl<'a> Sampler<'a> {
             time_s,
             fixing_radius_um: rf.radius_um,
             inner_front_um: front,
-            front_width_um: roughness::width(self.run_front.sectors()),
+            front_width_um: roughness::width(self.run_front.r_in_um()),
         });
     }
 }
@@ -334,7 +334,7 @@ mod tests {
             if sampler.front.len() == before {
                 continue;
             }
-            let mut afresh = vec![0.0; sampler.run_front.sectors().len()];
+            let mut afresh = vec![0.0; sampler.run_front.r_in_um().len()];
             roughness::angular_front(
                 particles.points(),
                 |_| std::f64::consts::PI * rp * rp,
@@ -342,7 +342,7 @@ mod tests {
                 crate::sim::run_front::windows(&derived.droplet),
                 &mut afresh,
             );
-            assert_eq!(afresh, sampler.run_front.sectors(), "tick {tick}");
+            assert_eq!(afresh, sampler.run_front.r_in_um(), "tick {tick}");
             compared += 1;
         }
         let reds = sim
