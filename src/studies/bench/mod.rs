@@ -384,11 +384,12 @@ pub fn same_physics_scene(count: u32) -> ValidScene {
     with_drying_time(paper_scene("adc", count, radius), radius / 60.0)
 }
 
-/// `scene` drying in `t_max_s` rounded to a whole number of its ticks (a
-/// scene whose step does not divide its drying time is refused).
+/// `scene` drying in `t_max_s` rounded to a whole number of its ticks, at
+/// least two (a scene whose step does not divide its drying time, or is
+/// not shorter than it, is refused).
 fn with_drying_time(scene: ValidScene, t_max_s: f64) -> ValidScene {
     let dt = scene.time_step_s;
-    let ticks = (t_max_s / dt).round().max(1.0);
+    let ticks = (t_max_s / dt).round().max(2.0);
     scene
         .with_numbers(|s| s.droplet.drying_time_s = ticks * dt)
         .expect("a drying time of whole ticks is valid")
@@ -713,5 +714,8 @@ mod tests {
                 (scene.derived().total_ticks as f64 / 100.0).round() as u64
             );
         }
+        // A drying time under a tick gets the fewest a scene may have.
+        let short = with_drying_time(same_physics_scene(9_000), 1e-9);
+        assert_eq!(short.derived().total_ticks, 2);
     }
 }
