@@ -60,6 +60,7 @@ pub fn mean_present(values: impl IntoIterator<Item = Option<f64>>) -> Option<f64
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::analysis::Lcg;
 
     fn lattice(n: usize, square: bool) -> Vec<DVec2> {
         (0..n * n)
@@ -71,18 +72,6 @@ mod tests {
                 }
             })
             .collect()
-    }
-
-    /// A minimal random-number generator for the synthetic deposits.
-    struct Lcg(u64);
-    impl Lcg {
-        fn next(&mut self) -> f64 {
-            self.0 = self
-                .0
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (self.0 >> 11) as f64 / (1u64 << 53) as f64
-        }
     }
 
     /// A random sequential-addition gas of unit discs (radius 0.5) at area

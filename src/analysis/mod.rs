@@ -18,3 +18,21 @@ pub mod repeat;
 pub mod rings;
 pub mod roughness;
 pub mod species;
+
+/// A minimal random-number generator for the tests' synthetic
+/// configurations (a 64-bit linear congruential one: its top 53 bits a
+/// fraction in `[0, 1)`).
+#[cfg(test)]
+pub(crate) struct Lcg(pub(crate) u64);
+
+#[cfg(test)]
+impl Lcg {
+    /// The next fraction in `[0, 1)`.
+    pub(crate) fn next(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+}

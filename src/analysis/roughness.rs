@@ -441,18 +441,7 @@ pub fn fit_growth(samples: impl IntoIterator<Item = (f64, f64)>) -> Option<Growt
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// A minimal random-number generator for the synthetic fronts.
-    struct Lcg(u64);
-    impl Lcg {
-        fn next(&mut self) -> f64 {
-            self.0 = self
-                .0
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (self.0 >> 11) as f64 / (1u64 << 53) as f64
-        }
-    }
+    use crate::analysis::Lcg;
 
     /// The paper's particle radius, um.
     const RP: f64 = 0.35;

@@ -174,6 +174,7 @@ mod tests {
     use glam::DVec2;
 
     use super::*;
+    use crate::analysis::Lcg;
     use crate::model::components::{ParticleId, Position};
 
     /// A drop of radius 40 um with particles of radius 0.35 um.
@@ -184,18 +185,6 @@ mod tests {
         particle_radius_um: 0.35,
         initial_fixing_radius_um: 39.3,
     };
-
-    /// A minimal random-number generator for the test's discs.
-    struct Lcg(u64);
-    impl Lcg {
-        fn next(&mut self) -> f64 {
-            self.0 = self
-                .0
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (self.0 >> 11) as f64 / (1u64 << 53) as f64
-        }
-    }
 
     /// Rows of a run: ids, positions and states side by side.
     struct Rows {
