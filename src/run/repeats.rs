@@ -53,29 +53,20 @@ fn every_repeat(
     let started = Instant::now();
     // Over MPI ranks every repeat uses all the ranks: one after another.
     let over_ranks = crate::engine::domains::ranks::process().is_some();
-    let side_by_side = match over_ranks {
-        true => 1,
-        false => (scene.repeats as usize).clamp(1, threads.max(1)),
-    };
-    // Each repeat's world is built in a pool of its own share of the
-    // threads, whose size its crew takes: repeats side by side do not each
-    // spin a crew of every thread.
-    let share = (threads / side_by_side).max(1);
     let total_ticks = scene.derived().total_ticks;
     let one = |k: u32| -> Result<RepeatResult> {
-        let own = rayon::ThreadPoolBuilder::new().num_threads(share).build()?;
-        own.install(|| match folder {
+        match folder {
             None => repeat_to_end(scene, k, None, control, progress),
             Some(dir) => repeat_in_folder(scene, k, dir, control, progress),
-        })
+        }
     };
     let resumed = folder.is_some_and(|dir| {
         (0..scene.repeats).any(|k| {
             checkpoint::done_path(dir, k).exists() || checkpoint::state_path(dir, k).exists()
         })
     });
-    let results = side_by_side_in_order(scene.repeats, side_by_side, &one);
-    let results = results?;
+    let at_once = if over_ranks { 1 } else { threads };
+    let results = repeats_side_by_side(scene.repeats, threads, at_once, &one)?;
     let process_wall_time_s = started.elapsed().as_secs_f64();
     let (earlier_s, earlier_processes) = folder.map_or((0.0, 0), earlier_wall_time);
     let wall_time_s = earlier_s + process_wall_time_s;
@@ -94,6 +85,28 @@ fn every_repeat(
         resumed,
     };
     Ok((results, performance))
+}
+
+/// `one(k)` for every repeat `k` in `0..count`, up to `at_once` of them
+/// side by side and no more than `threads` (in order,
+/// [`side_by_side_in_order`]), each in a rayon pool of its own share of the
+/// `threads`, whose size its world's crew takes: repeats side by side do
+/// not each spin a crew of every thread. How `deposit run` shares out its
+/// threads, and what `deposit bench` times.
+pub fn repeats_side_by_side<T: Send>(
+    count: u32,
+    threads: usize,
+    at_once: usize,
+    one: &(dyn Fn(u32) -> Result<T> + Sync),
+) -> Result<Vec<T>> {
+    let threads = threads.max(1);
+    let side_by_side = (count as usize).clamp(1, at_once.clamp(1, threads));
+    let share = (threads / side_by_side).max(1);
+    let in_own_pool = |k: u32| -> Result<T> {
+        let own = rayon::ThreadPoolBuilder::new().num_threads(share).build()?;
+        own.install(|| one(k))
+    };
+    side_by_side_in_order(count, side_by_side, &in_own_pool)
 }
 
 /// `one(k)` for every `k` in `0..count`, on `threads` threads, each taking
@@ -482,4 +495,40 @@ fn parse_target_record(text: &str) -> Result<(PathBuf, bool)> {
         other => bail!("expected `force` or `no-force` on line 2, found {other:?}"),
     };
     Ok((PathBuf::from(target), force))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+
+    /// The pool size each of `count` repeats saw, and the most that ran at
+    /// once.
+    fn shared_out(count: u32, threads: usize, at_once: usize) -> (Vec<usize>, usize) {
+        let (running, most) = (AtomicUsize::new(0), AtomicUsize::new(0));
+        let one = |_k: u32| -> Result<usize> {
+            let now = running.fetch_add(1, Ordering::SeqCst) + 1;
+            most.fetch_max(now, Ordering::SeqCst);
+            std::thread::sleep(std::time::Duration::from_millis(20));
+            running.fetch_sub(1, Ordering::SeqCst);
+            Ok(rayon::current_num_threads())
+        };
+        let pools = repeats_side_by_side(count, threads, at_once, &one).unwrap();
+        (pools, most.into_inner())
+    }
+
+    #[test]
+    fn repeats_side_by_side_each_get_their_share_of_the_threads() {
+        // Regression: `deposit bench` ran its parallel repeats in one pool
+        // of every thread, so each repeat's crew took every thread too.
+        let (pools, most) = shared_out(6, 2, 2);
+        assert_eq!(pools, vec![1; 6]);
+        assert!(most <= 2, "{most} at once");
+        // One repeat takes every thread; so does each, one at a time.
+        assert_eq!(shared_out(1, 2, 2).0, vec![2]);
+        let (pools, most) = shared_out(3, 2, 1);
+        assert_eq!((pools, most), (vec![2; 3], 1));
+        // Three threads over two repeats: one each, none idle but the third.
+        assert_eq!(shared_out(2, 3, 3).0, vec![1, 1]);
+    }
 }

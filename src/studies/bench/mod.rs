@@ -19,6 +19,7 @@ use anyhow::{Context, Result, bail};
 use crate::model::physics;
 use crate::model::resources::NumericsCounters;
 use crate::run::repeat::repeat_in_memory;
+use crate::run::repeats::repeats_side_by_side;
 use crate::scene::{ValidScene, load_scene, parse_scene};
 use crate::sim::Simulation;
 use crate::studies::alloc_counter;
@@ -574,19 +575,13 @@ fn parallel(md: &mut String, ticks: u64, max_particles: u32, m: &mut Measured) -
     )?;
     let scene = paper_scene("adc", 9000, 60.0);
     let timed = |threads: usize| -> Result<f64> {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()?;
         let started = Instant::now();
-        pool.install(|| {
-            use rayon::prelude::*;
-            (0..repeats)
-                .into_par_iter()
-                // In this pool, as `deposit run` does: a pool per repeat made
-                // here would let a worker waiting on it start other repeats'
-                // pools, running them all at once whatever `threads` says.
-                .try_for_each(|k| step_ticks(&scene, ticks, k as u64).map(|_| ()))
-        })?;
+        // Shared out as `deposit run` shares them: each repeat side by side
+        // in a pool of its share of the threads (in one pool of every
+        // thread, each repeat's crew would take every thread too, and two
+        // crews spin on two cores: 0.33x measured on 2026-12-25).
+        let step = |k: u32| step_ticks(&scene, ticks, k as u64);
+        repeats_side_by_side(repeats, threads, threads, &step)?;
         Ok(started.elapsed().as_secs_f64())
     };
     let (one, all) = (timed(1)?, timed(cores())?);
