@@ -209,24 +209,22 @@ impl GridGeometry {
         }
         let (first, mut mask, (cx, cy)) = self.block(o, trial);
         let own = row.wrapping_add(1);
-        let mut blocker = None;
+        let (mut overlaps, mut pinned_overlaps) = (false, false);
         let (mut nearest, mut nearest_squared, mut second_squared) =
             (EMPTY, f64::INFINITY, f64::INFINITY);
         while mask != 0 {
             let bit = mask.trailing_zeros();
             mask &= mask - 1;
+            // Every cell of the mask is occupied (slot >= 1). The mover's
+            // own cell counts as infinitely far, without a branch: its
+            // place in the block is different on every move, so a branch
+            // on it is mispredicted about once a scan.
             let slot = o.occupant(self.block_cell(first, bit));
-            if slot == own {
-                continue;
-            }
             let d2 = (o.position(slot - 1) - trial).length_squared();
-            if d2 < self.contact_squared && blocker != Some(Blocker::Pinned) {
-                blocker = Some(if o.state(slot - 1).is_pinned() {
-                    Blocker::Pinned
-                } else {
-                    Blocker::Free
-                });
-            }
+            let d2 = if slot == own { f64::INFINITY } else { d2 };
+            let overlap = d2 < self.contact_squared;
+            overlaps |= overlap;
+            pinned_overlaps |= overlap & o.state(slot - 1).is_pinned();
             // Branch-free: the two smallest distances and the nearest's slot
             // (plain selects: no distance is NaN, so `f64::min`'s NaN rule
             // would only cost instructions).
@@ -247,6 +245,11 @@ impl GridGeometry {
         let reach = second_squared
             .sqrt()
             .min(self.horizon_um(trial, (cx, cy), 2));
+        let blocker = match (pinned_overlaps, overlaps) {
+            (true, _) => Some(Blocker::Pinned),
+            (false, true) => Some(Blocker::Free),
+            (false, false) => None,
+        };
         Scan {
             blocker,
             nearest: (nearest != EMPTY).then(|| nearest - 1),

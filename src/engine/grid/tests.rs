@@ -215,3 +215,76 @@ fn a_sized_scan_agrees_with_brute_force() {
         );
     }
 }
+
+#[test]
+fn a_scan_finds_what_every_disc_checked_one_by_one_finds() {
+    // Discs of r_p = 0.5 (contact 1.0) packed at random in a small drop,
+    // green and red mixed, and trial points beside each: the scan's blocker
+    // (red over green over none), its nearest disc and its margin against a
+    // brute-force pass over every disc, the mover's own disc left out
+    // wherever it lies in the block.
+    let mut random = crate::analysis::Lcg(7);
+    let mut grid = CellGrid::new(6.0, 0.5);
+    let (mut positions, mut states) = (Vec::new(), Vec::new());
+    for _ in 0..4000 {
+        let p = DVec2::new(random.next() - 0.5, random.next() - 0.5) * 10.0;
+        let clear = positions
+            .iter()
+            .all(|q: &Position| (q.0 - p).length_squared() >= 1.0);
+        if clear && grid.insert(positions.len() as u32, p) {
+            positions.push(Position(p));
+            let red = random.next() < 0.3;
+            states.push(if red {
+                ColourState::Red
+            } else {
+                ColourState::Green
+            });
+        }
+    }
+    assert!(positions.len() > 40, "{} discs", positions.len());
+    let (g, v) = (grid.geometry(), grid.view(&positions, &states, &[]));
+    let mut blocked = [0usize; 3];
+    for (row, p) in positions.iter().enumerate() {
+        for _ in 0..8 {
+            let step = DVec2::new(random.next() - 0.5, random.next() - 0.5) * 1.2;
+            let trial = p.0 + step;
+            let scan = g.scan_as::<false>(&v, row as u32, trial, 10.0);
+            let others = (0..positions.len()).filter(|&k| k != row);
+            let overlapping: Vec<usize> = others
+                .clone()
+                .filter(|&k| (positions[k].0 - trial).length_squared() < 1.0)
+                .collect();
+            let expected = match overlapping.iter().any(|&k| states[k].is_pinned()) {
+                true => Some(Blocker::Pinned),
+                false => (!overlapping.is_empty()).then_some(Blocker::Free),
+            };
+            assert_eq!(scan.blocker, expected, "row {row}, trial {trial}");
+            assert_eq!(scan.blocker, g.blocker(&v, row as u32, row as u32, trial));
+            blocked[match expected {
+                None => 0,
+                Some(Blocker::Free) => 1,
+                Some(Blocker::Pinned) => 2,
+            }] += 1;
+            let distance = |k: usize| (positions[k].0 - trial).length();
+            let nearest = others.min_by(|&a, &b| distance(a).total_cmp(&distance(b)));
+            if let (Some(found), Some(k)) = (scan.nearest, nearest) {
+                // Within the block's reach the scan names the nearest disc.
+                if distance(k) < 1.0 {
+                    assert_eq!(distance(found as usize), distance(k), "row {row}");
+                }
+            }
+            // The margin (the room past the nearest disc, which the
+            // certificate follows by name) never promises room that the
+            // second nearest takes.
+            let mut sorted: Vec<f64> = (0..positions.len())
+                .filter(|&k| k != row)
+                .map(distance)
+                .collect();
+            sorted.sort_by(f64::total_cmp);
+            let room = sorted.get(1).map_or(f64::INFINITY, |d| d - 1.0);
+            assert!(scan.margin_um <= room.max(0.0) + 1e-12, "row {row}");
+        }
+    }
+    // Every outcome occurred, so each was checked.
+    assert!(blocked.iter().all(|&n| n > 20), "{blocked:?}");
+}
