@@ -89,7 +89,7 @@ fn every_repeat(
 
 /// `one(k)` for every repeat `k` in `0..count`, up to `at_once` of them
 /// side by side and no more than `threads` (in order,
-/// [`side_by_side_in_order`]), each in a rayon pool of its own share of the
+/// `side_by_side_in_order`), each in a rayon pool of its own share of the
 /// `threads`, whose size its world's crew takes: repeats side by side do
 /// not each spin a crew of every thread. How `deposit run` shares out its
 /// threads, and what `deposit bench` times.
