@@ -249,14 +249,16 @@ fn a_scan_finds_what_every_disc_checked_one_by_one_finds() {
             let step = DVec2::new(random.next() - 0.5, random.next() - 0.5) * 1.2;
             let trial = p.0 + step;
             let scan = g.scan_as::<false>(&v, row as u32, trial, 10.0);
-            let others = (0..positions.len()).filter(|&k| k != row);
-            let overlapping: Vec<usize> = others
-                .clone()
-                .filter(|&k| (positions[k].0 - trial).length_squared() < 1.0)
+            // Every other disc by its distance from the trial point.
+            let mut near: Vec<(f64, usize)> = (0..positions.len())
+                .filter(|&k| k != row)
+                .map(|k| ((positions[k].0 - trial).length(), k))
                 .collect();
-            let expected = match overlapping.iter().any(|&k| states[k].is_pinned()) {
+            near.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let overlapping = near.iter().take_while(|(d, _)| d * d < 1.0);
+            let expected = match overlapping.clone().any(|&(_, k)| states[k].is_pinned()) {
                 true => Some(Blocker::Pinned),
-                false => (!overlapping.is_empty()).then_some(Blocker::Free),
+                false => overlapping.clone().next().map(|_| Blocker::Free),
             };
             assert_eq!(scan.blocker, expected, "row {row}, trial {trial}");
             assert_eq!(scan.blocker, g.blocker(&v, row as u32, row as u32, trial));
@@ -265,23 +267,17 @@ fn a_scan_finds_what_every_disc_checked_one_by_one_finds() {
                 Some(Blocker::Free) => 1,
                 Some(Blocker::Pinned) => 2,
             }] += 1;
-            let distance = |k: usize| (positions[k].0 - trial).length();
-            let nearest = others.min_by(|&a, &b| distance(a).total_cmp(&distance(b)));
-            if let (Some(found), Some(k)) = (scan.nearest, nearest) {
-                // Within the block's reach the scan names the nearest disc.
-                if distance(k) < 1.0 {
-                    assert_eq!(distance(found as usize), distance(k), "row {row}");
-                }
+            // Within the block's reach the scan names the nearest disc.
+            if let (Some(found), Some(&(d, _))) = (scan.nearest, near.first())
+                && d < 1.0
+            {
+                let found_d = (positions[found as usize].0 - trial).length();
+                assert_eq!(found_d, d, "row {row}");
             }
             // The margin (the room past the nearest disc, which the
             // certificate follows by name) never promises room that the
             // second nearest takes.
-            let mut sorted: Vec<f64> = (0..positions.len())
-                .filter(|&k| k != row)
-                .map(distance)
-                .collect();
-            sorted.sort_by(f64::total_cmp);
-            let room = sorted.get(1).map_or(f64::INFINITY, |d| d - 1.0);
+            let room = near.get(1).map_or(f64::INFINITY, |(d, _)| d - 1.0);
             assert!(scan.margin_um <= room.max(0.0) + 1e-12, "row {row}");
         }
     }
