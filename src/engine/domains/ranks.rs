@@ -369,11 +369,15 @@ impl Ranks {
     }
 
     /// Remembers rows `rows` (this rank's rows of the coming phase) as they
-    /// are, to send those the phase changes.
+    /// are, to send those the phase changes. A red row is left out: red is
+    /// for good (it never moves, changes state or lands again), so no phase
+    /// changes it, and late in a drop most rows are red.
     pub(crate) fn remember(&mut self, rows: std::ops::Range<usize>, view: &impl PhaseRows) {
         for row in rows {
             let (p, s, _) = view.row(row);
-            self.before.push((row as u32, p, s));
+            if s != ColourState::Red {
+                self.before.push((row as u32, p, s));
+            }
         }
     }
 
@@ -666,6 +670,15 @@ mod tests {
         assert_eq!((t.records_sent, t.rows_sent), (3, 2));
         let second = HEADER_BYTES + RECORD_BYTES;
         assert_eq!(t.bytes_sent, (message + second) as u64);
+        // A red row is not remembered, so not sent (row 3 is red now; a
+        // change to it stands in for one no phase can make).
+        ranks.start_sweep(true);
+        ranks.remember(0..5, &rows);
+        rows.0.borrow_mut()[3].0 = DVec2::new(3.0, 4.0);
+        rows.0.borrow_mut()[4].0 = DVec2::new(5.0, 6.0);
+        ranks.send(&rows, 0..0, &records);
+        ranks.receive(&rows, &mut records);
+        assert_eq!(ranks.traffic().rows_sent, 3, "row 4 only");
     }
 
     #[test]
