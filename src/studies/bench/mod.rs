@@ -210,12 +210,53 @@ fn machine(md: &mut String) -> Result<()> {
                 .map(|l| l.split(':').nth(1).unwrap_or("").trim().to_string())
         })
         .unwrap_or_else(|| "unknown".into());
+    let build = if cfg!(debug_assertions) {
+        "debug"
+    } else {
+        "release"
+    };
+    let target = target_cpu_of(&compiled_extensions());
     writeln!(
         md,
-        "Machine: {} cores (`nproc`), CPU: {cpu}; release build, default target CPU.\n",
+        "Machine: {} cores (`nproc`), CPU: {cpu}; {build} build, {target}.\n",
         cores()
     )?;
     Ok(())
+}
+
+/// The instruction-set extensions beyond the architecture's baseline that
+/// this binary was compiled to use (`-C target-cpu=...`), each with
+/// whether it is on.
+fn compiled_extensions() -> [(&'static str, bool); 7] {
+    [
+        ("sse4.2", cfg!(target_feature = "sse4.2")),
+        ("avx", cfg!(target_feature = "avx")),
+        ("avx2", cfg!(target_feature = "avx2")),
+        ("fma", cfg!(target_feature = "fma")),
+        ("bmi2", cfg!(target_feature = "bmi2")),
+        ("avx512f", cfg!(target_feature = "avx512f")),
+        ("sve", cfg!(target_feature = "sve")),
+    ]
+}
+
+/// The report's words for the build's target CPU: the default, or the
+/// extensions it was compiled for. Such a build is faster (BENCHMARKS.md:
+/// 8-12% with `native` on an AMD EPYC) and runs only where they exist, so
+/// its figures must not read as the default build's.
+fn target_cpu_of(extensions: &[(&str, bool)]) -> String {
+    let on: Vec<&str> = extensions
+        .iter()
+        .filter(|(_, on)| *on)
+        .map(|(name, _)| *name)
+        .collect();
+    if on.is_empty() {
+        "default target CPU".to_string()
+    } else {
+        format!(
+            "compiled for {} (not the default target CPU)",
+            on.join(", ")
+        )
+    }
 }
 
 /// One full repeat of each paper scene at 1 s on one thread.
@@ -712,5 +753,21 @@ mod tests {
         // A drying time under a tick gets the fewest a scene may have.
         let short = with_drying_time(same_physics_scene(9_000), 1e-9);
         assert_eq!(short.derived().total_ticks, 2);
+    }
+
+    #[test]
+    fn a_build_for_a_chosen_cpu_says_so_in_the_report() {
+        // The README's cluster build (`-C target-cpu=native`) is 8-12%
+        // faster; a report that called it the default would mislead.
+        let none = [("avx2", false), ("fma", false)];
+        assert_eq!(target_cpu_of(&none), "default target CPU");
+        let native = [("sse4.2", true), ("avx2", true), ("fma", false)];
+        assert_eq!(
+            target_cpu_of(&native),
+            "compiled for sse4.2, avx2 (not the default target CPU)"
+        );
+        // This binary's own line names what it was compiled with.
+        let own = target_cpu_of(&compiled_extensions());
+        assert_eq!(own.contains("avx2"), cfg!(target_feature = "avx2"), "{own}");
     }
 }
