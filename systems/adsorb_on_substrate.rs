@@ -7,7 +7,7 @@
 
 use bevy_ecs::prelude::*;
 
-use crate::engine::parallel::SweepColumns;
+use crate::engine::parallel::{Crew, SweepColumns};
 use crate::model::components::{CaptureTick, ColourState, Height};
 use crate::model::lubrication::film_now;
 use crate::model::resources::{Adsorption, Clock, DiffusionStep, DomainStreams, Droplet};
@@ -100,24 +100,32 @@ pub fn adsorb_on_substrate(
         let in_layer = !height.captured && above_substrate_um < layers.thickness_um[kind];
         in_layer.then_some(layers.probability_per_tick[kind])
     });
-    // Down by less than one layer; planar exclusion implies the spheres',
-    // so no move in z needs a check. Every other red particle is there
-    // already (beyond the band the range is that one point).
-    // Like the vertical's other passes over every row, on the crew.
     let crew = context.crew.as_deref();
-    with_columns(
-        &mut particles,
-        |SweepColumns {
-             states, species, ..
-         }| {
-            for_each_height_row(crew, heights, |row, height| {
-                if states[row] == ColourState::Red {
-                    let kind = species.get(row).map_or(0, |s| s.0 as usize);
-                    height.z_um = radii_um[kind];
-                }
-            });
-        },
-    );
+    with_columns(&mut particles, |columns| {
+        put_down_the_red(crew, columns, heights, radii_um)
+    });
+}
+
+/// Every red particle of the layer at `z = r_p`: the adsorbed ones come down
+/// by less than one layer (planar exclusion implies the spheres', so no move
+/// in z needs a check); every other red one of the layer is there already
+/// (beyond the band the range is that one point), and a stacked one (aloft,
+/// MODEL.md "Passing over") rests on the layer instead. Like the vertical's
+/// other passes over every row, on the crew.
+fn put_down_the_red(
+    crew: Option<&Crew>,
+    SweepColumns {
+        states, species, ..
+    }: SweepColumns,
+    heights: &mut [Height],
+    radii_um: &[f64],
+) {
+    for_each_height_row(crew, heights, |row, height| {
+        if states[row] == ColourState::Red && !height.aloft {
+            let kind = species.get(row).map_or(0, |s| s.0 as usize);
+            height.z_um = radii_um[kind];
+        }
+    });
 }
 
 #[cfg(test)]

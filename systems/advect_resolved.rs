@@ -67,19 +67,14 @@ pub fn advect_resolved(
     let heights: &mut [Height] = column.bypass_change_detection();
     let crew = context.crew.as_deref();
     plan_rates(&mut plan, crew, &mut particles, heights, &resolved, dt);
-    let bands = context.bands();
-    let max_substep_um = context.limits.max_substep_um;
-    let mut units = vec![(); context.domains.count()];
-    let reach = Reach::Steps {
-        longest_um: plan.longest_um,
+    let radial = RadialSteps {
+        bands: context.bands(),
+        max_substep_um: context.limits.max_substep_um,
+        radial_over_radius: &plan.radial_over_radius,
+        aloft: vertical.passing_over.then_some(&*heights),
+        dt,
     };
-    context.sweep(&mut particles, reach, &mut units, |task, _| {
-        if task.grid().sized() {
-            advect_domain::<true>(task, &bands, max_substep_um, &plan.radial_over_radius, dt);
-        } else {
-            advect_domain::<false>(task, &bands, max_substep_um, &plan.radial_over_radius, dt);
-        }
-    });
+    radial.sweep(&mut context, &mut particles, plan.longest_um);
     // Borrowed only now: the sweep above holds `context` mutably.
     let radii = context.species.as_deref().map(|t| t.radius_um.as_slice());
     let radius_of = |kind: usize| radii.map_or(droplet.particle_radius_um, |r| r[kind]);
@@ -202,27 +197,58 @@ fn plan_rates<F: Fn(f64) -> f64 + Sync>(
     });
 }
 
-/// One domain's radial sweep with each green row's own rate.
-#[inline]
-fn advect_domain<const SIZED: bool>(
-    task: &mut DomainTask,
-    bands: &FixingBands,
+/// The radial half of the step: what each domain's sweep reads.
+struct RadialSteps<'a> {
+    bands: FixingBands,
     max_substep_um: f64,
-    radial_over_radius: &[f64],
+    /// Each row's `u_r / r`, 1/s.
+    radial_over_radius: &'a [f64],
+    /// Every row's height, when passing over keeps some rows aloft.
+    aloft: Option<&'a [Height]>,
     dt: f64,
-) {
-    for row in task.rows() {
-        if task.state(row) != ColourState::Green {
-            continue;
+}
+
+impl RadialSteps<'_> {
+    /// The radial sweep over every domain, no step longer than `longest_um`.
+    fn sweep(&self, context: &mut MoveContext, particles: &mut ParticleColumns, longest_um: f64) {
+        let mut units = vec![(); context.domains.count()];
+        let reach = Reach::Steps { longest_um };
+        context.sweep(particles, reach, &mut units, |task, _| {
+            if task.grid().sized() {
+                self.advect_domain::<true>(task);
+            } else {
+                self.advect_domain::<false>(task);
+            }
+        });
+    }
+
+    /// One domain's radial sweep with each green row's own rate; a row
+    /// aloft moves unchecked (nothing in the grid can meet it).
+    #[inline]
+    fn advect_domain<const SIZED: bool>(&self, task: &mut DomainTask) {
+        for row in task.rows() {
+            if task.state(row) != ColourState::Green {
+                continue;
+            }
+            let from = task.position(row);
+            let displacement = from * (self.radial_over_radius[row.index()] * self.dt);
+            if displacement == DVec2::ZERO || !displacement.is_finite() {
+                continue;
+            }
+            if let Some(heights) = self.aloft
+                && heights[row.index()].aloft
+            {
+                task.move_aloft(row, from, from + displacement);
+                task.tally().changes += 1;
+                continue;
+            }
+            let band = self
+                .bands
+                .of_species(if SIZED { task.species(row) } else { 0 });
+            let result =
+                displace_as::<SIZED>(task, band, self.max_substep_um, row, from, displacement);
+            apply_move(task, row, from, result);
         }
-        let from = task.position(row);
-        let displacement = from * (radial_over_radius[row.index()] * dt);
-        if displacement == DVec2::ZERO || !displacement.is_finite() {
-            continue;
-        }
-        let band = bands.of_species(if SIZED { task.species(row) } else { 0 });
-        let result = displace_as::<SIZED>(task, band, max_substep_um, row, from, displacement);
-        apply_move(task, row, from, result);
     }
 }
 

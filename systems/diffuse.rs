@@ -5,12 +5,12 @@ use bevy_ecs::prelude::*;
 use glam::DVec2;
 
 use crate::engine::parallel::{DomainTask, Reach};
-use crate::model::components::ColourState;
+use crate::model::components::{ColourState, Height};
 use crate::model::resources::{DiffusionStep, DomainStreams};
 use crate::model::species::StepLengths;
 use crate::model::stream::RandomStream;
 use crate::systems::movement::{FixingBands, apply_move, displace_as};
-use crate::systems::{MoveContext, ParticleColumns};
+use crate::systems::{AloftRows, MoveContext, ParticleColumns};
 
 /// `1 / 2^53`: 53 random bits to a fraction in `[0, 1)`.
 const UNIT_53: f64 = 1.0 / 9_007_199_254_740_992.0;
@@ -88,11 +88,14 @@ fn cos_sin_quarter(theta: f64) -> (f64, f64) {
 /// a uniform random direction drawn from its
 /// domain's stream, unless the new disc would overlap another. A green
 /// particle blocked by a black or red disc turns yellow.
+/// A particle aloft (passing over, MODEL.md "Passing over") takes its step
+/// unchecked: nothing in the grid can meet it.
 pub fn diffuse(
     step: Res<DiffusionStep>,
     mut streams: ResMut<DomainStreams>,
     mut context: MoveContext,
     mut particles: ParticleColumns,
+    aloft: AloftRows,
 ) {
     let bands = context.bands();
     let max_substep_um = context.limits.max_substep_um;
@@ -100,34 +103,52 @@ pub fn diffuse(
     let reach = Reach::Steps {
         longest_um: lengths.longest_um(),
     };
+    let aloft = aloft.heights();
     context.sweep(&mut particles, reach, &mut streams.0, |task, rng| {
+        let moves = Moves {
+            bands: &bands,
+            lengths: &lengths,
+            max_substep_um,
+            aloft,
+        };
         if task.grid().sized() {
-            diffuse_domain::<true>(task, rng, &bands, &lengths, max_substep_um);
+            diffuse_domain::<true>(task, rng, &moves);
         } else {
-            diffuse_domain::<false>(task, rng, &bands, &lengths, max_substep_um);
+            diffuse_domain::<false>(task, rng, &moves);
         }
     });
+}
+
+/// What one domain's diffusion moves are made of.
+struct Moves<'a> {
+    bands: &'a FixingBands,
+    lengths: &'a StepLengths,
+    max_substep_um: f64,
+    /// Every row's height, when passing over keeps some rows aloft.
+    aloft: Option<&'a [Height]>,
 }
 
 /// One domain's diffusion sweep, compiled for several sizes (`SIZED`: each
 /// particle's own step and band) or for one.
 #[inline]
-fn diffuse_domain<const SIZED: bool>(
-    task: &mut DomainTask,
-    rng: &mut RandomStream,
-    bands: &FixingBands,
-    lengths: &StepLengths,
-    max_substep_um: f64,
-) {
+fn diffuse_domain<const SIZED: bool>(task: &mut DomainTask, rng: &mut RandomStream, moves: &Moves) {
     for row in task.rows() {
         if !matches!(task.state(row), ColourState::Green | ColourState::Yellow) {
             continue;
         }
         let from = task.position(row);
         let species = if SIZED { task.species(row) } else { 0 };
-        let displacement = random_direction(rng) * lengths.get(species);
-        let band = bands.of_species(species);
-        let result = displace_as::<SIZED>(task, band, max_substep_um, row, from, displacement);
+        let displacement = random_direction(rng) * moves.lengths.get(species);
+        if let Some(heights) = moves.aloft
+            && heights[row.index()].aloft
+        {
+            task.move_aloft(row, from, from + displacement);
+            task.tally().changes += 1;
+            continue;
+        }
+        let band = moves.bands.of_species(species);
+        let result =
+            displace_as::<SIZED>(task, band, moves.max_substep_um, row, from, displacement);
         apply_move(task, row, from, result);
     }
 }

@@ -65,6 +65,10 @@ impl Surface<'_> {
         kind: Option<&Species>,
         height: &mut Height,
     ) {
+        if height.aloft && state == ColourState::Red {
+            // Stacked on the layer (passing over): it rests there for good.
+            return;
+        }
         let radius = radius_of(self.droplet, self.species, kind);
         let s = position.length_squared();
         let (low, high) = self.film.range_at_squared(s, radius);

@@ -46,6 +46,7 @@ pub mod move_contact_line;
 pub mod movement;
 pub mod schedule;
 pub mod sediment;
+pub mod settle_layer;
 pub mod sort_rows_by_domain;
 pub mod update_fixing_radius;
 
@@ -60,6 +61,7 @@ pub use diffuse_vertical::diffuse_vertical;
 pub use follow_free_surface::follow_free_surface;
 pub use move_contact_line::move_contact_line;
 pub use sediment::sediment;
+pub use settle_layer::settle_layer;
 pub use sort_rows_by_domain::sort_rows_by_domain;
 pub use update_fixing_radius::update_fixing_radius;
 
@@ -71,6 +73,7 @@ use crate::engine::domains::Domains;
 use crate::engine::grid::CellGrid;
 use crate::engine::parallel::{self, Crew, DomainTask, Reach, SweepColumns, SweepParts};
 use crate::model::components::{ColourState, Height, Position, Species};
+use crate::model::lubrication::Vertical;
 use crate::model::resources::{Droplet, FixingRadius, MoveLimits, NumericsCounters, TickActivity};
 use crate::model::species::{SizeBands, SpeciesTable};
 use crate::systems::movement::FixingBands;
@@ -116,6 +119,29 @@ pub type HeightColumns<'w, 's> = Query<
         &'static mut Height,
     ),
 >;
+
+/// Every row's height, for the moving systems to tell the rows aloft
+/// (MODEL.md "Passing over"): present only in a scene that passes over.
+#[derive(SystemParam)]
+pub struct AloftRows<'w, 's> {
+    vertical: Option<Res<'w, Vertical>>,
+    heights: Query<'w, 's, &'static Height>,
+}
+
+impl AloftRows<'_, '_> {
+    /// The heights in row order when some rows may be aloft (`None` in a
+    /// flat scene and in a vertical one without passing over).
+    pub fn heights(&self) -> Option<&[Height]> {
+        if !self.vertical.as_ref().is_some_and(|v| v.passing_over) {
+            return None;
+        }
+        let mut tables = self
+            .heights
+            .contiguous_iter()
+            .expect("heights are table components");
+        tables.next()
+    }
+}
 
 /// Rows a chunk of a pass over every height, side by side on the crew.
 pub(crate) const HEIGHT_CHUNK_ROWS: usize = 256;

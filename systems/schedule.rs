@@ -30,6 +30,9 @@ pub enum TickSystems {
     Sedimentation,
     /// 4d. The free surface: heights into the film, capture (the vertical only).
     FreeSurface,
+    /// 4e. The bottom layer's edge: rows in or out of the grid (passing
+    /// over only).
+    LayerEdge,
     /// 4b. Adsorption onto the substrate (beyond the paper).
     Adsorption,
     /// 5. Capillary attraction of black particles.
@@ -37,7 +40,8 @@ pub enum TickSystems {
 }
 
 /// The vertical's own steps (MODEL.md "The vertical"): diffusion in `z`
-/// with diffusion on, sedimentation when asked, the free surface always.
+/// with diffusion on, sedimentation when asked, the free surface always,
+/// the layer's edge with passing over.
 fn add_vertical_systems(
     schedule: &mut Schedule,
     scene: &Scene,
@@ -50,6 +54,9 @@ fn add_vertical_systems(
         schedule.add_systems(systems::sediment.in_set(TickSystems::Sedimentation));
     }
     schedule.add_systems(systems::follow_free_surface.in_set(TickSystems::FreeSurface));
+    if vertical.passing_over {
+        schedule.add_systems(systems::settle_layer.in_set(TickSystems::LayerEdge));
+    }
 }
 
 /// Label of the tick schedule.
@@ -79,6 +86,7 @@ pub fn build_schedule(scene: &Scene) -> Schedule {
             TickSystems::Advection,
             TickSystems::Sedimentation,
             TickSystems::FreeSurface,
+            TickSystems::LayerEdge,
             TickSystems::Adsorption,
             TickSystems::CapillaryAttraction,
         )

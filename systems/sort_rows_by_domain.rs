@@ -77,9 +77,17 @@ pub fn renumber(
             saved: ParticleRow::default(),
         };
         let count = rows.columns.positions.len();
+        // Rows aloft (passing over) are in no cell, so the grid's walk
+        // would miss them: their order is then the previous one.
+        let any_aloft = rows.columns.heights.iter().any(|h| h.aloft);
         match order {
-            RowOrder::Spatial => {
+            RowOrder::Spatial if !any_aloft => {
                 domains.renumber_spatially(|cell| grid.occupant(cell), count, &mut rows)
+            }
+            RowOrder::Spatial => {
+                // Planned from the columns it then moves: no copy a tick.
+                domains.plan_renumbering(Position::points(rows.columns.positions));
+                domains.apply_renumbering(&mut rows)
             }
             RowOrder::Kept => {
                 // The renumbering moves the columns it would read the
@@ -89,8 +97,11 @@ pub fn renumber(
             }
         };
         grid.clear();
+        let aloft = |row: usize| rows.columns.heights.get(row).is_some_and(|h| h.aloft);
         for (row, p) in rows.columns.positions.iter().enumerate() {
-            assert!(grid.insert(row as u32, p.0), "row {row} overlaps another");
+            if !aloft(row) {
+                assert!(grid.insert(row as u32, p.0), "row {row} overlaps another");
+            }
         }
     }
     assert!(tables.next().is_none(), "particles span several tables");

@@ -104,6 +104,23 @@ fn a_vertical_repeat_gives_the_same_bytes_on_one_and_two_threads() {
 }
 
 #[test]
+fn a_repeat_passing_over_gives_the_same_bytes_on_one_and_two_threads() {
+    // Rows aloft move unchecked in the sweeps and cross the layer's edge
+    // in one pass after them (MODEL.md "Passing over").
+    let vertical = ron::from_str(
+        "(marangoni_number: 150.0, sedimentation: true, surface_capture: true, passing_over: true)",
+    )
+    .unwrap();
+    let scene = common::small_scene(120.0, 5000, 0.4, 2e-4, "adc")
+        .with(|scene| {
+            scene.repeats = 1;
+            scene.vertical = Some(vertical);
+        })
+        .unwrap();
+    assert_same_bytes_on_one_and_two_threads(&scene, "passing-over");
+}
+
+#[test]
 fn stopping_at_the_fixed_point_changes_no_output() {
     let tmp = common::scratch_path("frozen");
     for effects in ["a", "adc", "dc"] {

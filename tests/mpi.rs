@@ -354,6 +354,27 @@ fn ranks_that_own_no_particle_change_nothing() {
 }
 
 #[test]
+fn a_run_passing_over_gives_the_same_bytes_on_three_ranks() {
+    // Rows aloft move out of the grid, on their owner's rank and on the
+    // others that apply the move (MODEL.md "Passing over").
+    let dir = scratch("passing-over");
+    let path = scene(&dir, 800, 80.0, "domain_side_um: Some(8.0)");
+    let vertical = "vertical: (marangoni_number: 150.0, sedimentation: true, passing_over: true), ";
+    let text = std::fs::read_to_string(&path).unwrap();
+    std::fs::write(
+        &path,
+        text.replace("time_step_s:", &format!("{vertical}time_step_s:")),
+    )
+    .unwrap();
+    let reference = dir.join("one-process");
+    succeeded(&plain(BIN, &path, &reference), "the one-process run");
+    let out = dir.join("np3");
+    succeeded(&mpirun(3, &[], &path, &out), "-np 3");
+    same_outputs(&reference, &out, "-np 3, passing over", &[]);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn more_ranks_than_the_layout_shares_out_are_refused_before_any_work() {
     // The default layout of a 40 um drop: a few domains per side, so 16
     // ranks have no row to own.

@@ -81,11 +81,13 @@ fn ticks_do_not_allocate() {
         pool.install(|| {
             // One domain (R = 20 um) and nine (R = 60 um).
             for (radius, count) in [(20.0, 700), (60.0, 3000)] {
-                for effects in ["adc", "a", "dc", "adc with sizes", "adc vertical"] {
+                for effects in ["adc", "a", "dc", "adc with sizes", "adc vertical", "adc passing over"] {
                     let scene = if effects.ends_with("sizes") {
                         common::small_bidisperse_scene(radius + 10.0, count, 1.0, 1e-4, "adc")
                     } else if effects.ends_with("vertical") {
-                        vertical_scene(radius, count)
+                        vertical_scene(radius, count, false)
+                    } else if effects.ends_with("over") {
+                        vertical_scene(radius, count, true)
                     } else {
                         common::small_scene(radius, count, 1.0, 1e-4, effects)
                     };
@@ -106,11 +108,12 @@ fn ticks_do_not_allocate() {
 
 /// [`common::small_scene`] with every part of the vertical on: heights, the
 /// resolved flow with Marangoni, sedimentation, capture by the surface and
-/// adsorption on contact with the substrate.
-fn vertical_scene(radius_um: f64, count: u32) -> deposit::scene::ValidScene {
-    let vertical =
-        ron::from_str("(marangoni_number: 150.0, sedimentation: true, surface_capture: true)")
-            .unwrap();
+/// adsorption on contact with the substrate; and passing over if asked.
+fn vertical_scene(radius_um: f64, count: u32, passing_over: bool) -> deposit::scene::ValidScene {
+    let vertical = ron::from_str(&format!(
+        "(marangoni_number: 150.0, sedimentation: true, surface_capture: true, passing_over: {passing_over})"
+    ))
+    .unwrap();
     common::small_scene(radius_um, count, 1.0, 1e-4, "adc")
         .with(|scene| {
             scene.vertical = Some(vertical);

@@ -121,6 +121,39 @@ fn a_bidisperse_run_stopped_and_resumed_gives_the_same_bytes() {
 }
 
 #[test]
+fn a_run_passing_over_stopped_and_resumed_gives_the_same_bytes() {
+    // Which rows are aloft is saved with their heights; the grid is
+    // rebuilt from the rows in the layer only (MODEL.md "Passing over").
+    let tmp = scratch("resume-passing-over");
+    let vertical = ron::from_str(
+        "(marangoni_number: 150.0, sedimentation: true, surface_capture: true, passing_over: true)",
+    )
+    .unwrap();
+    let scene = common::small_scene(20.0, 300, 0.35, 2e-4, "adc")
+        .with(|scene| {
+            scene.repeats = 2;
+            scene.vertical = Some(vertical);
+        })
+        .unwrap();
+    let straight = tmp.join("straight");
+    run_to_folder(&scene, 2, &straight, false, &|_| {}).unwrap();
+    let target = tmp.join("resumed");
+    let error = start_in_folder(&scene, 2, &target, false, &stop_after(700), &|_| {}).unwrap_err();
+    let partial = error
+        .downcast_ref::<Interrupted>()
+        .expect("stopped")
+        .folder
+        .clone();
+    resume_folder(&partial, 1, &RunControl::default(), &|_| {}).unwrap();
+    let (a, b) = (outputs(&straight, false), outputs(&target, false));
+    assert_eq!(a.keys().collect::<Vec<_>>(), b.keys().collect::<Vec<_>>());
+    for (name, bytes) in &a {
+        assert!(bytes == &b[name], "{name} differs after the resume");
+    }
+    std::fs::remove_dir_all(&tmp).unwrap();
+}
+
+#[test]
 fn damaged_or_foreign_checkpoints_are_refused_by_name() {
     let tmp = scratch("resume-damaged");
     let scene = scene();

@@ -632,8 +632,9 @@ impl Domains {
     }
 
     /// The first half of [`renumber`](Self::renumber): the new row ranges and
-    /// the permutation, from the rows' positions.
-    fn plan_renumbering(&mut self, positions: &[DVec2]) {
+    /// the permutation, from the rows' positions (apart, so that a caller can
+    /// read the positions from the columns it then moves, without a copy).
+    pub(crate) fn plan_renumbering(&mut self, positions: &[DVec2]) {
         let domains = self.count();
         self.row_starts.clear();
         self.row_starts.resize(domains + 1, 0);
@@ -664,7 +665,7 @@ impl Domains {
     }
 
     /// The second half of [`renumber`](Self::renumber): moves the rows.
-    fn apply_renumbering(&mut self, rows: &mut impl RowMover) -> &Grouped {
+    pub(crate) fn apply_renumbering(&mut self, rows: &mut impl RowMover) -> &Grouped {
         permute_in_place(&mut self.permutation, rows);
         self.grouped.insert(Grouped(()))
     }

@@ -114,4 +114,8 @@ pub struct Height {
     /// after the surface releases it onto the substrate).
     #[serde(default)]
     pub surface_carried: bool,
+    /// Above the bottom layer, out of the exclusion grid: it passes over
+    /// the deposit (MODEL.md "Passing over"; always false without it).
+    #[serde(default)]
+    pub aloft: bool,
 }

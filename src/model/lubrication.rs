@@ -140,6 +140,9 @@ pub struct Vertical {
     pub settling_um_per_s: f64,
     /// Whether the free surface captures the particles that reach it.
     pub surface_capture: bool,
+    /// Whether particles above the bottom layer pass over the deposit
+    /// (MODEL.md "Passing over").
+    pub passing_over: bool,
 }
 
 impl Vertical {

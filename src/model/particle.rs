@@ -376,6 +376,7 @@ mod tests {
                 z_um: 1.5,
                 captured: true,
                 surface_carried: true,
+                aloft: true,
             },
         };
         write(&mut w, |mut p| {

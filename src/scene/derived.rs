@@ -293,6 +293,7 @@ fn vertical_of(scene: &Scene, d: &Droplet, v: VerticalSpec) -> Vertical {
             0.0
         },
         surface_capture: v.surface_capture,
+        passing_over: v.passing_over,
     }
 }
 

@@ -462,6 +462,10 @@ pub struct VerticalSpec {
     pub sedimentation: bool,
     /// The free surface captures the particles that reach it.
     pub surface_capture: bool,
+    /// Particles above the bottom layer pass over the deposit and each
+    /// other (MODEL.md "Passing over"); off, every disc excludes every
+    /// other in the plane whatever its height.
+    pub passing_over: bool,
 }
 
 /// Where the surface-tension gradient comes from (MODEL.md "Thermal

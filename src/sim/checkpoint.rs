@@ -42,7 +42,7 @@ use crate::sim::Simulation;
 pub(crate) const MAGIC: &[u8] = b"deposit checkpoint\n";
 
 /// Bumped whenever the layout of a checkpoint changes.
-pub(crate) const FORMAT: u32 = 7;
+pub(crate) const FORMAT: u32 = 8;
 
 /// The world of a repeat between two ticks.
 #[derive(Serialize, Deserialize)]
@@ -126,7 +126,7 @@ impl WorldState {
         }
         write_rows(world, &self.rows, self.records_captures)?;
         let positions: Vec<DVec2> = self.rows.iter().map(|r| r.position.0).collect();
-        rebuild_grid(world, &positions)?;
+        rebuild_grid(world, &self.rows)?;
         world
             .resource_mut::<Domains>()
             .restore_row_layout(&self.row_starts, self.renumber_due, &positions)
@@ -268,12 +268,17 @@ fn write_rows(
     })
 }
 
-/// Refills the cell grid from the rows' positions.
-fn rebuild_grid(world: &mut World, positions: &[DVec2]) -> Result<(), String> {
+/// Refills the cell grid from the rows' positions (but for the rows
+/// aloft, which passing over keeps out of it).
+fn rebuild_grid(world: &mut World, rows: &[ParticleRow]) -> Result<(), String> {
     let mut grid = world.resource_mut::<CellGrid>();
     grid.clear();
-    for (row, &p) in positions.iter().enumerate() {
-        if !p.is_finite() || !grid.insert(row as u32, p) {
+    for (row, r) in rows.iter().enumerate() {
+        let p = r.position.0;
+        if !p.is_finite() {
+            return Err(format!("row {row} at {p} does not fit the grid"));
+        }
+        if !r.height.aloft && !grid.insert(row as u32, p) {
             return Err(format!("row {row} at {p} does not fit the grid"));
         }
     }

@@ -17,13 +17,14 @@ use crate::engine::domains::Domains;
 use crate::engine::domains::ranks::Ranks;
 use crate::engine::grid::CellGrid;
 use crate::model::components::{ColourState, Position, Species};
-use crate::model::lubrication::{VerticalStream, film_now};
+use crate::model::lubrication::{Vertical, VerticalStream, film_now};
 use crate::model::particle::{self, OptionalColumns, ParticlesMut};
 use crate::model::physics;
 use crate::model::resources::*;
 use crate::model::species::SpeciesTable;
 use crate::scene::derived::initial_fixing_radius_of;
 use crate::scene::{Derived, Scene, ValidScene};
+use crate::systems::settle_layer::layer_top_um;
 
 /// Consecutive rejected placement attempts after which placement gives up.
 const MAX_CONSECUTIVE_REJECTIONS: u64 = 2_000_000;
@@ -136,6 +137,34 @@ fn draw_initial_heights(world: &mut World) {
         }
     });
     world.insert_resource(stream);
+    if world.resource::<Vertical>().passing_over {
+        lift_out_of_the_layer(world, radii.as_deref());
+    }
+}
+
+/// With passing over, marks every row whose centre lies above the bottom
+/// layer aloft and takes it out of the grid (MODEL.md "Passing over").
+fn lift_out_of_the_layer(world: &mut World, radii: Option<&[f64]>) {
+    let droplet = *world.resource::<Droplet>();
+    let one = [droplet.particle_radius_um];
+    let radii = radii.unwrap_or(&one);
+    let largest = radii.iter().copied().fold(0.0, f64::max);
+    let mut grid = world.remove_resource::<CellGrid>().expect("built");
+    particle::write(world, |columns| {
+        for row in 0..columns.heights.len() {
+            let kind = columns.species.get(row).map_or(0, |s| s.0 as usize);
+            let top = layer_top_um(radii[kind], largest, droplet.initial_contact_angle_rad);
+            let height = &mut columns.heights[row];
+            if height.z_um >= top {
+                height.aloft = true;
+                assert!(
+                    grid.remove(row as u32, columns.positions[row].0),
+                    "row {row} placed"
+                );
+            }
+        }
+    });
+    world.insert_resource(grid);
 }
 
 /// A world with every resource of the scene (the core ones always, each

@@ -276,3 +276,110 @@ mod vertical_tests {
         }
     }
 }
+
+#[cfg(test)]
+mod passing_over_tests {
+    //! A whole small run with passing over (MODEL.md "Passing over"): the
+    //! layer's discs exclude each other in the plane, the deposit excludes
+    //! every sphere in 3D, and the grid holds exactly the rows not aloft.
+
+    use super::*;
+    use crate::engine::grid::CellGrid;
+    use crate::scene::parse_scene;
+    use crate::systems::settle_layer::layer_top_um;
+
+    const RP: f64 = 0.35;
+
+    /// What is wrong with the layer and the grid now, if anything; and how
+    /// many rows aloft lie over a disc of the layer in the plane (passing
+    /// over it).
+    fn layer_error(sim: &mut Simulation) -> (Option<String>, usize) {
+        let grid = sim.resource::<CellGrid>().clone();
+        let theta0 = sim
+            .resource::<crate::model::resources::Droplet>()
+            .initial_contact_angle_rad;
+        let top = layer_top_um(RP, RP, theta0);
+        let p = sim.particles();
+        let g = grid.geometry();
+        let mut over = 0;
+        for row in 0..p.len() {
+            let (a, h, s) = (p.positions[row].0, p.heights[row], p.states[row]);
+            let held = grid.occupant(g.cell_of(a)) == row as u32 + 1;
+            if held == h.aloft {
+                return (
+                    Some(format!(
+                        "row {row}: aloft {} but in the grid {held}",
+                        h.aloft
+                    )),
+                    over,
+                );
+            }
+            if h.aloft
+                && !(s == ColourState::Green && h.z_um >= top
+                    || s == ColourState::Red && h.z_um == top)
+            {
+                return (
+                    Some(format!("row {row} aloft: {s:?} at z {}", h.z_um)),
+                    over,
+                );
+            }
+            for other in row + 1..p.len() {
+                let (b, k) = (p.positions[other].0, p.heights[other]);
+                let planar = a.distance(b) / (2.0 * RP) - 1.0;
+                let spatial = glam::DVec3::new(a.x - b.x, a.y - b.y, h.z_um - k.z_um).length()
+                    / (2.0 * RP)
+                    - 1.0;
+                let pinned =
+                    (s.is_pinned() && !h.aloft) || (p.states[other].is_pinned() && !k.aloft);
+                if !h.aloft && !k.aloft && planar < -1e-9 {
+                    return (
+                        Some(format!("rows {row}, {other} overlap in the layer")),
+                        over,
+                    );
+                }
+                if pinned && spatial < -1e-9 {
+                    return (
+                        Some(format!("rows {row}, {other}: a pinned sphere overlapped")),
+                        over,
+                    );
+                }
+                over += usize::from(planar < 0.0 && h.aloft != k.aloft);
+            }
+        }
+        (None, over)
+    }
+
+    #[test]
+    fn the_layer_excludes_in_the_plane_the_deposit_in_3d_and_the_grid_holds_the_layer() {
+        // 1500 particles on the paper's drop, every vertical process, a
+        // step 50 times the paper's: checked every 10 ticks to the end.
+        let text = "Scene(name: \"po\", droplet: (contact_radius_um: 60.0, contact_angle_deg: 10.0, drying_time_s: 1.0), \
+             particles: (count: 1500, radius_um: 0.35), effects: (diffusion: true, advection: true, capillary_attraction: true), \
+             diffusion: (diffusivity_um2_per_s: 0.2), capillary: (reach_um: 7.0), time_step_s: 5e-3, seed: 7, \
+             vertical: (marangoni_number: 150.0, sedimentation: true, surface_capture: true, passing_over: true))";
+        let scene = parse_scene(text, "passing over test").unwrap();
+        let mut sim = Simulation::new(&scene, 7).unwrap();
+        let aloft_at_start = sim.particles().heights.iter().filter(|h| h.aloft).count();
+        assert!(
+            aloft_at_start > 500,
+            "most start above the layer: {aloft_at_start}"
+        );
+        let mut passed_over = 0;
+        for tick in 1..=200 {
+            sim.step();
+            if tick % 10 == 0 {
+                let (error, over) = layer_error(&mut sim);
+                assert_eq!(error, None, "tick {tick}");
+                passed_over += over;
+            }
+        }
+        assert!(passed_over > 0, "no particle ever passed over the layer");
+        let pinned = sim
+            .particles()
+            .states
+            .iter()
+            .filter(|s| s.is_pinned())
+            .count();
+        assert!(pinned > 100, "a deposit formed: {pinned}");
+    }
+}

@@ -98,6 +98,18 @@ impl CellGrid {
         true
     }
 
+    /// Takes row `row` out of the cell of `p`, its position; `false` (and
+    /// nothing changed) if that cell does not hold it.
+    pub fn remove(&mut self, row: u32, p: DVec2) -> bool {
+        let cell = self.geometry.cell_of(p);
+        if self.cells[cell] != row + 1 {
+            return false;
+        }
+        self.cells[cell] = EMPTY;
+        self.bits[cell / 64] &= !(1 << (cell % 64));
+        true
+    }
+
     /// The occupant of cell `cell`: its row plus one, or [`EMPTY`].
     pub fn occupant(&self, cell: usize) -> u32 {
         self.cells[cell]

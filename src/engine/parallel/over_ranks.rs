@@ -42,8 +42,8 @@ impl PhaseRows for SweepView<'_> {
         // other ranks' moves, applied in their row order, find each cell as
         // their tasks did.
         unsafe {
-            if old != new {
-                debug_assert_eq!(*self.cells.add(old), row as u32 + 1);
+            // A row aloft (passing over) is in no cell: its position alone.
+            if old != new && *self.cells.add(old) == row as u32 + 1 {
                 debug_assert_eq!(*self.cells.add(new), EMPTY, "cell taken: overlap");
                 *self.cells.add(old) = EMPTY;
                 *self.cells.add(new) = row as u32 + 1;

@@ -287,6 +287,38 @@ impl<'t> DomainTask<'t, '_> {
         if length_um > self.record.longest_move_um {
             self.record.longest_move_um = length_um;
         }
+        self.note_home(to);
+    }
+
+    /// Moves this domain's particle `row`, which is in no cell (a particle
+    /// aloft, passing over: MODEL.md "Passing over"), from `from` to `to`:
+    /// its position alone. Nothing in the grid can meet it, so the move is
+    /// neither checked nor counted in the certificates' drift.
+    #[inline]
+    pub fn move_aloft(&mut self, row: OwnRow<'t>, from: DVec2, to: DVec2) {
+        self.debug_own(row);
+        debug_assert_eq!(from, self.position(row), "row {row:?} moved from elsewhere");
+        self.within_reach(row, to);
+        self.debug_check_region(to);
+        let index = row.index();
+        assert!(index < self.view.rows);
+        #[cfg(debug_assertions)]
+        {
+            let cell = self.view.grid.cell_of(from);
+            assert!(cell < self.view.cell_count);
+            // SAFETY: in bounds (checked); the cell of an own particle's
+            // position lies in this domain's region, and is only read.
+            let occupant = unsafe { *self.view.cells.add(cell) };
+            debug_assert_ne!(occupant, row.raw() + 1, "row {row:?} is in the grid");
+        }
+        // SAFETY: an own row (the token), in bounds (checked above).
+        unsafe { (*self.view.positions.add(index)).0 = to };
+        self.note_home(to);
+    }
+
+    /// Records whether `to` lies outside this domain's home square.
+    #[inline]
+    fn note_home(&mut self, to: DVec2) {
         let (lo, hi) = self.home;
         if !(to.cmpge(lo).all() && to.cmplt(hi).all()) {
             self.record.left_home = true;

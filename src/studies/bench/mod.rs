@@ -307,17 +307,20 @@ fn example_scene(file: &str, quick: bool) -> Result<ValidScene> {
 }
 
 /// `scenes/examples/adc-1s-marangoni.ron` (the vertical: heights, the
-/// resolved flow, Ma = 1000, capture) and its flat twin (the same scene
-/// without the `vertical` section), one repeat each on one thread: the
-/// vertical's cost per particle-step.
+/// resolved flow, Ma = 1000, capture), its flat twin (the same scene
+/// without the `vertical` section) and the same with passing over, one
+/// repeat each on one thread: the vertical's cost per particle-step.
 fn vertical_twins(md: &mut String, quick: bool, pool: &rayon::ThreadPool) -> Result<()> {
     let vertical = example_scene("adc-1s-marangoni.ron", quick)?;
     let flat = vertical.with(|s| s.vertical = None)?;
-    let mut ns = [0.0; 2];
-    for (k, (label, scene)) in [("flat twin", &flat), ("vertical", &vertical)]
-        .into_iter()
-        .enumerate()
-    {
+    let over = vertical.with(|s| {
+        if let Some(v) = s.vertical.as_mut() {
+            v.passing_over = true;
+        }
+    })?;
+    let mut ns = [0.0; 3];
+    let twins = [("flat twin", &flat), ("vertical", &vertical), ("passing over", &over)];
+    for (k, (label, scene)) in twins.into_iter().enumerate() {
         let out = pool.install(|| repeat_in_memory(scene, 0, &|_| {}))?;
         let steps = scene.particles.total_count() as f64 * out.total_ticks as f64;
         ns[k] = out.wall_s * 1e9 / steps;
@@ -332,8 +335,9 @@ fn vertical_twins(md: &mut String, quick: bool, pool: &rayon::ThreadPool) -> Res
     }
     writeln!(
         md,
-        "\nThe vertical (scenes/examples/adc-1s-marangoni.ron against itself without the `vertical` section) costs {:.2}x the flat twin per particle-step.\n",
-        ns[1] / ns[0]
+        "\nThe vertical (scenes/examples/adc-1s-marangoni.ron against itself without the `vertical` section) costs {:.2}x the flat twin per particle-step, {:.2}x with passing over.\n",
+        ns[1] / ns[0],
+        ns[2] / ns[0]
     )?;
     Ok(())
 }
