@@ -97,7 +97,8 @@ pub fn adsorb_on_substrate(
         let height = &layer_heights[row.index()];
         let kind = task.species(row);
         let above_substrate_um = height.z_um - radii_um[kind];
-        let in_layer = !height.captured && above_substrate_um < layers.thickness_um[kind];
+        let in_layer =
+            !height.captured && !height.aloft && above_substrate_um < layers.thickness_um[kind];
         in_layer.then_some(layers.probability_per_tick[kind])
     });
     let crew = context.crew.as_deref();

@@ -6,7 +6,7 @@ use bevy_ecs::prelude::*;
 use bevy_ecs::system::SystemParam;
 
 use crate::engine::parallel::{Crew, map_chunks};
-use crate::model::components::{CaptureTick, ColourState, Position, Species};
+use crate::model::components::{CaptureTick, ColourState, Height, Position, Species};
 use crate::model::resources::{Clock, Droplet, FixingRadius, NumericsCounters, TickActivity};
 use crate::model::species::{SizeBands, SpeciesTable};
 
@@ -75,20 +75,36 @@ impl ChunkTally {
     }
 }
 
-/// Applies [`next_state`] to the non-red particles of one chunk of rows,
-/// recording the tick of each capture when `capture` is given.
+/// Chunk `k` of a column of rows (empty if the column is).
+fn chunk<T>(column: &[T], k: usize) -> &[T] {
+    column
+        .get(k * CHUNK_ROWS..)
+        .map_or(&[][..], |rest| &rest[..rest.len().min(CHUNK_ROWS)])
+}
+
+/// One chunk of rows: positions, species (empty for one species) and
+/// heights (empty in a flat world).
+struct Chunk<'a> {
+    positions: &'a [Position],
+    species: &'a [Species],
+    heights: &'a [Height],
+}
+
+/// Applies [`next_state`] to the non-red particles of one chunk of rows
+/// (not to those aloft, which passing over keeps out of the layer: MODEL.md
+/// "Passing over"), recording the tick of each capture when `capture` is
+/// given.
 fn transition_chunk(
-    positions: &[Position],
-    species: &[Species],
+    chunk: Chunk,
     states: &mut [ColourState],
     capture: Option<&mut [CaptureTick]>,
     bands: &SizeBands,
     tick: u32,
 ) -> ChunkTally {
-    if species.is_empty() {
-        transition_rows::<false>(positions, species, states, capture, bands, tick)
+    if chunk.species.is_empty() {
+        transition_rows::<false>(chunk, states, capture, bands, tick)
     } else {
-        transition_rows::<true>(positions, species, states, capture, bands, tick)
+        transition_rows::<true>(chunk, states, capture, bands, tick)
     }
 }
 
@@ -96,8 +112,11 @@ fn transition_chunk(
 /// particle's own band) or for one.
 #[inline]
 fn transition_rows<const SIZED: bool>(
-    positions: &[Position],
-    species: &[Species],
+    Chunk {
+        positions,
+        species,
+        heights,
+    }: Chunk,
     states: &mut [ColourState],
     mut capture: Option<&mut [CaptureTick]>,
     bands: &SizeBands,
@@ -106,7 +125,7 @@ fn transition_rows<const SIZED: bool>(
     let mut tally = ChunkTally::default();
     for (row, (position, state)) in positions.iter().zip(states.iter_mut()).enumerate() {
         let old = *state;
-        if old != ColourState::Red {
+        if old != ColourState::Red && !heights.get(row).is_some_and(|h| h.aloft) {
             let band = bands.get(if SIZED { species[row].0 as usize } else { 0 });
             let (rf, rp) = (band.fixing_radius_um, band.particle_radius_um);
             let new = next_state(old, position.0.length(), rf, rp);
@@ -145,6 +164,7 @@ pub fn apply_transitions(
         &mut ColourState,
         Option<&Species>,
         Option<&mut CaptureTick>,
+        Option<&Height>,
     )>,
 ) {
     let bands = SizeBands::of(&droplet, &fixing, species.as_deref());
@@ -153,15 +173,11 @@ pub fn apply_transitions(
     let mut tables = particles
         .contiguous_iter_mut()
         .expect("particle components are table components");
-    if let Some((positions, mut states, kinds, mut capture)) = tables.next() {
+    if let Some((positions, mut states, kinds, mut capture, heights)) = tables.next() {
         let states = states.bypass_change_detection();
-        // One chunk of the species column per chunk of rows (none for one species).
-        let kinds = kinds.unwrap_or(&[]);
-        let kind_chunk = |k: usize| {
-            kinds
-                .get(k * CHUNK_ROWS..)
-                .map_or(&[][..], |rest| &rest[..rest.len().min(CHUNK_ROWS)])
-        };
+        // One chunk of the species and height columns per chunk of rows
+        // (none for one species, none in a flat world).
+        let (kinds, heights) = (kinds.unwrap_or(&[]), heights.unwrap_or(&[]));
         let bands = &bands;
         let capture = match capture.as_mut() {
             Some(capture) => capture.bypass_change_detection(),
@@ -172,9 +188,13 @@ pub fn apply_transitions(
             (states, capture),
             CHUNK_ROWS,
             |k, s, c| {
-                let p = &positions[k * CHUNK_ROWS..k * CHUNK_ROWS + s.len()];
+                let rows = Chunk {
+                    positions: &positions[k * CHUNK_ROWS..k * CHUNK_ROWS + s.len()],
+                    species: chunk(kinds, k),
+                    heights: chunk(heights, k),
+                };
                 let c = (!c.is_empty()).then_some(c);
-                transition_chunk(p, kind_chunk(k), s, c, bands, tick)
+                transition_chunk(rows, s, c, bands, tick)
             },
             ChunkTally::add,
         );
@@ -204,6 +224,30 @@ mod tests {
             .clock(1)
             .transition_records()
             .build()
+    }
+
+    #[test]
+    fn a_particle_aloft_keeps_its_state_and_is_counted() {
+        // In the band and beyond it: the one in the layer turns black, the
+        // one aloft (passing over) stays green; each counted in its state.
+        let discs = [(RF, 0.0, Green), (0.0, RF, Green), (RF + 1.0, 0.0, Green)];
+        let mut world = BareWorld::new()
+            .particles(&discs)
+            .heights(&[0.5, 2.0, 2.0])
+            .droplet()
+            .fixing_radius(RF)
+            .clock(1)
+            .transition_records()
+            .build();
+        crate::model::particle::write(&mut world, |columns| {
+            columns.heights[1].aloft = true;
+            columns.heights[2].aloft = true;
+        });
+        world.run_system_once(apply_transitions).unwrap();
+        let states = crate::model::particle::read(&mut world, |p| p.states.to_vec());
+        assert_eq!(states, [Black, Green, Green]);
+        let activity = world.resource::<TickActivity>();
+        assert_eq!((activity.counts, activity.changes), ([2, 0, 1, 0], 1));
     }
 
     /// [`transitions_world`] of two species, particle `k` of `kinds[k]`, the

@@ -30,13 +30,13 @@ pub enum TickSystems {
     Sedimentation,
     /// 4d. The free surface: heights into the film, capture (the vertical only).
     FreeSurface,
-    /// 4e. The bottom layer's edge: rows in or out of the grid (passing
-    /// over only).
-    LayerEdge,
     /// 4b. Adsorption onto the substrate (beyond the paper).
     Adsorption,
     /// 5. Capillary attraction of black particles.
     CapillaryAttraction,
+    /// 6. The bottom layer's edge, after every move and pinning of the
+    /// tick: rows in or out of the grid (passing over only).
+    LayerEdge,
 }
 
 /// The vertical's own steps (MODEL.md "The vertical"): diffusion in `z`
@@ -86,9 +86,9 @@ pub fn build_schedule(scene: &Scene) -> Schedule {
             TickSystems::Advection,
             TickSystems::Sedimentation,
             TickSystems::FreeSurface,
-            TickSystems::LayerEdge,
             TickSystems::Adsorption,
             TickSystems::CapillaryAttraction,
+            TickSystems::LayerEdge,
         )
             .chain(),
     );

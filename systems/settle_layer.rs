@@ -1,10 +1,10 @@
-//! The bottom layer's edge (MODEL.md "Passing over", tick step 4e, in a
-//! scene whose `vertical` section asks for `passing_over`): after the
-//! tick's moves in `z`, a particle that rose to the layer's top leaves the
+//! The bottom layer's edge (MODEL.md "Passing over", tick step 6, in a
+//! scene whose `vertical` section asks for `passing_over`): after every
+//! move and pinning of the tick, a particle that rose to the layer's top leaves the
 //! exclusion grid (it is aloft: it passes over the deposit and the other
 //! particles), and one aloft that came down below it enters the grid where
 //! its disc is free, is held at the top where it is not, and is stacked on
-//! the layer for good where the film is too thin to hold it above.
+//! the deposit for good where the film is too thin to hold it above.
 //!
 //! One pass in row order on every rank and thread count alike: the grid's
 //! membership changes outside the sweeps, so no sweep's reach bounds it.
@@ -43,9 +43,10 @@ pub enum Crossing {
     },
     /// Came down onto a free disc: into the grid.
     Entered,
-    /// Came down onto a taken disc, in a film deep enough: held at the top.
+    /// Came down onto a taken disc: held at the top (or at the film's top,
+    /// if lower, over a free disc), aloft, to try again at the next tick.
     Held,
-    /// Came down onto a taken disc where the film cannot hold it above the
+    /// Came down onto a pinned disc where the film cannot hold it above the
     /// layer: red for good, resting on the layer.
     Stacked,
 }
@@ -121,13 +122,16 @@ impl Layer {
         let (_, highest) = self
             .film
             .range_at_squared(p.length_squared(), self.radius_um[kind]);
-        height.z_um = top_um;
         height.captured = false;
-        if highest >= top_um {
-            return Crossing::Held;
+        if blocker == Some(Blocker::Pinned) && highest < top_um {
+            height.z_um = top_um;
+            columns.states[row] = ColourState::Red;
+            return Crossing::Stacked;
         }
-        columns.states[row] = ColourState::Red;
-        Crossing::Stacked
+        // Over the deposit where the film holds it, or over a free disc of
+        // the layer (within the film, which it keeps following).
+        height.z_um = top_um.min(highest);
+        Crossing::Held
     }
 }
 
@@ -369,32 +373,43 @@ mod tests {
     }
 
     #[test]
-    fn onto_a_taken_disc_it_is_held_above_in_a_deep_film_and_stacked_in_a_thin_one() {
+    fn onto_a_pinned_disc_it_is_held_above_in_a_deep_film_and_stacked_in_a_thin_one() {
         let top = top_um();
         // Over a red disc at the axis (film 5.24 um) and at r = 17 um (film
         // 1.45 um: its range ends at 0.95 um, below the top).
         let start = [
             (0.0, 0.0, Red),
             (5.0, 0.0, Green),
-            (17.0, 0.0, Red),
+            (17.0, 0.0, Black),
             (-5.0, 0.0, Green),
         ];
         let over = [(1, 0.3, 0.0), (3, 17.0, 0.3)];
         let mut world = layer_world_over(&start, &[RP, 1.2, RP, 0.95], &[1, 3], &over);
-        world.resource_mut::<TickActivity>().counts = [2, 0, 0, 2];
+        world.resource_mut::<TickActivity>().counts = [2, 0, 1, 1];
         settle(&mut world);
         let after = rows(&mut world);
         assert_eq!(after[1], (Green, top, true, false), "held at the top");
-        assert_eq!(after[3], (Red, top, true, false), "stacked on the layer");
-        assert_eq!(world.resource::<TickActivity>().counts, [1, 0, 0, 3]);
+        assert_eq!(after[3], (Red, top, true, false), "stacked on the deposit");
+        assert_eq!(world.resource::<TickActivity>().counts, [1, 0, 1, 2]);
         // For good: the next tick leaves it there.
         settle(&mut world);
         assert_eq!(rows(&mut world)[3], (Red, top, true, false));
-        // Blocked by a free disc it is held too.
-        let start = [(0.0, 0.0, Green), (5.0, 0.0, Green)];
-        let mut world = layer_world_over(&start, &[1.0, 1.2], &[1], &[(1, 0.3, 0.0)]);
+        // Over a free disc it is held too: at the top in a deep film, at
+        // the film's top in a thin one (at r = 17 um, 0.95 um).
+        let start = [
+            (0.0, 0.0, Green),
+            (5.0, 0.0, Green),
+            (17.0, 0.0, Yellow),
+            (-5.0, 0.0, Green),
+        ];
+        let over = [(1, 0.3, 0.0), (3, 17.0, 0.3)];
+        let mut world = layer_world_over(&start, &[1.0, 1.2, RP, 0.9], &[1, 3], &over);
         settle(&mut world);
-        assert_eq!(rows(&mut world)[1], (Green, top, true, false));
+        let after = rows(&mut world);
+        assert_eq!(after[1], (Green, top, true, false));
+        let film_top = 30f64.to_radians() * (400.0 - 17.0 * 17.0 - 0.09) / 40.0 - RP;
+        assert!((after[3].1 - film_top).abs() < 1e-12, "{}", after[3].1);
+        assert_eq!((after[3].0, after[3].2, after[3].3), (Green, true, false));
     }
 
     #[test]

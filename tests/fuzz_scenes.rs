@@ -177,6 +177,7 @@ const FIELDS: &[&str] = &[
     "vertical.marangoni_number",
     "vertical.sedimentation",
     "vertical.marangoni",
+    "vertical.passing_over",
     "droplet.volume_ul",
     "particles.start",
     "numerics.domain_side_um",
@@ -218,6 +219,7 @@ fn random_set_lists_are_refused_or_accepted_but_never_panic() {
                 "UniformVolume",
                 "DeeganExact",
                 "(marangoni_number: 1e300, sedimentation: true, surface_capture: true)",
+                "(marangoni_number: -1e300, sedimentation: true, passing_over: true)",
                 "Thermal()",
                 "Thermal(strength: 1e3, latent_heat_j_per_kg: 1e8, liquid_conductivity_w_per_m_k: 1e-3)",
             ]

@@ -314,10 +314,7 @@ mod passing_over_tests {
                     over,
                 );
             }
-            if h.aloft
-                && !(s == ColourState::Green && h.z_um >= top
-                    || s == ColourState::Red && h.z_um == top)
-            {
+            if h.aloft && !(s == ColourState::Green || s == ColourState::Red && h.z_um == top) {
                 return (
                     Some(format!("row {row} aloft: {s:?} at z {}", h.z_um)),
                     over,

@@ -319,7 +319,11 @@ fn vertical_twins(md: &mut String, quick: bool, pool: &rayon::ThreadPool) -> Res
         }
     })?;
     let mut ns = [0.0; 3];
-    let twins = [("flat twin", &flat), ("vertical", &vertical), ("passing over", &over)];
+    let twins = [
+        ("flat twin", &flat),
+        ("vertical", &vertical),
+        ("passing over", &over),
+    ];
     for (k, (label, scene)) in twins.into_iter().enumerate() {
         let out = pool.install(|| repeat_in_memory(scene, 0, &|_| {}))?;
         let steps = scene.particles.total_count() as f64 * out.total_ticks as f64;

@@ -54,13 +54,50 @@ pub fn lines(scene: &ValidScene) -> Vec<String> {
         ),
         None => "the surface flows inward at the axis throughout".to_string(),
     };
-    vec![
+    let mut lines = vec![
         format!("Marangoni                   {ma}"),
         format!(
             "surface stagnation point    r_s / R(t) = {} (inward inside it, outward beyond; none: outward everywhere); {axis}",
             points.join(", ")
         ),
-    ]
+    ];
+    if v.passing_over {
+        lines.push(passing_over_line(scene));
+    }
+    lines
+}
+
+/// Where passing over lets a particle be aloft (MODEL.md "Passing
+/// over"): the bottom layer's top, and the radius beyond which the film at
+/// the start is too thin to hold anything above it.
+fn passing_over_line(scene: &ValidScene) -> String {
+    let d = scene.derived().droplet;
+    let radii: Vec<f64> = scene
+        .particles
+        .kinds()
+        .iter()
+        .map(|k| k.radius_um)
+        .collect();
+    let (rp, largest) = (radii[0], radii.iter().copied().fold(0.0, f64::max));
+    let top = crate::systems::settle_layer::layer_top_um(rp, largest, d.initial_contact_angle_rad);
+    let (big_r, theta) = (d.contact_radius_um, d.initial_contact_angle_rad);
+    let h0 = theta * big_r / 2.0;
+    let within = (big_r * big_r - 2.0 * big_r * (top + rp) / theta)
+        .max(0.0)
+        .sqrt();
+    format!(
+        "passing over                the bottom layer ends at z_b = {:.4} um ({:.3} r_p{}); above it a particle passes over the deposit, within r = {:.4} um = {:.3} R at the start (the film h0 = {:.4} um at the axis)",
+        Num(top),
+        Num(top / rp),
+        if radii.len() > 1 {
+            ", the first species"
+        } else {
+            ""
+        },
+        Num(within),
+        Num(within / big_r),
+        Num(h0)
+    )
 }
 
 /// The largest step along the free surface in one tick, `|u_r(h)| dt`, um,
@@ -192,6 +229,18 @@ mod tests {
             }
         }
         lo
+    }
+
+    #[test]
+    fn passing_over_names_the_layer_top_and_where_a_particle_can_be_aloft() {
+        let mut scene = drop_at(0.0);
+        assert!(!lines(&scene).iter().any(|l| l.starts_with("passing over")));
+        crate::scene::apply_overrides(&mut scene, &["vertical.passing_over=true".into()]).unwrap();
+        let line = lines(&scene).pop().unwrap();
+        // The paper's drop: z_b = (3 + theta0) r_p, and h0 (1 - x^2) = z_b
+        // + r_p at x = sqrt(1 - 1.4611 / 5.2360) = 0.8491.
+        assert!(line.contains("z_b = 1.1111 um (3.175 r_p)"), "{line}");
+        assert!(line.contains("= 0.849 R"), "{line}");
     }
 
     #[test]
