@@ -53,6 +53,16 @@ pub struct TransitionRecords<'w> {
     counters: ResMut<'w, NumericsCounters>,
 }
 
+/// The columns the transitions read and write: position, state, species,
+/// capture tick and height (the last three only where the world has them).
+type TransitionColumns = (
+    &'static Position,
+    &'static mut ColourState,
+    Option<&'static Species>,
+    Option<&'static mut CaptureTick>,
+    Option<&'static Height>,
+);
+
 /// Rows per parallel chunk of the transitions (each row is independent).
 const CHUNK_ROWS: usize = 2048;
 
@@ -159,13 +169,7 @@ pub fn apply_transitions(
     species: Option<Res<SpeciesTable>>,
     crew: Option<Res<Crew>>,
     mut records: TransitionRecords,
-    mut particles: Query<(
-        &Position,
-        &mut ColourState,
-        Option<&Species>,
-        Option<&mut CaptureTick>,
-        Option<&Height>,
-    )>,
+    mut particles: Query<TransitionColumns>,
 ) {
     let bands = SizeBands::of(&droplet, &fixing, species.as_deref());
     let tick = clock.tick as u32;

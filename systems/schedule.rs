@@ -34,8 +34,8 @@ pub enum TickSystems {
     Adsorption,
     /// 5. Capillary attraction of black particles.
     CapillaryAttraction,
-    /// 6. The bottom layer's edge, after every move and pinning of the
-    /// tick: rows in or out of the grid (passing over only).
+    /// 6. The bottom layer's edge: rows in or out of the grid (passing
+    ///    over only), after every move and pinning of the tick.
     LayerEdge,
 }
 
