@@ -14,7 +14,7 @@ use crate::model::contact_line::{ContactLine, flow_law};
 use crate::model::flow::Flow;
 use crate::model::lubrication::{Film, ResolvedFlow, Vertical, film_now, into_range};
 use crate::model::resources::Clock;
-use crate::systems::movement::{FixingBands, apply_move, displace_as};
+use crate::systems::movement::{FixingBands, aloft_end, apply_move, displace_as};
 use crate::systems::{
     HEIGHT_CHUNK_ROWS, MoveContext, ParticleColumns, for_each_height_row, with_columns,
 };
@@ -235,16 +235,17 @@ impl RadialSteps<'_> {
             if displacement == DVec2::ZERO || !displacement.is_finite() {
                 continue;
             }
-            if let Some(heights) = self.aloft
-                && heights[row.index()].aloft
-            {
-                task.move_aloft(row, from, from + displacement);
-                task.tally().changes += 1;
-                continue;
-            }
             let band = self
                 .bands
                 .of_species(if SIZED { task.species(row) } else { 0 });
+            if let Some(heights) = self.aloft
+                && heights[row.index()].aloft
+            {
+                let end = aloft_end(band, self.max_substep_um, from, displacement);
+                task.move_aloft(row, from, end);
+                task.tally().changes += 1;
+                continue;
+            }
             let result =
                 displace_as::<SIZED>(task, band, self.max_substep_um, row, from, displacement);
             apply_move(task, row, from, result);

@@ -80,6 +80,25 @@ pub struct MoveResult {
     pub blocked_by: Option<Blocker>,
 }
 
+/// Where a move aloft (passing over, MODEL.md "Passing over": nothing to
+/// test for overlap) of `displacement` from `from` ends: as a checked move,
+/// at the first of its `ceil(|d| / max_substep)` equal sub-step ends inside
+/// the band when it has more than one, so that it cannot jump over the
+/// band; otherwise at its end.
+pub fn aloft_end(band: FixingBand, max_substep_um: f64, from: DVec2, displacement: DVec2) -> DVec2 {
+    let length_squared = displacement.length_squared();
+    if length_squared > max_substep_um * max_substep_um {
+        let pieces = (length_squared.sqrt() / max_substep_um).ceil();
+        for k in 1..pieces as usize {
+            let end = from + displacement * (k as f64 / pieces);
+            if band.contains(end) {
+                return end;
+            }
+        }
+    }
+    from + displacement
+}
+
 /// Moves particle `row` (of the task's domain) from `from` by `displacement`
 /// (um) in collision-checked sub-steps no longer than `max_substep_um`,
 /// updating the columns, the grid and the task's tally.
@@ -253,6 +272,26 @@ pub fn apply_move<'t>(
 mod tests {
     use super::*;
     use crate::systems::test_support::*;
+
+    #[test]
+    fn a_move_aloft_stops_in_the_band_as_a_checked_move_does() {
+        // The band 9.5-10.5 um; sub-steps of 0.25 um.
+        let band = FixingBand::new(10.0, 0.5);
+        let from = DVec2::new(8.0, 0.0);
+        // 4 um in 16 pieces: the first end inside is 9.5 um.
+        assert_eq!(
+            aloft_end(band, 0.25, from, DVec2::new(4.0, 0.0)),
+            DVec2::new(9.5, 0.0)
+        );
+        // One piece: the end, wherever it is.
+        assert_eq!(
+            aloft_end(band, 2.0, from, DVec2::new(2.0, 0.0)),
+            DVec2::new(10.0, 0.0)
+        );
+        // Away from the band: the end.
+        let inward = DVec2::new(-4.0, 0.0);
+        assert_eq!(aloft_end(band, 0.25, from, inward), from + inward);
+    }
 
     /// What `displace` works on: a domain's task over `discs`.
     fn task_world(discs: &[(f64, f64, ColourState)]) -> bevy_ecs::world::World {

@@ -13,7 +13,7 @@ use bevy_ecs::prelude::*;
 use bevy_ecs::system::SystemParam;
 use glam::DVec2;
 
-use crate::engine::clearance::{self, Clearances, NO_CERTIFICATE};
+use crate::engine::clearance::{self, Clearances, NO_CERTIFICATE, NO_PARTNER};
 use crate::engine::grid::{Blocker, CellGrid};
 use crate::model::components::{CaptureTick, ColourState};
 use crate::model::contact_line::ContactLine;
@@ -85,8 +85,10 @@ impl Layer {
         let height = columns.heights[row];
         match (height.aloft, height.z_um >= top) {
             (false, false) | (true, true) => Crossing::Stays,
-            // Stacked: it rests on the layer, out of the grid, for good.
-            _ if state == ColourState::Red => Crossing::Stays,
+            // Stacked: it rests on the layer, out of the grid, for good; and
+            // a pinned disc never leaves the layer (a hand-built world may
+            // put one above its top).
+            _ if state.is_pinned() => Crossing::Stays,
             (false, true) => {
                 assert!(grid.remove(row as u32, p), "row {row} was in its cell");
                 columns.heights[row].aloft = true;
@@ -222,7 +224,11 @@ impl LayerRecords<'_> {
             return;
         };
         let (_, certificates) = c.parts_mut();
+        // Its own partner too: kept from before it crossed, it would name a
+        // disc it no longer shares the grid with (and a black particle's
+        // witness is kept in that column).
         certificates.budget_um[row] = NO_CERTIFICATE;
+        certificates.partner[row] = NO_PARTNER;
         let geometry = grid.geometry();
         let mut radius_um = clearance::certificate_reach_um(geometry);
         if leaving {
@@ -232,8 +238,12 @@ impl LayerRecords<'_> {
         let view = grid.view(columns.positions, columns.states, columns.species);
         geometry.for_each_within(&view, row as u32, centre, radius_um, |other, _| {
             let other = other as usize;
-            if !leaving || certificates.partner[other] == row as u32 {
+            if !leaving {
                 certificates.budget_um[other] = NO_CERTIFICATE;
+            } else if certificates.partner[other] == row as u32 {
+                // Nor may a certificate or a witness name a disc gone aloft.
+                certificates.budget_um[other] = NO_CERTIFICATE;
+                certificates.partner[other] = NO_PARTNER;
             }
         });
     }
@@ -244,7 +254,6 @@ mod tests {
     use bevy_ecs::system::RunSystemOnce;
 
     use super::*;
-    use crate::engine::clearance::NO_PARTNER;
     use crate::model::components::ColourState::*;
     use crate::model::particle;
     use crate::systems::test_support::*;
@@ -368,8 +377,13 @@ mod tests {
         c.set_certificate(2, (0.3, NO_PARTNER));
         settle(&mut world);
         let c = world.resource::<Clearances>();
-        assert_eq!(c.certificate(1).0, NO_CERTIFICATE, "its partner left");
+        assert_eq!(
+            c.certificate(1),
+            (NO_CERTIFICATE, NO_PARTNER),
+            "its partner left"
+        );
         assert_eq!(c.certificate(2).0, 0.3, "it covered every disc there is");
+        assert_eq!(c.certificate(0), (NO_CERTIFICATE, NO_PARTNER), "its own");
     }
 
     #[test]

@@ -229,7 +229,7 @@ def test_scene_sets_the_thermal_marangoni_form():
 def test_scene_turns_passing_over_on():
     # MODEL.md "Passing over": a field of the vertical section, off by default.
     scene = deposit.load_scene(ROOT / "scenes" / "examples" / "adc-1s-marangoni.ron")
-    assert "passing_over: false" in scene.to_ron()
+    assert "passing_over" not in scene.to_ron(), "off, it is left out"
     scene.set("vertical.passing_over", True)
     assert "passing_over: true" in scene.to_ron()
     with pytest.raises(ValueError, match="passing_over"):

@@ -464,7 +464,9 @@ pub struct VerticalSpec {
     pub surface_capture: bool,
     /// Particles above the bottom layer pass over the deposit and each
     /// other (MODEL.md "Passing over"); off, every disc excludes every
-    /// other in the plane whatever its height.
+    /// other in the plane whatever its height (and the field is left out of
+    /// the scenes written, as before it existed).
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub passing_over: bool,
 }
 

@@ -142,8 +142,9 @@ fn draw_initial_heights(world: &mut World) {
     }
 }
 
-/// With passing over, marks every row whose centre lies above the bottom
-/// layer aloft and takes it out of the grid (MODEL.md "Passing over").
+/// With passing over, marks every green row whose centre lies above the
+/// bottom layer aloft and takes it out of the grid (MODEL.md "Passing
+/// over").
 fn lift_out_of_the_layer(world: &mut World, radii: Option<&[f64]>) {
     let droplet = *world.resource::<Droplet>();
     let one = [droplet.particle_radius_um];
@@ -155,7 +156,9 @@ fn lift_out_of_the_layer(world: &mut World, radii: Option<&[f64]>) {
             let kind = columns.species.get(row).map_or(0, |s| s.0 as usize);
             let top = layer_top_um(radii[kind], largest, droplet.initial_contact_angle_rad);
             let height = &mut columns.heights[row];
-            if height.z_um >= top {
+            // Only a free one, and a yellow one leaves at the first tick's
+            // end (turning green), with the state counts kept there.
+            if height.z_um >= top && columns.states[row] == ColourState::Green {
                 height.aloft = true;
                 assert!(
                     grid.remove(row as u32, columns.positions[row].0),
