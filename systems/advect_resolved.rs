@@ -14,7 +14,7 @@ use crate::model::contact_line::{ContactLine, flow_law};
 use crate::model::flow::Flow;
 use crate::model::lubrication::{Film, ResolvedFlow, Vertical, film_now, into_range};
 use crate::model::resources::Clock;
-use crate::systems::movement::{FixingBands, aloft_end, apply_move, displace_as};
+use crate::systems::movement::{FixingBands, apply_move, displace_as, move_if_aloft};
 use crate::systems::{
     HEIGHT_CHUNK_ROWS, MoveContext, ParticleColumns, for_each_height_row, with_columns,
 };
@@ -238,12 +238,8 @@ impl RadialSteps<'_> {
             let band = self
                 .bands
                 .of_species(if SIZED { task.species(row) } else { 0 });
-            if let Some(heights) = self.aloft
-                && heights[row.index()].aloft
-            {
-                let end = aloft_end(band, self.max_substep_um, from, displacement);
-                task.move_aloft(row, from, end);
-                task.tally().changes += 1;
+            let limits = (band, self.max_substep_um);
+            if move_if_aloft(task, self.aloft, limits, row, from, displacement) {
                 continue;
             }
             let result =

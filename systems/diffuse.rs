@@ -9,7 +9,7 @@ use crate::model::components::{ColourState, Height};
 use crate::model::resources::{DiffusionStep, DomainStreams};
 use crate::model::species::StepLengths;
 use crate::model::stream::RandomStream;
-use crate::systems::movement::{FixingBands, aloft_end, apply_move, displace_as};
+use crate::systems::movement::{FixingBands, apply_move, displace_as, move_if_aloft};
 use crate::systems::{AloftRows, MoveContext, ParticleColumns};
 
 /// `1 / 2^53`: 53 random bits to a fraction in `[0, 1)`.
@@ -140,12 +140,14 @@ fn diffuse_domain<const SIZED: bool>(task: &mut DomainTask, rng: &mut RandomStre
         let species = if SIZED { task.species(row) } else { 0 };
         let displacement = random_direction(rng) * moves.lengths.get(species);
         let band = moves.bands.of_species(species);
-        if let Some(heights) = moves.aloft
-            && heights[row.index()].aloft
-        {
-            let end = aloft_end(band, moves.max_substep_um, from, displacement);
-            task.move_aloft(row, from, end);
-            task.tally().changes += 1;
+        if move_if_aloft(
+            task,
+            moves.aloft,
+            (band, moves.max_substep_um),
+            row,
+            from,
+            displacement,
+        ) {
             continue;
         }
         let result =

@@ -21,7 +21,7 @@ use glam::DVec2;
 
 use crate::engine::grid::{Blocker, Candidate, MAX_SPECIES};
 use crate::engine::{CertifiedOutcome, DomainTask, OwnRow};
-use crate::model::components::ColourState;
+use crate::model::components::{ColourState, Height};
 use crate::model::species::SizeBands;
 
 /// Every species' [`FixingBand`] of the tick (species 0 alone for one size).
@@ -97,6 +97,29 @@ pub fn aloft_end(band: FixingBand, max_substep_um: f64, from: DVec2, displacemen
         }
     }
     from + displacement
+}
+
+/// When particle `row` is aloft (`aloft`: every row's height, given only
+/// when passing over keeps some rows aloft), moves it unchecked by
+/// `displacement` from `from`, stopping in the band as [`aloft_end`] says,
+/// and counts the move; returns whether it did (otherwise nothing changed,
+/// and the checked move is the caller's).
+#[inline]
+pub fn move_if_aloft<'t>(
+    task: &mut DomainTask<'t, '_>,
+    aloft: Option<&[Height]>,
+    (band, max_substep_um): (FixingBand, f64),
+    row: OwnRow<'t>,
+    from: DVec2,
+    displacement: DVec2,
+) -> bool {
+    if !aloft.is_some_and(|heights| heights[row.index()].aloft) {
+        return false;
+    }
+    let end = aloft_end(band, max_substep_um, from, displacement);
+    task.move_aloft(row, from, end);
+    task.tally().changes += 1;
+    true
 }
 
 /// Moves particle `row` (of the task's domain) from `from` by `displacement`

@@ -76,6 +76,11 @@ impl Layer {
         layer
     }
 
+    /// The layer top of species `kind`, um.
+    pub fn top_um(&self, kind: usize) -> f64 {
+        self.top_um[kind]
+    }
+
     /// Settles row `row` of `columns` (in `grid` unless aloft) at the edge.
     pub fn settle(&self, grid: &mut CellGrid, columns: &mut ParticlesMut, row: usize) -> Crossing {
         let kind = columns.species.get(row).map_or(0, |s| s.0 as usize);
@@ -98,18 +103,19 @@ impl Layer {
                 }
                 Crossing::Left { recoloured }
             }
-            (true, false) => self.come_down(grid, columns, row, top),
+            (true, false) => self.come_down(grid, columns, row, kind),
         }
     }
 
-    /// Row `row`, aloft, came down below its layer top `top_um`.
+    /// Row `row`, aloft and of species `kind`, came down below its layer top.
     fn come_down(
         &self,
         grid: &mut CellGrid,
         columns: &mut ParticlesMut,
         row: usize,
-        top_um: f64,
+        kind: usize,
     ) -> Crossing {
+        let top_um = self.top_um[kind];
         let p = columns.positions[row].0;
         let view = grid.view(columns.positions, columns.states, columns.species);
         let own = row as u32;
@@ -120,7 +126,6 @@ impl Layer {
             height.aloft = false;
             return Crossing::Entered;
         }
-        let kind = columns.species.get(row).map_or(0, |s| s.0 as usize);
         let (_, highest) = self
             .film
             .range_at_squared(p.length_squared(), self.radius_um[kind]);

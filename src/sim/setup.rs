@@ -24,7 +24,7 @@ use crate::model::resources::*;
 use crate::model::species::SpeciesTable;
 use crate::scene::derived::initial_fixing_radius_of;
 use crate::scene::{Derived, Scene, ValidScene};
-use crate::systems::settle_layer::layer_top_um;
+use crate::systems::settle_layer::Layer;
 
 /// Consecutive rejected placement attempts after which placement gives up.
 const MAX_CONSECUTIVE_REJECTIONS: u64 = 2_000_000;
@@ -138,23 +138,22 @@ fn draw_initial_heights(world: &mut World) {
     });
     world.insert_resource(stream);
     if world.resource::<Vertical>().passing_over {
-        lift_out_of_the_layer(world, radii.as_deref());
+        let one = [droplet.particle_radius_um];
+        let radii = radii.as_deref().unwrap_or(&one);
+        let layer = Layer::new(film, radii, droplet.initial_contact_angle_rad);
+        lift_out_of_the_layer(world, &layer);
     }
 }
 
 /// With passing over, marks every green row whose centre lies above the
 /// bottom layer aloft and takes it out of the grid (MODEL.md "Passing
 /// over").
-fn lift_out_of_the_layer(world: &mut World, radii: Option<&[f64]>) {
-    let droplet = *world.resource::<Droplet>();
-    let one = [droplet.particle_radius_um];
-    let radii = radii.unwrap_or(&one);
-    let largest = radii.iter().copied().fold(0.0, f64::max);
+fn lift_out_of_the_layer(world: &mut World, layer: &Layer) {
     let mut grid = world.remove_resource::<CellGrid>().expect("built");
     particle::write(world, |columns| {
         for row in 0..columns.heights.len() {
             let kind = columns.species.get(row).map_or(0, |s| s.0 as usize);
-            let top = layer_top_um(radii[kind], largest, droplet.initial_contact_angle_rad);
+            let top = layer.top_um(kind);
             let height = &mut columns.heights[row];
             // Only a free one, and a yellow one leaves at the first tick's
             // end (turning green), with the state counts kept there.
